@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.16)
+project(perchland VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PERCHLAND_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PERCHLAND_BUILD_APPS "Build the command-line apps" ON)
+option(PERCHLAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Ceres 2.1 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(gflags REQUIRED)
+
+include(GNUInstallDirs)
+
+add_subdirectory(lib)
+if(PERCHLAND_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(PERCHLAND_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PERCHLAND_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ skipped")
+  endif()
+endif()
+
+# Installable package: find_package(perchland CONFIG REQUIRED) -> perchland::perchland.
+include(CMakePackageConfigHelpers)
+install(EXPORT perchlandTargets NAMESPACE perchland::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/perchland)
+configure_package_config_file(cmake/perchlandConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/perchlandConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/perchland)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/perchlandConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/perchlandConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/perchlandConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/perchland)
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/perchland)

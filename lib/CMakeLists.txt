@@ -1,0 +1,20 @@
+add_library(perchland
+  src/dynamics.cc
+  src/trim.cc
+  src/scenario.cc
+  src/yaml_loader.cc
+)
+add_library(perchland::perchland ALIAS perchland)
+target_include_directories(perchland PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(perchland
+  PUBLIC Ceres::ceres Eigen3::Eigen
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_options(perchland PRIVATE -Wall -Wextra)
+set_target_properties(perchland PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS perchland EXPORT perchlandTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

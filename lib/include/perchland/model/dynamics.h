@@ -1,0 +1,140 @@
+// Longitudinal rigid-body dynamics of the fixed-wing UAV and the RK4 step used by both the
+// optimal-control transcription and the plant simulator (SPEC section 1). One templated
+// implementation serves double, ceres::Jet and nested Jets; there is no other copy.
+#ifndef PERCHLAND_MODEL_DYNAMICS_H_
+#define PERCHLAND_MODEL_DYNAMICS_H_
+
+#include <cmath>
+
+#include "perchland/model/aerodynamics.h"
+#include "perchland/model/aircraft_params.h"
+#include "perchland/model/state.h"
+
+namespace perchland {
+
+// Air-relative quantities of a state.
+template <typename T>
+struct AirData {
+  T ua;     // body-x airspeed component [m/s]
+  T wa;     // body-z airspeed component [m/s]
+  T Va;     // airspeed [m/s]
+  T alpha;  // angle of attack atan2(wa, ua) [rad] (SPEC section 9)
+};
+
+// Wind in the body frame: R_BI(theta) [us, ws] + [ug, wg].
+template <typename T>
+void BodyWind(const T& theta, const Wind& wind, T* uw, T* ww) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(theta), s = sin(theta);
+  *uw = c * wind.us - s * wind.ws + wind.ug;
+  *ww = s * wind.us + c * wind.ws + wind.wg;
+}
+
+template <typename T>
+AirData<T> ComputeAirData(const StateT<T>& x, const Wind& wind) {
+  using std::atan2;
+  using std::sqrt;
+  T uw, ww;
+  BodyWind(x[kTheta], wind, &uw, &ww);
+  AirData<T> a;
+  a.ua = x[kU] - uw;
+  a.wa = x[kW] - ww;
+  a.Va = sqrt(a.ua * a.ua + a.wa * a.wa);
+  a.alpha = atan2(a.wa, a.ua);
+  return a;
+}
+
+// Body-frame ground velocity (u, w) of a given airspeed, AoA and pitch in a wind
+// (SPEC section 3: u = Va cos a + uw, w = Va sin a + ww).
+template <typename T>
+void GroundVelocityFromAirData(const T& Va, const T& alpha, const T& theta, const Wind& wind,
+                               T* u, T* w) {
+  using std::cos;
+  using std::sin;
+  T uw, ww;
+  BodyWind(theta, wind, &uw, &ww);
+  *u = Va * cos(alpha) + uw;
+  *w = Va * sin(alpha) + ww;
+}
+
+// Builds a state from the (x, z, Va, alpha, theta, omega_y) description of SPEC section 3.
+inline State StateFromAirData(double x, double z, double Va, double alpha, double theta,
+                              double omega_y, const Wind& wind) {
+  State s;
+  s << x, z, 0.0, 0.0, theta, omega_y;
+  GroundVelocityFromAirData(Va, alpha, theta, wind, &s[kU], &s[kW]);
+  return s;
+}
+
+// Forces and moment acting on the aircraft, body frame.
+template <typename T>
+struct ForcesAndMoment {
+  T lift, drag;         // F_L, F_D [N]
+  T fx, fz;             // total body force [N]
+  T moment;             // pitching moment M [N m]
+};
+
+template <typename T>
+ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x,
+                                 const InputT<T>& u, const Wind& wind) {
+  using std::cos;
+  using std::sin;
+  const AirData<T> air = ComputeAirData(x, wind);
+  const T q = x[kOmegaY];
+  const T qbar_s = T(0.5 * p.rho * p.S) * air.Va * air.Va;
+  // c/(2 Va) q, the non-dimensional pitch rate.
+  const T q_hat = T(p.c) * q / (T(2.0) * air.Va);
+  ForcesAndMoment<T> f;
+  f.lift = qbar_s * (LiftCoefficient(p, air.alpha) + p.CL_q * q_hat + p.CL_delta_e * u[kDeltaE]);
+  f.drag = qbar_s * (DragCoefficient(p, air.alpha) + p.CD_q * q_hat + p.CD_delta_e * u[kDeltaE]);
+  f.moment = qbar_s * T(p.c) *
+             (StaticMomentCoefficient(p, air.alpha) + p.Cm_q * q_hat + p.Cm_delta_e * u[kDeltaE]);
+  const T sa = sin(air.alpha), ca = cos(air.alpha);
+  const T st = sin(x[kTheta]), ct = cos(x[kTheta]);
+  const T km = T(p.k_motor) * u[kDeltaT];
+  const T prop = T(0.5 * p.rho * p.S_prop * p.C_prop) * (km * km - air.Va * air.Va);
+  f.fx = -T(p.mass * p.g) * st + sa * f.lift - ca * f.drag + prop;
+  f.fz = T(p.mass * p.g) * ct - ca * f.lift - sa * f.drag;
+  return f;
+}
+
+// xdot = f(x, u; wind) of SPEC section 1.
+template <typename T>
+StateT<T> Dynamics(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
+                   const Wind& wind) {
+  using std::cos;
+  using std::sin;
+  const ForcesAndMoment<T> f = ComputeForces(p, x, u, wind);
+  const T st = sin(x[kTheta]), ct = cos(x[kTheta]);
+  const T q = x[kOmegaY];
+  StateT<T> xdot;
+  xdot[kX] = ct * x[kU] + st * x[kW];
+  xdot[kZ] = -st * x[kU] + ct * x[kW];
+  xdot[kU] = -q * x[kW] + f.fx / T(p.mass);
+  xdot[kW] = q * x[kU] + f.fz / T(p.mass);
+  xdot[kTheta] = q;
+  xdot[kOmegaY] = f.moment / T(p.Jy);
+  return xdot;
+}
+
+// One classical Runge-Kutta 4 step of length dt with the input held (zero-order hold).
+template <typename T>
+StateT<T> Rk4Step(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
+                  const Wind& wind, double dt) {
+  const T h(dt);
+  const StateT<T> k1 = Dynamics(p, x, u, wind);
+  const StateT<T> k2 = Dynamics<T>(p, x + (h * T(0.5)) * k1, u, wind);
+  const StateT<T> k3 = Dynamics<T>(p, x + (h * T(0.5)) * k2, u, wind);
+  const StateT<T> k4 = Dynamics<T>(p, x + h * k3, u, wind);
+  return x + (h / T(6.0)) * (k1 + T(2.0) * k2 + T(2.0) * k3 + k4);
+}
+
+// Critical AoA [rad]: the first local maximum of the blended CL(alpha) on [lo, hi] (the
+// stall peak, before the flat-plate lift rises again towards 45 deg). A scan brackets it,
+// golden-section search refines it.
+double CriticalAngleOfAttack(const AircraftParams& p, double lo = 0.0, double hi = 0.7);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_MODEL_DYNAMICS_H_

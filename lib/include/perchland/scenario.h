@@ -1,0 +1,98 @@
+// The landing scenario as data: start, net, timing, wind, the constraint sets of the
+// generation OCP and the NMPC, weights, gusts and the success test (SPEC sections 3-7).
+#ifndef PERCHLAND_SCENARIO_H_
+#define PERCHLAND_SCENARIO_H_
+
+#include <array>
+#include <limits>
+#include <string>
+
+namespace perchland {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A closed interval; an absent side is +-infinity.
+struct Interval {
+  double lo = -kInf;
+  double hi = kInf;
+  bool Contains(double v, double tol = 0.0) const { return v >= lo - tol && v <= hi + tol; }
+  bool IsBounded() const { return lo > -kInf || hi < kInf; }
+};
+
+// Bounds on the state and air data at one node (one column of the SPEC section 4 table).
+struct StateConstraintSet {
+  Interval x, z, u, w, airspeed, alpha, theta, omega_y;
+};
+
+// The generation OCP of SPEC section 4.
+struct GenerationSpec {
+  StateConstraintSet before_tf;  // X_g1, t0 < t < t_f
+  StateConstraintSet at_tf;      // X_f, t = t_f
+  StateConstraintSet after_tf;   // X_g2, t_f < t <= t_f + T_p
+  double thrust_weight = 1000.0;      // on delta_t^2, times dt
+  double input_rate_weight = 4000.0;  // on |u_k - u_{k-1}|^2, times dt
+  // Terminal node of the linear initial guess (SPEC section 3): x, z, Va, alpha, theta, q.
+  double guess_x = 0.0, guess_z = -3.2, guess_airspeed = 7.0;
+  double guess_alpha = 1.9198621771937625, guess_theta = 1.5707963267948966;
+  double guess_omega_y = 0.0;
+};
+
+// NMPC tracking of SPEC section 5.
+struct NmpcSpec {
+  int horizon = 5;                                   // N' arcs
+  std::array<double, 6> Qx = {200, 200, 10, 10, 1, 1};
+  double terminal_factor = 10.0;                     // Qxf = factor * Qx
+  std::array<double, 2> Qu = {20, 20};
+  Interval alpha, theta, omega_y;
+  // Line-of-sight position corridor: z >= z_floor + z_slope * x for x < 0, z >= z_floor for
+  // x >= 0, z <= z_ceiling.
+  double corridor_z_floor = -4.7, corridor_z_slope = 0.9812, corridor_z_ceiling = -1.7;
+  // Line-of-sight airspeed corridor: Va <= va_max + va_slope * x for x < 0, va_max after.
+  double corridor_va_max = 7.5, corridor_va_slope = -0.55;
+};
+
+// Bounded Dryden gusts of SPEC section 6.
+struct GustSpec {
+  double sigma_u = 1.06, sigma_w = 0.7;  // intensities [m/s]
+  double L_u = 200.0, L_w = 50.0;        // wavelengths [m]
+  double airspeed = 25.0;                // V of the filters [m/s]
+  double noise_std = 0.5;                // driving white noise standard deviation
+  double clip = 0.2;                     // |gust| <= clip [m/s]
+};
+
+// Success test at t_f of SPEC section 7.
+struct SuccessSpec {
+  double airspeed_fraction = 0.3;  // Va(t_f) <= c1 * Va_r
+  Interval z = {-4.7, -1.7};       // net opening
+};
+
+struct Scenario {
+  std::string name = "nominal";
+  double x0 = -280.0, z0 = -200.0;  // start [m], z down
+  double airspeed0 = 25.0;          // trimmed start airspeed Va_r [m/s]
+  double net_x = 0.0;               // net plane
+  Interval net_z = {-4.7, -1.7};    // net opening [m]
+  double tf = 24.0;                 // time at the net [s]
+  double Tp = 0.5;                  // prediction horizon past t_f [s]
+  double dt = 0.1;                  // shooting step [s]
+  double wind_us = 0.0, wind_ws = 0.0;  // steady inertial wind [m/s]
+  // Headwind horizon stretch (SPEC sections 8-9): t_f = tf - stretch * us for us < 0.
+  double headwind_stretch = 10.0;
+  Interval delta_e = {-0.6981317007977318, 0.6981317007977318};  // [rad]
+  Interval delta_t = {0.0, 1.0};
+  GenerationSpec generation;
+  NmpcSpec nmpc;
+  GustSpec gusts;
+  SuccessSpec success;
+
+  // Number of arcs to t_f and in total (t_f and T_p must be multiples of dt).
+  int ArcsToTf() const;
+  int TotalArcs() const;
+};
+
+// Sets the steady wind and, for a headwind, stretches t_f as SPEC section 9 says.
+Scenario WithSteadyWind(Scenario scenario, double us, bool stretch_for_headwind = true);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_SCENARIO_H_

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(perchland_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE perchland::perchland GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_compile_definitions(${name} PRIVATE
+    PERCHLAND_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    PERCHLAND_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+perchland_test(model_test model_test.cc)
+perchland_test(trim_test trim_test.cc)
+perchland_test(yaml_loader_test yaml_loader_test.cc)
+
+# A consumer project built against the installed package (find_package(perchland)).
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
