@@ -1,1 +1,7 @@
-
+add_executable(perch_generate perch_generate.cc app_common.cc)
+target_link_libraries(perch_generate PRIVATE perchland::perchland gflags)
+target_compile_options(perch_generate PRIVATE -Wall -Wextra)
+target_compile_definitions(perch_generate PRIVATE
+  PERCHLAND_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  PERCHLAND_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/perchland")
+install(TARGETS perch_generate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,13 +3,23 @@ add_library(perchland
   src/trim.cc
   src/scenario.cc
   src/yaml_loader.cc
+  src/transcription.cc
+  src/augmented_lagrangian.cc
+  src/kkt_pieces.cc
+  src/kkt_newton.cc
+  src/interior_point.cc
+  src/verification.cc
+  src/phases.cc
+  src/generation.cc
+  src/trajectory_csv.cc
+  src/summary_json.cc
 )
 add_library(perchland::perchland ALIAS perchland)
 target_include_directories(perchland PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(perchland
-  PUBLIC Ceres::ceres Eigen3::Eigen
+  PUBLIC Ceres::ceres Eigen3::Eigen glog::glog
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(perchland PRIVATE -Wall -Wextra)
 set_target_properties(perchland PROPERTIES POSITION_INDEPENDENT_CODE ON)

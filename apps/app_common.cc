@@ -1,0 +1,43 @@
+#include "app_common.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include "perchland/io/yaml_loader.h"
+
+namespace perchland {
+namespace app {
+
+std::string DefaultDataFile(const std::string& relative) {
+  const std::string source = std::string(PERCHLAND_SOURCE_DATA_DIR) + "/" + relative;
+  if (std::filesystem::exists(source)) return source;
+  return std::string(PERCHLAND_INSTALL_DATA_DIR) + "/" + relative;
+}
+
+void RequireFinite(const char* name, double value) {
+  if (!std::isfinite(value))
+    throw InputError(std::string("--") + name + ": must be a finite number");
+}
+
+bool FlagSet(const char* name) {
+  return !gflags::GetCommandLineFlagInfoOrDie(name).is_default;
+}
+
+void MakeDirectories(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) throw InputError(path + ": cannot create directory: " + ec.message());
+}
+
+void Init(int* argc, char*** argv, const char* usage) {
+  FLAGS_logtostderr = true;
+  gflags::SetUsageMessage(usage);
+  gflags::ParseCommandLineFlags(argc, argv, true);
+  google::InitGoogleLogging((*argv)[0]);
+}
+
+}  // namespace app
+}  // namespace perchland

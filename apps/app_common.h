@@ -1,0 +1,28 @@
+// Shared by the apps: default data paths, flag checks, output directories.
+#ifndef PERCHLAND_APPS_APP_COMMON_H_
+#define PERCHLAND_APPS_APP_COMMON_H_
+
+#include <string>
+
+namespace perchland {
+namespace app {
+
+// data/<relative> from the source tree when it exists, else from the install prefix.
+std::string DefaultDataFile(const std::string& relative);
+
+// Throws InputError when the flag `name` holds a non-finite value.
+void RequireFinite(const char* name, double value);
+
+// True when the flag was set on the command line.
+bool FlagSet(const char* name);
+
+// Creates the directory (and parents). Throws InputError.
+void MakeDirectories(const std::string& path);
+
+// Sets up glog to stderr and parses flags; returns argv's remaining count.
+void Init(int* argc, char*** argv, const char* usage);
+
+}  // namespace app
+}  // namespace perchland
+
+#endif  // PERCHLAND_APPS_APP_COMMON_H_

@@ -1,0 +1,84 @@
+// perch_generate: the optimal deep-stall + perch landing of a scenario.
+//   perch_generate [--scenario=...] [--wind=-2] [--x0=-285 --z0=-195] [--out_dir=out/gen]
+// Writes reference.csv and summary.json; exit 0 only for a converged, feasible landing.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include "app_common.h"
+#include "perchland/generation.h"
+#include "perchland/io/summary_json.h"
+#include "perchland/io/trajectory_csv.h"
+#include "perchland/io/yaml_loader.h"
+
+DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
+DEFINE_string(scenario, "", "scenario YAML (default: data/scenarios/nominal.yaml)");
+DEFINE_double(wind, 0.0,
+              "steady inertial wind u_s [m/s], positive = tailwind (default: the scenario's); "
+              "a headwind stretches t_f by headwind_stretch * |u_s| unless --tf is given");
+DEFINE_double(x0, 0.0, "start x [m] (default: the scenario's)");
+DEFINE_double(z0, 0.0, "start z [m], z down (default: the scenario's)");
+DEFINE_double(tf, 0.0, "time at the net [s] (default: the scenario's)");
+DEFINE_string(out_dir, "out/generate", "output directory");
+
+namespace {
+
+constexpr int kExitFailed = 1;    // solved, but no converged feasible landing
+constexpr int kExitBadInput = 2;  // could not run
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace perchland;
+  app::Init(&argc, &argv, "perch_generate: optimal deep-stall + perch landing trajectory");
+  Scenario scenario;
+  AircraftParams aircraft;
+  try {
+    aircraft = LoadAircraft(FLAGS_aircraft.empty() ? app::DefaultDataFile("aircraft/aerosonde.yaml")
+                                                   : FLAGS_aircraft);
+    scenario = LoadScenario(FLAGS_scenario.empty() ? app::DefaultDataFile("scenarios/nominal.yaml")
+                                                   : FLAGS_scenario);
+    app::RequireFinite("wind", FLAGS_wind);
+    app::RequireFinite("x0", FLAGS_x0);
+    app::RequireFinite("z0", FLAGS_z0);
+    app::RequireFinite("tf", FLAGS_tf);
+    if (app::FlagSet("x0")) scenario.x0 = FLAGS_x0;
+    if (app::FlagSet("z0")) scenario.z0 = FLAGS_z0;
+    if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
+    if (app::FlagSet("tf")) scenario.tf = FLAGS_tf;
+    ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
+    app::MakeDirectories(FLAGS_out_dir);
+  } catch (const std::exception& e) {
+    std::cerr << "perch_generate: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  const GenerationResult result = GenerateLanding(aircraft, scenario);
+  LOG(INFO) << "\n" << result.FullReport();
+  const std::string csv = FLAGS_out_dir + "/reference.csv";
+  const std::string json = FLAGS_out_dir + "/summary.json";
+  try {
+    if (result.status == GenerationStatus::kInvalidInput) {
+      std::cerr << "perch_generate: " << result.reason << "\n";
+      return kExitBadInput;
+    }
+    // A stale reference from an earlier run must not pass for this run's result.
+    std::filesystem::remove(csv);
+    if (result.Feasible()) WriteTrajectoryCsv(csv, result.trajectory,
+                                              Wind{scenario.wind_us, scenario.wind_ws, 0, 0});
+    WriteTextFileAtomically(json, GenerationSummaryJson(result, scenario));
+  } catch (const std::exception& e) {
+    std::cerr << "perch_generate: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (result.status != GenerationStatus::kConverged) {
+    std::cerr << "perch_generate: " << GenerationStatusName(result.status) << ": " << result.reason
+              << "\n";
+    return kExitFailed;
+  }
+  std::cout << result.BriefReport() << "\nwrote " << csv << " and " << json << "\n";
+  return 0;
+}

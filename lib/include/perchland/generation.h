@@ -1,0 +1,104 @@
+// The landing OCP of SPEC section 4 (paper section III-B): build the multiple-shooting
+// transcription from a Scenario and solve it to a feasible, locally optimal reference.
+//
+// Pipeline:
+//   1. start: the linear guess of SPEC section 3, a user guess, or a previous solution with
+//      its multipliers (warm start);
+//   2. primal-dual interior point on the transcription (ocp/interior_point.h): Gauss-Newton
+//      steps until the infeasibility is below 1e-3, exact-Hessian steps to KKT error 1e-10;
+//   3. independent check: re-integrate the returned inputs and test every bound
+//      (verification.h); the status is read off that check, not off the solver.
+// Why not the augmented Lagrangian over Ceres LM that DESIGN.md sketches: see
+// ocp/interior_point.h (measured: it stalls in a basin that cheats on the pitch defects).
+#ifndef PERCHLAND_GENERATION_H_
+#define PERCHLAND_GENERATION_H_
+
+#include <optional>
+#include <string>
+
+#include "perchland/model/aircraft_params.h"
+#include "perchland/model/trim.h"
+#include "perchland/ocp/interior_point.h"
+#include "perchland/ocp/multipliers.h"
+#include "perchland/ocp/transcription.h"
+#include "perchland/phases.h"
+#include "perchland/scenario.h"
+#include "perchland/trajectory.h"
+#include "perchland/verification.h"
+
+namespace perchland {
+
+struct GenerationOptions {
+  // Where to start. Empty: the linear guess of SPEC section 3. A user guess (another
+  // planner's trajectory; on another grid of the same horizon it is resampled) replaces it.
+  // With `warm_start_multipliers` as well (a previous solution of a neighbouring problem,
+  // e.g. GenerationResult::multipliers) the solver starts from its primal-dual point; if
+  // that fails it falls back to a cold start from the linear guess.
+  std::optional<Trajectory> initial_guess;
+  std::optional<Multipliers> warm_start_multipliers;
+
+  InteriorPointOptions solver;
+  double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
+  bool log_progress = true;             // glog lines per barrier level
+};
+
+enum class GenerationStatus {
+  kConverged,     // feasible to feasibility_tolerance and KKT-converged
+  kFeasible,      // feasible, but the solver did not meet its optimality tolerance
+  kInfeasible,    // no point within feasibility_tolerance found
+  kInvalidInput,  // the scenario or options cannot be solved as given (no trim, ...)
+};
+const char* GenerationStatusName(GenerationStatus s);
+
+struct StageReport {
+  std::string name;            // "warm_start" or "cold_start"
+  int iterations = 0;          // interior-point iterations
+  int exact_iterations = 0;    // of which with the exact Hessian
+  int inertia_corrections = 0;
+  double seconds = 0.0;
+  double objective = 0.0;
+  double max_defect = 0.0;
+  double max_violation = 0.0;
+  bool converged = false;
+  std::string message;
+};
+
+struct GenerationResult {
+  GenerationStatus status = GenerationStatus::kInvalidInput;
+  std::string reason;  // why the status is not kConverged (empty when it is)
+  Trajectory trajectory;
+  Multipliers multipliers;
+  TrimResult trim;
+  double objective = 0.0;  // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
+  VerificationReport verification;  // independent re-integration check
+  double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
+  double kkt_error = 0.0;           // the solver's scaled KKT error at the end
+  std::vector<StageReport> stages;
+  double solve_seconds = 0.0;
+  LandingPhases phases;
+
+  bool Feasible() const {
+    return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
+  }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// The transcription of the landing OCP on the scenario's grid (or a grid with arc length
+// scenario.dt * grid_factor, t_f on a node, the horizon past t_f rounded up), the fixed
+// start being `trim` placed at (x0, z0).
+ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
+                                                const Scenario& scenario,
+                                                const TrimResult& trim, int grid_factor = 1);
+
+// The linear initial guess of SPEC section 3 on the transcription's grid.
+Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,
+                              const TrimResult& trim);
+
+// Never throws for a normal outcome: infeasible or unconverged is a status with a reason.
+GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                                 const GenerationOptions& options = GenerationOptions());
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_GENERATION_H_

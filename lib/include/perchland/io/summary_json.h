@@ -1,0 +1,21 @@
+// summary.json of a generation run: status, objective, feasibility figures (from the
+// independent re-integration), solver statistics, phases and the scenario it solved.
+#ifndef PERCHLAND_IO_SUMMARY_JSON_H_
+#define PERCHLAND_IO_SUMMARY_JSON_H_
+
+#include <string>
+
+#include "perchland/generation.h"
+#include "perchland/scenario.h"
+
+namespace perchland {
+
+// The summary as a JSON text (pretty-printed).
+std::string GenerationSummaryJson(const GenerationResult& result, const Scenario& scenario);
+
+// Writes `text` to `path` atomically (temporary file renamed into place). Throws InputError.
+void WriteTextFileAtomically(const std::string& path, const std::string& text);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_IO_SUMMARY_JSON_H_

@@ -1,0 +1,68 @@
+// Value, Jacobian and the weighted Hessian sum_i w_i d2f_i/dz2 of a templated function
+// f: R^N -> R^M. The Jacobian is exact (ceres::Jet forward mode); the Hessian is the central
+// difference of exact Jacobians, symmetrised. The KKT Newton refinement needs the
+// constraint curvature that Gauss-Newton drops; this gets it from the same templated
+// functors Ceres differentiates. (Nested Jets, Jet<Jet<double, N>, N>, would give it exactly
+// but do not mix with the double constants of the templated model.)
+#ifndef PERCHLAND_OCP_SECOND_ORDER_H_
+#define PERCHLAND_OCP_SECOND_ORDER_H_
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/jet.h>
+
+#include <Eigen/Core>
+
+namespace perchland {
+
+// Value and Jacobian only (first-order Jets).
+template <int N, int MaxM, typename F>
+void EvaluateFirstOrder(const F& f, const double* z, int m, double* value,
+                        Eigen::Matrix<double, MaxM, N>* jacobian) {
+  using J = ceres::Jet<double, N>;
+  J zj[N];
+  for (int j = 0; j < N; ++j) zj[j] = J(z[j], j);
+  J out[MaxM];
+  f(zj, out);
+  for (int i = 0; i < m; ++i) {
+    value[i] = out[i].a;
+    for (int j = 0; j < N; ++j) (*jacobian)(i, j) = out[i].v[j];
+  }
+}
+
+// f(const T* z, T* out) evaluates the function's m <= MaxM outputs for T = ceres::Jet.
+// Fills value[0..m), the first m rows of `jacobian` and `hessian` = sum_i w_i d2f_i/dz2.
+template <int N, int MaxM, typename F>
+void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weights,
+                         double* value, Eigen::Matrix<double, MaxM, N>* jacobian,
+                         Eigen::Matrix<double, N, N>* hessian) {
+  EvaluateFirstOrder<N, MaxM>(f, z, m, value, jacobian);
+  bool any = false;
+  for (int i = 0; i < m; ++i) any = any || weights[i] != 0.0;
+  hessian->setZero();
+  if (!any) return;
+  double zp[N];
+  double vp[MaxM];
+  Eigen::Matrix<double, MaxM, N> jp, jm;
+  for (int j = 0; j < N; ++j) zp[j] = z[j];
+  for (int j = 0; j < N; ++j) {
+    // h ~ cbrt(machine epsilon) * scale: balances truncation and round-off.
+    const double h = 6e-6 * std::max(1.0, std::abs(z[j]));
+    zp[j] = z[j] + h;
+    EvaluateFirstOrder<N, MaxM>(f, zp, m, vp, &jp);
+    zp[j] = z[j] - h;
+    EvaluateFirstOrder<N, MaxM>(f, zp, m, vp, &jm);
+    zp[j] = z[j];
+    for (int i = 0; i < m; ++i) {
+      if (weights[i] == 0.0) continue;
+      for (int r = 0; r < N; ++r)
+        (*hessian)(r, j) += weights[i] * (jp(i, r) - jm(i, r)) / (2.0 * h);
+    }
+  }
+  *hessian = 0.5 * (*hessian + hessian->transpose()).eval();
+}
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_OCP_SECOND_ORDER_H_

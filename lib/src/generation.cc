@@ -1,0 +1,224 @@
+#include "perchland/generation.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include <glog/logging.h>
+
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/dynamics.h"
+#include "perchland/ocp/kkt_newton.h"
+
+namespace perchland {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// A trajectory on another grid of the same horizon, linearly interpolated (states) and
+// sampled (inputs) onto the transcription's grid.
+Trajectory Resample(const ShootingTranscription& ocp, const Trajectory& in) {
+  Trajectory t = ocp.EmptyTrajectory();
+  const double horizon_in = in.dt * in.NumArcs();
+  for (int k = 1; k <= ocp.num_arcs; ++k) {
+    const double time = std::min(k * ocp.dt, horizon_in);
+    const double s = time / in.dt;
+    const int i = std::min(static_cast<int>(std::floor(s)), in.NumArcs() - 1);
+    const double f = s - i;
+    t.states.row(k) = (1 - f) * in.states.row(i) + f * in.states.row(i + 1);
+  }
+  for (int k = 1; k < ocp.num_arcs; ++k) {
+    const int i = std::min(static_cast<int>(std::floor(k * ocp.dt / in.dt + 1e-9)),
+                           in.NumArcs() - 1);
+    t.inputs.row(k) = in.inputs.row(i);
+  }
+  return t;
+}
+
+}  // namespace
+
+const char* GenerationStatusName(GenerationStatus s) {
+  switch (s) {
+    case GenerationStatus::kConverged: return "converged";
+    case GenerationStatus::kFeasible: return "feasible";
+    case GenerationStatus::kInfeasible: return "infeasible";
+    case GenerationStatus::kInvalidInput: return "invalid_input";
+  }
+  return "?";
+}
+
+ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
+                                                const Scenario& s, const TrimResult& trim,
+                                                int factor) {
+  ShootingTranscription ocp;
+  ocp.dt = s.dt * factor;
+  // A coarse grid keeps t_f on a node; its horizon past t_f rounds up to whole coarse arcs.
+  ocp.tf_index = s.ArcsToTf() / factor;
+  ocp.num_arcs = ocp.tf_index + (s.TotalArcs() - s.ArcsToTf() + factor - 1) / factor;
+  const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+  ocp.defect = std::make_shared<ShootingDefect>(aircraft, wind, ocp.dt);
+  ocp.thrust_scale = std::sqrt(ocp.dt * s.generation.thrust_weight);
+  // The rate cost penalises differences per fine step; on a grid `factor` times coarser the
+  // same input history has `factor` times larger differences over `factor` times fewer arcs.
+  ocp.rate_scale = std::sqrt(ocp.dt * s.generation.input_rate_weight) / factor;
+  auto before = std::make_shared<StateConstraints>(BoundsOf(s.generation.before_tf), wind);
+  auto at = std::make_shared<StateConstraints>(BoundsOf(s.generation.at_tf), wind);
+  auto after = std::make_shared<StateConstraints>(BoundsOf(s.generation.after_tf), wind);
+  ocp.node_constraints.assign(ocp.num_arcs + 1, nullptr);
+  for (int k = 1; k <= ocp.num_arcs; ++k)
+    ocp.node_constraints[k] = k < ocp.tf_index ? before : (k == ocp.tf_index ? at : after);
+  ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
+  ocp.x0 = trim.state;
+  ocp.x0[kX] = s.x0;
+  ocp.x0[kZ] = s.z0;
+  ocp.u0 = trim.input;
+  return ocp;
+}
+
+Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& s,
+                              const TrimResult& trim) {
+  const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+  const GenerationSpec& g = s.generation;
+  const double a[6] = {s.x0, s.z0, s.airspeed0, trim.alpha, trim.theta, 0.0};
+  const double b[6] = {g.guess_x, g.guess_z, g.guess_airspeed,
+                       g.guess_alpha, g.guess_theta, g.guess_omega_y};
+  Trajectory t = ocp.EmptyTrajectory();
+  for (int k = 1; k <= ocp.num_arcs; ++k) {
+    const double f = static_cast<double>(k) / ocp.num_arcs;
+    double v[6];
+    for (int i = 0; i < 6; ++i) v[i] = (1 - f) * a[i] + f * b[i];
+    t.states.row(k) = StateFromAirData(v[0], v[1], v[2], v[3], v[4], v[5], wind).transpose();
+  }
+  return t;
+}
+
+GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                                 const GenerationOptions& options) {
+  const auto start = Clock::now();
+  GenerationResult res;
+  {
+    std::vector<std::string> problems = ValidateAircraft(aircraft);
+    for (const std::string& p : ValidateScenario(scenario)) problems.push_back(p);
+    if (!problems.empty()) {
+      res.status = GenerationStatus::kInvalidInput;
+      res.reason = problems.front();
+      for (size_t i = 1; i < problems.size(); ++i) res.reason += "; " + problems[i];
+      return res;
+    }
+  }
+  const Wind wind{scenario.wind_us, scenario.wind_ws, 0.0, 0.0};
+  res.trim = ComputeTrim(aircraft, scenario.airspeed0, wind);
+  if (!res.trim.success) {
+    res.status = GenerationStatus::kInvalidInput;
+    res.reason = "start: " + res.trim.message;
+    return res;
+  }
+  const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
+
+  auto solve = [&](const std::string& name, Trajectory t, Multipliers m, bool warm) {
+    InteriorPointOptions so = options.solver;
+    so.log_progress = options.log_progress && so.log_progress;
+    const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
+    if (options.log_progress) LOG(INFO) << name << ": " << s.BriefReport();
+    StageReport r;
+    r.name = name;
+    r.iterations = s.iterations;
+    r.exact_iterations = s.exact_iterations;
+    r.inertia_corrections = s.inertia_corrections;
+    r.seconds = s.seconds;
+    r.objective = s.objective;
+    r.max_defect = s.max_defect;
+    r.max_violation = s.max_violation;
+    r.converged = s.converged;
+    r.message = s.message;
+    res.stages.push_back(r);
+    res.trajectory = std::move(t);
+    res.multipliers = std::move(m);
+    res.kkt_error = s.kkt_error;
+    res.objective = ocp.Objective(res.trajectory);
+    res.stationarity = LagrangianGradientNorm(ocp, res.trajectory, res.multipliers);
+    res.verification = VerifyLanding(aircraft, scenario, ocp.x0, res.trajectory);
+    res.phases = SegmentPhases(aircraft, res.trajectory, wind);
+    const bool feasible = res.verification.Passed(options.feasibility_tolerance);
+    if (feasible && s.converged) {
+      res.status = GenerationStatus::kConverged;
+      res.reason.clear();
+    } else if (feasible) {
+      res.status = GenerationStatus::kFeasible;
+      res.reason = "feasible, but not optimal to tolerance: " + s.message;
+    } else {
+      res.status = GenerationStatus::kInfeasible;
+      std::ostringstream os;
+      os << "no feasible landing found (" << (s.converged ? "solver converged" : s.message)
+         << "): max defect " << res.verification.max_defect << ", max violation "
+         << res.verification.max_violation;
+      if (!res.verification.worst_constraint.empty())
+        os << " (" << res.verification.worst_constraint << ")";
+      res.reason = os.str();
+    }
+  };
+
+  auto prepare = [&](const Trajectory& guess) {
+    Trajectory t = guess.NumArcs() == ocp.num_arcs && std::abs(guess.dt - ocp.dt) < 1e-12
+                       ? guess
+                       : Resample(ocp, guess);
+    t.dt = ocp.dt;
+    t.tf_index = ocp.tf_index;
+    t.states.row(0) = ocp.x0.transpose();
+    t.inputs.row(0) = ocp.u0.transpose();
+    return t;
+  };
+
+  if (options.initial_guess && options.warm_start_multipliers) {
+    solve("warm_start", prepare(*options.initial_guess), *options.warm_start_multipliers, true);
+    if (res.Feasible()) {
+      res.solve_seconds = Seconds(start);
+      return res;
+    }
+    if (options.log_progress) LOG(INFO) << "warm start failed (" << res.reason << "); cold start";
+  }
+  const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
+                               ? prepare(*options.initial_guess)
+                               : LinearInitialGuess(ocp, scenario, res.trim);
+  solve("cold_start", guess, Multipliers(), false);
+  res.solve_seconds = Seconds(start);
+  return res;
+}
+
+std::string GenerationResult::BriefReport() const {
+  std::ostringstream os;
+  os << "perchland generation: " << GenerationStatusName(status) << ", J = " << objective
+     << ", max defect " << verification.max_defect << ", max violation "
+     << verification.max_violation << ", " << solve_seconds << " s";
+  if (!reason.empty()) os << " (" << reason << ")";
+  return os.str();
+}
+
+std::string GenerationResult::FullReport() const {
+  std::ostringstream os;
+  os << BriefReport() << "\n";
+  os << "  trim: alpha " << trim.alpha * 180 / M_PI << " deg, delta_e "
+     << trim.delta_e * 180 / M_PI << " deg, delta_t " << trim.delta_t << "\n";
+  for (const StageReport& s : stages) {
+    os << "  stage " << s.name << ": " << (s.converged ? "converged" : s.message) << ", "
+       << s.iterations << " interior-point iterations (" << s.exact_iterations
+       << " exact Hessian, " << s.inertia_corrections << " inertia corrections)";
+    os << ", " << s.seconds << " s, J = " << s.objective << ", max defect " << s.max_defect
+       << ", max violation " << s.max_violation << "\n";
+  }
+  os << "  verification (re-integrated inputs): max defect " << verification.max_defect
+     << ", re-integration error " << verification.max_reintegration_error
+     << ", max violation " << verification.max_violation;
+  if (!verification.worst_constraint.empty()) os << " (" << verification.worst_constraint << ")";
+  os << ", RK4 vs 10 substeps " << verification.fine_integration_gap << "\n";
+  os << "  first-order optimality: ||grad L||_inf = " << stationarity << ", KKT error "
+     << kkt_error << "\n";
+  os << "  phases: " << phases.Describe() << "\n";
+  return os.str();
+}
+
+}  // namespace perchland

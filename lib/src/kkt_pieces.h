@@ -1,0 +1,88 @@
+// Internal to the solvers of ocp/: the index layout of the primal-dual vector of a
+// ShootingTranscription and the first/second-order pieces (defect Jacobians, constraint
+// Jacobians, Lagrangian curvature) that the KKT Newton and interior-point solvers share.
+#ifndef PERCHLAND_SRC_KKT_PIECES_H_
+#define PERCHLAND_SRC_KKT_PIECES_H_
+
+#include <chrono>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "perchland/ocp/multipliers.h"
+#include "perchland/ocp/transcription.h"
+
+namespace perchland {
+namespace internal {
+
+using Clock = std::chrono::steady_clock;
+using Triplet = Eigen::Triplet<double>;
+constexpr int kArc = kStateSize + kInputSize;  // (x_k, u_k) of one arc
+constexpr int kMaxNodeRows = 32;
+using ArcJacobian = Eigen::Matrix<double, kStateSize, kArc>;
+using ArcHessian = Eigen::Matrix<double, kArc, kArc>;
+using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize>;
+using NodeHessian = Eigen::Matrix<double, kStateSize, kStateSize>;
+
+inline double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// Index layout of z = (p, lambda, mu): p holds x_1..x_N then u_1..u_{N-1}.
+struct Layout {
+  explicit Layout(const ShootingTranscription& ocp)
+      : n(ocp.num_arcs),
+        np(kStateSize * n + kInputSize * (n - 1)),
+        nl(kStateSize * n),
+        nm(ocp.NumInequalities()),
+        nz(np + nl + nm) {}
+  int X(int k) const { return k >= 1 ? kStateSize * (k - 1) : -1; }
+  int U(int k) const { return (k >= 1 && k < n) ? kStateSize * n + kInputSize * (k - 1) : -1; }
+  int L(int k) const { return np + kStateSize * k; }
+  int M(int row) const { return np + nl + row; }
+  // Index of entry j of the arc vector (x_k, u_k), or -1 when fixed.
+  int Arc(int k, int j) const {
+    const int base = j < kStateSize ? X(k) : U(k);
+    return base < 0 ? -1 : base + (j < kStateSize ? j : j - kStateSize);
+  }
+  int n, np, nl, nm, nz;
+};
+
+// First (and optionally second) order pieces of the transcription at one point.
+struct Pieces {
+  std::vector<ArcJacobian> A;   // dF/d(x_k, u_k), arc k
+  std::vector<ArcHessian> HA;   // -sum_i lambda_k,i d2F_i
+  std::vector<NodeJacobian> G;  // dg/dx_k, node k
+  std::vector<NodeHessian> HG;  // sum_i mu_i d2g_i
+  Eigen::VectorXd c, g;
+};
+
+void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                    const Multipliers& m, bool second_order, Pieces* pc);
+
+// d g_row / d u for an input bound row: +-1 on one input.
+void InputBoundGradient(const Bound& b, int* input_index, double* sign);
+
+// Stationarity grad_p L into r[0..np).
+void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                  const Multipliers& m, const Pieces& pc, double* r);
+
+// grad_p f (f = J / 2) into r[0..np).
+void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                       double* r);
+
+// Triplets of the objective Hessian (constant: the costs are quadratic in the inputs).
+void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
+                      std::vector<Triplet>* trip);
+
+// For each inequality row: the node it belongs to (>= 1), or -(arc) for input rows.
+std::vector<int> InequalityOwners(const ShootingTranscription& ocp, const Layout& lay);
+
+// p -> trajectory (x_0, u_0 kept) and back.
+void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t);
+
+}  // namespace internal
+}  // namespace perchland
+
+#endif  // PERCHLAND_SRC_KKT_PIECES_H_

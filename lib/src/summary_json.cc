@@ -1,0 +1,94 @@
+#include "perchland/io/summary_json.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+// JSON has no infinity or NaN: such values are written as null.
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+}  // namespace
+
+std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) {
+  nlohmann::json j;
+  j["status"] = GenerationStatusName(r.status);
+  j["reason"] = r.reason;
+  j["objective"] = Num(r.objective);
+  j["max_defect"] = Num(r.verification.max_defect);
+  j["max_violation"] = Num(r.verification.max_violation);
+  j["worst_constraint"] = r.verification.worst_constraint;
+  j["max_reintegration_error"] = Num(r.verification.max_reintegration_error);
+  j["rk4_vs_10_substeps"] = Num(r.verification.fine_integration_gap);
+  j["kkt_error"] = Num(r.kkt_error);
+  j["lagrangian_gradient_inf_norm"] = Num(r.stationarity);
+  j["solve_seconds"] = r.solve_seconds;
+  int total = 0, exact = 0, inertia = 0;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageReport& st : r.stages) {
+    total += st.iterations;
+    exact += st.exact_iterations;
+    inertia += st.inertia_corrections;
+    stages.push_back({{"name", st.name},
+                      {"converged", st.converged},
+                      {"message", st.message},
+                      {"iterations", st.iterations},
+                      {"exact_hessian_iterations", st.exact_iterations},
+                      {"inertia_corrections", st.inertia_corrections},
+                      {"seconds", st.seconds},
+                      {"objective", Num(st.objective)},
+                      {"max_defect", Num(st.max_defect)},
+                      {"max_violation", Num(st.max_violation)}});
+  }
+  j["iterations"] = {{"total", total},
+                     {"gauss_newton", total - exact},
+                     {"exact_hessian", exact},
+                     {"inertia_corrections", inertia}};
+  j["stages"] = stages;
+  const LandingPhases& p = r.phases;
+  j["phases"] = {{"critical_alpha_deg", p.critical_alpha * kRadToDeg},
+                 {"stall_entry_s", p.stall_entry_time},
+                 {"deep_stall_start_s", p.deep_stall_start},
+                 {"deep_stall_end_s", p.deep_stall_end},
+                 {"deep_stall_alpha_deg", p.deep_stall_alpha * kRadToDeg},
+                 {"deep_stall_airspeed", p.deep_stall_airspeed},
+                 {"stall_exit_s", p.stall_exit_time}};
+  j["trim"] = {{"airspeed", s.airspeed0},
+               {"alpha_deg", r.trim.alpha * kRadToDeg},
+               {"delta_e_deg", r.trim.delta_e * kRadToDeg},
+               {"delta_t", r.trim.delta_t}};
+  j["scenario"] = {{"name", s.name}, {"x0", s.x0},     {"z0", s.z0},
+                   {"tf", s.tf},     {"Tp", s.Tp},     {"dt", s.dt},
+                   {"wind_us", s.wind_us}, {"wind_ws", s.wind_ws}};
+  const Trajectory& t = r.trajectory;
+  if (t.states.rows() > t.tf_index && t.tf_index > 0) {
+    const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+    const State xf = t.StateAt(t.tf_index);
+    const AirData<double> air = ComputeAirData(xf, wind);
+    j["at_tf"] = {{"x", xf[kX]},
+                  {"z", xf[kZ]},
+                  {"Va", air.Va},
+                  {"alpha_deg", air.alpha * kRadToDeg},
+                  {"theta_deg", xf[kTheta] * kRadToDeg}};
+  }
+  return j.dump(2) + "\n";
+}
+
+void WriteTextFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError(path + ": cannot write");
+    out << text;
+    if (!out) throw InputError(path + ": write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path + ": cannot rename");
+}
+
+}  // namespace perchland

@@ -1,0 +1,111 @@
+#include "perchland/io/trajectory_csv.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+namespace {
+const char* const kColumns[] = {"t", "x", "z", "u", "w", "theta", "omega_y",
+                                "delta_e", "delta_t", "Va", "alpha"};
+constexpr int kNumColumns = 11;
+}  // namespace
+
+void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind& wind) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError(path + ": cannot write");
+    for (int c = 0; c < kNumColumns; ++c) out << (c ? "," : "") << kColumns[c];
+    out << "\n";
+    char buf[64];
+    auto put = [&](double v) {
+      std::snprintf(buf, sizeof(buf), ",%.17g", v);
+      out << buf;
+    };
+    const int n = t.NumArcs();
+    for (int k = 0; k <= n; ++k) {
+      std::snprintf(buf, sizeof(buf), "%.17g", t.Time(k));
+      out << buf;
+      for (int i = 0; i < kStateSize; ++i) put(t.states(k, i));
+      const int ku = std::min(k, n - 1);
+      put(t.inputs(ku, kDeltaE));
+      put(t.inputs(ku, kDeltaT));
+      const AirData<double> a = ComputeAirData<double>(t.StateAt(k), wind);
+      put(a.Va);
+      put(a.alpha);
+      out << "\n";
+    }
+    if (!out) throw InputError(path + ": write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path + ": cannot rename");
+}
+
+Trajectory ReadTrajectoryCsv(const std::string& path, double tf) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path + ": empty file");
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) header.push_back(cell);
+  }
+  for (int c = 0; c < kNumColumns; ++c) {
+    if (static_cast<int>(header.size()) <= c || header[c] != kColumns[c])
+      throw InputError(path + ": header must start with t,x,z,u,w,theta,omega_y,delta_e,"
+                       "delta_t,Va,alpha (column " + std::to_string(c + 1) + " is '" +
+                       (static_cast<int>(header.size()) > c ? header[c] : "") + "')");
+  }
+  std::vector<std::array<double, kNumColumns>> rows;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::string cell;
+    std::array<double, kNumColumns> r{};
+    for (int c = 0; c < kNumColumns; ++c) {
+      if (!std::getline(ss, cell, ','))
+        throw InputError(path + ":" + std::to_string(lineno) + ": missing column " + kColumns[c]);
+      char* end = nullptr;
+      r[c] = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || (*end != '\0' && *end != '\r'))
+        throw InputError(path + ":" + std::to_string(lineno) + ": column " + kColumns[c] +
+                         ": not a number: '" + cell + "'");
+      if (!std::isfinite(r[c]))
+        throw InputError(path + ":" + std::to_string(lineno) + ": column " + kColumns[c] +
+                         ": non-finite value");
+    }
+    rows.push_back(r);
+  }
+  if (rows.size() < 3) throw InputError(path + ": needs at least 3 rows");
+  Trajectory t;
+  t.dt = rows[1][0] - rows[0][0];
+  if (!(t.dt > 0)) throw InputError(path + ": time must increase");
+  for (size_t k = 1; k < rows.size(); ++k) {
+    if (std::abs(rows[k][0] - rows[k - 1][0] - t.dt) > 1e-9 * std::max(1.0, rows[k][0]))
+      throw InputError(path + ":" + std::to_string(k + 2) + ": non-uniform time step");
+  }
+  const int n = static_cast<int>(rows.size()) - 1;
+  t.states.resize(n + 1, kStateSize);
+  t.inputs.resize(n, kInputSize);
+  for (int k = 0; k <= n; ++k) {
+    for (int i = 0; i < kStateSize; ++i) t.states(k, i) = rows[k][1 + i];
+    if (k < n) {
+      t.inputs(k, kDeltaE) = rows[k][7];
+      t.inputs(k, kDeltaT) = rows[k][8];
+    }
+  }
+  t.tf_index = tf > 0 ? static_cast<int>(std::lround((tf - rows[0][0]) / t.dt)) : n;
+  return t;
+}
+
+}  // namespace perchland

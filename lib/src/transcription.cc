@@ -1,0 +1,152 @@
+#include "perchland/ocp/transcription.h"
+
+#include <sstream>
+
+namespace perchland {
+
+void ShootingTranscription::BuildOffsets() const {
+  if (static_cast<int>(node_offsets_.size()) == num_arcs + 2) return;
+  node_offsets_.assign(num_arcs + 2, 0);
+  int row = 0;
+  for (int k = 1; k <= num_arcs; ++k) {
+    node_offsets_[k] = row;
+    row += node_constraints[k] ? node_constraints[k]->Size() : 0;
+  }
+  node_offsets_[num_arcs + 1] = row;  // first input row
+}
+
+int ShootingTranscription::NodeRowOffset(int k) const {
+  BuildOffsets();
+  return node_offsets_[k];
+}
+
+int ShootingTranscription::InputRowOffset(int k) const {
+  BuildOffsets();
+  const int per_arc = input_constraints ? input_constraints->Size() : 0;
+  return node_offsets_[num_arcs + 1] + (k - 1) * per_arc;
+}
+
+int ShootingTranscription::NumInequalities() const { return InputRowOffset(num_arcs); }
+
+std::string ShootingTranscription::DescribeInequality(int row) const {
+  BuildOffsets();
+  std::ostringstream os;
+  if (row < node_offsets_[num_arcs + 1]) {
+    int k = 1;
+    while (k < num_arcs && node_offsets_[k + 1] <= row) ++k;
+    os << "node " << k << " (t = " << k * dt << " s): "
+       << node_constraints[k]->bounds()[row - node_offsets_[k]].Describe();
+  } else {
+    const int per_arc = input_constraints->Size();
+    const int local = row - node_offsets_[num_arcs + 1];
+    const int k = 1 + local / per_arc;
+    os << "arc " << k << " (t = " << k * dt << " s): "
+       << input_constraints->bounds()[local % per_arc].Describe();
+  }
+  return os.str();
+}
+
+double ShootingTranscription::Objective(const Trajectory& t) const {
+  double j = 0.0;
+  for (int k = 1; k < num_arcs; ++k) {
+    const double th = thrust_scale * t.inputs(k, kDeltaT);
+    const double de = rate_scale * (t.inputs(k, 0) - t.inputs(k - 1, 0));
+    const double dd = rate_scale * (t.inputs(k, 1) - t.inputs(k - 1, 1));
+    j += th * th + de * de + dd * dd;
+  }
+  return j;
+}
+
+Eigen::VectorXd ShootingTranscription::Defects(const Trajectory& t) const {
+  Eigen::VectorXd c(kStateSize * num_arcs);
+  for (int k = 0; k < num_arcs; ++k) {
+    (*defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
+              c.data() + kStateSize * k);
+  }
+  return c;
+}
+
+Eigen::VectorXd ShootingTranscription::Inequalities(const Trajectory& t) const {
+  Eigen::VectorXd g(NumInequalities());
+  for (int k = 1; k <= num_arcs; ++k) {
+    if (node_constraints[k])
+      (*node_constraints[k])(t.states.row(k).data(), g.data() + NodeRowOffset(k));
+  }
+  for (int k = 1; k < num_arcs; ++k) {
+    (*input_constraints)(t.inputs.row(k).data(), g.data() + InputRowOffset(k));
+  }
+  return g;
+}
+
+Trajectory ShootingTranscription::EmptyTrajectory() const {
+  Trajectory t;
+  t.dt = dt;
+  t.tf_index = tf_index;
+  t.states = StateMatrix::Zero(num_arcs + 1, kStateSize);
+  t.inputs = InputMatrix::Zero(num_arcs, kInputSize);
+  t.states.row(0) = x0.transpose();
+  t.inputs.row(0) = u0.transpose();
+  return t;
+}
+
+Trajectory ShootingTranscription::Simulate(const InputMatrix& inputs) const {
+  Trajectory t = EmptyTrajectory();
+  t.inputs = inputs;
+  t.inputs.row(0) = u0.transpose();
+  for (int k = 0; k < num_arcs; ++k) {
+    t.states.row(k + 1) =
+        defect->Propagate(t.states.row(k).data(), t.inputs.row(k).data()).transpose();
+  }
+  return t;
+}
+
+const char* QuantityName(Quantity q) {
+  switch (q) {
+    case Quantity::kX: return "x";
+    case Quantity::kZ: return "z";
+    case Quantity::kU: return "u";
+    case Quantity::kW: return "w";
+    case Quantity::kAirspeed: return "Va";
+    case Quantity::kAlpha: return "alpha";
+    case Quantity::kTheta: return "theta";
+    case Quantity::kOmegaY: return "omega_y";
+    case Quantity::kDeltaE: return "delta_e";
+    case Quantity::kDeltaT: return "delta_t";
+  }
+  return "?";
+}
+
+std::string Bound::Describe() const {
+  std::ostringstream os;
+  os << QuantityName(quantity) << (upper ? " <= " : " >= ") << value;
+  return os.str();
+}
+
+namespace {
+void AddSides(Quantity q, const Interval& iv, std::vector<Bound>* out) {
+  if (iv.lo > -kInf) out->push_back({q, false, iv.lo});
+  if (iv.hi < kInf) out->push_back({q, true, iv.hi});
+}
+}  // namespace
+
+std::vector<Bound> BoundsOf(const StateConstraintSet& s) {
+  std::vector<Bound> b;
+  AddSides(Quantity::kX, s.x, &b);
+  AddSides(Quantity::kZ, s.z, &b);
+  AddSides(Quantity::kU, s.u, &b);
+  AddSides(Quantity::kW, s.w, &b);
+  AddSides(Quantity::kAirspeed, s.airspeed, &b);
+  AddSides(Quantity::kAlpha, s.alpha, &b);
+  AddSides(Quantity::kTheta, s.theta, &b);
+  AddSides(Quantity::kOmegaY, s.omega_y, &b);
+  return b;
+}
+
+std::vector<Bound> InputBoundsOf(const Interval& delta_e, const Interval& delta_t) {
+  std::vector<Bound> b;
+  AddSides(Quantity::kDeltaE, delta_e, &b);
+  AddSides(Quantity::kDeltaT, delta_t, &b);
+  return b;
+}
+
+}  // namespace perchland
