@@ -14,6 +14,8 @@ endfunction()
 perchland_test(model_test model_test.cc)
 perchland_test(trim_test trim_test.cc)
 perchland_test(yaml_loader_test yaml_loader_test.cc)
+perchland_test(generation_test generation_test.cc)
+perchland_test(ocp_test ocp_test.cc)
 
 # A consumer project built against the installed package (find_package(perchland)).
 add_test(NAME install_consumer

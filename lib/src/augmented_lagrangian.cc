@@ -209,4 +209,78 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
   return summary;
 }
 
+FeasibilitySummary RestoreFeasibility(const ShootingTranscription& ocp,
+                                      const FeasibilityOptions& options, Trajectory* t) {
+  const auto start = std::chrono::steady_clock::now();
+  const int n = ocp.num_arcs;
+  const Eigen::VectorXd zero_lambda = Eigen::VectorXd::Zero(kStateSize * n);
+  const Eigen::VectorXd zero_mu = Eigen::VectorXd::Zero(ocp.NumInequalities());
+  const double unit = 1.0;
+  ceres::Problem problem;
+  double* x = t->states.data();
+  double* u = t->inputs.data();
+  auto xb = [&](int k) { return x + kStateSize * k; };
+  auto ub = [&](int k) { return u + kInputSize * k; };
+  for (int k = 0; k <= n; ++k) problem.AddParameterBlock(xb(k), kStateSize);
+  for (int k = 0; k < n; ++k) problem.AddParameterBlock(ub(k), kInputSize);
+  problem.SetParameterBlockConstant(xb(0));
+  problem.SetParameterBlockConstant(ub(0));
+  const double w = std::sqrt(options.cost_weight);
+  for (int k = 1; k < n && w > 0; ++k) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ThrustCost, 1, kInputSize>(
+                                 new ThrustCost(w * ocp.thrust_scale)),
+                             nullptr, ub(k));
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<InputRateCost, 2, kInputSize, kInputSize>(
+            new InputRateCost(w * ocp.rate_scale)),
+        nullptr, ub(k - 1), ub(k));
+  }
+  for (int k = 0; k < n; ++k) {
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PenalizedDefect, kStateSize, kStateSize, kInputSize,
+                                        kStateSize>(
+            new PenalizedDefect(ocp.defect, zero_lambda.data() + kStateSize * k, &unit)),
+        nullptr, xb(k), ub(k), xb(k + 1));
+  }
+  for (int k = 1; k <= n; ++k) {
+    const auto& f = ocp.node_constraints[k];
+    if (!f || f->Size() == 0) continue;
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>, ceres::DYNAMIC,
+                                        kStateSize>(
+            new PenalizedInequality<StateConstraints>(f, zero_mu.data() + ocp.NodeRowOffset(k),
+                                                      &unit),
+            f->Size()),
+        nullptr, xb(k));
+  }
+  if (ocp.input_constraints && ocp.input_constraints->Size() > 0) {
+    for (int k = 1; k < n; ++k) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>, ceres::DYNAMIC,
+                                          kInputSize>(
+              new PenalizedInequality<InputConstraints>(
+                  ocp.input_constraints, zero_mu.data() + ocp.InputRowOffset(k), &unit),
+              ocp.input_constraints->Size()),
+          nullptr, ub(k));
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = options.linear_solver;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = options.tolerance;
+  so.gradient_tolerance = options.tolerance * 1e-4;
+  so.parameter_tolerance = options.tolerance;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary cs;
+  ceres::Solve(so, &problem, &cs);
+  FeasibilitySummary r;
+  r.iterations = static_cast<int>(cs.iterations.size()) - 1;
+  r.max_defect = MaxAbs(ocp.Defects(*t));
+  r.max_violation = MaxPositive(ocp.Inequalities(*t));
+  r.message = cs.message;
+  r.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
 }  // namespace perchland

@@ -41,6 +41,36 @@ Trajectory Resample(const ShootingTranscription& ocp, const Trajectory& in) {
 
 }  // namespace
 
+Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription& target) {
+  Trajectory t = target.EmptyTrajectory();
+  const double tf_src = src.tf_index * src.dt, tf_dst = target.tf_index * target.dt;
+  const double scale = tf_src / tf_dst;
+  const double horizon_src = src.NumArcs() * src.dt;
+  auto source_time = [&](double time) {
+    const double s = time <= tf_dst ? time * scale : tf_src + (time - tf_dst);
+    return std::min(s, horizon_src);
+  };
+  auto lerp_state = [&](double time) {
+    const double s = source_time(time) / src.dt;
+    const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
+    const double f = s - i;
+    State x = ((1 - f) * src.states.row(i) + f * src.states.row(i + 1)).transpose();
+    if (time <= tf_dst) {
+      x[kU] *= scale;
+      x[kW] *= scale;
+      x[kOmegaY] *= scale;
+    }
+    return x;
+  };
+  for (int k = 1; k <= target.num_arcs; ++k) t.states.row(k) = lerp_state(k * target.dt).transpose();
+  for (int k = 1; k < target.num_arcs; ++k) {
+    const double s = source_time(k * target.dt) / src.dt;
+    const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
+    t.inputs.row(k) = src.inputs.row(i);
+  }
+  return t;
+}
+
 const char* GenerationStatusName(GenerationStatus s) {
   switch (s) {
     case GenerationStatus::kConverged: return "converged";
@@ -118,6 +148,27 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     return res;
   }
   const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
+  {
+    // A net too far for the time allowed fails the ground-speed bounds whatever the inputs:
+    // say so at once instead of iterating.
+    const Interval& u = scenario.generation.before_tf.u;
+    const Interval& w = scenario.generation.before_tf.w;
+    const double umax = std::max(std::abs(u.lo), std::abs(u.hi));
+    const double wmax = std::max(std::abs(w.lo), std::abs(w.hi));
+    const double vmax = std::sqrt(umax * umax + wmax * wmax);
+    const double distance = std::hypot(scenario.net_x - scenario.x0,
+                                       0.5 * (scenario.net_z.lo + scenario.net_z.hi) - scenario.z0);
+    if (std::isfinite(vmax) && distance > vmax * scenario.tf) {
+      res.status = GenerationStatus::kInfeasible;
+      std::ostringstream os;
+      os << "net unreachable: " << distance << " m to the net in t_f = " << scenario.tf
+         << " s needs " << distance / scenario.tf << " m/s, above the ground-speed bound "
+         << vmax << " m/s of |u|, |w| <= " << umax << ", " << wmax;
+      res.reason = os.str();
+      res.solve_seconds = Seconds(start);
+      return res;
+    }
+  }
 
   auto solve = [&](const std::string& name, Trajectory t, Multipliers m, bool warm) {
     InteriorPointOptions so = options.solver;

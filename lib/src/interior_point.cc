@@ -120,10 +120,12 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
   Eigen::VectorXd s = (-pc.g).cwiseMax(o.slack_push);
   double tau = o.initial_tau;
   if (warm) {
-    // A neighbouring solution: start near its barrier level.
-    s = (-pc.g).cwiseMax(1e-8);
-    m->mu = m->mu.cwiseMax(1e-8);
-    tau = std::max(1e-9, std::min(o.initial_tau, (s.cwiseProduct(m->mu)).mean()));
+    // A neighbouring solution: restart the barrier at warm_start_tau with the slacks and
+    // multipliers pushed off zero so that complementarity s mu is about tau (a too small
+    // tau pins the iterates to the old active set and the steps to the boundary).
+    tau = o.warm_start_tau;
+    s = (-pc.g).cwiseMax(std::sqrt(tau) * 1e-2);
+    for (int i = 0; i < nm; ++i) m->mu[i] = std::max(m->mu[i], tau / s[i]);
   } else {
     m->lambda = Eigen::VectorXd::Zero(nl);
     m->mu = o.mu_based_multipliers ? (tau * s.cwiseInverse()).eval()
@@ -132,6 +134,8 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
   double nu = 1.0;        // l1 penalty of the merit
   double prev_error = kInf;  // primal infeasibility at the last iterate
   double logged_tau = -1.0;
+  std::vector<std::pair<double, double>> filter;  // (theta, phi) pairs
+  double filter_tau = -1.0, theta_max = kInf, theta_min = 0.0;
   double dw_last = 0.0;   // last successful regularisation
 
   Eigen::VectorXd rd(np), rhs(nk), sol(nk), ds(nm), dmu(nm), Gdp(nm);
@@ -324,36 +328,86 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
       if (dmu[i] < 0) alpha_d = std::min(alpha_d, -ftb * m->mu[i] / dmu[i]);
     }
 
-    // l1 merit line search.
     Eigen::VectorXd grad_f(np);
     ObjectiveGradient(ocp, lay, *t, grad_f.data());
     const Merit m0 = EvaluateMerit(ocp, *t, s, tau);
     const double dbarrier = grad_f.dot(dp) - tau * ds.cwiseQuotient(s).sum();
-    const double nu_needed = m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
-    if (nu < nu_needed) nu = std::max(nu_needed, 1.5 * nu);
-    const double slope = dbarrier - nu * m0.violation;
-    const double phi0 = m0.barrier + nu * m0.violation;
     double alpha = alpha_p;
     bool accepted = false;
     Trajectory trial;
     Eigen::VectorXd s_trial;
-    for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
+    auto try_step = [&](double a, Merit* mt) {
       trial = *t;
-      AddStep(lay, dp, alpha, &trial);
-      s_trial = s + alpha * ds;
-      const Merit mt = EvaluateMerit(ocp, trial, s_trial, tau);
-      const double phi = mt.barrier + nu * mt.violation;
-      if (std::isfinite(phi) && phi <= phi0 + o.armijo * alpha * std::min(slope, 0.0)) {
-        accepted = true;
-        break;
+      AddStep(lay, dp, a, &trial);
+      s_trial = s + a * ds;
+      *mt = EvaluateMerit(ocp, trial, s_trial, tau);
+      return std::isfinite(mt->barrier) && std::isfinite(mt->violation);
+    };
+    if (o.filter_line_search) {
+      // Filter line search (Waechter & Biegler 2006, section 2.3): a trial point is taken
+      // when it improves the infeasibility theta or the barrier objective phi enough and is
+      // not dominated by the filter; near feasibility with a descent direction the Armijo
+      // condition on phi decides instead (f-type step).
+      if (tau != filter_tau) {
+        filter.clear();
+        filter_tau = tau;
+        theta_max = 1e4 * std::max(1.0, m0.violation);
+        theta_min = 1e-4 * std::max(1.0, m0.violation);
+      }
+      constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-8, kDelta = 1.0;
+      constexpr double kSTheta = 1.1, kSPhi = 2.3;
+      bool f_type = false;
+      for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
+        Merit mt;
+        if (!try_step(alpha, &mt)) continue;
+        if (mt.violation > theta_max) continue;
+        bool dominated = false;
+        for (const auto& e : filter)
+          if (mt.violation >= e.first && mt.barrier >= e.second) dominated = true;
+        if (dominated) continue;
+        const double m_alpha = alpha * dbarrier;
+        const bool switching = m_alpha < 0 &&
+                               alpha * std::pow(-m_alpha, kSPhi) >
+                                   kDelta * std::pow(m0.violation, kSTheta);
+        if (switching && m0.violation <= theta_min) {
+          if (mt.barrier <= m0.barrier + o.armijo * m_alpha) {
+            accepted = f_type = true;
+            break;
+          }
+          continue;
+        }
+        if (mt.violation <= (1 - kGammaTheta) * m0.violation ||
+            mt.barrier <= m0.barrier - kGammaPhi * m0.violation) {
+          accepted = true;
+          break;
+        }
+      }
+      if (accepted && !f_type)
+        filter.emplace_back((1 - kGammaTheta) * m0.violation,
+                            m0.barrier - kGammaPhi * m0.violation);
+    } else {
+      // l1 merit phi + nu theta with nu large enough for a descent direction.
+      const double nu_needed =
+          m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
+      if (nu < nu_needed) nu = std::max(nu_needed, 1.5 * nu);
+      const double slope = dbarrier - nu * m0.violation;
+      const double phi0 = m0.barrier + nu * m0.violation;
+      for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
+        Merit mt;
+        if (!try_step(alpha, &mt)) continue;
+        if (mt.barrier + nu * mt.violation <= phi0 + o.armijo * alpha * std::min(slope, 0.0)) {
+          accepted = true;
+          break;
+        }
       }
     }
     if (!accepted) {
-      // Take a tiny step anyway: the next barrier level or regularisation may recover.
-      alpha = alpha_p * std::pow(0.5, o.max_backtracks);
-      trial = *t;
-      AddStep(lay, dp, alpha, &trial);
-      s_trial = s + alpha * ds;
+      // No acceptable point along the step: take a short one anyway (a restoration phase
+      // would go here); the next barrier level or regularisation may recover.
+      alpha = alpha_p * std::pow(0.5, 10);
+      Merit mt;
+      try_step(alpha, &mt);
+      ++sum.rejected_steps;
     }
     *t = trial;
     s = s_trial;

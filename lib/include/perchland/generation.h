@@ -38,6 +38,10 @@ struct GenerationOptions {
   std::optional<Multipliers> warm_start_multipliers;
 
   InteriorPointOptions solver;
+  // When the cold start fails for a headwind, solve a chain of winds from calm in steps of
+  // this size [m/s], each started from the previous solution stretched in time (SPEC
+  // section 9: headwinds are hard from the linear guess). 0 disables it.
+  double wind_continuation_step = 1.0;
   double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
   bool log_progress = true;             // glog lines per barrier level
 };
@@ -94,6 +98,13 @@ ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
 // The linear initial guess of SPEC section 3 on the transcription's grid.
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,
                               const TrimResult& trim);
+
+// A guess for a scenario with another t_f from a solved landing (SPEC section 9's
+// continuation): the target's node at time t' takes the source's node at t = t' tf_src /
+// tf_target (past t_f the prediction part is mapped one to one), positions and attitude as
+// they were, body velocities and pitch rate scaled by tf_src / tf_target, inputs as they
+// were. States and inputs are interpolated linearly.
+Trajectory TimeStretchedGuess(const Trajectory& source, const ShootingTranscription& target);
 
 // Never throws for a normal outcome: infeasible or unconverged is a status with a reason.
 GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,

@@ -58,6 +58,31 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
                                                     Trajectory* trajectory,
                                                     Multipliers* multipliers);
 
+struct FeasibilityOptions {
+  int max_iterations = 500;  // Levenberg-Marquardt iterations
+  // The cost residuals enter scaled by this: a small pull towards cheap inputs among the
+  // many feasible points (0: pure feasibility).
+  double cost_weight = 1e-4;
+  double tolerance = 1e-12;  // Ceres function tolerance
+  ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+};
+
+struct FeasibilitySummary {
+  int iterations = 0;
+  double max_defect = 0.0;
+  double max_violation = 0.0;
+  double seconds = 0.0;
+  std::string message;  // Ceres' termination message
+};
+
+// Feasibility restoration as nonlinear least squares on Ceres: minimise
+//   sum |c|^2 + sum max(0, g)^2 (+ cost_weight * cost)
+// over states and inputs with Levenberg-Marquardt (the same penalty functors with zero
+// multipliers and unit penalty). Measured: from points near the cheating basin it restores
+// feasibility to ~1e-13 in ~1 s (issue 3 facts).
+FeasibilitySummary RestoreFeasibility(const ShootingTranscription& ocp,
+                                      const FeasibilityOptions& options, Trajectory* trajectory);
+
 }  // namespace perchland
 
 #endif  // PERCHLAND_OCP_AUGMENTED_LAGRANGIAN_H_

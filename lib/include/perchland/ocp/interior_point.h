@@ -16,8 +16,9 @@
 // matrix is quasi-definite when W + G^T S^-1 M G + dw I > 0, so the LDL^T exists for any
 // ordering and its pivot signs give the inertia: dw grows until there are exactly np
 // positive pivots (inertia correction), which makes every step a descent direction.
-// Steps keep s, mu > 0 (fraction to the boundary) and backtrack on the l1 merit
-//   phi = f - tau sum ln s + nu (|c|_1 + |g + s|_1).
+// Steps keep s, mu > 0 (fraction to the boundary); a filter line search on the
+// infeasibility theta = |c|_1 + |g + s|_1 and the barrier objective phi = f - tau sum ln s
+// accepts them (IPOPT's; an l1-merit backtracking is the alternative).
 // tau decreases monotonically (Fiacco-McCormick) once the barrier problem is solved to
 // kappa_eps * tau.
 //
@@ -38,10 +39,11 @@
 namespace perchland {
 
 struct InteriorPointOptions {
-  int max_iterations = 500;
+  int max_iterations = 1500;
   double tolerance = 1e-9;           // KKT error (scaled as in IPOPT) at tau = 0
   double constraint_tolerance = 1e-10;  // max |c|, |g + s| at the end
   double initial_tau = 0.1;
+  double warm_start_tau = 1e-2;      // barrier parameter of a warm start
   double kappa_eps = 10.0;           // barrier problem solved when error <= kappa_eps * tau
   double kappa_tau = 0.2;            // tau <- min(kappa_tau tau, tau^theta_tau)
   double theta_tau = 1.5;
@@ -50,6 +52,8 @@ struct InteriorPointOptions {
   double initial_bound_multiplier = 1.0;
   bool mu_based_multipliers = false;  // mu_0 = tau_0 / s_0 instead of initial_bound_multiplier
   bool slack_reset = true;            // s <- max(s, -g) after each step
+  // IPOPT's filter line search (true) or backtracking on the l1 merit below (false).
+  bool filter_line_search = false;
   double constraint_regularization = 1e-9;  // dc
   double armijo = 1e-4;
   int max_backtracks = 40;
@@ -69,6 +73,7 @@ struct InteriorPointSummary {
   int iterations = 0;
   int inertia_corrections = 0;  // factorisations repeated with a larger dw
   int exact_iterations = 0;     // iterations with the exact Hessian (the rest Gauss-Newton)
+  int rejected_steps = 0;       // line searches that found no acceptable point
   double tau = 0.0;
   double kkt_error = 0.0;
   double objective = 0.0;  // J

@@ -1,0 +1,233 @@
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "perchland/generation.h"
+#include "perchland/io/trajectory_csv.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+// The best verified local optimum of the nominal problem (issue 3 facts), for comparison.
+constexpr double kReferenceObjective = 992.07;
+
+AircraftParams Aerosonde() { return LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml"); }
+Scenario Nominal() { return LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml"); }
+
+const GenerationResult& NominalResult() {
+  static const GenerationResult* r = [] {
+    GenerationOptions o;
+    o.log_progress = false;
+    return new GenerationResult(GenerateLanding(Aerosonde(), Nominal(), o));
+  }();
+  return *r;
+}
+
+// The test's own check, sharing nothing with the solver or verification.cc: integrate the
+// returned inputs from the trimmed start with RK4 and test every SPEC section 4 bound on
+// every node. Returns the largest violation; *max_gap gets the largest distance between the
+// returned and the re-integrated states.
+double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap) {
+  const AircraftParams p = Aerosonde();
+  const Wind wind{s.wind_us, s.wind_ws, 0, 0};
+  const TrimResult trim = ComputeTrim(p, s.airspeed0, wind);
+  State x = trim.state;
+  x[kX] = s.x0;
+  x[kZ] = s.z0;
+  *max_gap = (t.StateAt(0) - x).cwiseAbs().maxCoeff();
+  double worst = 0.0;
+  auto check = [&](double v, const Interval& iv) {
+    worst = std::max({worst, iv.lo - v, v - iv.hi});
+  };
+  const int n = t.NumArcs();
+  EXPECT_EQ(n, s.TotalArcs());
+  for (int k = 0; k < n; ++k) {
+    const Input u = t.InputAt(k);
+    check(u[kDeltaE], s.delta_e);
+    check(u[kDeltaT], s.delta_t);
+    x = Rk4Step(p, x, u, wind, s.dt);
+    *max_gap = std::max(*max_gap, (x - t.StateAt(k + 1)).cwiseAbs().maxCoeff());
+    const int node = k + 1;
+    const StateConstraintSet& set = node < s.ArcsToTf()    ? s.generation.before_tf
+                                    : node == s.ArcsToTf() ? s.generation.at_tf
+                                                           : s.generation.after_tf;
+    const AirData<double> air = ComputeAirData(x, wind);
+    check(x[kX], set.x);
+    check(x[kZ], set.z);
+    check(x[kU], set.u);
+    check(x[kW], set.w);
+    check(x[kTheta], set.theta);
+    check(x[kOmegaY], set.omega_y);
+    check(air.Va, set.airspeed);
+    check(air.alpha, set.alpha);
+  }
+  return worst;
+}
+
+TEST(GenerateLanding, NominalIsFeasibleByIndependentReintegration) {
+  const GenerationResult& r = NominalResult();
+  ASSERT_EQ(r.status, GenerationStatus::kConverged) << r.FullReport();
+  double gap = 0.0;
+  const double violation = ReintegratedViolation(Nominal(), r.trajectory, &gap);
+  EXPECT_LE(violation, 1e-6);
+  EXPECT_LE(gap, 1e-6);  // the returned states are the inputs' own trajectory
+  EXPECT_LE(r.verification.max_defect, 1e-6);
+  // At t_f the aircraft is at the net, slow, in the perch band.
+  const State xf = r.trajectory.StateAt(r.trajectory.tf_index);
+  EXPECT_GE(xf[kX], -1e-6);
+  EXPECT_LE(xf[kX], 1e-4 + 1e-6);
+  EXPECT_LE(ComputeAirData(xf, Wind()).Va, 7.0 + 1e-6);
+}
+
+TEST(GenerateLanding, NominalObjectiveWithinTenPercentOfBestKnown) {
+  const GenerationResult& r = NominalResult();
+  EXPECT_NEAR(r.objective, kReferenceObjective, 0.1 * kReferenceObjective);
+  // The reported objective is the SPEC sum, recomputed here from the inputs.
+  const Scenario s = Nominal();
+  double j = 0.0;
+  for (int k = 1; k < r.trajectory.NumArcs(); ++k) {
+    const Input u = r.trajectory.InputAt(k), up = r.trajectory.InputAt(k - 1);
+    j += s.dt * (1000 * u[kDeltaT] * u[kDeltaT] + 4000 * (u - up).squaredNorm());
+  }
+  EXPECT_NEAR(r.objective, j, 1e-9 * j);
+}
+
+TEST(GenerateLanding, NominalIsAKktPoint) {
+  const GenerationResult& r = NominalResult();
+  // ||grad_p L||_inf against gradient entries of order 1e2-1e3 (dt * 4000 * input rates).
+  EXPECT_LE(r.stationarity, 1e-6);
+  EXPECT_LE(r.kkt_error, 1e-8);
+  for (int i = 0; i < r.multipliers.mu.size(); ++i) ASSERT_GE(r.multipliers.mu[i], 0.0);
+}
+
+TEST(GenerateLanding, NominalPhasesMatchThePaper) {
+  const LandingPhases& p = NominalResult().phases;
+  EXPECT_NEAR(p.critical_alpha / kDeg, 24.07, 0.01);
+  EXPECT_NEAR(p.stall_entry_time, 0.8, 0.2);       // paper: 0.8 s
+  EXPECT_NEAR(p.deep_stall_alpha / kDeg, 49.11, 0.5);  // paper: 49.11 deg
+  EXPECT_NEAR(p.deep_stall_end, 18.8, 1.0);        // paper: 18.8 s
+  EXPECT_NEAR(p.stall_exit_time, 21.7, 1.0);       // paper: 21.7 s
+}
+
+struct Start {
+  double x0, z0;
+};
+class OtherStarts : public ::testing::TestWithParam<Start> {};
+
+TEST_P(OtherStarts, FeasibleByIndependentReintegration) {
+  Scenario s = Nominal();
+  s.x0 = GetParam().x0;
+  s.z0 = GetParam().z0;
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
+  ASSERT_EQ(r.status, GenerationStatus::kConverged) << r.FullReport();
+  double gap = 0.0;
+  EXPECT_LE(ReintegratedViolation(s, r.trajectory, &gap), 1e-6);
+  EXPECT_LE(gap, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperGrid, OtherStarts,
+                         ::testing::Values(Start{-290, -190}, Start{-270, -210},
+                                           Start{-270, -190}));
+
+TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {
+  const GenerationResult& nominal = NominalResult();
+  Scenario s = Nominal();
+  s.x0 += 5.0;
+  GenerationOptions cold;
+  cold.log_progress = false;
+  const GenerationResult c = GenerateLanding(Aerosonde(), s, cold);
+  GenerationOptions warm = cold;
+  warm.initial_guess = nominal.trajectory;
+  warm.warm_start_multipliers = nominal.multipliers;
+  const GenerationResult w = GenerateLanding(Aerosonde(), s, warm);
+  ASSERT_EQ(w.status, GenerationStatus::kConverged) << w.FullReport();
+  ASSERT_EQ(w.stages.size(), 1u) << "the warm start fell back to a cold start";
+  EXPECT_EQ(w.stages[0].name, "warm_start");
+  EXPECT_LT(w.stages[0].iterations, c.stages.back().iterations);
+}
+
+TEST(GenerateLanding, AcceptsAUserGuessOnAnotherGrid) {
+  // Another planner's trajectory on a 0.5 s grid: resampled, then solved.
+  const Trajectory& fine = NominalResult().trajectory;
+  Trajectory coarse;
+  coarse.dt = 0.5;
+  coarse.tf_index = 48;
+  coarse.states.resize(50, kStateSize);
+  coarse.inputs.resize(49, kInputSize);
+  for (int k = 0; k <= 49; ++k) coarse.states.row(k) = fine.states.row(5 * k);
+  for (int k = 0; k < 49; ++k) coarse.inputs.row(k) = fine.inputs.row(5 * k);
+  GenerationOptions o;
+  o.log_progress = false;
+  o.initial_guess = coarse;
+  const GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
+  EXPECT_EQ(r.status, GenerationStatus::kConverged) << r.FullReport();
+}
+
+TEST(GenerateLanding, UnreachableNetIsAStatusNotAnException) {
+  Scenario s = Nominal();
+  s.tf = 4.0;  // 280 m in 4 s
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
+  EXPECT_EQ(r.status, GenerationStatus::kInfeasible);
+  EXPECT_NE(r.reason.find("unreachable"), std::string::npos) << r.reason;
+  EXPECT_FALSE(r.Feasible());
+}
+
+TEST(GenerateLanding, InvalidScenarioIsReported) {
+  Scenario s = Nominal();
+  s.x0 = std::nan("");
+  const GenerationResult r = GenerateLanding(Aerosonde(), s);
+  EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
+  EXPECT_NE(r.reason.find("start.x"), std::string::npos) << r.reason;
+}
+
+TEST(GenerateLanding, NoTrimIsInvalidInput) {
+  Scenario s = Nominal();
+  s.airspeed0 = 80.0;  // beyond full throttle
+  const GenerationResult r = GenerateLanding(Aerosonde(), s);
+  EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
+  EXPECT_NE(r.reason.find("trim"), std::string::npos) << r.reason;
+}
+
+TEST(TrajectoryCsv, RoundTripsAtFullPrecision) {
+  const Trajectory& t = NominalResult().trajectory;
+  const std::string path = ::testing::TempDir() + "/reference.csv";
+  WriteTrajectoryCsv(path, t, Wind());
+  const Trajectory back = ReadTrajectoryCsv(path, 24.0);
+  EXPECT_EQ(back.tf_index, 240);
+  EXPECT_DOUBLE_EQ(back.dt, t.dt);
+  EXPECT_EQ((back.states - t.states).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((back.inputs - t.inputs).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(TrajectoryCsv, RejectsMissingColumnsAndNaN) {
+  const std::string path = ::testing::TempDir() + "/bad.csv";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("t,x,z\n0,1,2\n", f);
+    std::fclose(f);
+  }
+  EXPECT_THROW(ReadTrajectoryCsv(path), InputError);
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha\n", f);
+    std::fputs("0,0,0,0,0,0,0,0,0,0,0\n0.1,nan,0,0,0,0,0,0,0,0,0\n0.2,0,0,0,0,0,0,0,0,0,0\n", f);
+    std::fclose(f);
+  }
+  try {
+    ReadTrajectoryCsv(path);
+    ADD_FAILURE() << "NaN accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: column x"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace perchland

@@ -1,0 +1,179 @@
+// The transcription and its solvers on a small OCP: 20 arcs from trim, inputs bounded,
+// pitch and AoA boxed; the optimum trades thrust against input rates.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/trim.h"
+#include "perchland/ocp/augmented_lagrangian.h"
+#include "perchland/ocp/interior_point.h"
+#include "perchland/ocp/kkt_newton.h"
+#include "perchland/ocp/second_order.h"
+#include "perchland/ocp/transcription.h"
+
+namespace perchland {
+namespace {
+
+ShootingTranscription SmallOcp() {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const TrimResult trim = ComputeTrim(a, 25, Wind());
+  ShootingTranscription ocp;
+  ocp.dt = 0.1;
+  ocp.num_arcs = 20;
+  ocp.tf_index = 20;
+  ocp.defect = std::make_shared<ShootingDefect>(a, Wind(), 0.1);
+  ocp.thrust_scale = std::sqrt(0.1 * 1000);
+  ocp.rate_scale = std::sqrt(0.1 * 4000);
+  StateConstraintSet set;
+  set.theta = {-0.02, 0.3};
+  set.alpha = {-0.2, 0.5};
+  auto nc = std::make_shared<StateConstraints>(BoundsOf(set), Wind());
+  ocp.node_constraints.assign(ocp.num_arcs + 1, nc);
+  ocp.node_constraints[0] = nullptr;
+  ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf({-0.7, 0.7}, {0, 1}));
+  ocp.x0 = trim.state;
+  ocp.u0 = trim.input;
+  return ocp;
+}
+
+Trajectory TrimTrajectory(const ShootingTranscription& ocp) {
+  InputMatrix in(ocp.num_arcs, kInputSize);
+  for (int k = 0; k < ocp.num_arcs; ++k) in.row(k) = ocp.u0.transpose();
+  return ocp.Simulate(in);
+}
+
+TEST(ShootingTranscription, SimulatedTrajectoryHasNoDefects) {
+  const ShootingTranscription ocp = SmallOcp();
+  const Trajectory t = TrimTrajectory(ocp);
+  EXPECT_LT(ocp.Defects(t).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(ocp.NumInequalities(), 20 * 4 + 19 * 4);
+  EXPECT_NE(ocp.DescribeInequality(0).find("node 1"), std::string::npos);
+  EXPECT_NE(ocp.DescribeInequality(80).find("arc 1"), std::string::npos);
+}
+
+TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
+  const ShootingTranscription ocp = SmallOcp();
+  const ShootingDefect& d = *ocp.defect;
+  auto f = [&d](const auto* z, auto* out) {
+    const auto next = d.Propagate(z, z + kStateSize);
+    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
+  };
+  double z[8] = {-50, -40, 14, 9, 0.6, 0.2, -0.3, 0.4};
+  const double w[6] = {0.3, -1.2, 2.0, 0.5, -0.7, 1.1};
+  double v[6];
+  Eigen::Matrix<double, 6, 8> J;
+  Eigen::Matrix<double, 8, 8> H;
+  EvaluateSecondOrder<8, 6>(f, z, 6, w, v, &J, &H);
+  // Second differences of the weighted sum, entry by entry.
+  auto ws = [&](const double* zz) {
+    double out[6];
+    Eigen::Matrix<double, 6, 8> jj;
+    EvaluateFirstOrder<8, 6>(f, zz, 6, out, &jj);
+    double s = 0;
+    for (int i = 0; i < 6; ++i) s += w[i] * out[i];
+    return s;
+  };
+  for (int a = 0; a < 8; ++a) {
+    for (int b = 0; b < 8; ++b) {
+      const double h = 1e-4;
+      double zpp[8], zpm[8], zmp[8], zmm[8];
+      for (int i = 0; i < 8; ++i) zpp[i] = zpm[i] = zmp[i] = zmm[i] = z[i];
+      zpp[a] += h; zpp[b] += h;
+      zpm[a] += h; zpm[b] -= h;
+      zmp[a] -= h; zmp[b] += h;
+      zmm[a] -= h; zmm[b] -= h;
+      const double fd = (ws(zpp) - ws(zpm) - ws(zmp) + ws(zmm)) / (4 * h * h);
+      EXPECT_NEAR(H(a, b), fd, 1e-4 * (1 + std::abs(fd))) << a << "," << b;
+    }
+  }
+}
+
+TEST(KktNewton, JacobianMatchesFiniteDifferences) {
+  const ShootingTranscription ocp = SmallOcp();
+  Trajectory t = TrimTrajectory(ocp);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> nd(0, 0.05);
+  for (int k = 1; k <= ocp.num_arcs; ++k)
+    for (int j = 0; j < kStateSize; ++j) t.states(k, j) += nd(rng);
+  Multipliers m{Eigen::VectorXd(6 * ocp.num_arcs), Eigen::VectorXd(ocp.NumInequalities())};
+  for (int i = 0; i < m.lambda.size(); ++i) m.lambda[i] = 10 * nd(rng);
+  for (int i = 0; i < m.mu.size(); ++i) m.mu[i] = std::abs(nd(rng));
+  Eigen::SparseMatrix<double> J;
+  const double tau = 1e-2;
+  const Eigen::VectorXd r0 = KktResidual(ocp, t, m, tau, &J);
+  const Eigen::MatrixXd Jd = J;
+  const int n = ocp.num_arcs, np = 6 * n + 2 * (n - 1), nl = 6 * n;
+  for (int j = 0; j < r0.size(); ++j) {
+    Trajectory tp = t, tm = t;
+    Multipliers mp = m, mm = m;
+    const double h = 1e-6;
+    auto bump = [&](Trajectory* tt, Multipliers* mu, double d) {
+      if (j < 6 * n) tt->states(1 + j / 6, j % 6) += d;
+      else if (j < np) tt->inputs(1 + (j - 6 * n) / 2, (j - 6 * n) % 2) += d;
+      else if (j < np + nl) mu->lambda[j - np] += d;
+      else mu->mu[j - np - nl] += d;
+    };
+    bump(&tp, &mp, h);
+    bump(&tm, &mm, -h);
+    const Eigen::VectorXd col =
+        (KktResidual(ocp, tp, mp, tau) - KktResidual(ocp, tm, mm, tau)) / (2 * h);
+    for (int i = 0; i < r0.size(); ++i)
+      ASSERT_NEAR(Jd(i, j), col[i], 1e-5 * (1 + std::abs(col[i]))) << i << "," << j;
+  }
+}
+
+TEST(InteriorPoint, SolvesSmallProblemToKktPoint) {
+  const ShootingTranscription ocp = SmallOcp();
+  Trajectory t = TrimTrajectory(ocp);
+  Multipliers m;
+  InteriorPointOptions o;
+  o.log_progress = false;
+  const InteriorPointSummary s = SolveInteriorPoint(ocp, o, &t, &m);
+  ASSERT_TRUE(s.converged) << s.BriefReport();
+  EXPECT_LT(s.max_defect, 1e-9);
+  EXPECT_LT(s.max_violation, 1e-9);
+  EXPECT_LT(LagrangianGradientNorm(ocp, t, m), 1e-6);
+  // The optimum cuts thrust (the trim's 0.33 costs more than the rate of cutting it).
+  EXPECT_LT(t.inputs(ocp.num_arcs - 1, kDeltaT), 0.01);
+  // Tightening the tolerance does not find a lower objective.
+  Trajectory t2 = t;
+  Multipliers m2 = m;
+  InteriorPointOptions tight = o;
+  tight.tolerance = 1e-11;
+  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, tight, &t2, &m2, true);
+  EXPECT_GE(s2.objective, s.objective * (1 - 1e-6));
+}
+
+TEST(AugmentedLagrangian, CeresLoopReachesTheSameOptimum) {
+  const ShootingTranscription ocp = SmallOcp();
+  Trajectory ti = TrimTrajectory(ocp), ta = ti;
+  Multipliers mi, ma;
+  InteriorPointOptions io;
+  io.log_progress = false;
+  ASSERT_TRUE(SolveInteriorPoint(ocp, io, &ti, &mi).converged);
+  AugmentedLagrangianOptions ao;
+  ao.log_progress = false;
+  ao.global_penalty = true;
+  ao.initial_penalty = 100;
+  ao.violation_tolerance = 1e-7;
+  const AugmentedLagrangianSummary s = SolveAugmentedLagrangian(ocp, ao, &ta, &ma);
+  EXPECT_TRUE(s.converged) << s.BriefReport();
+  EXPECT_NEAR(s.objective, ocp.Objective(ti), 1e-3 * ocp.Objective(ti));
+}
+
+TEST(RestoreFeasibility, RemovesDefectsOfAPerturbedTrajectory) {
+  const ShootingTranscription ocp = SmallOcp();
+  Trajectory t = TrimTrajectory(ocp);
+  for (int k = 1; k <= ocp.num_arcs; ++k) t.states(k, kW) += 0.5;
+  ASSERT_GT(ocp.Defects(t).cwiseAbs().maxCoeff(), 0.1);
+  FeasibilityOptions o;
+  o.cost_weight = 0.0;
+  const FeasibilitySummary s = RestoreFeasibility(ocp, o, &t);
+  EXPECT_LT(s.max_defect, 1e-8) << s.message;
+  EXPECT_LT(s.max_violation, 1e-8);
+}
+
+}  // namespace
+}  // namespace perchland
