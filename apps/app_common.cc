@@ -1,10 +1,10 @@
 #include "app_common.h"
 
-#include <cmath>
-#include <filesystem>
-
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+
+#include <cmath>
+#include <filesystem>
 
 #include "perchland/io/yaml_loader.h"
 
@@ -22,9 +22,7 @@ void RequireFinite(const char* name, double value) {
     throw InputError(std::string("--") + name + ": must be a finite number");
 }
 
-bool FlagSet(const char* name) {
-  return !gflags::GetCommandLineFlagInfoOrDie(name).is_default;
-}
+bool FlagSet(const char* name) { return !gflags::GetCommandLineFlagInfoOrDie(name).is_default; }
 
 void MakeDirectories(const std::string& path) {
   std::error_code ec;

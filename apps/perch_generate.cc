@@ -1,12 +1,12 @@
 // perch_generate: the optimal deep-stall + perch landing of a scenario.
 //   perch_generate [--scenario=...] [--wind=-2] [--x0=-285 --z0=-195] [--out_dir=out/gen]
 // Writes reference.csv and summary.json; exit 0 only for a converged, feasible landing.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-
-#include <gflags/gflags.h>
-#include <glog/logging.h>
 
 #include "app_common.h"
 #include "perchland/generation.h"
@@ -67,8 +67,8 @@ int main(int argc, char** argv) {
     }
     // A stale reference from an earlier run must not pass for this run's result.
     std::filesystem::remove(csv);
-    if (result.Feasible()) WriteTrajectoryCsv(csv, result.trajectory,
-                                              Wind{scenario.wind_us, scenario.wind_ws, 0, 0});
+    if (result.Feasible())
+      WriteTrajectoryCsv(csv, result.trajectory, Wind{scenario.wind_us, scenario.wind_ws, 0, 0});
     WriteTextFileAtomically(json, GenerationSummaryJson(result, scenario));
   } catch (const std::exception& e) {
     std::cerr << "perch_generate: " << e.what() << "\n";

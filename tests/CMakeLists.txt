@@ -25,3 +25,11 @@ add_test(NAME install_consumer
     -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
+
+# perch_generate end to end (exit codes, files, messages).
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME app_perch_generate
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_generate_test.sh
+            $<TARGET_FILE:perch_generate> ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(app_perch_generate PROPERTIES TIMEOUT 600)
+endif()

@@ -1,9 +1,10 @@
-#include <cmath>
-#include <cstdio>
+#include "perchland/generation.h"
 
 #include <gtest/gtest.h>
 
-#include "perchland/generation.h"
+#include <cmath>
+#include <cstdio>
+
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
@@ -107,10 +108,10 @@ TEST(GenerateLanding, NominalIsAKktPoint) {
 TEST(GenerateLanding, NominalPhasesMatchThePaper) {
   const LandingPhases& p = NominalResult().phases;
   EXPECT_NEAR(p.critical_alpha / kDeg, 24.07, 0.01);
-  EXPECT_NEAR(p.stall_entry_time, 0.8, 0.2);       // paper: 0.8 s
+  EXPECT_NEAR(p.stall_entry_time, 0.8, 0.2);           // paper: 0.8 s
   EXPECT_NEAR(p.deep_stall_alpha / kDeg, 49.11, 0.5);  // paper: 49.11 deg
-  EXPECT_NEAR(p.deep_stall_end, 18.8, 1.0);        // paper: 18.8 s
-  EXPECT_NEAR(p.stall_exit_time, 21.7, 1.0);       // paper: 21.7 s
+  EXPECT_NEAR(p.deep_stall_end, 18.8, 1.0);            // paper: 18.8 s
+  EXPECT_NEAR(p.stall_exit_time, 21.7, 1.0);           // paper: 21.7 s
 }
 
 struct Start {

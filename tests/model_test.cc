@@ -1,7 +1,7 @@
-#include <cmath>
-
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"

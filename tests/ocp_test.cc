@@ -1,9 +1,9 @@
 // The transcription and its solvers on a small OCP: 20 arcs from trim, inputs bounded,
 // pitch and AoA boxed; the optimum trades thrust against input rates.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
@@ -80,10 +80,14 @@ TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
       const double h = 1e-4;
       double zpp[8], zpm[8], zmp[8], zmm[8];
       for (int i = 0; i < 8; ++i) zpp[i] = zpm[i] = zmp[i] = zmm[i] = z[i];
-      zpp[a] += h; zpp[b] += h;
-      zpm[a] += h; zpm[b] -= h;
-      zmp[a] -= h; zmp[b] += h;
-      zmm[a] -= h; zmm[b] -= h;
+      zpp[a] += h;
+      zpp[b] += h;
+      zpm[a] += h;
+      zpm[b] -= h;
+      zmp[a] -= h;
+      zmp[b] += h;
+      zmm[a] -= h;
+      zmm[b] -= h;
       const double fd = (ws(zpp) - ws(zpm) - ws(zmp) + ws(zmm)) / (4 * h * h);
       EXPECT_NEAR(H(a, b), fd, 1e-4 * (1 + std::abs(fd))) << a << "," << b;
     }
@@ -110,10 +114,14 @@ TEST(KktNewton, JacobianMatchesFiniteDifferences) {
     Multipliers mp = m, mm = m;
     const double h = 1e-6;
     auto bump = [&](Trajectory* tt, Multipliers* mu, double d) {
-      if (j < 6 * n) tt->states(1 + j / 6, j % 6) += d;
-      else if (j < np) tt->inputs(1 + (j - 6 * n) / 2, (j - 6 * n) % 2) += d;
-      else if (j < np + nl) mu->lambda[j - np] += d;
-      else mu->mu[j - np - nl] += d;
+      if (j < 6 * n)
+        tt->states(1 + j / 6, j % 6) += d;
+      else if (j < np)
+        tt->inputs(1 + (j - 6 * n) / 2, (j - 6 * n) % 2) += d;
+      else if (j < np + nl)
+        mu->lambda[j - np] += d;
+      else
+        mu->mu[j - np - nl] += d;
     };
     bump(&tp, &mp, h);
     bump(&tm, &mm, -h);

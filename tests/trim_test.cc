@@ -1,10 +1,11 @@
-#include <cmath>
+#include "perchland/model/trim.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/model/trim.h"
 
 namespace perchland {
 namespace {

@@ -1,11 +1,11 @@
+#include "perchland/io/yaml_loader.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
-
-#include "perchland/io/yaml_loader.h"
 
 namespace perchland {
 namespace {
@@ -118,7 +118,8 @@ TEST(LoadScenario, NonFiniteBound) {
 }
 
 TEST(LoadScenario, TypoInConstraintSet) {
-  ExpectError(LoadScenario, Variant(kScenario, "    theta_deg: [0, 150]", "    theta_dge: [0, 150]"),
+  ExpectError(LoadScenario,
+              Variant(kScenario, "    theta_deg: [0, 150]", "    theta_dge: [0, 150]"),
               {"generation.before_tf.theta_dge", "unknown key"});
 }
 

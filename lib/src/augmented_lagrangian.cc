@@ -1,12 +1,12 @@
 #include "perchland/ocp/augmented_lagrangian.h"
 
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
-
-#include <ceres/ceres.h>
-#include <glog/logging.h>
 
 #include "perchland/ocp/penalty.h"
 
@@ -24,9 +24,9 @@ double MaxAbs(const Eigen::VectorXd& c) { return c.size() ? c.cwiseAbs().maxCoef
 std::string AugmentedLagrangianSummary::BriefReport() const {
   std::ostringstream os;
   os << "augmented Lagrangian: " << (converged ? "converged" : "not converged") << ", "
-     << outer_iterations << " outer / " << inner_iterations << " inner iterations, J = "
-     << objective << ", max defect " << max_defect << ", max violation " << max_violation
-     << ", " << seconds << " s";
+     << outer_iterations << " outer / " << inner_iterations
+     << " inner iterations, J = " << objective << ", max defect " << max_defect
+     << ", max violation " << max_violation << ", " << seconds << " s";
   return os.str();
 }
 
@@ -67,21 +67,20 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
   for (int k = 0; k < n; ++k) {
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<PenalizedDefect, kStateSize, kStateSize, kInputSize,
-                                        kStateSize>(new PenalizedDefect(
-            ocp.defect, m->lambda.data() + kStateSize * k, &rho_defect[k])),
+                                        kStateSize>(
+            new PenalizedDefect(ocp.defect, m->lambda.data() + kStateSize * k, &rho_defect[k])),
         nullptr, xb(k), ub(k), xb(k + 1));
   }
   for (int k = 1; k <= n; ++k) {
     const auto& f = ocp.node_constraints[k];
     if (!f || f->Size() == 0) continue;
     CHECK_LE(f->Size(), PenalizedInequality<StateConstraints>::kMaxRows);
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>, ceres::DYNAMIC,
-                                        kStateSize>(
-            new PenalizedInequality<StateConstraints>(f, m->mu.data() + ocp.NodeRowOffset(k),
-                                                      &rho_node[k]),
-            f->Size()),
-        nullptr, xb(k));
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>,
+                                                             ceres::DYNAMIC, kStateSize>(
+                                 new PenalizedInequality<StateConstraints>(
+                                     f, m->mu.data() + ocp.NodeRowOffset(k), &rho_node[k]),
+                                 f->Size()),
+                             nullptr, xb(k));
   }
   if (ocp.input_constraints && ocp.input_constraints->Size() > 0) {
     if (options.input_bounds_as_parameter_bounds) {
@@ -90,17 +89,19 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
       for (int k = 1; k < n; ++k) {
         for (const Bound& b : ocp.input_constraints->bounds()) {
           const int j = b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT;
-          if (b.upper) problem.SetParameterUpperBound(ub(k), j, b.value);
-          else problem.SetParameterLowerBound(ub(k), j, b.value);
-          ub(k)[j] = std::min(std::max(ub(k)[j], b.upper ? -kInf : b.value),
-                              b.upper ? b.value : kInf);
+          if (b.upper)
+            problem.SetParameterUpperBound(ub(k), j, b.value);
+          else
+            problem.SetParameterLowerBound(ub(k), j, b.value);
+          ub(k)[j] =
+              std::min(std::max(ub(k)[j], b.upper ? -kInf : b.value), b.upper ? b.value : kInf);
         }
       }
     } else {
       for (int k = 1; k < n; ++k) {
         problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>,
-                                            ceres::DYNAMIC, kInputSize>(
+            new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>, ceres::DYNAMIC,
+                                            kInputSize>(
                 new PenalizedInequality<InputConstraints>(
                     ocp.input_constraints, m->mu.data() + ocp.InputRowOffset(k), &rho_input[k]),
                 ocp.input_constraints->Size()),
@@ -152,12 +153,13 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
       LOG(INFO) << "  ALM " << outer << ": J = " << summary.objective << ", max defect "
                 << summary.max_defect << ", max violation " << summary.max_violation
                 << (g.size() && summary.max_violation > 0
-                        ? " (" + ocp.DescribeInequality(static_cast<int>(
-                                     std::max_element(g.data(), g.data() + g.size()) - g.data())) +
+                        ? " (" +
+                              ocp.DescribeInequality(static_cast<int>(
+                                  std::max_element(g.data(), g.data() + g.size()) - g.data())) +
                               ")"
                         : std::string())
-                << ", "
-                << inner.iterations.size() - 1 << " LM iterations (" << inner.message << ")";
+                << ", " << inner.iterations.size() - 1 << " LM iterations (" << inner.message
+                << ")";
     }
     // Multiplier updates.
     for (int k = 0; k < n; ++k) {
@@ -198,14 +200,13 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
     for (int k = 0; k < n; ++k) grow(block_violation_defect(k), &prev_defect[k], &rho_defect[k]);
     for (int k = 1; k <= n; ++k) {
       if (!ocp.node_constraints[k]) continue;
-      grow(block_violation(ocp.NodeRowOffset(k), ocp.node_constraints[k]->Size()),
-           &prev_node[k], &rho_node[k]);
+      grow(block_violation(ocp.NodeRowOffset(k), ocp.node_constraints[k]->Size()), &prev_node[k],
+           &rho_node[k]);
     }
     for (int k = 1; k < n; ++k)
       grow(block_violation(ocp.InputRowOffset(k), in_size), &prev_input[k], &rho_input[k]);
   }
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 
@@ -245,13 +246,12 @@ FeasibilitySummary RestoreFeasibility(const ShootingTranscription& ocp,
   for (int k = 1; k <= n; ++k) {
     const auto& f = ocp.node_constraints[k];
     if (!f || f->Size() == 0) continue;
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>, ceres::DYNAMIC,
-                                        kStateSize>(
-            new PenalizedInequality<StateConstraints>(f, zero_mu.data() + ocp.NodeRowOffset(k),
-                                                      &unit),
-            f->Size()),
-        nullptr, xb(k));
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>,
+                                                             ceres::DYNAMIC, kStateSize>(
+                                 new PenalizedInequality<StateConstraints>(
+                                     f, zero_mu.data() + ocp.NodeRowOffset(k), &unit),
+                                 f->Size()),
+                             nullptr, xb(k));
   }
   if (ocp.input_constraints && ocp.input_constraints->Size() > 0) {
     for (int k = 1; k < n; ++k) {
@@ -278,8 +278,7 @@ FeasibilitySummary RestoreFeasibility(const ShootingTranscription& ocp,
   r.max_defect = MaxAbs(ocp.Defects(*t));
   r.max_violation = MaxPositive(ocp.Inequalities(*t));
   r.message = cs.message;
-  r.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 

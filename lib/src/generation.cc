@@ -1,10 +1,10 @@
 #include "perchland/generation.h"
 
+#include <glog/logging.h>
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
-
-#include <glog/logging.h>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
@@ -32,8 +32,8 @@ Trajectory Resample(const ShootingTranscription& ocp, const Trajectory& in) {
     t.states.row(k) = (1 - f) * in.states.row(i) + f * in.states.row(i + 1);
   }
   for (int k = 1; k < ocp.num_arcs; ++k) {
-    const int i = std::min(static_cast<int>(std::floor(k * ocp.dt / in.dt + 1e-9)),
-                           in.NumArcs() - 1);
+    const int i =
+        std::min(static_cast<int>(std::floor(k * ocp.dt / in.dt + 1e-9)), in.NumArcs() - 1);
     t.inputs.row(k) = in.inputs.row(i);
   }
   return t;
@@ -62,7 +62,8 @@ Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription
     }
     return x;
   };
-  for (int k = 1; k <= target.num_arcs; ++k) t.states.row(k) = lerp_state(k * target.dt).transpose();
+  for (int k = 1; k <= target.num_arcs; ++k)
+    t.states.row(k) = lerp_state(k * target.dt).transpose();
   for (int k = 1; k < target.num_arcs; ++k) {
     const double s = source_time(k * target.dt) / src.dt;
     const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
@@ -73,17 +74,20 @@ Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription
 
 const char* GenerationStatusName(GenerationStatus s) {
   switch (s) {
-    case GenerationStatus::kConverged: return "converged";
-    case GenerationStatus::kFeasible: return "feasible";
-    case GenerationStatus::kInfeasible: return "infeasible";
-    case GenerationStatus::kInvalidInput: return "invalid_input";
+    case GenerationStatus::kConverged:
+      return "converged";
+    case GenerationStatus::kFeasible:
+      return "feasible";
+    case GenerationStatus::kInfeasible:
+      return "infeasible";
+    case GenerationStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "?";
 }
 
-ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
-                                                const Scenario& s, const TrimResult& trim,
-                                                int factor) {
+ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft, const Scenario& s,
+                                                const TrimResult& trim, int factor) {
   ShootingTranscription ocp;
   ocp.dt = s.dt * factor;
   // A coarse grid keeps t_f on a node; its horizon past t_f rounds up to whole coarse arcs.
@@ -114,7 +118,7 @@ Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& 
   const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
   const GenerationSpec& g = s.generation;
   const double a[6] = {s.x0, s.z0, s.airspeed0, trim.alpha, trim.theta, 0.0};
-  const double b[6] = {g.guess_x, g.guess_z, g.guess_airspeed,
+  const double b[6] = {g.guess_x,     g.guess_z,     g.guess_airspeed,
                        g.guess_alpha, g.guess_theta, g.guess_omega_y};
   Trajectory t = ocp.EmptyTrajectory();
   for (int k = 1; k <= ocp.num_arcs; ++k) {
@@ -162,8 +166,8 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
       res.status = GenerationStatus::kInfeasible;
       std::ostringstream os;
       os << "net unreachable: " << distance << " m to the net in t_f = " << scenario.tf
-         << " s needs " << distance / scenario.tf << " m/s, above the ground-speed bound "
-         << vmax << " m/s of |u|, |w| <= " << umax << ", " << wmax;
+         << " s needs " << distance / scenario.tf << " m/s, above the ground-speed bound " << vmax
+         << " m/s of |u|, |w| <= " << umax << ", " << wmax;
       res.reason = os.str();
       res.solve_seconds = Seconds(start);
       return res;
@@ -252,22 +256,22 @@ std::string GenerationResult::BriefReport() const {
 std::string GenerationResult::FullReport() const {
   std::ostringstream os;
   os << BriefReport() << "\n";
-  os << "  trim: alpha " << trim.alpha * 180 / M_PI << " deg, delta_e "
-     << trim.delta_e * 180 / M_PI << " deg, delta_t " << trim.delta_t << "\n";
+  os << "  trim: alpha " << trim.alpha * 180 / M_PI << " deg, delta_e " << trim.delta_e * 180 / M_PI
+     << " deg, delta_t " << trim.delta_t << "\n";
   for (const StageReport& s : stages) {
     os << "  stage " << s.name << ": " << (s.converged ? "converged" : s.message) << ", "
-       << s.iterations << " interior-point iterations (" << s.exact_iterations
-       << " exact Hessian, " << s.inertia_corrections << " inertia corrections)";
+       << s.iterations << " interior-point iterations (" << s.exact_iterations << " exact Hessian, "
+       << s.inertia_corrections << " inertia corrections)";
     os << ", " << s.seconds << " s, J = " << s.objective << ", max defect " << s.max_defect
        << ", max violation " << s.max_violation << "\n";
   }
   os << "  verification (re-integrated inputs): max defect " << verification.max_defect
-     << ", re-integration error " << verification.max_reintegration_error
-     << ", max violation " << verification.max_violation;
+     << ", re-integration error " << verification.max_reintegration_error << ", max violation "
+     << verification.max_violation;
   if (!verification.worst_constraint.empty()) os << " (" << verification.worst_constraint << ")";
   os << ", RK4 vs 10 substeps " << verification.fine_integration_gap << "\n";
-  os << "  first-order optimality: ||grad L||_inf = " << stationarity << ", KKT error "
-     << kkt_error << "\n";
+  os << "  first-order optimality: ||grad L||_inf = " << stationarity << ", KKT error " << kkt_error
+     << "\n";
   os << "  phases: " << phases.Describe() << "\n";
   return os.str();
 }

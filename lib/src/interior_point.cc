@@ -1,11 +1,11 @@
 #include "perchland/ocp/interior_point.h"
 
+#include <glog/logging.h>
+
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-
-#include <Eigen/SparseCholesky>
-#include <glog/logging.h>
 
 #include "kkt_pieces.h"
 
@@ -24,8 +24,8 @@ struct Merit {
   double violation;  // |c|_1 + |g + s|_1
 };
 
-Merit EvaluateMerit(const ShootingTranscription& ocp, const Trajectory& t,
-                    const Eigen::VectorXd& s, double tau) {
+Merit EvaluateMerit(const ShootingTranscription& ocp, const Trajectory& t, const Eigen::VectorXd& s,
+                    double tau) {
   Merit m;
   m.barrier = HalfObjective(ocp, t) - tau * s.array().log().sum();
   m.violation = ocp.Defects(t).lpNorm<1>() + (ocp.Inequalities(t) + s).lpNorm<1>();
@@ -35,13 +35,20 @@ Merit EvaluateMerit(const ShootingTranscription& ocp, const Trajectory& t,
 // State index of a quantity that is a state itself, -1 for air data.
 int StateIndexOf(Quantity q) {
   switch (q) {
-    case Quantity::kX: return kX;
-    case Quantity::kZ: return kZ;
-    case Quantity::kU: return kU;
-    case Quantity::kW: return kW;
-    case Quantity::kTheta: return kTheta;
-    case Quantity::kOmegaY: return kOmegaY;
-    default: return -1;
+    case Quantity::kX:
+      return kX;
+    case Quantity::kZ:
+      return kZ;
+    case Quantity::kU:
+      return kU;
+    case Quantity::kW:
+      return kW;
+    case Quantity::kTheta:
+      return kTheta;
+    case Quantity::kOmegaY:
+      return kOmegaY;
+    default:
+      return -1;
   }
 }
 
@@ -63,8 +70,10 @@ Interval IntervalOf(const std::vector<Bound>& bounds, Quantity q) {
   Interval iv;
   for (const Bound& b : bounds) {
     if (b.quantity != q) continue;
-    if (b.upper) iv.hi = std::min(iv.hi, b.value);
-    else iv.lo = std::max(iv.lo, b.value);
+    if (b.upper)
+      iv.hi = std::min(iv.hi, b.value);
+    else
+      iv.lo = std::max(iv.lo, b.value);
   }
   return iv;
 }
@@ -72,13 +81,14 @@ Interval IntervalOf(const std::vector<Bound>& bounds, Quantity q) {
 // Pushes every variable with a simple bound strictly inside it, as an interior point treats
 // variable bounds; air-data bounds (alpha, Va) keep their slacks.
 void PushIntoSimpleBounds(const ShootingTranscription& ocp, Trajectory* t) {
-  const Quantity states[] = {Quantity::kX, Quantity::kZ, Quantity::kU,
+  const Quantity states[] = {Quantity::kX, Quantity::kZ,     Quantity::kU,
                              Quantity::kW, Quantity::kTheta, Quantity::kOmegaY};
   for (int k = 1; k <= ocp.num_arcs; ++k) {
     if (!ocp.node_constraints[k]) continue;
     for (Quantity q : states) {
       const Interval iv = IntervalOf(ocp.node_constraints[k]->bounds(), q);
-      if (iv.IsBounded()) t->states(k, StateIndexOf(q)) = PushInside(t->states(k, StateIndexOf(q)), iv);
+      if (iv.IsBounded())
+        t->states(k, StateIndexOf(q)) = PushInside(t->states(k, StateIndexOf(q)), iv);
     }
   }
   if (!ocp.input_constraints) return;
@@ -95,11 +105,10 @@ void PushIntoSimpleBounds(const ShootingTranscription& ocp, Trajectory* t) {
 std::string InteriorPointSummary::BriefReport() const {
   std::ostringstream os;
   os << "interior point: " << (converged ? "converged" : "not converged: " + message) << ", "
-     << iterations << " iterations (" << inertia_corrections << " inertia corrections), tau "
-     << tau << ", KKT error " << kkt_error << ", J = " << objective << ", max defect "
-     << max_defect << ", max violation " << max_violation << ", " << seconds
-     << " s (factorisation " << factorization_seconds << " s, evaluation " << evaluation_seconds
-     << " s)";
+     << iterations << " iterations (" << inertia_corrections << " inertia corrections), tau " << tau
+     << ", KKT error " << kkt_error << ", J = " << objective << ", max defect " << max_defect
+     << ", max violation " << max_violation << ", " << seconds << " s (factorisation "
+     << factorization_seconds << " s, evaluation " << evaluation_seconds << " s)";
   return os.str();
 }
 
@@ -131,12 +140,12 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
     m->mu = o.mu_based_multipliers ? (tau * s.cwiseInverse()).eval()
                                    : Eigen::VectorXd::Constant(nm, o.initial_bound_multiplier);
   }
-  double nu = 1.0;        // l1 penalty of the merit
+  double nu = 1.0;           // l1 penalty of the merit
   double prev_error = kInf;  // primal infeasibility at the last iterate
   double logged_tau = -1.0;
   std::vector<std::pair<double, double>> filter;  // (theta, phi) pairs
   double filter_tau = -1.0, theta_max = kInf, theta_min = 0.0;
-  double dw_last = 0.0;   // last successful regularisation
+  double dw_last = 0.0;  // last successful regularisation
 
   Eigen::VectorXd rd(np), rhs(nk), sol(nk), ds(nm), dmu(nm), Gdp(nm);
   std::vector<Triplet> trip;
@@ -262,8 +271,8 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
       int j;
       double sg;
       InputBoundGradient(
-          ocp.input_constraints->bounds()[(i - ocp.InputRowOffset(1)) %
-                                          ocp.input_constraints->Size()],
+          ocp.input_constraints
+              ->bounds()[(i - ocp.InputRowOffset(1)) % ocp.input_constraints->Size()],
           &j, &sg);
       trip.emplace_back(lay.U(-owner[i]) + j, lay.U(-owner[i]) + j, sigma[i]);
     }
@@ -366,9 +375,8 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
           if (mt.violation >= e.first && mt.barrier >= e.second) dominated = true;
         if (dominated) continue;
         const double m_alpha = alpha * dbarrier;
-        const bool switching = m_alpha < 0 &&
-                               alpha * std::pow(-m_alpha, kSPhi) >
-                                   kDelta * std::pow(m0.violation, kSTheta);
+        const bool switching = m_alpha < 0 && alpha * std::pow(-m_alpha, kSPhi) >
+                                                  kDelta * std::pow(m0.violation, kSTheta);
         if (switching && m0.violation <= theta_min) {
           if (mt.barrier <= m0.barrier + o.armijo * m_alpha) {
             accepted = f_type = true;

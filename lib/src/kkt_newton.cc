@@ -1,14 +1,14 @@
 #include "perchland/ocp/kkt_newton.h"
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <sstream>
+#include <glog/logging.h>
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
-#include <glog/logging.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
 
 #include "kkt_pieces.h"
 
@@ -293,9 +293,9 @@ KktNewtonSummary SolveKktNewton(const ShootingTranscription& ocp, const KktNewto
     *t = t_try;
     *m = m_try;
     if (o.log_progress) {
-      LOG(INFO) << "  Newton " << s.iterations << ": tau " << tau << ", ||r|| " << norm
-                << " -> " << r_try.cwiseAbs().maxCoeff() << ", step " << alpha << ", J = "
-                << ocp.Objective(*t);
+      LOG(INFO) << "  Newton " << s.iterations << ": tau " << tau << ", ||r|| " << norm << " -> "
+                << r_try.cwiseAbs().maxCoeff() << ", step " << alpha
+                << ", J = " << ocp.Objective(*t);
     }
   }
   if (!s.converged && s.message.empty()) s.message = "iteration limit";

@@ -1,8 +1,8 @@
 #include "kkt_pieces.h"
 
-#include <algorithm>
-
 #include <glog/logging.h>
+
+#include <algorithm>
 
 #include "perchland/ocp/second_order.h"
 
@@ -99,7 +99,6 @@ void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Tra
     }
   }
 }
-
 
 void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                        double* r) {

@@ -4,11 +4,10 @@
 #ifndef PERCHLAND_SRC_KKT_PIECES_H_
 #define PERCHLAND_SRC_KKT_PIECES_H_
 
-#include <chrono>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <chrono>
+#include <vector>
 
 #include "perchland/ocp/multipliers.h"
 #include "perchland/ocp/transcription.h"

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "perchland/io/yaml_loader.h"
@@ -63,9 +62,8 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                {"alpha_deg", r.trim.alpha * kRadToDeg},
                {"delta_e_deg", r.trim.delta_e * kRadToDeg},
                {"delta_t", r.trim.delta_t}};
-  j["scenario"] = {{"name", s.name}, {"x0", s.x0},     {"z0", s.z0},
-                   {"tf", s.tf},     {"Tp", s.Tp},     {"dt", s.dt},
-                   {"wind_us", s.wind_us}, {"wind_ws", s.wind_ws}};
+  j["scenario"] = {{"name", s.name}, {"x0", s.x0}, {"z0", s.z0},           {"tf", s.tf},
+                   {"Tp", s.Tp},     {"dt", s.dt}, {"wind_us", s.wind_us}, {"wind_ws", s.wind_ws}};
   const Trajectory& t = r.trajectory;
   if (t.states.rows() > t.tf_index && t.tf_index > 0) {
     const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};

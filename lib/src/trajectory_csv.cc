@@ -12,8 +12,8 @@
 
 namespace perchland {
 namespace {
-const char* const kColumns[] = {"t", "x", "z", "u", "w", "theta", "omega_y",
-                                "delta_e", "delta_t", "Va", "alpha"};
+const char* const kColumns[] = {"t",       "x",       "z",       "u",  "w",    "theta",
+                                "omega_y", "delta_e", "delta_t", "Va", "alpha"};
 constexpr int kNumColumns = 11;
 }  // namespace
 
@@ -60,8 +60,10 @@ Trajectory ReadTrajectoryCsv(const std::string& path, double tf) {
   }
   for (int c = 0; c < kNumColumns; ++c) {
     if (static_cast<int>(header.size()) <= c || header[c] != kColumns[c])
-      throw InputError(path + ": header must start with t,x,z,u,w,theta,omega_y,delta_e,"
-                       "delta_t,Va,alpha (column " + std::to_string(c + 1) + " is '" +
+      throw InputError(path +
+                       ": header must start with t,x,z,u,w,theta,omega_y,delta_e,"
+                       "delta_t,Va,alpha (column " +
+                       std::to_string(c + 1) + " is '" +
                        (static_cast<int>(header.size()) > c ? header[c] : "") + "')");
   }
   std::vector<std::array<double, kNumColumns>> rows;

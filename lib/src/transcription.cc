@@ -34,14 +34,14 @@ std::string ShootingTranscription::DescribeInequality(int row) const {
   if (row < node_offsets_[num_arcs + 1]) {
     int k = 1;
     while (k < num_arcs && node_offsets_[k + 1] <= row) ++k;
-    os << "node " << k << " (t = " << k * dt << " s): "
-       << node_constraints[k]->bounds()[row - node_offsets_[k]].Describe();
+    os << "node " << k << " (t = " << k * dt
+       << " s): " << node_constraints[k]->bounds()[row - node_offsets_[k]].Describe();
   } else {
     const int per_arc = input_constraints->Size();
     const int local = row - node_offsets_[num_arcs + 1];
     const int k = 1 + local / per_arc;
-    os << "arc " << k << " (t = " << k * dt << " s): "
-       << input_constraints->bounds()[local % per_arc].Describe();
+    os << "arc " << k << " (t = " << k * dt
+       << " s): " << input_constraints->bounds()[local % per_arc].Describe();
   }
   return os.str();
 }
@@ -102,16 +102,26 @@ Trajectory ShootingTranscription::Simulate(const InputMatrix& inputs) const {
 
 const char* QuantityName(Quantity q) {
   switch (q) {
-    case Quantity::kX: return "x";
-    case Quantity::kZ: return "z";
-    case Quantity::kU: return "u";
-    case Quantity::kW: return "w";
-    case Quantity::kAirspeed: return "Va";
-    case Quantity::kAlpha: return "alpha";
-    case Quantity::kTheta: return "theta";
-    case Quantity::kOmegaY: return "omega_y";
-    case Quantity::kDeltaE: return "delta_e";
-    case Quantity::kDeltaT: return "delta_t";
+    case Quantity::kX:
+      return "x";
+    case Quantity::kZ:
+      return "z";
+    case Quantity::kU:
+      return "u";
+    case Quantity::kW:
+      return "w";
+    case Quantity::kAirspeed:
+      return "Va";
+    case Quantity::kAlpha:
+      return "alpha";
+    case Quantity::kTheta:
+      return "theta";
+    case Quantity::kOmegaY:
+      return "omega_y";
+    case Quantity::kDeltaE:
+      return "delta_e";
+    case Quantity::kDeltaT:
+      return "delta_t";
   }
   return "?";
 }

@@ -1,10 +1,10 @@
 #include "perchland/model/trim.h"
 
+#include <ceres/ceres.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-
-#include <ceres/ceres.h>
 
 #include "perchland/model/dynamics.h"
 

@@ -36,8 +36,7 @@ VerificationReport VerifyLanding(const AircraftParams& p, const Scenario& s, con
   for (int k = 0; k < n; ++k) {
     const Input u = traj.InputAt(k);
     const State next = Rk4Step(p, traj.StateAt(k), u, wind, traj.dt);
-    r.max_defect =
-        std::max(r.max_defect, (traj.StateAt(k + 1) - next).cwiseAbs().maxCoeff());
+    r.max_defect = std::max(r.max_defect, (traj.StateAt(k + 1) - next).cwiseAbs().maxCoeff());
     x = Rk4Step(p, x, u, wind, traj.dt);
     reint[k + 1] = x;
     r.max_reintegration_error =

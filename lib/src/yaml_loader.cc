@@ -1,12 +1,12 @@
 #include "perchland/io/yaml_loader.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#include <yaml-cpp/yaml.h>
 
 namespace perchland {
 namespace {
@@ -60,8 +60,8 @@ class Reader {
     const char* begin = s.c_str();
     char* end = nullptr;
     const double d = std::strtod(begin, &end);
-    const bool special = s == ".nan" || s == ".NaN" || s == ".NAN" || s == ".inf" ||
-                         s == ".Inf" || s == "-.inf" || s == "-.Inf" || s == "+.inf";
+    const bool special = s == ".nan" || s == ".NaN" || s == ".NAN" || s == ".inf" || s == ".Inf" ||
+                         s == "-.inf" || s == "-.Inf" || s == "+.inf";
     if (special || (end != begin && *end == '\0' && !std::isfinite(d))) {
       Problem(path, "non-finite value '" + s + "'");
       return false;
@@ -75,8 +75,8 @@ class Reader {
   }
 
   // Required (or optional, keeping *out) scalar `key` of map `node`, times `scale`.
-  void Get(const YAML::Node& node, const std::string& prefix, const std::string& key,
-           double* out, double scale = 1.0, bool optional = false) {
+  void Get(const YAML::Node& node, const std::string& prefix, const std::string& key, double* out,
+           double scale = 1.0, bool optional = false) {
     if (!node) return;
     const YAML::Node v = node[key];
     if (!v) {
@@ -87,8 +87,7 @@ class Reader {
     if (Number(v, Join(prefix, key), &d)) *out = d * scale;
   }
 
-  void GetInt(const YAML::Node& node, const std::string& prefix, const std::string& key,
-              int* out) {
+  void GetInt(const YAML::Node& node, const std::string& prefix, const std::string& key, int* out) {
     double d = *out;
     Get(node, prefix, key, &d);
     if (d != std::floor(d) || d < 1 || d > 1e6) {
@@ -179,9 +178,8 @@ void ReadConstraintSet(Reader& r, const YAML::Node& node, const std::string& pat
   r.GetInterval(node, path, "omega_y", &set->omega_y, 1.0, true);
 }
 
-const std::set<std::string> kConstraintKeys = {"x",         "z",         "u",      "w",
-                                               "airspeed",  "alpha_deg", "theta_deg",
-                                               "omega_y"};
+const std::set<std::string> kConstraintKeys = {"x",        "z",         "u",         "w",
+                                               "airspeed", "alpha_deg", "theta_deg", "omega_y"};
 
 }  // namespace
 
@@ -199,28 +197,41 @@ AircraftParams LoadAircraft(const std::string& path) {
   std::vector<std::string> problems;
   Reader r(path, &problems);
   AircraftParams a;
-  r.CheckKeys(root, "", {"name", "mass", "Jy", "S", "b", "c", "rho", "g", "e", "S_prop",
-                         "C_prop", "k_motor", "M_blend", "alpha0_blend", "CD_p", "CL_0",
-                         "CL_alpha", "CL_q", "CL_delta_e", "CD_q", "CD_delta_e", "Cm_0",
-                         "Cm_alpha", "Cm_q", "Cm_delta_e"});
+  r.CheckKeys(root, "",
+              {"name", "mass",     "Jy",       "S",         "b",          "c",       "rho",
+               "g",    "e",        "S_prop",   "C_prop",    "k_motor",    "M_blend", "alpha0_blend",
+               "CD_p", "CL_0",     "CL_alpha", "CL_q",      "CL_delta_e", "CD_q",    "CD_delta_e",
+               "Cm_0", "Cm_alpha", "Cm_q",     "Cm_delta_e"});
   if (root["name"] && root["name"].IsScalar()) a.name = root["name"].Scalar();
   struct Field {
     const char* key;
     double* value;
   };
   const Field fields[] = {
-      {"mass", &a.mass},       {"Jy", &a.Jy},
-      {"S", &a.S},             {"b", &a.b},
-      {"c", &a.c},             {"rho", &a.rho},
-      {"g", &a.g},             {"e", &a.e},
-      {"S_prop", &a.S_prop},   {"C_prop", &a.C_prop},
-      {"k_motor", &a.k_motor}, {"M_blend", &a.M_blend},
-      {"alpha0_blend", &a.alpha0_blend}, {"CD_p", &a.CD_p},
-      {"CL_0", &a.CL_0},       {"CL_alpha", &a.CL_alpha},
-      {"CL_q", &a.CL_q},       {"CL_delta_e", &a.CL_delta_e},
-      {"CD_q", &a.CD_q},       {"CD_delta_e", &a.CD_delta_e},
-      {"Cm_0", &a.Cm_0},       {"Cm_alpha", &a.Cm_alpha},
-      {"Cm_q", &a.Cm_q},       {"Cm_delta_e", &a.Cm_delta_e},
+      {"mass", &a.mass},
+      {"Jy", &a.Jy},
+      {"S", &a.S},
+      {"b", &a.b},
+      {"c", &a.c},
+      {"rho", &a.rho},
+      {"g", &a.g},
+      {"e", &a.e},
+      {"S_prop", &a.S_prop},
+      {"C_prop", &a.C_prop},
+      {"k_motor", &a.k_motor},
+      {"M_blend", &a.M_blend},
+      {"alpha0_blend", &a.alpha0_blend},
+      {"CD_p", &a.CD_p},
+      {"CL_0", &a.CL_0},
+      {"CL_alpha", &a.CL_alpha},
+      {"CL_q", &a.CL_q},
+      {"CL_delta_e", &a.CL_delta_e},
+      {"CD_q", &a.CD_q},
+      {"CD_delta_e", &a.CD_delta_e},
+      {"Cm_0", &a.Cm_0},
+      {"Cm_alpha", &a.Cm_alpha},
+      {"Cm_q", &a.Cm_q},
+      {"Cm_delta_e", &a.Cm_delta_e},
   };
   const size_t before = problems.size();
   for (const Field& f : fields) r.Get(root, "", f.key, f.value);
@@ -259,8 +270,9 @@ Scenario LoadScenario(const std::string& path) {
   std::vector<std::string> problems;
   Reader r(path, &problems);
   Scenario s;
-  r.CheckKeys(root, "", {"name", "start", "net", "timing", "wind", "inputs", "generation",
-                         "nmpc", "gusts", "success"});
+  r.CheckKeys(root, "",
+              {"name", "start", "net", "timing", "wind", "inputs", "generation", "nmpc", "gusts",
+               "success"});
   if (root["name"] && root["name"].IsScalar()) s.name = root["name"].Scalar();
 
   const YAML::Node start = r.Map(root, "", "start", {"x", "z", "airspeed"});
@@ -295,8 +307,8 @@ Scenario LoadScenario(const std::string& path) {
   if (gen) {
     ReadConstraintSet(r, r.Map(gen, "generation", "before_tf", kConstraintKeys),
                       "generation.before_tf", &g.before_tf);
-    ReadConstraintSet(r, r.Map(gen, "generation", "at_tf", kConstraintKeys),
-                      "generation.at_tf", &g.at_tf);
+    ReadConstraintSet(r, r.Map(gen, "generation", "at_tf", kConstraintKeys), "generation.at_tf",
+                      &g.at_tf);
     ReadConstraintSet(r, r.Map(gen, "generation", "after_tf", kConstraintKeys),
                       "generation.after_tf", &g.after_tf);
     const std::string p = "generation.initial_guess_end";
@@ -311,10 +323,9 @@ Scenario LoadScenario(const std::string& path) {
   }
 
   NmpcSpec& m = s.nmpc;
-  const YAML::Node nmpc =
-      r.Map(root, "", "nmpc",
-            {"horizon", "Qx", "terminal_factor", "Qu", "alpha_deg", "theta_deg", "omega_y",
-             "position_corridor", "airspeed_corridor"});
+  const YAML::Node nmpc = r.Map(root, "", "nmpc",
+                                {"horizon", "Qx", "terminal_factor", "Qu", "alpha_deg", "theta_deg",
+                                 "omega_y", "position_corridor", "airspeed_corridor"});
   if (nmpc) {
     r.GetInt(nmpc, "nmpc", "horizon", &m.horizon);
     r.GetArray(nmpc, "nmpc", "Qx", &m.Qx);
@@ -323,8 +334,8 @@ Scenario LoadScenario(const std::string& path) {
     r.GetInterval(nmpc, "nmpc", "alpha_deg", &m.alpha, kDeg);
     r.GetInterval(nmpc, "nmpc", "theta_deg", &m.theta, kDeg);
     r.GetInterval(nmpc, "nmpc", "omega_y", &m.omega_y);
-    const YAML::Node pc = r.Map(nmpc, "nmpc", "position_corridor",
-                                {"z_floor", "z_slope", "z_ceiling"});
+    const YAML::Node pc =
+        r.Map(nmpc, "nmpc", "position_corridor", {"z_floor", "z_slope", "z_ceiling"});
     r.Get(pc, "nmpc.position_corridor", "z_floor", &m.corridor_z_floor);
     r.Get(pc, "nmpc.position_corridor", "z_slope", &m.corridor_z_slope);
     r.Get(pc, "nmpc.position_corridor", "z_ceiling", &m.corridor_z_ceiling);
@@ -334,9 +345,8 @@ Scenario LoadScenario(const std::string& path) {
   }
 
   GustSpec& gs = s.gusts;
-  const YAML::Node gusts = r.Map(root, "", "gusts",
-                                 {"sigma_u", "sigma_w", "L_u", "L_w", "airspeed", "noise_std",
-                                  "clip"});
+  const YAML::Node gusts = r.Map(
+      root, "", "gusts", {"sigma_u", "sigma_w", "L_u", "L_w", "airspeed", "noise_std", "clip"});
   r.Get(gusts, "gusts", "sigma_u", &gs.sigma_u);
   r.Get(gusts, "gusts", "sigma_w", &gs.sigma_w);
   r.Get(gusts, "gusts", "L_u", &gs.L_u);
@@ -369,8 +379,10 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
     if (finite(key, v) && !(v > 0.0)) add(key, "must be positive");
   };
   auto interval = [&](const std::string& key, const Interval& iv) {
-    if (std::isnan(iv.lo) || std::isnan(iv.hi)) add(key, "NaN bound");
-    else if (iv.lo > iv.hi) add(key, "lower bound above upper bound");
+    if (std::isnan(iv.lo) || std::isnan(iv.hi))
+      add(key, "NaN bound");
+    else if (iv.lo > iv.hi)
+      add(key, "lower bound above upper bound");
   };
   auto set = [&](const std::string& key, const StateConstraintSet& c) {
     interval(key + ".x", c.x);

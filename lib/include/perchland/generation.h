@@ -55,9 +55,9 @@ enum class GenerationStatus {
 const char* GenerationStatusName(GenerationStatus s);
 
 struct StageReport {
-  std::string name;            // "warm_start" or "cold_start"
-  int iterations = 0;          // interior-point iterations
-  int exact_iterations = 0;    // of which with the exact Hessian
+  std::string name;          // "warm_start" or "cold_start"
+  int iterations = 0;        // interior-point iterations
+  int exact_iterations = 0;  // of which with the exact Hessian
   int inertia_corrections = 0;
   double seconds = 0.0;
   double objective = 0.0;
@@ -73,7 +73,7 @@ struct GenerationResult {
   Trajectory trajectory;
   Multipliers multipliers;
   TrimResult trim;
-  double objective = 0.0;  // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
+  double objective = 0.0;           // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
   VerificationReport verification;  // independent re-integration check
   double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
   double kkt_error = 0.0;           // the solver's scaled KKT error at the end
@@ -92,8 +92,8 @@ struct GenerationResult {
 // scenario.dt * grid_factor, t_f on a node, the horizon past t_f rounded up), the fixed
 // start being `trim` placed at (x0, z0).
 ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
-                                                const Scenario& scenario,
-                                                const TrimResult& trim, int grid_factor = 1);
+                                                const Scenario& scenario, const TrimResult& trim,
+                                                int grid_factor = 1);
 
 // The linear initial guess of SPEC section 3 on the transcription's grid.
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,

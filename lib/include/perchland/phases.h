@@ -24,9 +24,9 @@ struct LandingPhases {
   double stall_entry_time = -1.0;  // s, first alpha > critical (-1: never)
   double deep_stall_start = -1.0;  // s, longest steady-AoA window above critical
   double deep_stall_end = -1.0;
-  double deep_stall_alpha = 0.0;   // rad, mean AoA over that window
+  double deep_stall_alpha = 0.0;  // rad, mean AoA over that window
   double deep_stall_airspeed = 0.0;
-  double stall_exit_time = -1.0;   // s, last drop below critical after the deep stall
+  double stall_exit_time = -1.0;  // s, last drop below critical after the deep stall
   std::string Describe() const;
 };
 

@@ -26,9 +26,9 @@ struct StateConstraintSet {
 
 // The generation OCP of SPEC section 4.
 struct GenerationSpec {
-  StateConstraintSet before_tf;  // X_g1, t0 < t < t_f
-  StateConstraintSet at_tf;      // X_f, t = t_f
-  StateConstraintSet after_tf;   // X_g2, t_f < t <= t_f + T_p
+  StateConstraintSet before_tf;       // X_g1, t0 < t < t_f
+  StateConstraintSet at_tf;           // X_f, t = t_f
+  StateConstraintSet after_tf;        // X_g2, t_f < t <= t_f + T_p
   double thrust_weight = 1000.0;      // on delta_t^2, times dt
   double input_rate_weight = 4000.0;  // on |u_k - u_{k-1}|^2, times dt
   // Terminal node of the linear initial guess (SPEC section 3): x, z, Va, alpha, theta, q.
@@ -39,9 +39,9 @@ struct GenerationSpec {
 
 // NMPC tracking of SPEC section 5.
 struct NmpcSpec {
-  int horizon = 5;                                   // N' arcs
+  int horizon = 5;  // N' arcs
   std::array<double, 6> Qx = {200, 200, 10, 10, 1, 1};
-  double terminal_factor = 10.0;                     // Qxf = factor * Qx
+  double terminal_factor = 10.0;  // Qxf = factor * Qx
   std::array<double, 2> Qu = {20, 20};
   Interval alpha, theta, omega_y;
   // Line-of-sight position corridor: z >= z_floor + z_slope * x for x < 0, z >= z_floor for
@@ -68,13 +68,13 @@ struct SuccessSpec {
 
 struct Scenario {
   std::string name = "nominal";
-  double x0 = -280.0, z0 = -200.0;  // start [m], z down
-  double airspeed0 = 25.0;          // trimmed start airspeed Va_r [m/s]
-  double net_x = 0.0;               // net plane
-  Interval net_z = {-4.7, -1.7};    // net opening [m]
-  double tf = 24.0;                 // time at the net [s]
-  double Tp = 0.5;                  // prediction horizon past t_f [s]
-  double dt = 0.1;                  // shooting step [s]
+  double x0 = -280.0, z0 = -200.0;      // start [m], z down
+  double airspeed0 = 25.0;              // trimmed start airspeed Va_r [m/s]
+  double net_x = 0.0;                   // net plane
+  Interval net_z = {-4.7, -1.7};        // net opening [m]
+  double tf = 24.0;                     // time at the net [s]
+  double Tp = 0.5;                      // prediction horizon past t_f [s]
+  double dt = 0.1;                      // shooting step [s]
   double wind_us = 0.0, wind_ws = 0.0;  // steady inertial wind [m/s]
   // Headwind horizon stretch (SPEC sections 8-9): t_f = tf - stretch * us for us < 0.
   double headwind_stretch = 10.0;

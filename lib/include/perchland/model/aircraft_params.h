@@ -9,19 +9,19 @@ namespace perchland {
 // Every number the longitudinal model needs. SI units, angles in radians.
 struct AircraftParams {
   std::string name = "aerosonde";
-  double mass = 13.5;           // m [kg]
-  double Jy = 1.135;            // pitch inertia [kg m^2]
-  double S = 0.55;              // wing area [m^2]
-  double b = 2.8956;            // span [m]
-  double c = 0.18994;           // mean chord [m]
-  double rho = 1.2682;          // air density [kg/m^3]
-  double g = 9.81;              // gravity [m/s^2]
-  double e = 0.9;               // Oswald efficiency [-]
-  double S_prop = 0.2027;       // propeller disc area [m^2]
-  double C_prop = 1.0;          // propeller coefficient [-]
-  double k_motor = 80.0;        // motor constant [m/s per unit throttle]
-  double M_blend = 50.0;        // blend rate Mt of sigma(alpha) [1/rad]
-  double alpha0_blend = 0.4712; // cut-off AoA a0 of the blend [rad]
+  double mass = 13.5;            // m [kg]
+  double Jy = 1.135;             // pitch inertia [kg m^2]
+  double S = 0.55;               // wing area [m^2]
+  double b = 2.8956;             // span [m]
+  double c = 0.18994;            // mean chord [m]
+  double rho = 1.2682;           // air density [kg/m^3]
+  double g = 9.81;               // gravity [m/s^2]
+  double e = 0.9;                // Oswald efficiency [-]
+  double S_prop = 0.2027;        // propeller disc area [m^2]
+  double C_prop = 1.0;           // propeller coefficient [-]
+  double k_motor = 80.0;         // motor constant [m/s per unit throttle]
+  double M_blend = 50.0;         // blend rate Mt of sigma(alpha) [1/rad]
+  double alpha0_blend = 0.4712;  // cut-off AoA a0 of the blend [rad]
   double CD_p = 0.0437;
   double CL_0 = 0.28;
   double CL_alpha = 3.45;

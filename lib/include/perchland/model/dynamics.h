@@ -48,8 +48,8 @@ AirData<T> ComputeAirData(const StateT<T>& x, const Wind& wind) {
 // Body-frame ground velocity (u, w) of a given airspeed, AoA and pitch in a wind
 // (SPEC section 3: u = Va cos a + uw, w = Va sin a + ww).
 template <typename T>
-void GroundVelocityFromAirData(const T& Va, const T& alpha, const T& theta, const Wind& wind,
-                               T* u, T* w) {
+void GroundVelocityFromAirData(const T& Va, const T& alpha, const T& theta, const Wind& wind, T* u,
+                               T* w) {
   using std::cos;
   using std::sin;
   T uw, ww;
@@ -70,14 +70,14 @@ inline State StateFromAirData(double x, double z, double Va, double alpha, doubl
 // Forces and moment acting on the aircraft, body frame.
 template <typename T>
 struct ForcesAndMoment {
-  T lift, drag;         // F_L, F_D [N]
-  T fx, fz;             // total body force [N]
-  T moment;             // pitching moment M [N m]
+  T lift, drag;  // F_L, F_D [N]
+  T fx, fz;      // total body force [N]
+  T moment;      // pitching moment M [N m]
 };
 
 template <typename T>
-ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x,
-                                 const InputT<T>& u, const Wind& wind) {
+ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
+                                 const Wind& wind) {
   using std::cos;
   using std::sin;
   const AirData<T> air = ComputeAirData(x, wind);
@@ -120,8 +120,8 @@ StateT<T> Dynamics(const AircraftParams& p, const StateT<T>& x, const InputT<T>&
 
 // One classical Runge-Kutta 4 step of length dt with the input held (zero-order hold).
 template <typename T>
-StateT<T> Rk4Step(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
-                  const Wind& wind, double dt) {
+StateT<T> Rk4Step(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u, const Wind& wind,
+                  double dt) {
   const T h(dt);
   const StateT<T> k1 = Dynamics(p, x, u, wind);
   const StateT<T> k2 = Dynamics<T>(p, x + (h * T(0.5)) * k1, u, wind);

@@ -29,7 +29,7 @@ struct TrimResult {
   double theta = 0.0;
   double delta_e = 0.0;
   double delta_t = 0.0;
-  double max_residual = 0.0;  // max |udot|, |wdot|, |qdot| at the trim
+  double max_residual = 0.0;    // max |udot|, |wdot|, |qdot| at the trim
   State state = State::Zero();  // at position (0, 0); the caller places it
   Input input = Input::Zero();
 };

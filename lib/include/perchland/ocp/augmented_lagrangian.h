@@ -13,9 +13,9 @@
 #ifndef PERCHLAND_OCP_AUGMENTED_LAGRANGIAN_H_
 #define PERCHLAND_OCP_AUGMENTED_LAGRANGIAN_H_
 
-#include <string>
-
 #include <ceres/types.h>
+
+#include <string>
 
 #include "perchland/ocp/multipliers.h"
 #include "perchland/ocp/transcription.h"
@@ -24,7 +24,7 @@ namespace perchland {
 
 struct AugmentedLagrangianOptions {
   int max_outer_iterations = 40;
-  int max_inner_iterations = 100;   // Levenberg-Marquardt iterations per outer iteration
+  int max_inner_iterations = 100;  // Levenberg-Marquardt iterations per outer iteration
   double initial_penalty = 10.0;
   double penalty_growth = 10.0;
   double max_penalty = 1e7;

@@ -90,13 +90,20 @@ std::vector<Bound> InputBoundsOf(const Interval& delta_e, const Interval& delta_
 template <typename T>
 T QuantityOf(Quantity q, const T* x, const Wind& wind) {
   switch (q) {
-    case Quantity::kX: return x[kX];
-    case Quantity::kZ: return x[kZ];
-    case Quantity::kU: return x[kU];
-    case Quantity::kW: return x[kW];
-    case Quantity::kTheta: return x[kTheta];
-    case Quantity::kOmegaY: return x[kOmegaY];
-    default: break;
+    case Quantity::kX:
+      return x[kX];
+    case Quantity::kZ:
+      return x[kZ];
+    case Quantity::kU:
+      return x[kU];
+    case Quantity::kW:
+      return x[kW];
+    case Quantity::kTheta:
+      return x[kTheta];
+    case Quantity::kOmegaY:
+      return x[kOmegaY];
+    default:
+      break;
   }
   const Eigen::Map<const StateT<T>> s(x);
   const AirData<T> air = ComputeAirData<T>(s, wind);

@@ -40,15 +40,15 @@ namespace perchland {
 
 struct InteriorPointOptions {
   int max_iterations = 1500;
-  double tolerance = 1e-9;           // KKT error (scaled as in IPOPT) at tau = 0
+  double tolerance = 1e-9;              // KKT error (scaled as in IPOPT) at tau = 0
   double constraint_tolerance = 1e-10;  // max |c|, |g + s| at the end
   double initial_tau = 0.1;
-  double warm_start_tau = 1e-2;      // barrier parameter of a warm start
-  double kappa_eps = 10.0;           // barrier problem solved when error <= kappa_eps * tau
-  double kappa_tau = 0.2;            // tau <- min(kappa_tau tau, tau^theta_tau)
+  double warm_start_tau = 1e-2;  // barrier parameter of a warm start
+  double kappa_eps = 10.0;       // barrier problem solved when error <= kappa_eps * tau
+  double kappa_tau = 0.2;        // tau <- min(kappa_tau tau, tau^theta_tau)
   double theta_tau = 1.5;
   double min_fraction_to_boundary = 0.99;
-  double slack_push = 1e-2;          // initial slacks >= this
+  double slack_push = 1e-2;  // initial slacks >= this
   double initial_bound_multiplier = 1.0;
   bool mu_based_multipliers = false;  // mu_0 = tau_0 / s_0 instead of initial_bound_multiplier
   bool slack_reset = true;            // s <- max(s, -g) after each step
@@ -88,9 +88,8 @@ struct InteriorPointSummary {
 // Solves from `trajectory` (in/out). `multipliers` (in/out): used as the start when their
 // sizes match and `use_multipliers` is set (warm start), else initialised.
 InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
-                                        const InteriorPointOptions& options,
-                                        Trajectory* trajectory, Multipliers* multipliers,
-                                        bool use_multipliers = false);
+                                        const InteriorPointOptions& options, Trajectory* trajectory,
+                                        Multipliers* multipliers, bool use_multipliers = false);
 
 }  // namespace perchland
 

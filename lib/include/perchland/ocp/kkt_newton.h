@@ -20,9 +20,8 @@
 #ifndef PERCHLAND_OCP_KKT_NEWTON_H_
 #define PERCHLAND_OCP_KKT_NEWTON_H_
 
-#include <string>
-
 #include <Eigen/SparseCore>
+#include <string>
 
 #include "perchland/ocp/multipliers.h"
 #include "perchland/ocp/transcription.h"
@@ -32,11 +31,11 @@ namespace perchland {
 struct KktNewtonOptions {
   double initial_tau = 1e-2;
   double final_tau = 1e-12;
-  double tau_reduction = 0.1;       // tau <- tau_reduction * tau when a stage converged
-  int max_iterations = 200;         // Newton steps over all tau stages
+  double tau_reduction = 0.1;  // tau <- tau_reduction * tau when a stage converged
+  int max_iterations = 200;    // Newton steps over all tau stages
   // A tau stage ends when ||r||_inf <= max(stage_tolerance_factor * sqrt(tau), final_tol).
   double stage_tolerance_factor = 1.0;
-  double final_tolerance = 1e-9;    // ||r||_inf at final_tau
+  double final_tolerance = 1e-9;  // ||r||_inf at final_tau
   double armijo = 1e-4;
   int max_backtracks = 30;
   bool log_progress = true;
@@ -47,8 +46,8 @@ struct KktNewtonSummary {
   std::string message;
   int iterations = 0;
   double final_tau = 0.0;
-  double residual_norm = 0.0;   // ||r||_inf at the end
-  double stationarity = 0.0;    // ||grad_p L||_inf
+  double residual_norm = 0.0;  // ||r||_inf at the end
+  double stationarity = 0.0;   // ||grad_p L||_inf
   double max_defect = 0.0;
   double max_violation = 0.0;
   double objective = 0.0;

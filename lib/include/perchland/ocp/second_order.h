@@ -7,12 +7,11 @@
 #ifndef PERCHLAND_OCP_SECOND_ORDER_H_
 #define PERCHLAND_OCP_SECOND_ORDER_H_
 
-#include <algorithm>
-#include <cmath>
-
 #include <ceres/jet.h>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 
 namespace perchland {
 
@@ -34,8 +33,8 @@ void EvaluateFirstOrder(const F& f, const double* z, int m, double* value,
 // f(const T* z, T* out) evaluates the function's m <= MaxM outputs for T = ceres::Jet.
 // Fills value[0..m), the first m rows of `jacobian` and `hessian` = sum_i w_i d2f_i/dz2.
 template <int N, int MaxM, typename F>
-void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weights,
-                         double* value, Eigen::Matrix<double, MaxM, N>* jacobian,
+void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weights, double* value,
+                         Eigen::Matrix<double, MaxM, N>* jacobian,
                          Eigen::Matrix<double, N, N>* hessian) {
   EvaluateFirstOrder<N, MaxM>(f, z, m, value, jacobian);
   bool any = false;

@@ -9,11 +9,10 @@
 #ifndef PERCHLAND_OCP_TRANSCRIPTION_H_
 #define PERCHLAND_OCP_TRANSCRIPTION_H_
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "perchland/ocp/functors.h"
 #include "perchland/trajectory.h"
@@ -36,8 +35,8 @@ struct ShootingTranscription {
   // Rows of the stacked inequality vector g: node constraints of nodes 1..N in order,
   // then input constraints of arcs 1..N-1.
   int NumInequalities() const;
-  int NodeRowOffset(int k) const;   // first row of node k
-  int InputRowOffset(int k) const;  // first row of arc k
+  int NodeRowOffset(int k) const;                 // first row of node k
+  int InputRowOffset(int k) const;                // first row of arc k
   std::string DescribeInequality(int row) const;  // "node 240 (t = 24 s): alpha >= 1.5708"
 
   // J of the header comment.

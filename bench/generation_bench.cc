@@ -1,0 +1,101 @@
+// Generation speed (Release): the nominal landing from the SPEC guess, a warm-started
+// re-solve from a neighbouring solution, and the model pieces inside every iteration.
+//   build/bench/generation_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+#include <benchmark/benchmark.h>
+#include <ceres/jet.h>
+#include <glog/logging.h>
+
+#include "perchland/generation.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+namespace {
+
+const AircraftParams& Aircraft() {
+  static const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  return a;
+}
+const Scenario& Nominal() {
+  static const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  return s;
+}
+
+GenerationOptions Quiet() {
+  GenerationOptions o;
+  o.log_progress = false;
+  return o;
+}
+
+void BM_GenerateNominalCold(benchmark::State& state) {
+  int iterations = 0;
+  double objective = 0.0;
+  for (auto _ : state) {
+    const GenerationResult r = GenerateLanding(Aircraft(), Nominal(), Quiet());
+    if (r.status != GenerationStatus::kConverged) state.SkipWithError(r.reason.c_str());
+    iterations = r.stages.back().iterations;
+    objective = r.objective;
+  }
+  state.counters["ip_iterations"] = iterations;
+  state.counters["objective"] = objective;
+}
+BENCHMARK(BM_GenerateNominalCold)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Start moved 5 m, or the wind changed by 0.5 m/s: re-solve from the nominal solution.
+void BM_GenerateWarm(benchmark::State& state) {
+  static const GenerationResult nominal = GenerateLanding(Aircraft(), Nominal(), Quiet());
+  Scenario s = Nominal();
+  if (state.range(0) == 0)
+    s.x0 += 5.0;
+  else
+    s = WithSteadyWind(s, -0.5, false);
+  GenerationOptions o = Quiet();
+  o.initial_guess = nominal.trajectory;
+  o.warm_start_multipliers = nominal.multipliers;
+  int iterations = 0;
+  for (auto _ : state) {
+    const GenerationResult r = GenerateLanding(Aircraft(), s, o);
+    if (!r.Feasible()) state.SkipWithError(r.reason.c_str());
+    iterations = 0;
+    for (const StageReport& st : r.stages) iterations += st.iterations;
+  }
+  state.counters["ip_iterations"] = iterations;
+  state.SetLabel(state.range(0) == 0 ? "x0 + 5 m" : "wind -0.5 m/s");
+}
+BENCHMARK(BM_GenerateWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_Rk4StepDouble(benchmark::State& state) {
+  State x;
+  x << -100, -80, 14, 9, 0.6, 0.2;
+  const Input u(-0.3, 0.4);
+  for (auto _ : state) {
+    x = Rk4Step(Aircraft(), x, u, Wind(), 0.1);
+    x[kX] = -100;
+    benchmark::DoNotOptimize(x);
+  }
+}
+BENCHMARK(BM_Rk4StepDouble);
+
+void BM_Rk4StepJacobian(benchmark::State& state) {
+  using J = ceres::Jet<double, 8>;
+  StateT<J> x;
+  InputT<J> u;
+  const double x0[6] = {-100, -80, 14, 9, 0.6, 0.2};
+  for (int i = 0; i < 6; ++i) x[i] = J(x0[i], i);
+  u[0] = J(-0.3, 6);
+  u[1] = J(0.4, 7);
+  for (auto _ : state) benchmark::DoNotOptimize(Rk4Step(Aircraft(), x, u, Wind(), 0.1));
+}
+BENCHMARK(BM_Rk4StepJacobian);
+
+}  // namespace
+}  // namespace perchland
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = 1;
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# perch_generate end to end: a good run, and every bad input exits non-zero with a message
+# and leaves no reference.csv claiming success.
+set -u
+app=$1
+data=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+passed=0
+failed=0
+check() {  # check NAME EXPECTED_RC PATTERN -- ARGS...
+  local name=$1 want=$2 pattern=$3
+  shift 4
+  local out="$tmp/$name"
+  mkdir -p "$out"
+  "$app" --out_dir="$out" --minloglevel=1 "$@" >"$out/stdout" 2>"$out/stderr"
+  local rc=$?
+  if [ "$want" = 0 ] && [ $rc -ne 0 ]; then
+    echo "FAIL $name: exit $rc"; cat "$out/stderr"; fail=1; failed=$((failed + 1)); return
+  fi
+  if [ "$want" != 0 ] && [ $rc -eq 0 ]; then
+    echo "FAIL $name: exit 0 on bad input"; fail=1; failed=$((failed + 1)); return
+  fi
+  if [ "$want" != 0 ] && [ -e "$out/reference.csv" ]; then
+    echo "FAIL $name: reference.csv written on failure"; fail=1; failed=$((failed + 1)); return
+  fi
+  if ! grep -q -- "$pattern" "$out/stdout" "$out/stderr"; then
+    echo "FAIL $name: no '$pattern' in output"; cat "$out/stderr"; fail=1; failed=$((failed + 1)); return
+  fi
+  echo "ok $name (exit $rc)"
+  passed=$((passed + 1))
+}
+
+check nominal 0 "converged" --
+head -1 "$tmp/nominal/reference.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha' ||
+  { echo "FAIL nominal: header"; fail=1; }
+[ "$(wc -l < "$tmp/nominal/reference.csv")" -eq 247 ] || { echo "FAIL nominal: row count"; fail=1; }
+grep -q '"status": "converged"' "$tmp/nominal/summary.json" || { echo "FAIL nominal: summary"; fail=1; }
+check nan_wind 1 "wind: must be a finite number" -- --wind=nan
+check nan_x0 1 "x0: must be a finite number" -- --x0=nan
+check unreachable 1 "net unreachable" -- --tf=4
+check tf_not_multiple 1 "multiple of timing.dt" -- --tf=24.05
+check start_behind_net 1 "start must lie before the net" -- --x0=10
+check missing_scenario 1 "cannot open" -- --scenario="$tmp/none.yaml"
+printf 'name: [broken\n' > "$tmp/broken.yaml"
+check malformed_scenario 1 "malformed YAML" -- --scenario="$tmp/broken.yaml"
+sed 's/mass: 13.5 /mass: -1 /' "$data/aircraft/aerosonde.yaml" > "$tmp/neg.yaml"
+check negative_mass 1 "mass" -- --aircraft="$tmp/neg.yaml"
+echo "app test: $passed passed, $failed failed"
+exit $fail
