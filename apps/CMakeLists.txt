@@ -5,3 +5,11 @@ target_compile_definitions(perch_generate PRIVATE
   PERCHLAND_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   PERCHLAND_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/perchland")
 install(TARGETS perch_generate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(perch_track perch_track.cc app_common.cc)
+target_link_libraries(perch_track PRIVATE perchland::perchland gflags)
+target_compile_options(perch_track PRIVATE -Wall -Wextra)
+target_compile_definitions(perch_track PRIVATE
+  PERCHLAND_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  PERCHLAND_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/perchland")
+install(TARGETS perch_track RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

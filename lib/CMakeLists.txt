@@ -13,6 +13,10 @@ add_library(perchland
   src/generation.cc
   src/trajectory_csv.cc
   src/summary_json.cc
+  src/nmpc.cc
+  src/gusts.cc
+  src/simulation.cc
+  src/simulation_io.cc
 )
 add_library(perchland::perchland ALIAS perchland)
 target_include_directories(perchland PUBLIC

@@ -1,0 +1,99 @@
+// perch_track: NMPC tracking of a landing reference under Dryden gusts, one run or a
+// Monte Carlo study.
+//   perch_track --reference=out/generate/reference.csv --runs=100 --out_dir=out/track
+// Writes run_NNN.csv per run and summary.json; exit 0 when the study ran (its outcome is in
+// the summary), 2 on bad input.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "app_common.h"
+#include "perchland/generation.h"
+#include "perchland/io/simulation_io.h"
+#include "perchland/io/summary_json.h"
+#include "perchland/io/trajectory_csv.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/simulation.h"
+
+DEFINE_string(reference, "", "reference.csv from perch_generate (default: generate it now)");
+DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
+DEFINE_string(scenario, "", "scenario YAML (default: data/scenarios/nominal.yaml)");
+DEFINE_double(wind, 0.0, "steady inertial wind u_s [m/s] (default: the scenario's)");
+DEFINE_int32(runs, 1, "Monte Carlo runs (100 is the paper's study)");
+DEFINE_uint64(seed, 1, "seed of the first run; run i uses seed + i");
+DEFINE_bool(gusts, true, "Dryden gusts on");
+DEFINE_int32(threads, 0, "worker threads (0: all cores)");
+DEFINE_string(out_dir, "out/track", "output directory");
+
+int main(int argc, char** argv) {
+  using namespace perchland;
+  app::Init(&argc, &argv, "perch_track: NMPC tracking of a landing reference under gusts");
+  AircraftParams aircraft;
+  Scenario scenario;
+  Trajectory reference;
+  std::string source;
+  try {
+    aircraft = LoadAircraft(FLAGS_aircraft.empty() ? app::DefaultDataFile("aircraft/aerosonde.yaml")
+                                                   : FLAGS_aircraft);
+    scenario = LoadScenario(FLAGS_scenario.empty() ? app::DefaultDataFile("scenarios/nominal.yaml")
+                                                   : FLAGS_scenario);
+    app::RequireFinite("wind", FLAGS_wind);
+    if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind);
+    if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
+    if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
+    ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
+    if (!FLAGS_reference.empty()) {
+      reference = ReadTrajectoryCsv(FLAGS_reference, scenario.tf);
+      CheckReferenceFitsScenario(FLAGS_reference, reference, scenario);
+      source = FLAGS_reference;
+    }
+    app::MakeDirectories(FLAGS_out_dir);
+  } catch (const std::exception& e) {
+    std::cerr << "perch_track: " << e.what() << "\n";
+    return 2;
+  }
+  if (FLAGS_reference.empty()) {
+    LOG(INFO) << "no --reference: generating one";
+    GenerationOptions go;
+    go.log_progress = false;
+    const GenerationResult g = GenerateLanding(aircraft, scenario, go);
+    if (!g.Feasible()) {
+      std::cerr << "perch_track: no reference: " << g.reason << "\n";
+      return 2;
+    }
+    reference = g.trajectory;
+    source = "generated (" + g.BriefReport() + ")";
+  }
+
+  MonteCarloOptions mo;
+  mo.runs = FLAGS_runs;
+  mo.seed = FLAGS_seed;
+  mo.threads = FLAGS_threads;
+  mo.simulation.gusts = FLAGS_gusts;
+  if (FLAGS_runs > 1) {
+    mo.progress = [](int done, int total) {
+      const int width = 40, filled = width * done / total;
+      std::fprintf(stderr, "\r[%s%s] %d/%d runs", std::string(filled, '#').c_str(),
+                   std::string(width - filled, ' ').c_str(), done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  }
+  const MonteCarloSummary sum = RunMonteCarlo(aircraft, scenario, reference, mo);
+  try {
+    for (size_t i = 0; i < sum.logs.size(); ++i) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "/run_%03zu.csv", i);
+      WriteSimulationCsv(FLAGS_out_dir + name, sum.logs[i]);
+    }
+    WriteTextFileAtomically(FLAGS_out_dir + "/summary.json",
+                            MonteCarloSummaryJson(sum, scenario, source));
+  } catch (const std::exception& e) {
+    std::cerr << "perch_track: " << e.what() << "\n";
+    return 2;
+  }
+  std::cout << sum.BriefReport() << "\nwrote " << FLAGS_out_dir << "/summary.json and "
+            << sum.logs.size() << " run_NNN.csv\n";
+  return 0;
+}

@@ -1,0 +1,87 @@
+// Closed loop: the plant (the same dynamics, steady wind plus Dryden gusts, RK4 with
+// substeps, zero-order-hold input) flown by the NMPC from t0 to t_f, and Monte Carlo studies
+// of it (SPEC sections 5-7).
+#ifndef PERCHLAND_SIMULATION_H_
+#define PERCHLAND_SIMULATION_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "perchland/model/aircraft_params.h"
+#include "perchland/nmpc.h"
+#include "perchland/requirements.h"
+#include "perchland/scenario.h"
+#include "perchland/trajectory.h"
+
+namespace perchland {
+
+struct SimulationOptions {
+  bool gusts = true;
+  std::uint64_t seed = 1;
+  int substeps = 10;  // RK4 steps per control period
+  NmpcOptions nmpc;
+  // A run whose position leaves the reference by more than this [m], or whose state turns
+  // non-finite, is "not tracked" and stops there.
+  double envelope_position_error = 10.0;
+};
+
+struct SimulationStep {
+  double t = 0.0;
+  State state = State::Zero();
+  Input input = Input::Zero();  // applied on [t, t + dt) (the last row repeats it)
+  State reference_state = State::Zero();
+  Input reference_input = Input::Zero();
+  double gust_u = 0.0, gust_w = 0.0;  // body frame, held on [t, t + dt)
+  double airspeed = 0.0, alpha = 0.0;
+  double solve_seconds = 0.0;
+  std::string status;
+};
+
+struct SimulationLog {
+  std::uint64_t seed = 0;
+  std::vector<SimulationStep> steps;  // t0 .. t_f
+  bool tracked = false;
+  std::string reason;  // why not tracked
+  RequirementsResult requirements;
+  int over_budget_steps = 0;
+  int fallback_steps = 0;
+  double max_position_error = 0.0;  // against the reference [m]
+  double final_position_error = 0.0;
+};
+
+SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                              const Trajectory& reference, const SimulationOptions& options);
+
+struct MonteCarloOptions {
+  int runs = 100;
+  std::uint64_t seed = 1;  // runs use seed, seed + 1, ...
+  int threads = 0;         // 0: all cores
+  SimulationOptions simulation;
+  bool keep_logs = true;
+  std::function<void(int done, int total)> progress;  // called from worker threads, serialised
+};
+
+struct Statistic {
+  double mean = 0.0, stddev = 0.0;
+};
+
+struct MonteCarloSummary {
+  int runs = 0, tracked = 0, met_requirements = 0;
+  Statistic x, z, airspeed;  // at t_f, over the runs that met the requirements
+  double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_max = 0.0;  // every NMPC step
+  int over_budget_steps = 0, fallback_steps = 0;
+  double seconds = 0.0;
+  std::vector<SimulationLog> logs;  // by run index, when keep_logs
+  std::string BriefReport() const;
+};
+
+// Results do not depend on the thread count (each run is seeded and independent; only the
+// NMPC time budget ties a run to the clock, and it is ~100x the typical step).
+MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
+                                const Trajectory& reference, const MonteCarloOptions& options);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_SIMULATION_H_

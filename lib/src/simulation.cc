@@ -1,0 +1,181 @@
+#include "perchland/simulation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "perchland/gusts.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+
+RequirementsResult CheckRequirements(const Scenario& s, const State& xf, const Wind& wind) {
+  RequirementsResult r;
+  r.x = xf[kX];
+  r.z = xf[kZ];
+  r.airspeed = ComputeAirData(xf, wind).Va;
+  r.xdot = std::cos(xf[kTheta]) * xf[kU] + std::sin(xf[kTheta]) * xf[kW];
+  r.airspeed_ok = r.airspeed <= s.success.airspeed_fraction * s.airspeed0;
+  r.height_ok = s.success.z.Contains(r.z);
+  r.position_ok = std::abs(r.x) <= std::abs(r.xdot) * s.dt;
+  std::vector<std::string> failed;
+  if (!r.airspeed_ok) failed.push_back("Va(t_f) above c1 Va_r");
+  if (!r.height_ok) failed.push_back("z(t_f) outside the net");
+  if (!r.position_ok) failed.push_back("|x(t_f)| above xdot(t_f) dt");
+  for (size_t i = 0; i < failed.size(); ++i) r.failed += (i ? "; " : "") + failed[i];
+  r.met = failed.empty();
+  return r;
+}
+
+SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
+                              const Trajectory& reference, const SimulationOptions& o) {
+  SimulationLog log;
+  log.seed = o.seed;
+  NmpcTracker tracker(aircraft, s, reference, o.nmpc);
+  DrydenGust gust(s.gusts, s.dt, o.seed);
+  const int steps = s.ArcsToTf();
+  State x = reference.StateAt(0);
+  log.tracked = true;
+  Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  for (int k = 0; k <= steps; ++k) {
+    SimulationStep st;
+    st.t = k * s.dt;
+    st.state = x;
+    st.reference_state = reference.StateAt(std::min(k, reference.NumArcs()));
+    st.reference_input = reference.InputAt(std::min(k, reference.NumArcs() - 1));
+    const double err = std::hypot(x[kX] - st.reference_state[kX], x[kZ] - st.reference_state[kZ]);
+    log.max_position_error = std::max(log.max_position_error, err);
+    if (!x.allFinite() || err > o.envelope_position_error) {
+      log.tracked = false;
+      std::ostringstream os;
+      os << (x.allFinite() ? "left the envelope" : "diverged") << " at t = " << st.t
+         << " s (position error " << err << " m)";
+      log.reason = os.str();
+      log.steps.push_back(st);
+      break;
+    }
+    if (k < steps) {
+      const NmpcStepReport rep = tracker.Step(k, x);
+      st.input = rep.input;
+      st.solve_seconds = rep.solve_seconds;
+      st.status = rep.status;
+      log.over_budget_steps += rep.over_budget;
+      log.fallback_steps += rep.fallback;
+      if (o.gusts) g = gust.Next();
+    } else {
+      st.input = log.steps.back().input;
+      st.status = "t_f";
+    }
+    st.gust_u = g[0];
+    st.gust_w = g[1];
+    const Wind air{s.wind_us, s.wind_ws, g[0], g[1]};
+    const AirData<double> ad = ComputeAirData(x, air);
+    st.airspeed = ad.Va;
+    st.alpha = ad.alpha;
+    log.steps.push_back(st);
+    if (k == steps) {
+      log.final_position_error = err;
+      log.requirements = CheckRequirements(s, x, air);
+      break;
+    }
+    const double h = s.dt / o.substeps;
+    for (int j = 0; j < o.substeps; ++j) x = Rk4Step(aircraft, x, st.input, air, h);
+  }
+  if (!log.tracked) {
+    log.requirements = RequirementsResult();
+    log.requirements.failed = "not tracked: " + log.reason;
+  }
+  return log;
+}
+
+namespace {
+
+Statistic Stats(const std::vector<double>& v) {
+  Statistic s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  if (v.size() > 1) {
+    for (double x : v) s.stddev += (x - s.mean) * (x - s.mean);
+    s.stddev = std::sqrt(s.stddev / (v.size() - 1));
+  }
+  return s;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  const double f = pos - i;
+  return i + 1 < v.size() ? (1 - f) * v[i] + f * v[i + 1] : v[i];
+}
+
+}  // namespace
+
+MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
+                                const Trajectory& reference, const MonteCarloOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<SimulationLog> logs(o.runs);
+  std::atomic<int> next{0}, done{0};
+  std::mutex progress_mutex;
+  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min(threads, o.runs));
+  auto worker = [&]() {
+    for (int i = next++; i < o.runs; i = next++) {
+      SimulationOptions so = o.simulation;
+      so.seed = o.seed + static_cast<std::uint64_t>(i);
+      logs[i] = SimulateLanding(aircraft, scenario, reference, so);
+      const int d = ++done;
+      if (o.progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        o.progress(d, o.runs);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+
+  MonteCarloSummary sum;
+  sum.runs = o.runs;
+  std::vector<double> xs, zs, vas, solve_ms;
+  for (const SimulationLog& l : logs) {
+    sum.tracked += l.tracked;
+    sum.over_budget_steps += l.over_budget_steps;
+    sum.fallback_steps += l.fallback_steps;
+    for (const SimulationStep& st : l.steps)
+      if (st.status != "t_f" && !st.status.empty()) solve_ms.push_back(1e3 * st.solve_seconds);
+    if (l.tracked && l.requirements.met) {
+      ++sum.met_requirements;
+      xs.push_back(l.requirements.x);
+      zs.push_back(l.requirements.z);
+      vas.push_back(l.requirements.airspeed);
+    }
+  }
+  sum.x = Stats(xs);
+  sum.z = Stats(zs);
+  sum.airspeed = Stats(vas);
+  sum.solve_ms_median = Quantile(solve_ms, 0.5);
+  sum.solve_ms_p95 = Quantile(solve_ms, 0.95);
+  sum.solve_ms_max = solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end());
+  if (o.keep_logs) sum.logs = std::move(logs);
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return sum;
+}
+
+std::string MonteCarloSummary::BriefReport() const {
+  std::ostringstream os;
+  os << "Monte Carlo: " << runs << " runs, " << tracked << " tracked, " << met_requirements
+     << " met the requirements; at t_f x = " << x.mean << " +- " << x.stddev << " m, z = " << z.mean
+     << " +- " << z.stddev << " m, Va = " << airspeed.mean << " +- " << airspeed.stddev
+     << " m/s; NMPC step median " << solve_ms_median << " ms, p95 " << solve_ms_p95 << " ms, max "
+     << solve_ms_max << " ms; " << seconds << " s";
+  return os.str();
+}
+
+}  // namespace perchland

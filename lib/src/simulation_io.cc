@@ -1,0 +1,88 @@
+#include "perchland/io/simulation_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "perchland/io/summary_json.h"
+#include "perchland/io/yaml_loader.h"
+
+namespace perchland {
+
+void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
+  std::ostringstream out;
+  out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
+         "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,solve_ms,status\n";
+  char buf[64];
+  auto put = [&](double v, bool first = false) {
+    std::snprintf(buf, sizeof(buf), first ? "%.17g" : ",%.17g", v);
+    out << buf;
+  };
+  for (const SimulationStep& s : log.steps) {
+    put(s.t, true);
+    for (int i = 0; i < kStateSize; ++i) put(s.state[i]);
+    put(s.input[kDeltaE]);
+    put(s.input[kDeltaT]);
+    put(s.airspeed);
+    put(s.alpha);
+    for (int i = 0; i < kStateSize; ++i) put(s.reference_state[i]);
+    put(s.reference_input[kDeltaE]);
+    put(s.reference_input[kDeltaT]);
+    put(s.gust_u);
+    put(s.gust_w);
+    put(1e3 * s.solve_seconds);
+    out << "," << s.status << "\n";
+  }
+  WriteTextFileAtomically(path, out.str());
+}
+
+std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
+                                  const std::string& reference_source) {
+  nlohmann::json j;
+  j["runs"] = m.runs;
+  j["tracked"] = m.tracked;
+  j["met_requirements"] = m.met_requirements;
+  j["final"] = {{"x", {{"mean", m.x.mean}, {"std", m.x.stddev}}},
+                {"z", {{"mean", m.z.mean}, {"std", m.z.stddev}}},
+                {"Va", {{"mean", m.airspeed.mean}, {"std", m.airspeed.stddev}}}};
+  j["solve_ms"] = {{"median", m.solve_ms_median}, {"p95", m.solve_ms_p95}, {"max", m.solve_ms_max}};
+  j["over_budget_steps"] = m.over_budget_steps;
+  j["fallback_steps"] = m.fallback_steps;
+  j["seconds"] = m.seconds;
+  j["reference"] = reference_source;
+  j["scenario"] = {
+      {"name", s.name}, {"x0", s.x0}, {"z0", s.z0}, {"tf", s.tf}, {"wind_us", s.wind_us}};
+  nlohmann::json runs = nlohmann::json::array();
+  for (const SimulationLog& l : m.logs) {
+    runs.push_back({{"seed", l.seed},
+                    {"tracked", l.tracked},
+                    {"met_requirements", l.tracked && l.requirements.met},
+                    {"failed", l.requirements.failed},
+                    {"x", l.requirements.x},
+                    {"z", l.requirements.z},
+                    {"Va", l.requirements.airspeed},
+                    {"max_position_error", l.max_position_error},
+                    {"final_position_error", l.final_position_error}});
+  }
+  j["per_run"] = runs;
+  return j.dump(2) + "\n";
+}
+
+void CheckReferenceFitsScenario(const std::string& path, const Trajectory& r, const Scenario& s) {
+  std::ostringstream os;
+  if (std::abs(r.dt - s.dt) > 1e-9) {
+    os << path << ": time step " << r.dt << " s does not match the scenario's dt " << s.dt << " s";
+  } else if (r.NumArcs() < s.TotalArcs()) {
+    os << path << ": " << r.NumArcs() * r.dt
+       << " s long, the scenario needs t_f + T_p = " << s.tf + s.Tp << " s";
+  } else if (std::abs(r.states(0, kX) - s.x0) > 1e-6 || std::abs(r.states(0, kZ) - s.z0) > 1e-6) {
+    os << path << ": starts at (" << r.states(0, kX) << ", " << r.states(0, kZ)
+       << "), the scenario at (" << s.x0 << ", " << s.z0 << ")";
+  } else {
+    return;
+  }
+  throw InputError(os.str());
+}
+
+}  // namespace perchland
