@@ -1,0 +1,89 @@
+// One NMPC step (Release), warm-started along gusty closed-loop landings of the nominal
+// reference: only Step() is timed (manual time); the plant runs between steps.
+//   build/bench/nmpc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+#include <benchmark/benchmark.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+
+#include "perchland/generation.h"
+#include "perchland/gusts.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/dynamics.h"
+#include "perchland/nmpc.h"
+#include "perchland/simulation.h"
+
+namespace perchland {
+namespace {
+
+void BM_NmpcStep(benchmark::State& state) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  GenerationOptions go;
+  go.log_progress = false;
+  const Trajectory ref = GenerateLanding(a, s, go).trajectory;
+  NmpcTracker tracker(a, s, ref);
+  std::uint64_t seed = 1;
+  auto gust = std::make_unique<DrydenGust>(s.gusts, s.dt, seed);
+  State x = ref.StateAt(0);
+  int k = 0;
+  double max_seconds = 0.0, max_cpu_seconds = 0.0;
+  // Thread CPU time next to wall time: on this VM a step's wall time occasionally includes
+  // tens of milliseconds the hypervisor gave to someone else.
+  auto cpu_now = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  for (auto _ : state) {
+    const double c0 = cpu_now();
+    const auto t0 = std::chrono::steady_clock::now();
+    const NmpcStepReport r = tracker.Step(k, x);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    max_cpu_seconds = std::max(max_cpu_seconds, cpu_now() - c0);
+    state.SetIterationTime(sec);
+    max_seconds = std::max(max_seconds, sec);
+    const Eigen::Vector2d g = gust->Next();
+    const Wind air{s.wind_us, s.wind_ws, g[0], g[1]};
+    for (int j = 0; j < 10; ++j) x = Rk4Step(a, x, r.input, air, s.dt / 10);
+    if (++k == s.ArcsToTf()) {  // next landing, next seed
+      k = 0;
+      x = ref.StateAt(0);
+      tracker.Reset();
+      gust = std::make_unique<DrydenGust>(s.gusts, s.dt, ++seed);
+    }
+  }
+  state.counters["max_ms"] = 1e3 * max_seconds;
+  state.counters["max_cpu_ms"] = 1e3 * max_cpu_seconds;
+}
+BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(2400);
+
+// The paper's study: 100 gusty landings on all cores.
+void BM_MonteCarlo100(benchmark::State& state) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  GenerationOptions go;
+  go.log_progress = false;
+  const Trajectory ref = GenerateLanding(a, s, go).trajectory;
+  MonteCarloOptions mo;
+  mo.runs = 100;
+  mo.keep_logs = false;
+  int met = 0;
+  for (auto _ : state) met = RunMonteCarlo(a, s, ref, mo).met_requirements;
+  state.counters["met_requirements"] = met;
+}
+BENCHMARK(BM_MonteCarlo100)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+}  // namespace perchland
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = 1;
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
