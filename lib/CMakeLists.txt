@@ -17,6 +17,7 @@ add_library(perchland
   src/gusts.cc
   src/simulation.cc
   src/simulation_io.cc
+  src/studies.cc
 )
 add_library(perchland::perchland ALIAS perchland)
 target_include_directories(perchland PUBLIC

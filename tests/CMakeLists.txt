@@ -34,3 +34,11 @@ if(PERCHLAND_BUILD_APPS)
             $<TARGET_FILE:perch_generate> ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(app_perch_generate PROPERTIES TIMEOUT 600)
 endif()
+
+# The figure tool on a fixture made by the apps.
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME plot_tool
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_tool_test.sh
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(plot_tool PROPERTIES TIMEOUT 600)
+endif()

@@ -53,6 +53,13 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
   j["reference"] = reference_source;
   j["scenario"] = {
       {"name", s.name}, {"x0", s.x0}, {"z0", s.z0}, {"tf", s.tf}, {"wind_us", s.wind_us}};
+  j["corridors"] = {{"z_floor", s.nmpc.corridor_z_floor},
+                    {"z_slope", s.nmpc.corridor_z_slope},
+                    {"z_ceiling", s.nmpc.corridor_z_ceiling},
+                    {"va_max", s.nmpc.corridor_va_max},
+                    {"va_slope", s.nmpc.corridor_va_slope},
+                    {"success_airspeed", s.success.airspeed_fraction * s.airspeed0},
+                    {"net_z", {s.net_z.lo, s.net_z.hi}}};
   nlohmann::json runs = nlohmann::json::array();
   for (const SimulationLog& l : m.logs) {
     runs.push_back({{"seed", l.seed},

@@ -64,6 +64,13 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                {"delta_t", r.trim.delta_t}};
   j["scenario"] = {{"name", s.name}, {"x0", s.x0}, {"z0", s.z0},           {"tf", s.tf},
                    {"Tp", s.Tp},     {"dt", s.dt}, {"wind_us", s.wind_us}, {"wind_ws", s.wind_ws}};
+  auto iv = [](const Interval& i) { return nlohmann::json::array({Num(i.lo), Num(i.hi)}); };
+  const StateConstraintSet& f = s.generation.at_tf;
+  j["terminal_set"] = {{"x", iv(f.x)},
+                       {"z", iv(f.z)},
+                       {"Va", iv(f.airspeed)},
+                       {"alpha_rad", iv(f.alpha)},
+                       {"theta_rad", iv(f.theta)}};
   const Trajectory& t = r.trajectory;
   if (t.states.rows() > t.tf_index && t.tf_index > 0) {
     const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};

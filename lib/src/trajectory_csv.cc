@@ -17,12 +17,14 @@ const char* const kColumns[] = {"t",       "x",       "z",       "u",  "w",    "
 constexpr int kNumColumns = 11;
 }  // namespace
 
-void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind& wind) {
+void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind& wind,
+                        const AircraftParams* aircraft) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
     if (!out) throw InputError(path + ": cannot write");
     for (int c = 0; c < kNumColumns; ++c) out << (c ? "," : "") << kColumns[c];
+    if (aircraft) out << ",lift,drag,moment";
     out << "\n";
     char buf[64];
     auto put = [&](double v) {
@@ -40,6 +42,13 @@ void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind
       const AirData<double> a = ComputeAirData<double>(t.StateAt(k), wind);
       put(a.Va);
       put(a.alpha);
+      if (aircraft) {
+        const ForcesAndMoment<double> f =
+            ComputeForces<double>(*aircraft, t.StateAt(k), t.InputAt(ku), wind);
+        put(f.lift);
+        put(f.drag);
+        put(f.moment);
+      }
       out << "\n";
     }
     if (!out) throw InputError(path + ": write failed");

@@ -6,13 +6,17 @@
 
 #include <string>
 
+#include "perchland/model/aircraft_params.h"
 #include "perchland/model/state.h"
 #include "perchland/trajectory.h"
 
 namespace perchland {
 
 // Writes atomically (a temporary file renamed into place). Throws InputError on I/O errors.
-void WriteTrajectoryCsv(const std::string& path, const Trajectory& trajectory, const Wind& wind);
+// With `aircraft`, three more columns follow: lift, drag [N] and pitching moment [N m] (for
+// the figures; readers use the first eleven).
+void WriteTrajectoryCsv(const std::string& path, const Trajectory& trajectory, const Wind& wind,
+                        const AircraftParams* aircraft = nullptr);
 
 // Reads a reference.csv. Checks the header columns, that every value is finite, that the
 // time step is uniform; `tf` (when positive) sets tf_index. Throws InputError naming the

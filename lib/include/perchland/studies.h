@@ -1,0 +1,52 @@
+// Feasibility studies of the landing generator (paper section IV-B): a constant-wind sweep
+// (headwinds stretch the horizon, SPEC section 9) and a grid of start positions, cases
+// solved in parallel.
+#ifndef PERCHLAND_STUDIES_H_
+#define PERCHLAND_STUDIES_H_
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "perchland/generation.h"
+#include "perchland/model/aircraft_params.h"
+#include "perchland/scenario.h"
+
+namespace perchland {
+
+struct StudyCase {
+  std::string label;  // e.g. "wind_-2.0" or "start_-290_-210"
+  Scenario scenario;
+};
+
+struct StudyCaseResult {
+  StudyCase study_case;
+  GenerationStatus status = GenerationStatus::kInvalidInput;
+  std::string reason;
+  double objective = 0.0;
+  double solve_seconds = 0.0;
+  int iterations = 0;
+  double max_defect = 0.0, max_violation = 0.0;  // by independent re-integration
+  double deep_stall_alpha = 0.0;                 // rad (0 when no stable window)
+  double z_tf = 0.0, airspeed_tf = 0.0;
+  Trajectory trajectory;
+  bool Feasible() const {
+    return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
+  }
+};
+
+// u_s from `from` to `to` (inclusive) in steps of `step` (sign taken from to - from).
+std::vector<StudyCase> WindStudyCases(const Scenario& base, double from, double to, double step);
+// Starts on [x_lo, x_hi] x [z_lo, z_hi] with `spacing`.
+std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double x_hi, double z_lo,
+                                      double z_hi, double spacing);
+
+// Solves every case (threads: 0 = all cores); results in case order whatever the threads.
+std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
+                                      const std::vector<StudyCase>& cases,
+                                      const GenerationOptions& options, int threads,
+                                      const std::function<void(int done, int total)>& progress);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_STUDIES_H_

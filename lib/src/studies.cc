@@ -1,0 +1,88 @@
+#include "perchland/studies.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+
+std::vector<StudyCase> WindStudyCases(const Scenario& base, double from, double to, double step) {
+  std::vector<StudyCase> cases;
+  const double dir = to >= from ? 1.0 : -1.0;
+  const int n = static_cast<int>(std::floor(std::abs(to - from) / std::abs(step) + 1e-9));
+  for (int i = 0; i <= n; ++i) {
+    const double us = from + dir * i * std::abs(step);
+    char label[64];
+    std::snprintf(label, sizeof(label), "wind_%+.2f", us);
+    cases.push_back({label, WithSteadyWind(base, us)});
+  }
+  return cases;
+}
+
+std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double x_hi, double z_lo,
+                                      double z_hi, double spacing) {
+  std::vector<StudyCase> cases;
+  const int nx = static_cast<int>(std::floor((x_hi - x_lo) / spacing + 1e-9));
+  const int nz = static_cast<int>(std::floor((z_hi - z_lo) / spacing + 1e-9));
+  for (int i = 0; i <= nx; ++i) {
+    for (int j = 0; j <= nz; ++j) {
+      Scenario s = base;
+      s.x0 = x_lo + i * spacing;
+      s.z0 = z_lo + j * spacing;
+      char label[64];
+      std::snprintf(label, sizeof(label), "start_%.1f_%.1f", s.x0, s.z0);
+      cases.push_back({label, s});
+    }
+  }
+  return cases;
+}
+
+std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
+                                      const std::vector<StudyCase>& cases,
+                                      const GenerationOptions& options, int threads,
+                                      const std::function<void(int, int)>& progress) {
+  const int total = static_cast<int>(cases.size());
+  std::vector<StudyCaseResult> results(total);
+  std::atomic<int> next{0}, done{0};
+  std::mutex mutex;
+  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min(threads, total));
+  auto worker = [&]() {
+    for (int i = next++; i < total; i = next++) {
+      const Scenario& s = cases[i].scenario;
+      const GenerationResult g = GenerateLanding(aircraft, s, options);
+      StudyCaseResult& r = results[i];
+      r.study_case = cases[i];
+      r.status = g.status;
+      r.reason = g.reason;
+      r.objective = g.objective;
+      r.solve_seconds = g.solve_seconds;
+      for (const StageReport& st : g.stages) r.iterations += st.iterations;
+      r.max_defect = g.verification.max_defect;
+      r.max_violation = g.verification.max_violation;
+      r.deep_stall_alpha = g.phases.deep_stall_alpha;
+      if (g.trajectory.states.rows() > g.trajectory.tf_index && g.trajectory.tf_index > 0) {
+        const State xf = g.trajectory.StateAt(g.trajectory.tf_index);
+        r.z_tf = xf[kZ];
+        r.airspeed_tf = ComputeAirData(xf, Wind{s.wind_us, s.wind_ws, 0, 0}).Va;
+      }
+      r.trajectory = g.trajectory;
+      const int d = ++done;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(mutex);
+        progress(d, total);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  return results;
+}
+
+}  // namespace perchland
