@@ -26,6 +26,10 @@ DEFINE_uint64(seed, 1, "seed of the first run; run i uses seed + i");
 DEFINE_bool(gusts, true, "Dryden gusts on");
 DEFINE_int32(threads, 0, "worker threads (0: all cores)");
 DEFINE_string(out_dir, "out/track", "output directory");
+DEFINE_double(time_budget_ms, 50.0, "NMPC wall-clock budget per step [ms]");
+DEFINE_bool(realtime, false,
+            "enforce the time budget (results then depend on the machine's load); by default "
+            "steps are bounded by iteration counts only, so a seed always gives the same run");
 
 int main(int argc, char** argv) {
   using namespace perchland;
@@ -42,6 +46,8 @@ int main(int argc, char** argv) {
     app::RequireFinite("wind", FLAGS_wind);
     if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind);
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
+    app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
+    if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
     if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     if (!FLAGS_reference.empty()) {
@@ -72,6 +78,8 @@ int main(int argc, char** argv) {
   mo.seed = FLAGS_seed;
   mo.threads = FLAGS_threads;
   mo.simulation.gusts = FLAGS_gusts;
+  mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
+  mo.ignore_time_budget = !FLAGS_realtime;
   if (FLAGS_runs > 1) {
     mo.progress = [](int done, int total) {
       const int width = 40, filled = width * done / total;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -129,6 +130,7 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
     for (int i = next++; i < o.runs; i = next++) {
       SimulationOptions so = o.simulation;
       so.seed = o.seed + static_cast<std::uint64_t>(i);
+      if (o.ignore_time_budget) so.nmpc.time_budget = std::numeric_limits<double>::infinity();
       logs[i] = SimulateLanding(aircraft, scenario, reference, so);
       const int d = ++done;
       if (o.progress) {

@@ -60,6 +60,11 @@ struct MonteCarloOptions {
   int threads = 0;         // 0: all cores
   SimulationOptions simulation;
   bool keep_logs = true;
+  // The NMPC's wall-clock budget makes a step's result depend on the machine's load (on
+  // this VM a step now and then stalls for tens of ms). A study is offline: by default it
+  // bounds the steps by their iteration counts only, so that a seed always gives the same
+  // run. Set false to study the real-time behaviour under the budget.
+  bool ignore_time_budget = true;
   std::function<void(int done, int total)> progress;  // called from worker threads, serialised
 };
 
@@ -77,8 +82,8 @@ struct MonteCarloSummary {
   std::string BriefReport() const;
 };
 
-// Results do not depend on the thread count (each run is seeded and independent; only the
-// NMPC time budget ties a run to the clock, and it is ~100x the typical step).
+// Results do not depend on the thread count: each run is seeded and independent (and, with
+// ignore_time_budget, independent of the clock).
 MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
                                 const Trajectory& reference, const MonteCarloOptions& options);
 
