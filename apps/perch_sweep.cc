@@ -17,6 +17,7 @@
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/studies.h"
+#include "progress.h"
 
 DEFINE_string(study, "start", "wind or start");
 DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
@@ -67,10 +68,7 @@ int main(int argc, char** argv) {
   GenerationOptions options;
   options.log_progress = false;
   const auto results = RunStudy(aircraft, cases, options, FLAGS_threads, [](int done, int total) {
-    const int width = 40, filled = width * done / total;
-    std::fprintf(stderr, "\r[%s%s] %d/%d cases", std::string(filled, '#').c_str(),
-                 std::string(width - filled, ' ').c_str(), done, total);
-    if (done == total) std::fprintf(stderr, "\n");
+    app::ShowProgress(done, total, "cases");
   });
 
   std::ostringstream csv;

@@ -16,6 +16,7 @@
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/simulation.h"
+#include "progress.h"
 
 DEFINE_string(reference, "", "reference.csv from perch_generate (default: generate it now)");
 DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
@@ -81,12 +82,7 @@ int main(int argc, char** argv) {
   mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   mo.ignore_time_budget = !FLAGS_realtime;
   if (FLAGS_runs > 1) {
-    mo.progress = [](int done, int total) {
-      const int width = 40, filled = width * done / total;
-      std::fprintf(stderr, "\r[%s%s] %d/%d runs", std::string(filled, '#').c_str(),
-                   std::string(width - filled, ' ').c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-    };
+    mo.progress = [](int done, int total) { app::ShowProgress(done, total, "runs"); };
   }
   const MonteCarloSummary sum = RunMonteCarlo(aircraft, scenario, reference, mo);
   try {

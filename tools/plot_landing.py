@@ -155,8 +155,9 @@ def plot_corridors(ref, runs, track_summary, gen_summary, out):
     if c:
         xx = [lo_x + i * (0 - lo_x) / 50 for i in range(51)] + [0.5]
         floor = [c["z_floor"] + c["z_slope"] * x if x < 0 else c["z_floor"] for x in xx]
-        a1.plot(xx, [-f for f in floor], color="red", label="line-of-sight floor")
-        a1.axhline(-c["z_ceiling"], color="red", ls=":", label="ceiling z = %.1f" % c["z_ceiling"])
+        a1.plot(xx, [-f for f in floor], color="red",
+                label="line of sight: h <= %.1f - %.4f x" % (-c["z_floor"], c["z_slope"]))
+        a1.axhline(-c["z_ceiling"], color="red", ls=":", label="h >= %.1f" % -c["z_ceiling"])
         va = [c["va_max"] + c["va_slope"] * x if x < 0 else c["va_max"] for x in xx]
         a2.plot(xx, va, color="red", label="airspeed corridor")
         a2.axhline(c["success_airspeed"], color="green", ls=":", label="success Va")
