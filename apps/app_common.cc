@@ -17,6 +17,14 @@ std::string DefaultDataFile(const std::string& relative) {
   return std::string(PERCHLAND_INSTALL_DATA_DIR) + "/" + relative;
 }
 
+AircraftParams LoadAircraftOrDefault(const std::string& path) {
+  return LoadAircraft(path.empty() ? DefaultDataFile("aircraft/aerosonde.yaml") : path);
+}
+
+Scenario LoadScenarioOrDefault(const std::string& path) {
+  return LoadScenario(path.empty() ? DefaultDataFile("scenarios/nominal.yaml") : path);
+}
+
 void RequireFinite(const char* name, double value) {
   if (!std::isfinite(value))
     throw InputError(std::string("--") + name + ": must be a finite number");

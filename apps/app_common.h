@@ -4,11 +4,19 @@
 
 #include <string>
 
+#include "perchland/model/aircraft_params.h"
+#include "perchland/scenario.h"
+
 namespace perchland {
 namespace app {
 
 // data/<relative> from the source tree when it exists, else from the install prefix.
 std::string DefaultDataFile(const std::string& relative);
+
+// The aircraft / scenario file of a flag value, or the bundled default when it is empty.
+// Throws InputError.
+AircraftParams LoadAircraftOrDefault(const std::string& path);
+Scenario LoadScenarioOrDefault(const std::string& path);
 
 // Throws InputError when the flag `name` holds a non-finite value.
 void RequireFinite(const char* name, double value);

@@ -37,10 +37,8 @@ int main(int argc, char** argv) {
   Scenario scenario;
   AircraftParams aircraft;
   try {
-    aircraft = LoadAircraft(FLAGS_aircraft.empty() ? app::DefaultDataFile("aircraft/aerosonde.yaml")
-                                                   : FLAGS_aircraft);
-    scenario = LoadScenario(FLAGS_scenario.empty() ? app::DefaultDataFile("scenarios/nominal.yaml")
-                                                   : FLAGS_scenario);
+    aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
+    scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
     app::RequireFinite("wind", FLAGS_wind);
     app::RequireFinite("x0", FLAGS_x0);
     app::RequireFinite("z0", FLAGS_z0);

@@ -39,10 +39,8 @@ int main(int argc, char** argv) {
   AircraftParams aircraft;
   std::vector<StudyCase> cases;
   try {
-    aircraft = LoadAircraft(FLAGS_aircraft.empty() ? app::DefaultDataFile("aircraft/aerosonde.yaml")
-                                                   : FLAGS_aircraft);
-    const Scenario base = LoadScenario(
-        FLAGS_scenario.empty() ? app::DefaultDataFile("scenarios/nominal.yaml") : FLAGS_scenario);
+    aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
+    const Scenario base = app::LoadScenarioOrDefault(FLAGS_scenario);
     const std::pair<const char*, double> numeric[] = {
         {"wind_from", FLAGS_wind_from}, {"wind_to", FLAGS_wind_to}, {"wind_step", FLAGS_wind_step},
         {"x_lo", FLAGS_x_lo},           {"x_hi", FLAGS_x_hi},       {"z_lo", FLAGS_z_lo},

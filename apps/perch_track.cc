@@ -40,10 +40,8 @@ int main(int argc, char** argv) {
   Trajectory reference;
   std::string source;
   try {
-    aircraft = LoadAircraft(FLAGS_aircraft.empty() ? app::DefaultDataFile("aircraft/aerosonde.yaml")
-                                                   : FLAGS_aircraft);
-    scenario = LoadScenario(FLAGS_scenario.empty() ? app::DefaultDataFile("scenarios/nominal.yaml")
-                                                   : FLAGS_scenario);
+    aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
+    scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
     app::RequireFinite("wind", FLAGS_wind);
     if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind);
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");

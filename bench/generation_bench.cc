@@ -90,12 +90,3 @@ BENCHMARK(BM_Rk4StepJacobian);
 
 }  // namespace
 }  // namespace perchland
-
-int main(int argc, char** argv) {
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = 1;
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -78,12 +78,3 @@ BENCHMARK(BM_MonteCarlo100)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTim
 
 }  // namespace
 }  // namespace perchland
-
-int main(int argc, char** argv) {
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = 1;
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -19,6 +19,62 @@ double MaxPositive(const Eigen::VectorXd& g) {
 
 double MaxAbs(const Eigen::VectorXd& c) { return c.size() ? c.cwiseAbs().maxCoeff() : 0.0; }
 
+// The penalty form of the transcription on `t`'s arrays: cost residuals (times
+// sqrt(cost_weight)), sqrt(rho)(c + lambda/rho) per arc, sqrt(rho) max(0, g + mu/rho) per
+// node and (unless the inputs are bounded as parameters) per input arc; x_0, u_0 constant.
+void AddPenaltyProblem(const ShootingTranscription& ocp, double cost_weight, const double* lambda,
+                       const double* mu, const std::vector<double>& rho_defect,
+                       const std::vector<double>& rho_node, const std::vector<double>& rho_input,
+                       bool input_hinges, Trajectory* t, ceres::Problem* problem) {
+  const int n = ocp.num_arcs;
+  double* x = t->states.data();
+  double* u = t->inputs.data();
+  auto xb = [&](int k) { return x + kStateSize * k; };
+  auto ub = [&](int k) { return u + kInputSize * k; };
+  for (int k = 0; k <= n; ++k) problem->AddParameterBlock(xb(k), kStateSize);
+  for (int k = 0; k < n; ++k) problem->AddParameterBlock(ub(k), kInputSize);
+  problem->SetParameterBlockConstant(xb(0));
+  problem->SetParameterBlockConstant(ub(0));
+  const double w = std::sqrt(cost_weight);
+  for (int k = 1; k < n && w > 0; ++k) {
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ThrustCost, 1, kInputSize>(
+                                  new ThrustCost(w * ocp.thrust_scale)),
+                              nullptr, ub(k));
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<InputRateCost, 2, kInputSize, kInputSize>(
+            new InputRateCost(w * ocp.rate_scale)),
+        nullptr, ub(k - 1), ub(k));
+  }
+  for (int k = 0; k < n; ++k) {
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PenalizedDefect, kStateSize, kStateSize, kInputSize,
+                                        kStateSize>(
+            new PenalizedDefect(ocp.defect, lambda + kStateSize * k, &rho_defect[k])),
+        nullptr, xb(k), ub(k), xb(k + 1));
+  }
+  for (int k = 1; k <= n; ++k) {
+    const auto& f = ocp.node_constraints[k];
+    if (!f || f->Size() == 0) continue;
+    CHECK_LE(f->Size(), PenalizedInequality<StateConstraints>::kMaxRows);
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>, ceres::DYNAMIC,
+                                        kStateSize>(
+            new PenalizedInequality<StateConstraints>(f, mu + ocp.NodeRowOffset(k), &rho_node[k]),
+            f->Size()),
+        nullptr, xb(k));
+  }
+  if (!input_hinges || !ocp.input_constraints || ocp.input_constraints->Size() == 0) return;
+  for (int k = 1; k < n; ++k) {
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>, ceres::DYNAMIC,
+                                        kInputSize>(
+            new PenalizedInequality<InputConstraints>(ocp.input_constraints,
+                                                      mu + ocp.InputRowOffset(k), &rho_input[k]),
+            ocp.input_constraints->Size()),
+        nullptr, ub(k));
+  }
+}
+
 }  // namespace
 
 std::string AugmentedLagrangianSummary::BriefReport() const {
@@ -44,68 +100,24 @@ AugmentedLagrangianSummary SolveAugmentedLagrangian(const ShootingTranscription&
   std::vector<double> rho_node(n + 1, options.initial_penalty);
   std::vector<double> rho_input(n, options.initial_penalty);
 
-  ceres::Problem::Options po;
-  ceres::Problem problem(po);
-  double* x = t->states.data();
-  double* u = t->inputs.data();
-  auto xb = [&](int k) { return x + kStateSize * k; };
-  auto ub = [&](int k) { return u + kInputSize * k; };
-  for (int k = 0; k <= n; ++k) problem.AddParameterBlock(xb(k), kStateSize);
-  for (int k = 0; k < n; ++k) problem.AddParameterBlock(ub(k), kInputSize);
-  problem.SetParameterBlockConstant(xb(0));
-  problem.SetParameterBlockConstant(ub(0));
-
-  for (int k = 1; k < n; ++k) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ThrustCost, 1, kInputSize>(
-                                 new ThrustCost(ocp.thrust_scale)),
-                             nullptr, ub(k));
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<InputRateCost, 2, kInputSize, kInputSize>(
-            new InputRateCost(ocp.rate_scale)),
-        nullptr, ub(k - 1), ub(k));
-  }
-  for (int k = 0; k < n; ++k) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PenalizedDefect, kStateSize, kStateSize, kInputSize,
-                                        kStateSize>(
-            new PenalizedDefect(ocp.defect, m->lambda.data() + kStateSize * k, &rho_defect[k])),
-        nullptr, xb(k), ub(k), xb(k + 1));
-  }
-  for (int k = 1; k <= n; ++k) {
-    const auto& f = ocp.node_constraints[k];
-    if (!f || f->Size() == 0) continue;
-    CHECK_LE(f->Size(), PenalizedInequality<StateConstraints>::kMaxRows);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>,
-                                                             ceres::DYNAMIC, kStateSize>(
-                                 new PenalizedInequality<StateConstraints>(
-                                     f, m->mu.data() + ocp.NodeRowOffset(k), &rho_node[k]),
-                                 f->Size()),
-                             nullptr, xb(k));
-  }
-  if (ocp.input_constraints && ocp.input_constraints->Size() > 0) {
-    if (options.input_bounds_as_parameter_bounds) {
-      // Simple boxes on the inputs: Ceres projects its steps onto them, so the inputs never
-      // leave U and those rows need no multipliers here.
-      for (int k = 1; k < n; ++k) {
-        for (const Bound& b : ocp.input_constraints->bounds()) {
-          const int j = b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT;
-          if (b.upper)
-            problem.SetParameterUpperBound(ub(k), j, b.value);
-          else
-            problem.SetParameterLowerBound(ub(k), j, b.value);
-          ub(k)[j] =
-              std::min(std::max(ub(k)[j], b.upper ? -kInf : b.value), b.upper ? b.value : kInf);
+  ceres::Problem problem;
+  const bool box_inputs = options.input_bounds_as_parameter_bounds && ocp.input_constraints;
+  AddPenaltyProblem(ocp, 1.0, m->lambda.data(), m->mu.data(), rho_defect, rho_node, rho_input,
+                    !box_inputs, t, &problem);
+  if (box_inputs) {
+    // Simple boxes on the inputs: Ceres projects its steps onto them, so the inputs never
+    // leave U and those rows need no multipliers here.
+    for (int k = 1; k < n; ++k) {
+      double* uk = t->inputs.data() + kInputSize * k;
+      for (const Bound& b : ocp.input_constraints->bounds()) {
+        const int j = b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT;
+        if (b.upper) {
+          problem.SetParameterUpperBound(uk, j, b.value);
+          uk[j] = std::min(uk[j], b.value);
+        } else {
+          problem.SetParameterLowerBound(uk, j, b.value);
+          uk[j] = std::max(uk[j], b.value);
         }
-      }
-    } else {
-      for (int k = 1; k < n; ++k) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>, ceres::DYNAMIC,
-                                            kInputSize>(
-                new PenalizedInequality<InputConstraints>(
-                    ocp.input_constraints, m->mu.data() + ocp.InputRowOffset(k), &rho_input[k]),
-                ocp.input_constraints->Size()),
-            nullptr, ub(k));
       }
     }
   }
@@ -216,54 +228,10 @@ FeasibilitySummary RestoreFeasibility(const ShootingTranscription& ocp,
   const int n = ocp.num_arcs;
   const Eigen::VectorXd zero_lambda = Eigen::VectorXd::Zero(kStateSize * n);
   const Eigen::VectorXd zero_mu = Eigen::VectorXd::Zero(ocp.NumInequalities());
-  const double unit = 1.0;
+  const std::vector<double> unit(n + 1, 1.0);
   ceres::Problem problem;
-  double* x = t->states.data();
-  double* u = t->inputs.data();
-  auto xb = [&](int k) { return x + kStateSize * k; };
-  auto ub = [&](int k) { return u + kInputSize * k; };
-  for (int k = 0; k <= n; ++k) problem.AddParameterBlock(xb(k), kStateSize);
-  for (int k = 0; k < n; ++k) problem.AddParameterBlock(ub(k), kInputSize);
-  problem.SetParameterBlockConstant(xb(0));
-  problem.SetParameterBlockConstant(ub(0));
-  const double w = std::sqrt(options.cost_weight);
-  for (int k = 1; k < n && w > 0; ++k) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ThrustCost, 1, kInputSize>(
-                                 new ThrustCost(w * ocp.thrust_scale)),
-                             nullptr, ub(k));
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<InputRateCost, 2, kInputSize, kInputSize>(
-            new InputRateCost(w * ocp.rate_scale)),
-        nullptr, ub(k - 1), ub(k));
-  }
-  for (int k = 0; k < n; ++k) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PenalizedDefect, kStateSize, kStateSize, kInputSize,
-                                        kStateSize>(
-            new PenalizedDefect(ocp.defect, zero_lambda.data() + kStateSize * k, &unit)),
-        nullptr, xb(k), ub(k), xb(k + 1));
-  }
-  for (int k = 1; k <= n; ++k) {
-    const auto& f = ocp.node_constraints[k];
-    if (!f || f->Size() == 0) continue;
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>,
-                                                             ceres::DYNAMIC, kStateSize>(
-                                 new PenalizedInequality<StateConstraints>(
-                                     f, zero_mu.data() + ocp.NodeRowOffset(k), &unit),
-                                 f->Size()),
-                             nullptr, xb(k));
-  }
-  if (ocp.input_constraints && ocp.input_constraints->Size() > 0) {
-    for (int k = 1; k < n; ++k) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>, ceres::DYNAMIC,
-                                          kInputSize>(
-              new PenalizedInequality<InputConstraints>(
-                  ocp.input_constraints, zero_mu.data() + ocp.InputRowOffset(k), &unit),
-              ocp.input_constraints->Size()),
-          nullptr, ub(k));
-    }
-  }
+  AddPenaltyProblem(ocp, options.cost_weight, zero_lambda.data(), zero_mu.data(), unit, unit, unit,
+                    true, t, &problem);
   ceres::Solver::Options so;
   so.linear_solver_type = options.linear_solver;
   so.max_num_iterations = options.max_iterations;
