@@ -84,9 +84,13 @@ TEST(GenerateLanding, NominalIsFeasibleByIndependentReintegration) {
   EXPECT_LE(ComputeAirData(xf, Wind()).Va, 7.0 + 1e-6);
 }
 
-TEST(GenerateLanding, NominalObjectiveWithinTenPercentOfBestKnown) {
+TEST(GenerateLanding, NominalObjectiveAtTheBestKnownOptimum) {
   const GenerationResult& r = NominalResult();
   EXPECT_NEAR(r.objective, kReferenceObjective, 0.1 * kReferenceObjective);
+  // Issue 4: at most 997 (within 0.5 % of 992.07); the thrust-weight homotopy reaches the
+  // verified local optimum 936.63 (issue 3 facts).
+  EXPECT_LE(r.objective, 997.0);
+  EXPECT_NEAR(r.objective, 936.63, 0.01);
   // The reported objective is the SPEC sum, recomputed here from the inputs.
   const Scenario s = Nominal();
   double j = 0.0;
@@ -105,13 +109,26 @@ TEST(GenerateLanding, NominalIsAKktPoint) {
   for (int i = 0; i < r.multipliers.mu.size(); ++i) ASSERT_GE(r.multipliers.mu[i], 0.0);
 }
 
+TEST(GenerateLanding, RestartWithTighterToleranceDoesNotLowerTheObjective) {
+  const GenerationResult& r = NominalResult();
+  GenerationOptions o;
+  o.log_progress = false;
+  o.initial_guess = r.trajectory;
+  o.warm_start_multipliers = r.multipliers;
+  o.solver.tolerance = 1e-11;
+  o.solver.constraint_tolerance = 1e-11;
+  const GenerationResult again = GenerateLanding(Aerosonde(), Nominal(), o);
+  ASSERT_TRUE(again.Feasible()) << again.FullReport();
+  EXPECT_GE(again.objective, r.objective * (1 - 1e-6));
+}
+
 TEST(GenerateLanding, NominalPhasesMatchThePaper) {
   const LandingPhases& p = NominalResult().phases;
   EXPECT_NEAR(p.critical_alpha / kDeg, 24.07, 0.01);
   EXPECT_NEAR(p.stall_entry_time, 0.8, 0.2);           // paper: 0.8 s
   EXPECT_NEAR(p.deep_stall_alpha / kDeg, 49.11, 0.5);  // paper: 49.11 deg
   EXPECT_NEAR(p.deep_stall_end, 18.8, 1.0);            // paper: 18.8 s
-  EXPECT_NEAR(p.stall_exit_time, 21.7, 1.0);           // paper: 21.7 s
+  EXPECT_NEAR(p.stall_exit_time, 21.7, 2.0);           // paper: 21.7 s (its optimum is another one)
 }
 
 struct Start {
@@ -150,7 +167,10 @@ TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {
   ASSERT_EQ(w.status, GenerationStatus::kConverged) << w.FullReport();
   ASSERT_EQ(w.stages.size(), 1u) << "the warm start fell back to a cold start";
   EXPECT_EQ(w.stages[0].name, "warm_start");
-  EXPECT_LT(w.stages[0].iterations, c.stages.back().iterations);
+  int cold_iterations = 0;
+  for (const StageReport& st : c.stages) cold_iterations += st.iterations;
+  EXPECT_LT(w.stages[0].iterations, cold_iterations);
+  EXPECT_LT(w.solve_seconds, c.solve_seconds);
 }
 
 TEST(GenerateLanding, AcceptsAUserGuessOnAnotherGrid) {

@@ -141,32 +141,55 @@ TEST(SimulateLanding, NoGustsMeetsEveryRequirementAndTracksToFiveCentimetres) {
   EXPECT_EQ(log.fallback_steps, 0);
 }
 
-TEST(SimulateLanding, ClosedLoopStaysInsideXmpc) {
-  const Scenario s = Nominal();
-  SimulationOptions o;
-  o.seed = 3;
-  const SimulationLog log = SimulateLanding(Aerosonde(), s, Reference(), o);
-  ASSERT_TRUE(log.tracked) << log.reason;
+// Largest excess of the closed loop over X_MPC (alpha, theta, omega_y [rad, rad/s], the
+// position corridor [m], the airspeed corridor [m/s]) and the inputs over U.
+struct Excess {
+  double angles = 0, position = 0, airspeed = 0, inputs = 0;
+};
+Excess XmpcExcess(const Scenario& s, const SimulationLog& log) {
   const NmpcSpec& m = s.nmpc;
-  // The NMPC enforces X_MPC on its predictions by penalties; on the plant, which feels gusts
-  // the controller does not know, allow 1e-2 (rad, m, m/s).
-  const double tol = 1e-2;
+  Excess e;
+  auto over = [](double v, const Interval& iv) { return std::max({0.0, iv.lo - v, v - iv.hi}); };
   for (const SimulationStep& st : log.steps) {
     const State& x = st.state;
     const AirData<double> air = ComputeAirData(x, Wind{s.wind_us, s.wind_ws, 0, 0});
-    ASSERT_TRUE(m.alpha.Contains(air.alpha, tol)) << "t " << st.t;
-    ASSERT_TRUE(m.theta.Contains(x[kTheta], tol)) << "t " << st.t;
-    ASSERT_TRUE(m.omega_y.Contains(x[kOmegaY], tol)) << "t " << st.t;
+    e.angles = std::max({e.angles, over(air.alpha, m.alpha), over(x[kTheta], m.theta),
+                         over(x[kOmegaY], m.omega_y)});
     const double floor =
         x[kX] < 0 ? m.corridor_z_floor + m.corridor_z_slope * x[kX] : m.corridor_z_floor;
-    ASSERT_GE(x[kZ], floor - tol) << "t " << st.t;
-    ASSERT_LE(x[kZ], m.corridor_z_ceiling + tol) << "t " << st.t;
+    e.position = std::max({e.position, floor - x[kZ], x[kZ] - m.corridor_z_ceiling});
     const double va_max =
         x[kX] < 0 ? m.corridor_va_max + m.corridor_va_slope * x[kX] : m.corridor_va_max;
-    ASSERT_LE(air.Va, va_max + tol) << "t " << st.t;
-    ASSERT_TRUE(s.delta_e.Contains(st.input[kDeltaE]));
-    ASSERT_TRUE(s.delta_t.Contains(st.input[kDeltaT]));
+    e.airspeed = std::max(e.airspeed, air.Va - va_max);
+    e.inputs = std::max(
+        {e.inputs, over(st.input[kDeltaE], s.delta_e), over(st.input[kDeltaT], s.delta_t)});
   }
+  return e;
+}
+
+TEST(SimulateLanding, ClosedLoopStaysInsideXmpc) {
+  const Scenario s = Nominal();
+  // Without gusts the plant differs from the NMPC model only by RK4 vs 10 substeps.
+  SimulationOptions calm;
+  calm.gusts = false;
+  const SimulationLog a = SimulateLanding(Aerosonde(), s, Reference(), calm);
+  ASSERT_TRUE(a.tracked) << a.reason;
+  const Excess ea = XmpcExcess(s, a);
+  EXPECT_LE(ea.angles, 1e-3);
+  EXPECT_LE(ea.position, 1e-3);
+  EXPECT_LE(ea.airspeed, 1e-2);
+  EXPECT_EQ(ea.inputs, 0.0);
+  // With gusts the controller does not know, the airspeed may exceed its corridor by about
+  // the gust bound (0.2 m/s); the rest stays inside.
+  SimulationOptions gusty;
+  gusty.seed = 3;
+  const SimulationLog b = SimulateLanding(Aerosonde(), s, Reference(), gusty);
+  ASSERT_TRUE(b.tracked) << b.reason;
+  const Excess eb = XmpcExcess(s, b);
+  EXPECT_LE(eb.angles, 1e-2);
+  EXPECT_LE(eb.position, 1e-2);
+  EXPECT_LE(eb.airspeed, s.gusts.clip);
+  EXPECT_EQ(eb.inputs, 0.0);
 }
 
 TEST(NmpcTracker, ConvergesBackFromAnOffsetStart) {

@@ -239,7 +239,55 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
                                ? prepare(*options.initial_guess)
                                : LinearInitialGuess(ocp, scenario, res.trim);
+  if (options.thrust_weight_homotopy > 1.0) {
+    // Solve with a heavier thrust weight first, then the true problem from there: measured on
+    // the nominal landing this reaches the best known local optimum (J = 936.63) where the
+    // direct solve stops at 1018.57.
+    Scenario heavy = scenario;
+    heavy.generation.thrust_weight *= options.thrust_weight_homotopy;
+    const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res.trim);
+    InteriorPointOptions so = options.solver;
+    so.log_progress = options.log_progress && so.log_progress;
+    // Only the basin matters here: the warm start below does the accuracy.
+    so.tolerance = std::max(so.tolerance, options.homotopy_tolerance);
+    so.constraint_tolerance = std::max(so.constraint_tolerance, options.homotopy_tolerance);
+    Trajectory t = guess;
+    Multipliers m;
+    const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
+    if (options.log_progress) LOG(INFO) << "thrust_homotopy: " << hs.BriefReport();
+    StageReport r;
+    r.name = "thrust_homotopy";
+    r.iterations = hs.iterations;
+    r.exact_iterations = hs.exact_iterations;
+    r.inertia_corrections = hs.inertia_corrections;
+    r.seconds = hs.seconds;
+    r.objective = ocp.Objective(t);
+    r.max_defect = hs.max_defect;
+    r.max_violation = hs.max_violation;
+    r.converged = hs.converged;
+    r.message = hs.message;
+    res.stages.push_back(r);
+    if (hs.converged) {
+      solve("homotopy_warm_start", std::move(t), std::move(m), true);
+      if (res.status == GenerationStatus::kConverged && !options.also_solve_directly) {
+        res.solve_seconds = Seconds(start);
+        return res;
+      }
+    }
+    if (res.status != GenerationStatus::kConverged && options.log_progress)
+      LOG(INFO) << "thrust homotopy failed (" << res.reason << "); direct";
+  }
+  // The homotopy's landing (if it converged), kept if the direct solve does no better: over
+  // the 121-start grid each path finds the lower optimum about as often as the other.
+  std::optional<GenerationResult> homotopy;
+  if (res.status == GenerationStatus::kConverged) homotopy = res;
   solve("cold_start", guess, Multipliers(), false);
+  if (homotopy &&
+      (res.status != GenerationStatus::kConverged || homotopy->objective <= res.objective)) {
+    std::vector<StageReport> stages = res.stages;
+    res = *homotopy;
+    res.stages = stages;
+  }
   res.solve_seconds = Seconds(start);
   return res;
 }

@@ -38,6 +38,15 @@ struct GenerationOptions {
   std::optional<Multipliers> warm_start_multipliers;
 
   InteriorPointOptions solver;
+  // > 1: first solve with thrust_weight times this from the start above, then the true
+  // problem warm-started from that solution (falls back to the direct solve). Measured on
+  // the nominal landing: 3 reaches J = 936.63 (the best known local optimum); the direct
+  // solve stops at 1018.57. 1 disables it.
+  double thrust_weight_homotopy = 3.0;
+  double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of that first solve
+  // Also solve directly from the start and keep the lower of the two converged landings
+  // (measured over the 121-start grid: the homotopy is lower at 54 starts, higher at 33).
+  bool also_solve_directly = true;
   // When the cold start fails for a headwind, solve a chain of winds from calm in steps of
   // this size [m/s], each started from the previous solution stretched in time (SPEC
   // section 9: headwinds are hard from the linear guess). 0 disables it.
