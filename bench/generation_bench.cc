@@ -65,6 +65,26 @@ void BM_GenerateWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_GenerateWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// Cost against horizon length: the direct solve (no homotopy) with dt = 0.1 / 0.05 / 0.025 s,
+// N = 245 / 490 / 980 arcs over the same 24.5 s.
+void BM_GenerateHorizon(benchmark::State& state) {
+  Scenario s = Nominal();
+  s.dt = 0.1 * 245.0 / static_cast<double>(state.range(0));
+  GenerationOptions o = Quiet();
+  o.thrust_weight_homotopy = 1.0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const GenerationResult r = GenerateLanding(Aircraft(), s, o);
+    if (!r.Feasible()) state.SkipWithError(r.reason.c_str());
+    iterations = r.stages.back().iterations;
+  }
+  state.counters["ip_iterations"] = iterations;
+  state.counters["ms_per_iteration"] =
+      benchmark::Counter(iterations, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_GenerateHorizon)->Arg(245)->Arg(490)->Arg(980)->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
 void BM_Rk4StepDouble(benchmark::State& state) {
   State x;
   x << -100, -80, 14, 9, 0.6, 0.2;
