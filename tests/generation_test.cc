@@ -153,6 +153,21 @@ INSTANTIATE_TEST_SUITE_P(PaperGrid, OtherStarts,
                          ::testing::Values(Start{-290, -190}, Start{-270, -210},
                                            Start{-270, -190}));
 
+TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
+  // u_s = -2 m/s, t_f = 24 + 10 * 2 = 44 s (SPEC sections 8-9): reached by the horizon
+  // continuation (measured ~2 min here).
+  const Scenario s = WithSteadyWind(Nominal(), -2.0);
+  ASSERT_DOUBLE_EQ(s.tf, 44.0);
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
+  ASSERT_TRUE(r.Feasible()) << r.FullReport();
+  double gap = 0.0;
+  EXPECT_LE(ReintegratedViolation(s, r.trajectory, &gap), 1e-6);
+  EXPECT_LE(gap, 1e-6);
+  EXPECT_EQ(r.trajectory.tf_index, 440);
+}
+
 TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {
   const GenerationResult& nominal = NominalResult();
   Scenario s = Nominal();

@@ -49,6 +49,13 @@ struct GenerationOptions {
   // Also solve directly from the start and keep the lower of the two converged landings
   // (measured over the 121-start grid: the homotopy is lower at 54 starts, higher at 33).
   bool also_solve_directly = true;
+  // When nothing converged and the scenario's t_f was stretched for a headwind: continue
+  // from the unstretched t_f in steps of continuation_step [s] (halved on failure down to
+  // min_continuation_step), each solve started from the previous landing stretched in time.
+  bool horizon_continuation = true;
+  double continuation_step = 2.0;
+  double min_continuation_step = 0.2;
+  int continuation_max_iterations = 3000;  // per continuation solve (measured: up to 2700)
   // When the cold start fails for a headwind, solve a chain of winds from calm in steps of
   // this size [m/s], each started from the previous solution stretched in time (SPEC
   // section 9: headwinds are hard from the linear guess). 0 disables it.
