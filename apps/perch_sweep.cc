@@ -65,9 +65,10 @@ int main(int argc, char** argv) {
   }
   GenerationOptions options;
   options.log_progress = false;
-  const auto results = RunStudy(aircraft, cases, options, FLAGS_threads, [](int done, int total) {
-    app::ShowProgress(done, total, "cases");
-  });
+  const auto progress = [](int done, int total) { app::ShowProgress(done, total, "cases"); };
+  const auto results = FLAGS_study == "wind"
+                           ? RunWindStudy(aircraft, cases, options, FLAGS_threads, progress)
+                           : RunStudy(aircraft, cases, options, FLAGS_threads, progress);
 
   std::ostringstream csv;
   csv << "label,x0,z0,wind_us,tf,status,objective,solve_seconds,iterations,max_defect,"

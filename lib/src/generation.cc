@@ -132,69 +132,134 @@ Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& 
 
 namespace {
 
+// Solves `target` from `guess` (stretched onto its grid) with the direct solve only.
+GenerationResult SolveFromGuess(const AircraftParams& aircraft, const Scenario& target,
+                                const Trajectory& guess, const TrimResult& trim,
+                                const GenerationOptions& inner) {
+  const ShootingTranscription ocp = BuildLandingTranscription(aircraft, target, trim);
+  GenerationOptions o = inner;
+  o.initial_guess = TimeStretchedGuess(guess, ocp);
+  return GenerateLanding(aircraft, target, o);
+}
+
 // SPEC section 9: headwind landings (t_f stretched by headwind_stretch * |u_s|) do not
-// converge from the linear guess. Solve at the unstretched t_f first, then lengthen t_f step
-// by step, each solve started from the previous landing stretched in time; a failed step is
-// retried with half the step. Measured at u_s = -2: t_f 24 -> 44 s in 16 solves, J = 3252.
+// converge from the linear guess. Two continuations, each solve started from the previous
+// landing stretched in time, a failed step retried with half the step:
+//   over t_f at fixed wind, from the unstretched t_f (measured at u_s = -2: 24 -> 44 s in 16
+//   solves, J = 3252), for winds down to continuation_anchor_wind;
+//   over the wind with t_f stretched along, from the anchor's landing (or from
+//   options.continuation_start, e.g. the next weaker wind of a study) for stronger winds.
 void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
                          const GenerationOptions& options, GenerationResult* res) {
-  const double tf_target = scenario.tf;
-  const double tf_start = scenario.tf + scenario.headwind_stretch * std::min(0.0, scenario.wind_us);
-  const double dt = scenario.dt;
-  if (!(tf_start < tf_target - 0.5 * dt) || tf_start < 2 * dt) return;
+  const double dt = scenario.dt, us = scenario.wind_us;
+  const double tf_base = scenario.tf + scenario.headwind_stretch * std::min(0.0, us);
+  if (!(us < 0.0) || !(tf_base < scenario.tf - 0.5 * dt) || tf_base < 2 * dt) return;
   const auto start = Clock::now();
   GenerationOptions inner = options;
   inner.horizon_continuation = false;
+  inner.continuation_start.reset();
   inner.thrust_weight_homotopy = 1.0;  // the direct solve: each step is a small change
   inner.solver.max_iterations =
       std::max(inner.solver.max_iterations, options.continuation_max_iterations);
   inner.initial_guess.reset();
   inner.warm_start_multipliers.reset();
-  auto at = [&](double tf) {
+  auto with = [&](double wind, double tf) {
     Scenario s = scenario;
+    s.wind_us = wind;
     s.tf = dt * std::round(tf / dt);
     return s;
   };
-  GenerationResult r = GenerateLanding(aircraft, at(tf_start), inner);
-  Trajectory previous = r.trajectory;  // a guess even when this first solve failed
-  double tf = tf_start, step = options.continuation_step;
-  int solves = 1, iterations = 0;
-  for (const StageReport& st : r.stages) iterations += st.iterations;
-  while (tf < tf_target - 0.5 * dt && previous.states.rows() > 0) {
-    const Scenario next = at(std::min(tf_target, tf + step));
-    const ShootingTranscription ocp = BuildLandingTranscription(aircraft, next, r.trim);
-    inner.initial_guess = TimeStretchedGuess(previous, ocp);
-    r = GenerateLanding(aircraft, next, inner);
+  int solves = 0;
+  std::ostringstream path;
+  GenerationResult r;
+  Trajectory previous;
+  double wind = us;
+  bool ok = false;
+  if (options.continuation_start && options.continuation_start->wind_us > us &&
+      options.continuation_start->wind_us <= options.continuation_anchor_wind + 1e-9) {
+    previous = options.continuation_start->trajectory;
+    wind = options.continuation_start->wind_us;
+    ok = true;
+    path << "from the given landing at u_s = " << wind;
+  } else if (us < options.continuation_anchor_wind) {
+    // The anchor, solved (with its own t_f continuation) by a nested call.
+    GenerationOptions anchor = options;
+    anchor.continuation_start.reset();
+    anchor.initial_guess.reset();
+    anchor.warm_start_multipliers.reset();
+    wind = options.continuation_anchor_wind;
+    r = GenerateLanding(aircraft, with(wind, tf_base - scenario.headwind_stretch * wind), anchor);
     ++solves;
-    for (const StageReport& st : r.stages) iterations += st.iterations;
+    ok = r.Feasible();
+    previous = r.trajectory;
+    path << "anchor u_s = " << wind << " " << (ok ? "solved" : "failed");
+  } else {
+    // Over t_f at the scenario's wind.
+    r = GenerateLanding(aircraft, with(us, tf_base), inner);
+    ++solves;
+    previous = r.trajectory;  // a guess even when this first solve failed
+    double tf = tf_base, step = options.continuation_step;
+    while (tf < scenario.tf - 0.5 * dt && previous.states.rows() > 0) {
+      const Scenario next = with(us, std::min(scenario.tf, tf + step));
+      r = SolveFromGuess(aircraft, next, previous, res->trim, inner);
+      ++solves;
+      if (options.log_progress)
+        LOG(INFO) << "horizon continuation: t_f = " << next.tf
+                  << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
+      if (!r.Feasible()) {
+        if (step / 2 < options.min_continuation_step) break;
+        step /= 2;
+        continue;
+      }
+      previous = r.trajectory;
+      tf = next.tf;
+    }
+    ok = r.Feasible() && tf >= scenario.tf - 0.5 * dt;
+    path << "t_f from " << tf_base << " s to " << tf << " s";
+    wind = us;
+  }
+  // Over the wind, t_f stretched along.
+  double step = options.wind_continuation_step;
+  while (ok && wind > us + 1e-9) {
+    const double w = std::max(us, wind - step);
+    r = SolveFromGuess(aircraft, with(w, tf_base - scenario.headwind_stretch * w), previous,
+                       res->trim, inner);
+    ++solves;
     if (options.log_progress)
-      LOG(INFO) << "horizon continuation: t_f = " << next.tf
-                << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
+      LOG(INFO) << "wind continuation: u_s = " << w << " m/s: " << GenerationStatusName(r.status)
+                << ", J = " << r.objective;
     if (!r.Feasible()) {
-      if (step / 2 < options.min_continuation_step) break;
+      if (step / 2 < options.min_wind_continuation_step) {
+        ok = false;
+        break;
+      }
       step /= 2;
       continue;
     }
     previous = r.trajectory;
-    tf = next.tf;
+    wind = w;
   }
+  if (us < options.continuation_anchor_wind || options.continuation_start)
+    path << ", wind to " << wind << " m/s";
   StageReport stage;
   stage.name = "horizon_continuation";
-  stage.iterations = iterations;
   stage.seconds = Seconds(start);
   stage.objective = r.objective;
   stage.max_defect = r.verification.max_defect;
   stage.max_violation = r.verification.max_violation;
-  std::ostringstream os;
-  os << solves << " solves from t_f = " << tf_start << " s, reached " << tf << " s";
-  stage.message = os.str();
-  stage.converged = r.Feasible() && tf >= tf_target - 0.5 * dt;
+  stage.converged = ok && r.Feasible() &&
+                    std::abs(r.trajectory.tf_index * dt - scenario.tf) < 0.5 * dt &&
+                    std::abs(wind - us) < 1e-9;
+  std::ostringstream msg;
+  msg << solves << " solves: " << path.str();
+  stage.message = msg.str();
+  for (const StageReport& st : r.stages) stage.iterations += st.iterations;
   std::vector<StageReport> stages = res->stages;
   stages.push_back(stage);
   if (stage.converged) {
     *res = r;
   } else {
-    res->reason += "; horizon continuation: " + stage.message;
+    res->reason += "; continuation: " + stage.message;
   }
   res->stages = stages;
 }
@@ -240,6 +305,20 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
          << " s needs " << distance / scenario.tf << " m/s, above the ground-speed bound " << vmax
          << " m/s of |u|, |w| <= " << umax << ", " << wmax;
       res.reason = os.str();
+      res.solve_seconds = Seconds(start);
+      return res;
+    }
+  }
+
+  // A study's next-stronger headwind: straight to the wind continuation from the given
+  // landing (the direct solves are measured to fail there).
+  bool continued = false;
+  if (options.continuation_start && options.horizon_continuation &&
+      options.continuation_start->wind_us > scenario.wind_us &&
+      options.continuation_start->wind_us <= options.continuation_anchor_wind + 1e-9) {
+    HorizonContinuation(aircraft, scenario, options, &res);
+    continued = true;
+    if (res.Feasible()) {
       res.solve_seconds = Seconds(start);
       return res;
     }
@@ -359,7 +438,7 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     res = *homotopy;
     res.stages = stages;
   }
-  if (!res.Feasible() && options.horizon_continuation)
+  if (!res.Feasible() && options.horizon_continuation && !continued)
     HorizonContinuation(aircraft, scenario, options, &res);
   res.solve_seconds = Seconds(start);
   return res;

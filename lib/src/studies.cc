@@ -42,6 +42,33 @@ std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double 
   return cases;
 }
 
+namespace {
+
+StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
+                      const GenerationOptions& options) {
+  const Scenario& s = c.scenario;
+  const GenerationResult g = GenerateLanding(aircraft, s, options);
+  StudyCaseResult r;
+  r.study_case = c;
+  r.status = g.status;
+  r.reason = g.reason;
+  r.objective = g.objective;
+  r.solve_seconds = g.solve_seconds;
+  for (const StageReport& st : g.stages) r.iterations += st.iterations;
+  r.max_defect = g.verification.max_defect;
+  r.max_violation = g.verification.max_violation;
+  r.deep_stall_alpha = g.phases.deep_stall_alpha;
+  if (g.trajectory.states.rows() > g.trajectory.tf_index && g.trajectory.tf_index > 0) {
+    const State xf = g.trajectory.StateAt(g.trajectory.tf_index);
+    r.z_tf = xf[kZ];
+    r.airspeed_tf = ComputeAirData(xf, Wind{s.wind_us, s.wind_ws, 0, 0}).Va;
+  }
+  r.trajectory = g.trajectory;
+  return r;
+}
+
+}  // namespace
+
 std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::vector<StudyCase>& cases,
                                       const GenerationOptions& options, int threads,
@@ -54,24 +81,7 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
   threads = std::max(1, std::min(threads, total));
   auto worker = [&]() {
     for (int i = next++; i < total; i = next++) {
-      const Scenario& s = cases[i].scenario;
-      const GenerationResult g = GenerateLanding(aircraft, s, options);
-      StudyCaseResult& r = results[i];
-      r.study_case = cases[i];
-      r.status = g.status;
-      r.reason = g.reason;
-      r.objective = g.objective;
-      r.solve_seconds = g.solve_seconds;
-      for (const StageReport& st : g.stages) r.iterations += st.iterations;
-      r.max_defect = g.verification.max_defect;
-      r.max_violation = g.verification.max_violation;
-      r.deep_stall_alpha = g.phases.deep_stall_alpha;
-      if (g.trajectory.states.rows() > g.trajectory.tf_index && g.trajectory.tf_index > 0) {
-        const State xf = g.trajectory.StateAt(g.trajectory.tf_index);
-        r.z_tf = xf[kZ];
-        r.airspeed_tf = ComputeAirData(xf, Wind{s.wind_us, s.wind_ws, 0, 0}).Va;
-      }
-      r.trajectory = g.trajectory;
+      results[i] = Solve(aircraft, cases[i], options);
       const int d = ++done;
       if (progress) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -82,6 +92,44 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (std::thread& t : pool) t.join();
+  return results;
+}
+
+std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
+                                          const std::vector<StudyCase>& cases,
+                                          const GenerationOptions& options, int threads,
+                                          const std::function<void(int, int)>& progress) {
+  const int total = static_cast<int>(cases.size());
+  std::vector<int> others, headwinds;
+  for (int i = 0; i < total; ++i) (cases[i].scenario.wind_us < 0 ? headwinds : others).push_back(i);
+  std::sort(headwinds.begin(), headwinds.end(),
+            [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
+  std::vector<StudyCaseResult> results(total);
+  int done = 0;
+  std::mutex mutex;
+  auto report = [&]() {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (progress) progress(done, total);
+  };
+  // Headwinds on one thread (a chain), the rest on the others.
+  std::thread chain([&]() {
+    GenerationOptions o = options;
+    for (int i : headwinds) {
+      results[i] = Solve(aircraft, cases[i], o);
+      if (results[i].Feasible()) {
+        o.continuation_start =
+            GenerationOptions::ContinuationStart{results[i].trajectory, cases[i].scenario.wind_us};
+      }
+      report();
+    }
+  });
+  std::vector<StudyCase> rest;
+  for (int i : others) rest.push_back(cases[i]);
+  const std::vector<StudyCaseResult> r =
+      RunStudy(aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(); });
+  for (size_t j = 0; j < others.size(); ++j) results[others[j]] = r[j];
+  chain.join();
   return results;
 }
 

@@ -55,11 +55,20 @@ struct GenerationOptions {
   bool horizon_continuation = true;
   double continuation_step = 2.0;
   double min_continuation_step = 0.2;
-  int continuation_max_iterations = 3000;  // per continuation solve (measured: up to 2700)
-  // When the cold start fails for a headwind, solve a chain of winds from calm in steps of
-  // this size [m/s], each started from the previous solution stretched in time (SPEC
-  // section 9: headwinds are hard from the linear guess). 0 disables it.
-  double wind_continuation_step = 1.0;
+  int continuation_max_iterations = 3000;  // per continuation solve (measured: up to 2900)
+  // Headwinds stronger than this are reached by a continuation over the wind (t_f stretched
+  // along) from this wind's landing, in steps of wind_continuation_step [m/s], halved on
+  // failure down to min_wind_continuation_step. Measured: -2 -> -4.25 m/s in 0.25-0.5 steps.
+  double continuation_anchor_wind = -2.0;
+  double wind_continuation_step = 0.5;
+  double min_wind_continuation_step = 0.125;
+  // A landing of the same scenario at a weaker headwind (e.g. the previous case of a wind
+  // study) to start the wind continuation from instead of the anchor.
+  struct ContinuationStart {
+    Trajectory trajectory;
+    double wind_us = 0.0;
+  };
+  std::optional<ContinuationStart> continuation_start;
   double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
   bool log_progress = true;             // glog lines per barrier level
 };

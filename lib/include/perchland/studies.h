@@ -47,6 +47,14 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const GenerationOptions& options, int threads,
                                       const std::function<void(int done, int total)>& progress);
 
+// The wind study: calm and tailwind cases in parallel; headwind cases one after the other
+// from the weakest, each stronger one continued from the previous feasible landing once
+// past GenerationOptions::continuation_anchor_wind (SPEC section 9's continuation).
+std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
+                                          const std::vector<StudyCase>& cases,
+                                          const GenerationOptions& options, int threads,
+                                          const std::function<void(int done, int total)>& progress);
+
 }  // namespace perchland
 
 #endif  // PERCHLAND_STUDIES_H_
