@@ -459,7 +459,8 @@ std::string GenerationResult::FullReport() const {
   os << "  trim: alpha " << trim.alpha * 180 / M_PI << " deg, delta_e " << trim.delta_e * 180 / M_PI
      << " deg, delta_t " << trim.delta_t << "\n";
   for (const StageReport& s : stages) {
-    os << "  stage " << s.name << ": " << (s.converged ? "converged" : s.message) << ", "
+    os << "  stage " << s.name << ": " << (s.converged ? "converged" : "not converged")
+       << (s.message.empty() ? "" : " (" + s.message + ")") << ", "
        << s.iterations << " interior-point iterations (" << s.exact_iterations << " exact Hessian, "
        << s.inertia_corrections << " inertia corrections)";
     os << ", " << s.seconds << " s, J = " << s.objective << ", max defect " << s.max_defect
