@@ -150,8 +150,11 @@ TEST_P(OtherStarts, FeasibleByIndependentReintegration) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PaperGrid, OtherStarts,
-                         ::testing::Values(Start{-290, -190}, Start{-270, -210},
-                                           Start{-270, -190}));
+                         ::testing::Values(Start{-290, -190}, Start{-270, -210}, Start{-270, -190}),
+                         [](const ::testing::TestParamInfo<Start>& info) {
+                           return "x" + std::to_string(static_cast<int>(-info.param.x0)) + "_z" +
+                                  std::to_string(static_cast<int>(-info.param.z0));
+                         });
 
 TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   // u_s = -2 m/s, t_f = 24 + 10 * 2 = 44 s (SPEC sections 8-9): reached by the horizon
