@@ -82,7 +82,11 @@ void BM_GenerateHorizon(benchmark::State& state) {
   state.counters["ms_per_iteration"] =
       benchmark::Counter(iterations, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_GenerateHorizon)->Arg(245)->Arg(490)->Arg(980)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_GenerateHorizon)
+    ->Arg(245)
+    ->Arg(490)
+    ->Arg(980)
+    ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
 void BM_Rk4StepDouble(benchmark::State& state) {

@@ -460,8 +460,8 @@ std::string GenerationResult::FullReport() const {
      << " deg, delta_t " << trim.delta_t << "\n";
   for (const StageReport& s : stages) {
     os << "  stage " << s.name << ": " << (s.converged ? "converged" : "not converged")
-       << (s.message.empty() ? "" : " (" + s.message + ")") << ", "
-       << s.iterations << " interior-point iterations (" << s.exact_iterations << " exact Hessian, "
+       << (s.message.empty() ? "" : " (" + s.message + ")") << ", " << s.iterations
+       << " interior-point iterations (" << s.exact_iterations << " exact Hessian, "
        << s.inertia_corrections << " inertia corrections)";
     os << ", " << s.seconds << " s, J = " << s.objective << ", max defect " << s.max_defect
        << ", max violation " << s.max_violation << "\n";
