@@ -18,12 +18,30 @@
 namespace perchland {
 namespace {
 
+// The nominal aircraft, scenario and reference, generated once for all benchmarks.
+struct Fixture {
+  AircraftParams aircraft;
+  Scenario scenario;
+  Trajectory reference;
+};
+const Fixture& NominalFixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.aircraft = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+    x.scenario = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+    GenerationOptions go;
+    go.log_progress = false;
+    x.reference = GenerateLanding(x.aircraft, x.scenario, go).trajectory;
+    return x;
+  }();
+  return f;
+}
+
 void BM_NmpcStep(benchmark::State& state) {
-  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
-  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
-  GenerationOptions go;
-  go.log_progress = false;
-  const Trajectory ref = GenerateLanding(a, s, go).trajectory;
+  const Fixture& f = NominalFixture();
+  const AircraftParams& a = f.aircraft;
+  const Scenario& s = f.scenario;
+  const Trajectory& ref = f.reference;
   NmpcTracker tracker(a, s, ref);
   std::uint64_t seed = 1;
   auto gust = std::make_unique<DrydenGust>(s.gusts, s.dt, seed);
@@ -62,11 +80,10 @@ BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iteratio
 
 // The paper's study: 100 gusty landings on all cores.
 void BM_MonteCarlo100(benchmark::State& state) {
-  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
-  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
-  GenerationOptions go;
-  go.log_progress = false;
-  const Trajectory ref = GenerateLanding(a, s, go).trajectory;
+  const Fixture& f = NominalFixture();
+  const AircraftParams& a = f.aircraft;
+  const Scenario& s = f.scenario;
+  const Trajectory& ref = f.reference;
   MonteCarloOptions mo;
   mo.runs = 100;
   mo.keep_logs = false;

@@ -164,12 +164,10 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
         for (int j = 0; j < kStateSize; ++j) v += pc.G[k](local, j) * dp[lay.X(k) + j];
         (*out)[i] = v;
       } else {
-        int j;
+        int idx;
         double sg;
-        const int in = ocp.input_constraints->Size();
-        InputBoundGradient(ocp.input_constraints->bounds()[(i - ocp.InputRowOffset(1)) % in], &j,
-                           &sg);
-        (*out)[i] = sg * dp[lay.U(-k) + j];
+        InputRowGradient(ocp, lay, i, &idx, &sg);
+        (*out)[i] = sg * dp[idx];
       }
     }
   };
@@ -181,12 +179,10 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
         const int local = i - ocp.NodeRowOffset(k);
         for (int j = 0; j < kStateSize; ++j) out[lay.X(k) + j] += pc.G[k](local, j) * v[i];
       } else {
-        int j;
+        int idx;
         double sg;
-        const int in = ocp.input_constraints->Size();
-        InputBoundGradient(ocp.input_constraints->bounds()[(i - ocp.InputRowOffset(1)) % in], &j,
-                           &sg);
-        out[lay.U(-k) + j] += sg * v[i];
+        InputRowGradient(ocp, lay, i, &idx, &sg);
+        out[idx] += sg * v[i];
       }
     }
   };
@@ -268,13 +264,10 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
     }
     for (int i = 0; i < nm; ++i) {
       if (owner[i] > 0) continue;
-      int j;
+      int idx;
       double sg;
-      InputBoundGradient(
-          ocp.input_constraints
-              ->bounds()[(i - ocp.InputRowOffset(1)) % ocp.input_constraints->Size()],
-          &j, &sg);
-      trip.emplace_back(lay.U(-owner[i]) + j, lay.U(-owner[i]) + j, sigma[i]);
+      InputRowGradient(ocp, lay, i, &idx, &sg);
+      trip.emplace_back(idx, idx, sigma[i]);
     }
     const size_t base_size = trip.size();
 

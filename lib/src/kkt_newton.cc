@@ -179,7 +179,6 @@ double EstimateMultipliers(const ShootingTranscription& ocp, const Trajectory& t
     for (int i = 0; i < ocp.node_constraints[k]->Size(); ++i)
       row_node[ocp.NodeRowOffset(k) + i] = k;
   }
-  const int in_size = ocp.input_constraints ? ocp.input_constraints->Size() : 0;
   for (size_t a = 0; a < active.size(); ++a) {
     const int row = active[a];
     const int r = lay.nl + static_cast<int>(a);
@@ -188,12 +187,10 @@ double EstimateMultipliers(const ShootingTranscription& ocp, const Trajectory& t
       const int local = row - ocp.NodeRowOffset(k);
       for (int j = 0; j < kStateSize; ++j) trip.emplace_back(r, lay.X(k) + j, pc.G[k](local, j));
     } else {
-      const int local = row - ocp.InputRowOffset(1);
-      const int k = 1 + local / in_size;
-      int j;
+      int idx;
       double s;
-      InputBoundGradient(ocp.input_constraints->bounds()[local % in_size], &j, &s);
-      trip.emplace_back(r, lay.U(k) + j, s);
+      InputRowGradient(ocp, lay, row, &idx, &s);
+      trip.emplace_back(r, idx, s);
     }
   }
   const int rows = lay.nl + static_cast<int>(active.size());

@@ -100,6 +100,15 @@ void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Tra
   }
 }
 
+void InputRowGradient(const ShootingTranscription& ocp, const Layout& lay, int row, int* index,
+                      double* sign) {
+  const int per_arc = ocp.input_constraints->Size();
+  const int local = row - ocp.InputRowOffset(1);
+  int j;
+  InputBoundGradient(ocp.input_constraints->bounds()[local % per_arc], &j, sign);
+  *index = lay.U(1 + local / per_arc) + j;
+}
+
 void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                        double* r) {
   std::fill(r, r + lay.np, 0.0);

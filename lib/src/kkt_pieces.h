@@ -63,6 +63,11 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
 // d g_row / d u for an input bound row: +-1 on one input.
 void InputBoundGradient(const Bound& b, int* input_index, double* sign);
 
+// For the stacked inequality `row` of an input bound (owner -k): the index in p of the
+// input it bounds and the sign of dg/du (+1 upper, -1 lower).
+void InputRowGradient(const ShootingTranscription& ocp, const Layout& lay, int row, int* index,
+                      double* sign);
+
 // Stationarity grad_p L into r[0..np).
 void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                   const Multipliers& m, const Pieces& pc, double* r);

@@ -86,6 +86,12 @@ struct Bound {
 std::vector<Bound> BoundsOf(const StateConstraintSet& set);
 std::vector<Bound> InputBoundsOf(const Interval& delta_e, const Interval& delta_t);
 
+// g = v - bound (upper) or bound - v (lower): <= 0 when v satisfies the bound.
+template <typename T>
+T BoundResidual(const Bound& b, const T& v) {
+  return b.upper ? v - b.value : T(b.value) - v;
+}
+
 // Evaluates a quantity of a state (and air data in the steady wind).
 template <typename T>
 T QuantityOf(Quantity q, const T* x, const Wind& wind) {
@@ -126,8 +132,7 @@ class StateConstraints {
   bool operator()(const T* x, T* g) const {
     for (size_t i = 0; i < bounds_.size(); ++i) {
       const Bound& b = bounds_[i];
-      const T v = QuantityOf(b.quantity, x, wind_);
-      g[i] = b.upper ? v - b.value : T(b.value) - v;
+      g[i] = BoundResidual(b, QuantityOf(b.quantity, x, wind_));
     }
     return true;
   }
@@ -149,8 +154,7 @@ class InputConstraints {
   bool operator()(const T* u, T* g) const {
     for (size_t i = 0; i < bounds_.size(); ++i) {
       const Bound& b = bounds_[i];
-      const T v = b.quantity == Quantity::kDeltaE ? u[kDeltaE] : u[kDeltaT];
-      g[i] = b.upper ? v - b.value : T(b.value) - v;
+      g[i] = BoundResidual(b, b.quantity == Quantity::kDeltaE ? u[kDeltaE] : u[kDeltaT]);
     }
     return true;
   }
