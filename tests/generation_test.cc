@@ -122,6 +122,25 @@ TEST(GenerateLanding, RestartWithTighterToleranceDoesNotLowerTheObjective) {
   EXPECT_GE(again.objective, r.objective * (1 - 1e-6));
 }
 
+// The homotopy and the direct solve run on two threads when there are two cores: the
+// landing and the stage list must be the same as one after the other.
+TEST(GenerateLanding, SameLandingOnOneOrTwoThreads) {
+  GenerationOptions o;
+  o.log_progress = false;
+  o.threads = 1;
+  const GenerationResult one = GenerateLanding(Aerosonde(), Nominal(), o);
+  o.threads = 2;
+  const GenerationResult two = GenerateLanding(Aerosonde(), Nominal(), o);
+  ASSERT_EQ(one.status, GenerationStatus::kConverged);
+  EXPECT_EQ(one.objective, two.objective);
+  EXPECT_EQ((one.trajectory.states - two.trajectory.states).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_EQ(one.stages.size(), two.stages.size());
+  for (size_t i = 0; i < one.stages.size(); ++i) {
+    EXPECT_EQ(one.stages[i].name, two.stages[i].name);
+    EXPECT_EQ(one.stages[i].iterations, two.stages[i].iterations);
+  }
+}
+
 TEST(GenerateLanding, NominalPhasesMatchThePaper) {
   const LandingPhases& p = NominalResult().phases;
   EXPECT_NEAR(p.critical_alpha / kDeg, 24.07, 0.01);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
@@ -324,7 +325,12 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     }
   }
 
-  auto solve = [&](const std::string& name, Trajectory t, Multipliers m, bool warm) {
+  // One interior-point solve of `o` from (t, m) into `into` (its trajectory, status and
+  // checks; the stage appended). Touches nothing else, so two may run at once.
+  auto solve_into = [&](GenerationResult& into, const ShootingTranscription& o,
+                        const std::string& name, Trajectory t, Multipliers m, bool warm) {
+    GenerationResult& res = into;
+    const ShootingTranscription& ocp = o;
     InteriorPointOptions so = options.solver;
     so.log_progress = options.log_progress && so.log_progress;
     const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
@@ -366,6 +372,9 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
       res.reason = os.str();
     }
   };
+  auto solve = [&](const std::string& name, Trajectory t, Multipliers m, bool warm) {
+    solve_into(res, ocp, name, std::move(t), std::move(m), warm);
+  };
 
   auto prepare = [&](const Trajectory& guess) {
     Trajectory t = guess.NumArcs() == ocp.num_arcs && std::abs(guess.dt - ocp.dt) < 1e-12
@@ -389,7 +398,24 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
                                ? prepare(*options.initial_guess)
                                : LinearInitialGuess(ocp, scenario, res.trim);
-  if (options.thrust_weight_homotopy > 1.0) {
+  // The direct solve does not depend on the homotopy: with two cores it runs beside it, on
+  // its own copy of the transcription, into its own result (merged below in a fixed order,
+  // so the outcome does not depend on the threads).
+  const bool homotopy_on = options.thrust_weight_homotopy > 1.0;
+  const bool parallel =
+      homotopy_on && options.also_solve_directly &&
+      (options.threads >= 2 || (options.threads == 0 && std::thread::hardware_concurrency() >= 2));
+  GenerationResult direct = res;
+  direct.stages.clear();
+  bool direct_done = false;
+  std::thread direct_thread;
+  if (parallel) {
+    direct_thread = std::thread([&, direct_ocp = ocp, direct_guess = guess]() {
+      solve_into(direct, direct_ocp, "cold_start", direct_guess, Multipliers(), false);
+    });
+    direct_done = true;
+  }
+  if (homotopy_on) {
     // Solve with a heavier thrust weight first, then the true problem from there: measured on
     // the nominal landing this reaches the best known local optimum (J = 936.63) where the
     // direct solve stops at 1018.57.
@@ -429,15 +455,15 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   }
   // The homotopy's landing (if it converged), kept if the direct solve does no better: over
   // the 121-start grid each path finds the lower optimum about as often as the other.
-  std::optional<GenerationResult> homotopy;
-  if (res.status == GenerationStatus::kConverged) homotopy = res;
-  solve("cold_start", guess, Multipliers(), false);
-  if (homotopy &&
-      (res.status != GenerationStatus::kConverged || homotopy->objective <= res.objective)) {
-    std::vector<StageReport> stages = res.stages;
-    res = *homotopy;
-    res.stages = stages;
-  }
+  if (direct_thread.joinable()) direct_thread.join();
+  if (!direct_done) solve_into(direct, ocp, "cold_start", guess, Multipliers(), false);
+  std::vector<StageReport> stages = res.stages;
+  stages.insert(stages.end(), direct.stages.begin(), direct.stages.end());
+  const bool homotopy_converged = res.status == GenerationStatus::kConverged;
+  if (!homotopy_converged ||
+      (direct.status == GenerationStatus::kConverged && direct.objective < res.objective))
+    res = std::move(direct);
+  res.stages = std::move(stages);
   if (!res.Feasible() && options.horizon_continuation && !continued)
     HorizonContinuation(aircraft, scenario, options, &res);
   res.solve_seconds = Seconds(start);

@@ -79,9 +79,12 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
   std::mutex mutex;
   if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min(threads, total));
+  // The cases already fill the cores: each generation runs its two paths one after the other.
+  GenerationOptions per_case = options;
+  if (threads > 1) per_case.threads = 1;
   auto worker = [&]() {
     for (int i = next++; i < total; i = next++) {
-      results[i] = Solve(aircraft, cases[i], options);
+      results[i] = Solve(aircraft, cases[i], per_case);
       const int d = ++done;
       if (progress) {
         std::lock_guard<std::mutex> lock(mutex);

@@ -49,6 +49,10 @@ struct GenerationOptions {
   // Also solve directly from the start and keep the lower of the two converged landings
   // (measured over the 121-start grid: the homotopy is lower at 54 starts, higher at 33).
   bool also_solve_directly = true;
+  // Threads for the two paths above, which are independent: 0 = two when the machine has
+  // two cores or more, 1 = one after the other (e.g. inside a study that already runs cases
+  // in parallel). The result is the same either way.
+  int threads = 0;
   // When nothing converged and the scenario's t_f was stretched for a headwind: continue
   // from the unstretched t_f in steps of continuation_step [s] (halved on failure down to
   // min_continuation_step), each solve started from the previous landing stretched in time.
