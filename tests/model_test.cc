@@ -48,7 +48,8 @@ TEST(Dynamics, DoubleAndJetAgree) {
   for (int i = 0; i < 2; ++i) uj[i] = J(u[i], 6 + i);
   const State fd = Dynamics(p, x, u, wind);
   const StateT<J> fj = Dynamics(p, xj, uj, wind);
-  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(fd[i], fj[i].a);
+  // Not bit-equal: a Jet divides by multiplying with the reciprocal (sin a = wa / Va).
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(fd[i], fj[i].a, 1e-14 * (1 + std::abs(fd[i])));
   const State rd = Rk4Step(p, x, u, wind, 0.1);
   const StateT<J> rj = Rk4Step(p, xj, uj, wind, 0.1);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(rd[i], rj[i].a, 1e-13 * (1 + std::abs(rd[i])));

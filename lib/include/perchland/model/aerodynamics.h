@@ -17,26 +17,40 @@ T StallBlend(const AircraftParams& p, const T& alpha) {
 }
 
 // CL(a) = (1 - sigma)(CL0 + CLa a) + sigma sin(2a).
+// CL and CD of the blend together, from alpha and its sine and cosine: the dynamics pass
+// sin a = wa / Va and cos a = ua / Va (alpha = atan2(wa, ua)), so one blend costs one exp and
+// no trigonometry (sin 2a = 2 sin a cos a); it is evaluated four times per RK4 arc.
 template <typename T>
-T LiftCoefficient(const AircraftParams& p, const T& alpha) {
-  using std::sin;
-  const T sigma = StallBlend(p, alpha);
-  return (T(1.0) - sigma) * (p.CL_0 + p.CL_alpha * alpha) + sigma * sin(T(2.0) * alpha);
-}
+struct BlendedCoefficients {
+  T CL, CD;
+};
 
-// CD(a) = (1 - sigma)(CDp + (CL0 + CLa a)^2 / (pi e AR)) + sigma 2 sin^2(a).
 template <typename T>
-T DragCoefficient(const AircraftParams& p, const T& alpha) {
-  using std::sin;
+BlendedCoefficients<T> LiftAndDrag(const AircraftParams& p, const T& alpha, const T& sin_alpha,
+                                   const T& cos_alpha) {
   const T sigma = StallBlend(p, alpha);
   const T cl_lin = p.CL_0 + p.CL_alpha * alpha;
-  const T sa = sin(alpha);
-  return (T(1.0) - sigma) * (p.CD_p + cl_lin * cl_lin / (M_PI * p.e * p.AspectRatio())) +
-         sigma * T(2.0) * sa * sa;
+  BlendedCoefficients<T> c;
+  c.CL = (T(1.0) - sigma) * cl_lin + sigma * T(2.0) * sin_alpha * cos_alpha;
+  c.CD = (T(1.0) - sigma) * (p.CD_p + cl_lin * cl_lin / (M_PI * p.e * p.AspectRatio())) +
+         sigma * T(2.0) * sin_alpha * sin_alpha;
+  return c;
 }
 
-// Static pitching-moment coefficient Cm0 + Cma a (rate and elevator terms are added in
-// the dynamics, where q and Va are known).
+template <typename T>
+T LiftCoefficient(const AircraftParams& p, const T& alpha) {
+  using std::cos;
+  using std::sin;
+  return LiftAndDrag(p, alpha, sin(alpha), cos(alpha)).CL;
+}
+
+template <typename T>
+T DragCoefficient(const AircraftParams& p, const T& alpha) {
+  using std::cos;
+  using std::sin;
+  return LiftAndDrag(p, alpha, sin(alpha), cos(alpha)).CD;
+}
+
 template <typename T>
 T StaticMomentCoefficient(const AircraftParams& p, const T& alpha) {
   return p.Cm_0 + p.Cm_alpha * alpha;

@@ -22,27 +22,40 @@ struct AirData {
 };
 
 // Wind in the body frame: R_BI(theta) [us, ws] + [ug, wg].
+// The overloads taking sin and cos of theta let Dynamics compute them once per call.
+template <typename T>
+void BodyWind(const T& sin_theta, const T& cos_theta, const Wind& wind, T* uw, T* ww) {
+  *uw = cos_theta * wind.us - sin_theta * wind.ws + wind.ug;
+  *ww = sin_theta * wind.us + cos_theta * wind.ws + wind.wg;
+}
+
 template <typename T>
 void BodyWind(const T& theta, const Wind& wind, T* uw, T* ww) {
   using std::cos;
   using std::sin;
-  const T c = cos(theta), s = sin(theta);
-  *uw = c * wind.us - s * wind.ws + wind.ug;
-  *ww = s * wind.us + c * wind.ws + wind.wg;
+  BodyWind(sin(theta), cos(theta), wind, uw, ww);
 }
 
 template <typename T>
-AirData<T> ComputeAirData(const StateT<T>& x, const Wind& wind) {
+AirData<T> ComputeAirData(const StateT<T>& x, const Wind& wind, const T& sin_theta,
+                          const T& cos_theta) {
   using std::atan2;
   using std::sqrt;
   T uw, ww;
-  BodyWind(x[kTheta], wind, &uw, &ww);
+  BodyWind(sin_theta, cos_theta, wind, &uw, &ww);
   AirData<T> a;
   a.ua = x[kU] - uw;
   a.wa = x[kW] - ww;
   a.Va = sqrt(a.ua * a.ua + a.wa * a.wa);
   a.alpha = atan2(a.wa, a.ua);
   return a;
+}
+
+template <typename T>
+AirData<T> ComputeAirData(const StateT<T>& x, const Wind& wind) {
+  using std::cos;
+  using std::sin;
+  return ComputeAirData(x, wind, T(sin(x[kTheta])), T(cos(x[kTheta])));
 }
 
 // Body-frame ground velocity (u, w) of a given airspeed, AoA and pitch in a wind
@@ -77,21 +90,20 @@ struct ForcesAndMoment {
 
 template <typename T>
 ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
-                                 const Wind& wind) {
-  using std::cos;
-  using std::sin;
-  const AirData<T> air = ComputeAirData(x, wind);
+                                 const Wind& wind, const T& st, const T& ct) {
+  const AirData<T> air = ComputeAirData(x, wind, st, ct);
   const T q = x[kOmegaY];
   const T qbar_s = T(0.5 * p.rho * p.S) * air.Va * air.Va;
   // c/(2 Va) q, the non-dimensional pitch rate.
   const T q_hat = T(p.c) * q / (T(2.0) * air.Va);
+  // sin a, cos a of alpha = atan2(wa, ua) without trigonometry.
+  const T sa = air.wa / air.Va, ca = air.ua / air.Va;
+  const BlendedCoefficients<T> cf = LiftAndDrag(p, air.alpha, sa, ca);
   ForcesAndMoment<T> f;
-  f.lift = qbar_s * (LiftCoefficient(p, air.alpha) + p.CL_q * q_hat + p.CL_delta_e * u[kDeltaE]);
-  f.drag = qbar_s * (DragCoefficient(p, air.alpha) + p.CD_q * q_hat + p.CD_delta_e * u[kDeltaE]);
+  f.lift = qbar_s * (cf.CL + p.CL_q * q_hat + p.CL_delta_e * u[kDeltaE]);
+  f.drag = qbar_s * (cf.CD + p.CD_q * q_hat + p.CD_delta_e * u[kDeltaE]);
   f.moment = qbar_s * T(p.c) *
              (StaticMomentCoefficient(p, air.alpha) + p.Cm_q * q_hat + p.Cm_delta_e * u[kDeltaE]);
-  const T sa = sin(air.alpha), ca = cos(air.alpha);
-  const T st = sin(x[kTheta]), ct = cos(x[kTheta]);
   const T km = T(p.k_motor) * u[kDeltaT];
   const T prop = T(0.5 * p.rho * p.S_prop * p.C_prop) * (km * km - air.Va * air.Va);
   f.fx = -T(p.mass * p.g) * st + sa * f.lift - ca * f.drag + prop;
@@ -99,14 +111,21 @@ ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x, co
   return f;
 }
 
-// xdot = f(x, u; wind) of SPEC section 1.
+template <typename T>
+ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
+                                 const Wind& wind) {
+  using std::cos;
+  using std::sin;
+  return ComputeForces(p, x, u, wind, T(sin(x[kTheta])), T(cos(x[kTheta])));
+}
+
 template <typename T>
 StateT<T> Dynamics(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u,
                    const Wind& wind) {
   using std::cos;
   using std::sin;
-  const ForcesAndMoment<T> f = ComputeForces(p, x, u, wind);
   const T st = sin(x[kTheta]), ct = cos(x[kTheta]);
+  const ForcesAndMoment<T> f = ComputeForces(p, x, u, wind, st, ct);
   const T q = x[kOmegaY];
   StateT<T> xdot;
   xdot[kX] = ct * x[kU] + st * x[kW];
