@@ -5,7 +5,8 @@
 //   1. start: the linear guess of SPEC section 3, a user guess, or a previous solution with
 //      its multipliers (warm start: tried first, falls back to 2-3);
 //   2. thrust-weight homotopy: solve with 3x the thrust weight, then the true problem
-//      warm-started from it; and the direct solve from the start; keep the lower landing.
+//      warm-started from it; and the direct solve from the start (on a second thread when
+//      there are two cores); keep the lower landing.
 //      Each solve is the primal-dual interior point of ocp/interior_point.h (Gauss-Newton
 //      steps until the infeasibility is below 1e-3, exact-Hessian steps to KKT error 1e-10);
 //   3. independent check: re-integrate the returned inputs and test every bound
