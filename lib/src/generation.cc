@@ -325,12 +325,11 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     }
   }
 
-  // One interior-point solve of `o` from (t, m) into `into` (its trajectory, status and
-  // checks; the stage appended). Touches nothing else, so two may run at once.
-  auto solve_into = [&](GenerationResult& into, const ShootingTranscription& o,
+  // One interior-point solve of `ocp` from (t, m) into `res` (its trajectory, status and
+  // checks; the stage appended): the parameters, which hide the function's own `res` and
+  // `ocp`. Touches nothing else, so two may run at once.
+  auto solve_into = [&](GenerationResult& res, const ShootingTranscription& ocp,
                         const std::string& name, Trajectory t, Multipliers m, bool warm) {
-    GenerationResult& res = into;
-    const ShootingTranscription& ocp = o;
     InteriorPointOptions so = options.solver;
     so.log_progress = options.log_progress && so.log_progress;
     const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
