@@ -314,6 +314,7 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   // A study's next-stronger headwind: straight to the wind continuation from the given
   // landing (the direct solves are measured to fail there).
   bool continued = false;
+  std::string continuation_reason;  // why that failed, kept for the final reason
   if (options.continuation_start && options.horizon_continuation &&
       options.continuation_start->wind_us > scenario.wind_us &&
       options.continuation_start->wind_us <= options.continuation_anchor_wind + 1e-9) {
@@ -323,6 +324,7 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
       res.solve_seconds = Seconds(start);
       return res;
     }
+    continuation_reason = res.reason;
   }
 
   // One interior-point solve of `ocp` from (t, m) into `res` (its trajectory, status and
@@ -465,6 +467,8 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   res.stages = std::move(stages);
   if (!res.Feasible() && options.horizon_continuation && !continued)
     HorizonContinuation(aircraft, scenario, options, &res);
+  if (!res.Feasible() && !continuation_reason.empty())
+    res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
   res.solve_seconds = Seconds(start);
   return res;
 }
