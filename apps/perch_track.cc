@@ -28,6 +28,11 @@ DEFINE_bool(gusts, true, "Dryden gusts on");
 DEFINE_int32(threads, 0, "worker threads (0: all cores)");
 DEFINE_string(out_dir, "out/track", "output directory");
 DEFINE_double(time_budget_ms, 50.0, "NMPC wall-clock budget per step [ms]");
+DEFINE_int32(horizon, 0, "NMPC horizon N' in arcs (0: the scenario's; SPEC: 5)");
+DEFINE_int32(nmpc_updates, 0, "NMPC multiplier updates per step (0: the library default, 1)");
+DEFINE_int32(nmpc_iterations, 0,
+             "NMPC Levenberg-Marquardt iterations per update (0: the library default, 10)");
+DEFINE_double(nmpc_penalty, 0.0, "NMPC penalty rho (0: the library default, 1e5)");
 DEFINE_bool(realtime, false,
             "enforce the time budget (results then depend on the machine's load); by default "
             "steps are bounded by iteration counts only, so a seed always gives the same run");
@@ -48,6 +53,12 @@ int main(int argc, char** argv) {
     app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
     if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
     if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
+    if (FLAGS_horizon < 0) throw InputError("--horizon: must not be negative");
+    if (FLAGS_horizon > 0) scenario.nmpc.horizon = FLAGS_horizon;
+    if (FLAGS_nmpc_updates < 0) throw InputError("--nmpc_updates: must not be negative");
+    if (FLAGS_nmpc_iterations < 0) throw InputError("--nmpc_iterations: must not be negative");
+    app::RequireFinite("nmpc_penalty", FLAGS_nmpc_penalty);
+    if (FLAGS_nmpc_penalty < 0) throw InputError("--nmpc_penalty: must not be negative");
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     if (!FLAGS_reference.empty()) {
       reference = ReadTrajectoryCsv(FLAGS_reference, scenario.tf);
@@ -78,6 +89,9 @@ int main(int argc, char** argv) {
   mo.threads = FLAGS_threads;
   mo.simulation.gusts = FLAGS_gusts;
   mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
+  if (FLAGS_nmpc_updates > 0) mo.simulation.nmpc.max_outer_iterations = FLAGS_nmpc_updates;
+  if (FLAGS_nmpc_iterations > 0) mo.simulation.nmpc.max_inner_iterations = FLAGS_nmpc_iterations;
+  if (FLAGS_nmpc_penalty > 0) mo.simulation.nmpc.penalty = FLAGS_nmpc_penalty;
   mo.ignore_time_budget = !FLAGS_realtime;
   if (FLAGS_runs > 1) {
     mo.progress = [](int done, int total) { app::ShowProgress(done, total, "runs"); };

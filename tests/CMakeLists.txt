@@ -35,6 +35,14 @@ if(PERCHLAND_BUILD_APPS)
   set_tests_properties(app_perch_generate PROPERTIES TIMEOUT 600)
 endif()
 
+# perch_track end to end (files, recorded settings, bad flags and reference files).
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME app_perch_track
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_track_test.sh
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track>)
+  set_tests_properties(app_perch_track PROPERTIES TIMEOUT 600)
+endif()
+
 # The figure tool on a fixture made by the apps.
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME plot_tool

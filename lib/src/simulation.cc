@@ -145,6 +145,8 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
 
   MonteCarloSummary sum;
   sum.runs = o.runs;
+  sum.nmpc = o.simulation.nmpc;
+  if (o.ignore_time_budget) sum.nmpc.time_budget = std::numeric_limits<double>::infinity();
   std::vector<double> xs, zs, vas, solve_ms;
   for (const SimulationLog& l : logs) {
     sum.tracked += l.tracked;

@@ -51,6 +51,13 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
   j["fallback_steps"] = m.fallback_steps;
   j["seconds"] = m.seconds;
   j["reference"] = reference_source;
+  const NmpcOptions& n = m.nmpc;
+  j["nmpc"] = {{"horizon", s.nmpc.horizon},
+               {"multiplier_updates", n.max_outer_iterations},
+               {"iterations_per_update", n.max_inner_iterations},
+               {"penalty", n.penalty},
+               {"time_budget_ms", std::isfinite(n.time_budget) ? nlohmann::json(1e3 * n.time_budget)
+                                                               : nlohmann::json(nullptr)}};
   j["scenario"] = {
       {"name", s.name}, {"x0", s.x0}, {"z0", s.z0}, {"tf", s.tf}, {"wind_us", s.wind_us}};
   j["corridors"] = {{"z_floor", s.nmpc.corridor_z_floor},

@@ -78,6 +78,7 @@ struct MonteCarloSummary {
   double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_max = 0.0;  // every NMPC step
   int over_budget_steps = 0, fallback_steps = 0;
   double seconds = 0.0;
+  NmpcOptions nmpc;                 // as the runs used it (time_budget infinite if ignored)
   std::vector<SimulationLog> logs;  // by run index, when keep_logs
   std::string BriefReport() const;
 };

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# perch_track end to end: a short gusty study writes its files and records the NMPC settings;
+# bad flags and bad reference files exit non-zero with a message naming the problem and
+# leave no summary.json claiming success.
+set -u
+generate=$1
+track=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+"$generate" --out_dir="$tmp/gen" --minloglevel=1 >/dev/null 2>&1 || { echo "FAIL: perch_generate"; exit 1; }
+ref=$tmp/gen/reference.csv
+check() {  # check NAME EXPECTED_RC PATTERN -- ARGS...
+  local name=$1 want=$2 pattern=$3
+  shift 4
+  local out="$tmp/$name"
+  mkdir -p "$out"
+  "$track" --out_dir="$out" --minloglevel=1 "$@" >"$out/stdout" 2>"$out/stderr"
+  local rc=$?
+  if [ "$want" = 0 ] && [ $rc -ne 0 ]; then
+    echo "FAIL $name: exit $rc"; cat "$out/stderr"; fail=1; return
+  fi
+  if [ "$want" != 0 ] && [ $rc -eq 0 ]; then
+    echo "FAIL $name: exit 0 on bad input"; fail=1; return
+  fi
+  if [ "$want" != 0 ] && [ -e "$out/summary.json" ]; then
+    echo "FAIL $name: summary.json written on failure"; fail=1; return
+  fi
+  if ! grep -q -- "$pattern" "$out/stdout" "$out/stderr"; then
+    echo "FAIL $name: no '$pattern' in output"; cat "$out/stderr"; fail=1; return
+  fi
+  echo "ok $name (exit $rc)"
+}
+
+check two_runs 0 "2 runs" -- --reference="$ref" --runs=2 --threads=2 --horizon=5 \
+  --nmpc_updates=2 --nmpc_iterations=8 --nmpc_penalty=1e6
+s=$tmp/two_runs/summary.json
+for key in '"runs": 2' '"horizon": 5' '"multiplier_updates": 2' '"iterations_per_update": 8' \
+  '"penalty": 1000000.0' '"time_budget_ms": null'; do
+  grep -q -- "$key" "$s" || { echo "FAIL two_runs: no $key in summary.json"; fail=1; }
+done
+head -1 "$tmp/two_runs/run_001.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha' ||
+  { echo "FAIL two_runs: run_001.csv header"; fail=1; }
+
+check nan_penalty 2 "nmpc_penalty: must be a finite number" -- --reference="$ref" --nmpc_penalty=nan
+check negative_horizon 2 "horizon: must not be negative" -- --reference="$ref" --horizon=-1
+check zero_runs 2 "runs: must be at least 1" -- --reference="$ref" --runs=0
+cut -d, -f1-5 "$ref" > "$tmp/missing_columns.csv"
+check missing_columns 2 "missing_columns.csv" -- --reference="$tmp/missing_columns.csv"
+sed '5s/^\([^,]*\),[^,]*,/\1,nan,/' "$ref" > "$tmp/nan.csv"
+check nan_value 2 "nan.csv" -- --reference="$tmp/nan.csv"
+check no_file 2 "cannot open" -- --reference="$tmp/absent.csv"
+exit $fail
