@@ -27,7 +27,7 @@ def main():
     L += ["## Generation (nominal scenario)", "",
           "| quantity | perchland | paper / reference |", "|---|---|---|",
           "| status | %s | |" % g["status"],
-          "| objective J | %.2f | best known local optimum 992.07; IPOPT 992.95 |" % g["objective"],
+          "| objective J | %.2f | prototype optimum 992.07; IPOPT 992.95 |" % g["objective"],
           "| max defect (re-integrated) | %.1e | IPOPT 7e-8 |" % g["max_defect"],
           "| max violation (re-integrated) | %.1e | |" % g["max_violation"],
           "| solve time | %.3f s | IPOPT 2.5 s on this machine |" % g["solve_seconds"],

@@ -418,8 +418,8 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   }
   if (homotopy_on) {
     // Solve with a heavier thrust weight first, then the true problem from there: measured on
-    // the nominal landing this reaches the best known local optimum (J = 936.63) where the
-    // direct solve stops at 1018.57.
+    // the nominal landing this reaches J = 936.63 (heavier factors reach 908.61, unreliably)
+    // where the direct solve stops at 1018.57.
     Scenario heavy = scenario;
     heavy.generation.thrust_weight *= options.thrust_weight_homotopy;
     const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res.trim);

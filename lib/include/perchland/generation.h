@@ -43,8 +43,8 @@ struct GenerationOptions {
   InteriorPointOptions solver;
   // > 1: first solve with thrust_weight times this from the start above, then the true
   // problem warm-started from that solution (falls back to the direct solve). Measured on
-  // the nominal landing: 3 reaches J = 936.63 (the best known local optimum); the direct
-  // solve stops at 1018.57. 1 disables it.
+  // the nominal landing: 3 reaches J = 936.63 (5.5 and 6 reach 908.61 in 2-4 s, 4 and 8 do
+  // worse); the direct solve stops at 1018.57. 1 disables it.
   double thrust_weight_homotopy = 3.0;
   double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of that first solve
   // Also solve directly from the start and keep the lower of the two converged landings
