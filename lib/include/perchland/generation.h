@@ -60,7 +60,9 @@ struct GenerationOptions {
   bool horizon_continuation = true;
   double continuation_step = 2.0;
   double min_continuation_step = 0.2;
-  int continuation_max_iterations = 3000;  // per continuation solve (measured: up to 2900)
+  // Per continuation solve. Measured: 3000 lost u_s = -5 in the wind study (the -4.75 -> -5
+  // step needs more); with 6000 it converges (J = 5295.56).
+  int continuation_max_iterations = 6000;
   // Headwinds stronger than this are reached by a continuation over the wind (t_f stretched
   // along) from this wind's landing, in steps of wind_continuation_step [m/s], halved on
   // failure down to min_wind_continuation_step. Measured: -2 -> -4.25 m/s in 0.25-0.5 steps.
