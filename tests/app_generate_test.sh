@@ -6,31 +6,9 @@ app=$1
 data=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-fail=0
-passed=0
-failed=0
-check() {  # check NAME EXPECTED_RC PATTERN -- ARGS...
-  local name=$1 want=$2 pattern=$3
-  shift 4
-  local out="$tmp/$name"
-  mkdir -p "$out"
-  "$app" --out_dir="$out" --minloglevel=1 "$@" >"$out/stdout" 2>"$out/stderr"
-  local rc=$?
-  if [ "$want" = 0 ] && [ $rc -ne 0 ]; then
-    echo "FAIL $name: exit $rc"; cat "$out/stderr"; fail=1; failed=$((failed + 1)); return
-  fi
-  if [ "$want" != 0 ] && [ $rc -eq 0 ]; then
-    echo "FAIL $name: exit 0 on bad input"; fail=1; failed=$((failed + 1)); return
-  fi
-  if [ "$want" != 0 ] && [ -e "$out/reference.csv" ]; then
-    echo "FAIL $name: reference.csv written on failure"; fail=1; failed=$((failed + 1)); return
-  fi
-  if ! grep -q -- "$pattern" "$out/stdout" "$out/stderr"; then
-    echo "FAIL $name: no '$pattern' in output"; cat "$out/stderr"; fail=1; failed=$((failed + 1)); return
-  fi
-  echo "ok $name (exit $rc)"
-  passed=$((passed + 1))
-}
+forbidden=reference.csv
+# shellcheck source=app_check.sh
+source "$(dirname "$0")/app_check.sh"
 
 check nominal 0 "converged" --
 head -1 "$tmp/nominal/reference.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha' ||

@@ -7,30 +7,12 @@ generate=$1
 track=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-fail=0
+app=$track
+forbidden=summary.json
+# shellcheck source=app_check.sh
+source "$(dirname "$0")/app_check.sh"
 "$generate" --out_dir="$tmp/gen" --minloglevel=1 >/dev/null 2>&1 || { echo "FAIL: perch_generate"; exit 1; }
 ref=$tmp/gen/reference.csv
-check() {  # check NAME EXPECTED_RC PATTERN -- ARGS...
-  local name=$1 want=$2 pattern=$3
-  shift 4
-  local out="$tmp/$name"
-  mkdir -p "$out"
-  "$track" --out_dir="$out" --minloglevel=1 "$@" >"$out/stdout" 2>"$out/stderr"
-  local rc=$?
-  if [ "$want" = 0 ] && [ $rc -ne 0 ]; then
-    echo "FAIL $name: exit $rc"; cat "$out/stderr"; fail=1; return
-  fi
-  if [ "$want" != 0 ] && [ $rc -eq 0 ]; then
-    echo "FAIL $name: exit 0 on bad input"; fail=1; return
-  fi
-  if [ "$want" != 0 ] && [ -e "$out/summary.json" ]; then
-    echo "FAIL $name: summary.json written on failure"; fail=1; return
-  fi
-  if ! grep -q -- "$pattern" "$out/stdout" "$out/stderr"; then
-    echo "FAIL $name: no '$pattern' in output"; cat "$out/stderr"; fail=1; return
-  fi
-  echo "ok $name (exit $rc)"
-}
 
 check two_runs 0 "2 runs" -- --reference="$ref" --runs=2 --threads=2 --horizon=5 \
   --nmpc_updates=2 --nmpc_iterations=8 --nmpc_penalty=1e6
@@ -50,4 +32,5 @@ check missing_columns 2 "missing_columns.csv" -- --reference="$tmp/missing_colum
 sed '5s/^\([^,]*\),[^,]*,/\1,nan,/' "$ref" > "$tmp/nan.csv"
 check nan_value 2 "nan.csv" -- --reference="$tmp/nan.csv"
 check no_file 2 "cannot open" -- --reference="$tmp/absent.csv"
+echo "app test: $passed passed, $failed failed"
 exit $fail
