@@ -143,6 +143,22 @@ GenerationResult SolveFromGuess(const AircraftParams& aircraft, const Scenario& 
   return GenerateLanding(aircraft, target, o);
 }
 
+// The stage report of one interior-point solve.
+StageReport StageOf(const std::string& name, const InteriorPointSummary& s) {
+  StageReport r;
+  r.name = name;
+  r.iterations = s.iterations;
+  r.exact_iterations = s.exact_iterations;
+  r.inertia_corrections = s.inertia_corrections;
+  r.seconds = s.seconds;
+  r.objective = s.objective;
+  r.max_defect = s.max_defect;
+  r.max_violation = s.max_violation;
+  r.converged = s.converged;
+  r.message = s.message;
+  return r;
+}
+
 // SPEC section 9: headwind landings (t_f stretched by headwind_stretch * |u_s|) do not
 // converge from the linear guess. Two continuations, each solve started from the previous
 // landing stretched in time, a failed step retried with half the step:
@@ -336,18 +352,7 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     so.log_progress = options.log_progress && so.log_progress;
     const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
     if (options.log_progress) LOG(INFO) << name << ": " << s.BriefReport();
-    StageReport r;
-    r.name = name;
-    r.iterations = s.iterations;
-    r.exact_iterations = s.exact_iterations;
-    r.inertia_corrections = s.inertia_corrections;
-    r.seconds = s.seconds;
-    r.objective = s.objective;
-    r.max_defect = s.max_defect;
-    r.max_violation = s.max_violation;
-    r.converged = s.converged;
-    r.message = s.message;
-    res.stages.push_back(r);
+    res.stages.push_back(StageOf(name, s));
     res.trajectory = std::move(t);
     res.multipliers = std::move(m);
     res.kkt_error = s.kkt_error;
@@ -432,17 +437,8 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     Multipliers m;
     const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
     if (options.log_progress) LOG(INFO) << "thrust_homotopy: " << hs.BriefReport();
-    StageReport r;
-    r.name = "thrust_homotopy";
-    r.iterations = hs.iterations;
-    r.exact_iterations = hs.exact_iterations;
-    r.inertia_corrections = hs.inertia_corrections;
-    r.seconds = hs.seconds;
-    r.objective = ocp.Objective(t);
-    r.max_defect = hs.max_defect;
-    r.max_violation = hs.max_violation;
-    r.converged = hs.converged;
-    r.message = hs.message;
+    StageReport r = StageOf("thrust_homotopy", hs);
+    r.objective = ocp.Objective(t);  // the true J, not the heavier one solved
     res.stages.push_back(r);
     if (hs.converged) {
       solve("homotopy_warm_start", std::move(t), std::move(m), true);
