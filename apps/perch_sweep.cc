@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
 
   std::ostringstream csv;
   csv << "label,x0,z0,wind_us,tf,status,objective,solve_seconds,iterations,max_defect,"
-         "max_violation,deep_stall_alpha_deg,z_tf,Va_tf\n";
+         "max_violation,deep_stall_alpha_deg,z_tf,Va_tf,found_by\n";
   nlohmann::json infeasible = nlohmann::json::array();
   int feasible = 0;
   double seconds = 0.0;
@@ -81,11 +81,11 @@ int main(int argc, char** argv) {
       const Scenario& s = r.study_case.scenario;
       char line[512];
       std::snprintf(line, sizeof(line),
-                    "%s,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.6g,%d,%.6g,%.6g,%.10g,%.17g,%.17g\n",
+                    "%s,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.6g,%d,%.6g,%.6g,%.10g,%.17g,%.17g,%s\n",
                     r.study_case.label.c_str(), s.x0, s.z0, s.wind_us, s.tf,
                     GenerationStatusName(r.status), r.objective, r.solve_seconds, r.iterations,
                     r.max_defect, r.max_violation, r.deep_stall_alpha * 180 / M_PI, r.z_tf,
-                    r.airspeed_tf);
+                    r.airspeed_tf, r.found_by.c_str());
       csv << line;
       seconds += r.solve_seconds;
       if (r.Feasible()) {

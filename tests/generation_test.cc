@@ -8,6 +8,7 @@
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
+#include "perchland/studies.h"
 
 namespace perchland {
 namespace {
@@ -188,6 +189,60 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   EXPECT_LE(ReintegratedViolation(s, r.trajectory, &gap), 1e-6);
   EXPECT_LE(gap, 1e-6);
   EXPECT_EQ(r.trajectory.tf_index, 440);
+}
+
+TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
+  // SPEC section 9's direction: -0.25 m/s (t_f = 26.5 s) from the landing at -0.5 m/s
+  // (t_f = 29 s), by the wind continuation alone (no cold start after it).
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult stronger =
+      GenerateLanding(Aerosonde(), WithSteadyWind(Nominal(), -0.5), o);
+  ASSERT_TRUE(stronger.Feasible()) << stronger.FullReport();
+  o.continuation_start = GenerationOptions::ContinuationStart{stronger.trajectory, -0.5};
+  o.cold_start_after_continuation = false;
+  const Scenario s = WithSteadyWind(Nominal(), -0.25);
+  const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
+  ASSERT_TRUE(r.Feasible()) << r.FullReport();
+  ASSERT_FALSE(r.stages.empty());
+  EXPECT_EQ(r.stages.back().name, "horizon_continuation");
+  EXPECT_NE(r.stages.back().message.find("from the given landing at u_s = -0.5"), std::string::npos)
+      << r.stages.back().message;
+  EXPECT_EQ(r.trajectory.tf_index, 265);
+  double gap = 0.0;
+  EXPECT_LE(ReintegratedViolation(s, r.trajectory, &gap), 1e-6);
+  EXPECT_LE(gap, 1e-6);
+}
+
+TEST(WindStudy, KeepsTheLowerOfTheTwoChains) {
+  // Headwinds -0.25 and -0.5: out from the weaker one, then back from -0.5. Whichever chain
+  // wins, a case is feasible, no higher than its own cold solve, and counts both chains' work.
+  const std::vector<StudyCase> cases = WindStudyCases(Nominal(), -0.25, -0.5, 0.25);
+  ASSERT_EQ(cases.size(), 2u);
+  GenerationOptions o;
+  o.log_progress = false;
+  int last_done = 0, last_total = 0;
+  const std::vector<StudyCaseResult> study =
+      RunWindStudy(Aerosonde(), cases, o, 2, [&](int done, int total) {
+        EXPECT_GT(done, last_done);
+        last_done = done;
+        last_total = total;
+      });
+  EXPECT_EQ(last_done, 3);  // two cases out, one back
+  EXPECT_EQ(last_total, 3);
+  const GenerationResult cold = GenerateLanding(Aerosonde(), cases[0].scenario, o);
+  ASSERT_TRUE(cold.Feasible());
+  ASSERT_EQ(study.size(), 2u);
+  for (const StudyCaseResult& r : study) ASSERT_TRUE(r.Feasible()) << r.reason;
+  EXPECT_LE(study[0].objective, cold.objective + 1e-9);
+  EXPECT_GE(study[0].iterations, [&] {
+    int n = 0;
+    for (const StageReport& st : cold.stages) n += st.iterations;
+    return n;
+  }()) << "the weaker case's iterations count both chains";
+  double gap = 0.0;
+  EXPECT_LE(ReintegratedViolation(cases[0].scenario, study[0].trajectory, &gap), 1e-6);
+  EXPECT_LE(gap, 1e-6);
 }
 
 TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {

@@ -159,6 +159,16 @@ StageReport StageOf(const std::string& name, const InteriorPointSummary& s) {
   return r;
 }
 
+// Whether the scenario is reached by a wind continuation from options.continuation_start:
+// from a weaker headwind up to the anchor (the study's chain towards stronger winds), or from
+// any stronger headwind (SPEC section 9's direction, the study's chain back).
+bool ContinuesFromGivenLanding(const Scenario& scenario, const GenerationOptions& options) {
+  if (!options.continuation_start || !(scenario.wind_us < 0.0)) return false;
+  const double from = options.continuation_start->wind_us;
+  return (from > scenario.wind_us && from <= options.continuation_anchor_wind + 1e-9) ||
+         from < scenario.wind_us - 1e-9;
+}
+
 // SPEC section 9: headwind landings (t_f stretched by headwind_stretch * |u_s|) do not
 // converge from the linear guess. Two continuations, each solve started from the previous
 // landing stretched in time, a failed step retried with half the step:
@@ -190,10 +200,33 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   std::ostringstream path;
   GenerationResult r;
   Trajectory previous;
+  // t_f from *tf to `target` at `wind`, from `previous`, in steps starting at `step` (halved
+  // on failure down to min_continuation_step; when max_step > 0, doubled after a success up to
+  // it). Leaves the last landing in r and previous, the t_f reached in *tf.
+  auto continue_in_tf = [&](double wind, double* tf, double target, double step, double max_step) {
+    while (std::abs(*tf - target) > 0.5 * dt) {
+      const double next_tf =
+          target > *tf ? std::min(target, *tf + step) : std::max(target, *tf - step);
+      const Scenario next = with(wind, next_tf);
+      r = SolveFromGuess(aircraft, next, previous, res->trim, inner);
+      ++solves;
+      if (options.log_progress)
+        LOG(INFO) << "horizon continuation: u_s = " << wind << " m/s, t_f = " << next.tf
+                  << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
+      if (!r.Feasible()) {
+        if (step / 2 < options.min_continuation_step) return false;
+        step /= 2;
+        continue;
+      }
+      previous = r.trajectory;
+      *tf = next.tf;
+      if (max_step > 0) step = std::min(2 * step, max_step);
+    }
+    return true;
+  };
   double wind = us;
   bool ok = false;
-  if (options.continuation_start && options.continuation_start->wind_us > us &&
-      options.continuation_start->wind_us <= options.continuation_anchor_wind + 1e-9) {
+  if (ContinuesFromGivenLanding(scenario, options)) {
     previous = options.continuation_start->trajectory;
     wind = options.continuation_start->wind_us;
     ok = true;
@@ -215,36 +248,44 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
     r = GenerateLanding(aircraft, with(us, tf_base), inner);
     ++solves;
     previous = r.trajectory;  // a guess even when this first solve failed
-    double tf = tf_base, step = options.continuation_step;
-    while (tf < scenario.tf - 0.5 * dt && previous.states.rows() > 0) {
-      const Scenario next = with(us, std::min(scenario.tf, tf + step));
-      r = SolveFromGuess(aircraft, next, previous, res->trim, inner);
-      ++solves;
-      if (options.log_progress)
-        LOG(INFO) << "horizon continuation: t_f = " << next.tf
-                  << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
-      if (!r.Feasible()) {
-        if (step / 2 < options.min_continuation_step) break;
-        step /= 2;
-        continue;
-      }
-      previous = r.trajectory;
-      tf = next.tf;
-    }
-    ok = r.Feasible() && tf >= scenario.tf - 0.5 * dt;
+    double tf = tf_base;
+    if (previous.states.rows() > 0)
+      // Measured at -2 m/s: a step grown back after a halving fails again (55 s each), so this
+      // leg keeps the halved step.
+      ok = continue_in_tf(us, &tf, scenario.tf, options.continuation_step, 0.0) && r.Feasible();
     path << "t_f from " << tf_base << " s to " << tf << " s";
     wind = us;
   }
-  // Over the wind, t_f stretched along.
+  // Over the wind, t_f stretched along. A failed step is tried again as an L: the new wind at
+  // the old t_f, then t_f out to the stretched one; only then is the wind step halved.
   double step = options.wind_continuation_step;
-  while (ok && wind > us + 1e-9) {
-    const double w = std::max(us, wind - step);
-    r = SolveFromGuess(aircraft, with(w, tf_base - scenario.headwind_stretch * w), previous,
-                       res->trim, inner);
+  while (ok && std::abs(wind - us) > 1e-9) {
+    const double w = wind > us ? std::max(us, wind - step) : std::min(us, wind + step);
+    const double tf_w = dt * std::round((tf_base - scenario.headwind_stretch * w) / dt);
+    r = SolveFromGuess(aircraft, with(w, tf_w), previous, res->trim, inner);
     ++solves;
     if (options.log_progress)
       LOG(INFO) << "wind continuation: u_s = " << w << " m/s: " << GenerationStatusName(r.status)
                 << ", J = " << r.objective;
+    if (!r.Feasible() && options.l_shaped_wind_steps) {
+      double tf = dt * std::round((tf_base - scenario.headwind_stretch * wind) / dt);
+      r = SolveFromGuess(aircraft, with(w, tf), previous, res->trim, inner);
+      ++solves;
+      if (options.log_progress)
+        LOG(INFO) << "wind continuation: u_s = " << w << " m/s at t_f = " << tf
+                  << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
+      if (r.Feasible()) {
+        const Trajectory before = previous;
+        previous = r.trajectory;
+        if (continue_in_tf(w, &tf, tf_w, 0.5 * options.continuation_step,
+                           options.max_continuation_step)) {
+          path << ", L at " << w << " m/s";
+        } else {
+          previous = before;
+          r.status = GenerationStatus::kInfeasible;
+        }
+      }
+    }
     if (!r.Feasible()) {
       if (step / 2 < options.min_wind_continuation_step) {
         ok = false;
@@ -331,12 +372,16 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   // landing (the direct solves are measured to fail there).
   bool continued = false;
   std::string continuation_reason;  // why that failed, kept for the final reason
-  if (options.continuation_start && options.horizon_continuation &&
-      options.continuation_start->wind_us > scenario.wind_us &&
-      options.continuation_start->wind_us <= options.continuation_anchor_wind + 1e-9) {
+  if (options.horizon_continuation && ContinuesFromGivenLanding(scenario, options)) {
     HorizonContinuation(aircraft, scenario, options, &res);
     continued = true;
     if (res.Feasible()) {
+      res.solve_seconds = Seconds(start);
+      return res;
+    }
+    if (!options.cold_start_after_continuation) {
+      res.status = GenerationStatus::kInfeasible;
+      res.reason = "no feasible landing found" + res.reason;  // "; continuation: ..."
       res.solve_seconds = Seconds(start);
       return res;
     }

@@ -64,6 +64,7 @@ StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
     r.airspeed_tf = ComputeAirData(xf, Wind{s.wind_us, s.wind_ws, 0, 0}).Va;
   }
   r.trajectory = g.trajectory;
+  if (!g.stages.empty()) r.found_by = g.stages.back().name;
   return r;
 }
 
@@ -101,36 +102,71 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,
-                                          const std::function<void(int, int)>& progress) {
+                                          const std::function<void(int, int)>& progress,
+                                          bool chain_back) {
   const int total = static_cast<int>(cases.size());
   std::vector<int> others, headwinds;
   for (int i = 0; i < total; ++i) (cases[i].scenario.wind_us < 0 ? headwinds : others).push_back(i);
   std::sort(headwinds.begin(), headwinds.end(),
             [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
   std::vector<StudyCaseResult> results(total);
+  // Progress counts the chain back as cases too (at most one per headwind but the strongest).
+  const int back_cases = chain_back ? std::max(0, static_cast<int>(headwinds.size()) - 1) : 0;
   int done = 0;
   std::mutex mutex;
-  auto report = [&]() {
+  auto report = [&](int n) {
     std::lock_guard<std::mutex> lock(mutex);
-    ++done;
-    if (progress) progress(done, total);
+    done += n;
+    if (progress) progress(done, total + back_cases);
   };
   // Headwinds on one thread (a chain), the rest on the others.
   std::thread chain([&]() {
     GenerationOptions o = options;
-    for (int i : headwinds) {
+    int strongest = -1;  // position in `headwinds` of the strongest feasible one
+    for (size_t h = 0; h < headwinds.size(); ++h) {
+      const int i = headwinds[h];
       results[i] = Solve(aircraft, cases[i], o);
       if (results[i].Feasible()) {
         o.continuation_start =
             GenerationOptions::ContinuationStart{results[i].trajectory, cases[i].scenario.wind_us};
+        strongest = static_cast<int>(h);
       }
-      report();
+      report(1);
+    }
+    if (!chain_back) return;
+    // Back from the strongest feasible headwind, each weaker case continued from the previous
+    // landing of this chain (SPEC section 9's direction). A case keeps the lower landing.
+    if (back_cases > std::max(0, strongest)) report(back_cases - std::max(0, strongest));
+    if (strongest <= 0) return;
+    GenerationOptions back = options;
+    back.cold_start_after_continuation = false;
+    back.continuation_start = GenerationOptions::ContinuationStart{
+        results[headwinds[strongest]].trajectory, cases[headwinds[strongest]].scenario.wind_us};
+    for (int h = strongest - 1; h >= 0; --h) {
+      const int i = headwinds[h];
+      StudyCaseResult b = Solve(aircraft, cases[i], back);
+      StudyCaseResult& r = results[i];
+      if (b.Feasible()) {
+        back.continuation_start =
+            GenerationOptions::ContinuationStart{b.trajectory, cases[i].scenario.wind_us};
+        b.found_by = "chain back";
+      }
+      const double seconds = r.solve_seconds + b.solve_seconds;
+      const int iterations = r.iterations + b.iterations;
+      if (b.Feasible() && (!r.Feasible() || b.objective < r.objective)) {
+        r = std::move(b);
+      } else if (!r.Feasible()) {
+        r.reason += "; chain back: " + b.reason;
+      }
+      r.solve_seconds = seconds;
+      r.iterations = iterations;
+      report(1);
     }
   });
   std::vector<StudyCase> rest;
   for (int i : others) rest.push_back(cases[i]);
   const std::vector<StudyCaseResult> r =
-      RunStudy(aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(); });
+      RunStudy(aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(1); });
   for (size_t j = 0; j < others.size(); ++j) results[others[j]] = r[j];
   chain.join();
   return results;

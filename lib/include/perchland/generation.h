@@ -69,13 +69,25 @@ struct GenerationOptions {
   double continuation_anchor_wind = -2.0;
   double wind_continuation_step = 0.5;
   double min_wind_continuation_step = 0.125;
-  // A landing of the same scenario at a weaker headwind (e.g. the previous case of a wind
-  // study) to start the wind continuation from instead of the anchor.
+  // A wind step that fails with t_f stretched along is tried again as an L: the new wind at
+  // the previous t_f, then over t_f (steps from continuation_step / 2, doubled after each
+  // success up to max_continuation_step). Measured: -5 -> -6 m/s fails on the diagonal at
+  // -5.75 and converges as an L (-6 at t_f = 74 s, then 74 -> 84 s in four solves), in the
+  // flatter deep-stall family (AoA ~24 deg instead of 49).
+  bool l_shaped_wind_steps = true;
+  double max_continuation_step = 8.0;
+  // A landing of the same scenario at another headwind to start the wind continuation from:
+  // a weaker one (e.g. the previous case of a wind study going stronger), used instead of the
+  // anchor for winds stronger than the anchor; or a stronger one, for any headwind (SPEC
+  // section 9's direction: measured, the chain back from -6 m/s finds lower landings at -2 ...
+  // -5 than the chain out from the anchor).
   struct ContinuationStart {
     Trajectory trajectory;
     double wind_us = 0.0;
   };
   std::optional<ContinuationStart> continuation_start;
+  // When that continuation fails: also solve from the linear guess (and with the anchor).
+  bool cold_start_after_continuation = true;
   double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
   bool log_progress = true;             // glog lines per barrier level
 };

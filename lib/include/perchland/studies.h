@@ -29,6 +29,9 @@ struct StudyCaseResult {
   double max_defect = 0.0, max_violation = 0.0;  // by independent re-integration
   double deep_stall_alpha = 0.0;                 // rad (0 when no stable window)
   double z_tf = 0.0, airspeed_tf = 0.0;
+  // The generation stage that produced the landing ("cold_start", "homotopy_warm_start",
+  // "horizon_continuation", ...) or "chain back" (RunWindStudy).
+  std::string found_by;
   Trajectory trajectory;
   bool Feasible() const {
     return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
@@ -49,11 +52,15 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 
 // The wind study: calm and tailwind cases in parallel; headwind cases one after the other
 // from the weakest, each stronger one continued from the previous feasible landing once
-// past GenerationOptions::continuation_anchor_wind (SPEC section 9's continuation).
+// past GenerationOptions::continuation_anchor_wind. With `chain_back`, then back from the
+// strongest feasible headwind to the weakest, each continued from the previous landing of
+// that chain (SPEC section 9's direction); a case keeps the lower of its landings, and its
+// solve_seconds and iterations count both chains.
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,
-                                          const std::function<void(int done, int total)>& progress);
+                                          const std::function<void(int done, int total)>& progress,
+                                          bool chain_back = true);
 
 }  // namespace perchland
 
