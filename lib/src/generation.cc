@@ -214,8 +214,8 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
         LOG(INFO) << "horizon continuation: u_s = " << wind << " m/s, t_f = " << next.tf
                   << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
       if (!r.Feasible()) {
-        if (step / 2 < options.min_continuation_step) return false;
-        step /= 2;
+        step = 0.5 * std::min(step, std::abs(next.tf - *tf));  // a smaller step than the failed one
+        if (step < options.min_continuation_step) return false;
         continue;
       }
       previous = r.trajectory;
@@ -255,6 +255,24 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
       ok = continue_in_tf(us, &tf, scenario.tf, options.continuation_step, 0.0) && r.Feasible();
     path << "t_f from " << tf_base << " s to " << tf << " s";
     wind = us;
+    if (!ok && options.half_wind_restart) {
+      // Then from half the wind, solved from the linear guess (both paths, no continuation),
+      // over the wind from there below.
+      GenerationOptions half = options;
+      half.horizon_continuation = false;
+      half.continuation_start.reset();
+      half.initial_guess.reset();
+      half.warm_start_multipliers.reset();
+      const double w = 0.5 * us;
+      r = GenerateLanding(aircraft, with(w, tf_base - scenario.headwind_stretch * w), half);
+      ++solves;
+      ok = r.Feasible();
+      path << "; u_s = " << w << " from the guess " << (ok ? "solved" : "failed");
+      if (ok) {
+        previous = r.trajectory;
+        wind = w;
+      }
+    }
   }
   // Over the wind, t_f stretched along. A failed step is tried again as an L: the new wind at
   // the old t_f, then t_f out to the stretched one; only then is the wind step halved.
@@ -287,17 +305,17 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
       }
     }
     if (!r.Feasible()) {
-      if (step / 2 < options.min_wind_continuation_step) {
+      step = 0.5 * std::min(step, std::abs(w - wind));  // a smaller step than the failed one
+      if (step < options.min_wind_continuation_step) {
         ok = false;
         break;
       }
-      step /= 2;
       continue;
     }
     previous = r.trajectory;
     wind = w;
   }
-  if (us < options.continuation_anchor_wind || options.continuation_start)
+  if (us < options.continuation_anchor_wind || options.continuation_start || wind != us)
     path << ", wind to " << wind << " m/s";
   StageReport stage;
   stage.name = "horizon_continuation";

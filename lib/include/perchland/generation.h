@@ -75,6 +75,11 @@ struct GenerationOptions {
   // -5.75 and converges as an L (-6 at t_f = 74 s, then 74 -> 84 s in four solves), in the
   // flatter deep-stall family (AoA ~24 deg instead of 49).
   bool l_shaped_wind_steps = true;
+  // For headwinds weaker than the anchor whose t_f continuation fails: solve half the wind
+  // from the linear guess and continue over the wind from there. Measured at -1 m/s: the t_f
+  // continuation stops at t_f = 30.8 s; -0.5 m/s converges from the guess (J = 1826.2) and
+  // -0.5 -> -1 in 0.125 steps converges (J = 2289.0).
+  bool half_wind_restart = true;
   double max_continuation_step = 8.0;
   // A landing of the same scenario at another headwind to start the wind continuation from:
   // a weaker one (e.g. the previous case of a wind study going stronger), used instead of the
