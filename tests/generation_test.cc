@@ -102,6 +102,16 @@ TEST(GenerateLanding, NominalObjectiveAtTheBestKnownOptimum) {
   EXPECT_NEAR(r.objective, j, 1e-9 * j);
 }
 
+TEST(GenerateLanding, SaysWhichStageFoundTheLanding) {
+  const GenerationResult& r = NominalResult();
+  const StageReport* found = nullptr;
+  for (const StageReport& st : r.stages)
+    if (st.name == r.found_by) found = &st;
+  ASSERT_NE(found, nullptr) << r.found_by;
+  EXPECT_NEAR(found->objective, r.objective, 1e-9 * r.objective);
+  EXPECT_TRUE(found->converged);
+}
+
 TEST(GenerateLanding, NominalIsAKktPoint) {
   const GenerationResult& r = NominalResult();
   // ||grad_p L||_inf against gradient entries of order 1e2-1e3 (dt * 4000 * input rates).
@@ -206,6 +216,7 @@ TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
   ASSERT_TRUE(r.Feasible()) << r.FullReport();
   ASSERT_FALSE(r.stages.empty());
   EXPECT_EQ(r.stages.back().name, "horizon_continuation");
+  EXPECT_EQ(r.found_by, "horizon_continuation");
   EXPECT_NE(r.stages.back().message.find("from the given landing at u_s = -0.5"), std::string::npos)
       << r.stages.back().message;
   EXPECT_EQ(r.trajectory.tf_index, 265);

@@ -63,11 +63,13 @@ def main():
               "%d of %d cases feasible (paper: %s); %.1f s of solving in all." % (
                   s["feasible"], s["cases"], paper, s["solve_seconds_total"]), ""]
         if name == "wind_sweep":
-            L += ["| u_s [m/s] | t_f [s] | status | J | deep-stall AoA [deg] |", "|---|---|---|---|---|"]
+            L += ["| u_s [m/s] | t_f [s] | status | J | deep-stall AoA [deg] | solve [s] | found by |",
+                  "|---|---|---|---|---|---|---|"]
             for r in rows:
-                L.append("| %s | %s | %s | %.1f | %.2f |" % (r["wind_us"], r["tf"], r["status"],
-                                                           float(r["objective"]),
-                                                           float(r["deep_stall_alpha_deg"])))
+                L.append("| %s | %s | %s | %.1f | %.2f | %.1f | %s |" % (
+                    r["wind_us"], r["tf"], r["status"], float(r["objective"]),
+                    float(r["deep_stall_alpha_deg"]), float(r["solve_seconds"]),
+                    r.get("found_by", "")))
             L.append("")
         elif s["infeasible"]:
             L += ["Infeasible: " + ", ".join(c["label"] for c in s["infeasible"]), ""]

@@ -226,6 +226,7 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   };
   double wind = us;
   bool ok = false;
+  bool from_half_wind = false;
   if (ContinuesFromGivenLanding(scenario, options)) {
     previous = options.continuation_start->trajectory;
     wind = options.continuation_start->wind_us;
@@ -271,12 +272,15 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
       if (ok) {
         previous = r.trajectory;
         wind = w;
+        from_half_wind = true;
       }
     }
   }
   // Over the wind, t_f stretched along. A failed step is tried again as an L: the new wind at
   // the old t_f, then t_f out to the stretched one; only then is the wind step halved.
-  double step = options.wind_continuation_step;
+  // From half the wind: in four steps (measured at -1 m/s: -0.5 -> -1 in 0.125 steps
+  // converges; a 0.5 step, its L and then 0.25 steps do not).
+  double step = from_half_wind ? 0.25 * std::abs(us - wind) : options.wind_continuation_step;
   while (ok && std::abs(wind - us) > 1e-9) {
     const double w = wind > us ? std::max(us, wind - step) : std::min(us, wind + step);
     const double tf_w = dt * std::round((tf_base - scenario.headwind_stretch * w) / dt);
@@ -334,6 +338,7 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   stages.push_back(stage);
   if (stage.converged) {
     *res = r;
+    res->found_by = stage.name;
   } else {
     res->reason += "; continuation: " + stage.message;
   }
@@ -416,6 +421,7 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
     if (options.log_progress) LOG(INFO) << name << ": " << s.BriefReport();
     res.stages.push_back(StageOf(name, s));
+    res.found_by = name;
     res.trajectory = std::move(t);
     res.multipliers = std::move(m);
     res.kkt_error = s.kkt_error;

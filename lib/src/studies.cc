@@ -64,7 +64,7 @@ StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
     r.airspeed_tf = ComputeAirData(xf, Wind{s.wind_us, s.wind_ws, 0, 0}).Va;
   }
   r.trajectory = g.trajectory;
-  if (!g.stages.empty()) r.found_by = g.stages.back().name;
+  r.found_by = g.found_by;
   return r;
 }
 

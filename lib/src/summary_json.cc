@@ -50,6 +50,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                      {"exact_hessian", exact},
                      {"inertia_corrections", inertia}};
   j["stages"] = stages;
+  j["found_by"] = r.found_by;
   const LandingPhases& p = r.phases;
   j["phases"] = {{"critical_alpha_deg", p.critical_alpha * kRadToDeg},
                  {"stall_entry_s", p.stall_entry_time},

@@ -129,6 +129,7 @@ struct GenerationResult {
   double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
   double kkt_error = 0.0;           // the solver's scaled KKT error at the end
   std::vector<StageReport> stages;
+  std::string found_by;  // the stage whose landing this is (a StageReport name)
   double solve_seconds = 0.0;
   LandingPhases phases;
 
