@@ -319,7 +319,7 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
     previous = r.trajectory;
     wind = w;
   }
-  if (us < options.continuation_anchor_wind || options.continuation_start || wind != us)
+  if (us < options.continuation_anchor_wind || options.continuation_start || from_half_wind)
     path << ", wind to " << wind << " m/s";
   StageReport stage;
   stage.name = "horizon_continuation";
