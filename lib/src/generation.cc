@@ -173,9 +173,11 @@ bool ContinuesFromGivenLanding(const Scenario& scenario, const GenerationOptions
 // converge from the linear guess. Two continuations, each solve started from the previous
 // landing stretched in time, a failed step retried with half the step:
 //   over t_f at fixed wind, from the unstretched t_f (measured at u_s = -2: 24 -> 44 s in 16
-//   solves, J = 3252), for winds down to continuation_anchor_wind;
+//   solves, J = 3252), for winds down to continuation_anchor_wind; if that fails, from half
+//   the wind (solved from the guess) over the wind;
 //   over the wind with t_f stretched along, from the anchor's landing (or from
-//   options.continuation_start, e.g. the next weaker wind of a study) for stronger winds.
+//   options.continuation_start: a weaker headwind going stronger, or any stronger one going
+//   weaker), a failed step tried again as an L (wind at the old t_f, then over t_f).
 void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
                          const GenerationOptions& options, GenerationResult* res) {
   const double dt = scenario.dt, us = scenario.wind_us;

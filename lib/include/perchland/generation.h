@@ -65,7 +65,8 @@ struct GenerationOptions {
   int continuation_max_iterations = 6000;
   // Headwinds stronger than this are reached by a continuation over the wind (t_f stretched
   // along) from this wind's landing, in steps of wind_continuation_step [m/s], halved on
-  // failure down to min_wind_continuation_step. Measured: -2 -> -4.25 m/s in 0.25-0.5 steps.
+  // failure down to min_wind_continuation_step. Measured: -2 -> -6 m/s in 30 solves (25 min),
+  // with L-shaped retries (below) at -3, -4.5 and -5.875.
   double continuation_anchor_wind = -2.0;
   double wind_continuation_step = 0.5;
   double min_wind_continuation_step = 0.125;
