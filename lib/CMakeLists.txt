@@ -13,6 +13,8 @@ add_library(perchland
   src/generation.cc
   src/trajectory_csv.cc
   src/summary_json.cc
+  src/dense_qp.cc
+  src/tracking_sqp.cc
   src/nmpc.cc
   src/gusts.cc
   src/simulation.cc

@@ -10,6 +10,7 @@
 #include "perchland/ocp/functors.h"
 #include "perchland/ocp/penalty.h"
 #include "perchland/ocp/tracking_functors.h"
+#include "tracking_sqp.h"
 
 namespace perchland {
 
@@ -40,7 +41,19 @@ struct NmpcTracker::Impl {
     mu_corridor = Eigen::VectorXd::Zero(nc * (n + 1));
     mu_input = Eigen::VectorXd::Zero(ni * n);
     rho = o.penalty;
-    Build();
+    internal::TrackingOcp tocp;
+    tocp.horizon = n;
+    tocp.defect = defect;
+    tocp.state_bounds = state_bounds;
+    tocp.corridor = corridor;
+    tocp.input_bounds = input_bounds;
+    for (int i = 0; i < kStateSize; ++i) {
+      tocp.qx[i] = s.nmpc.Qx[i];
+      tocp.qxf[i] = s.nmpc.terminal_factor * s.nmpc.Qx[i];
+    }
+    for (int i = 0; i < kInputSize; ++i) tocp.qu[i] = s.nmpc.Qu[i];
+    sqp = std::make_unique<internal::TrackingSqp>(std::move(tocp));
+    if (o.method == NmpcMethod::kPenaltyLevenbergMarquardt) Build();
   }
 
   double* X(int j) { return x.data() + kStateSize * j; }
@@ -114,12 +127,78 @@ struct NmpcTracker::Impl {
     *max_violation = std::max({0.0, gs->maxCoeff(), gc->maxCoeff(), gi->maxCoeff()});
   }
 
-  NmpcStepReport Step(int k, const State& measured) {
-    const auto start = Clock::now();
-    NmpcStepReport rep;
+  // The reference window of step k (held at the reference's last node past its end).
+  void SetWindow(int k) {
     const int last_node = static_cast<int>(reference.states.rows()) - 1;
     for (int j = 0; j <= n; ++j) xr.row(j) = reference.states.row(std::min(k + j, last_node));
     for (int j = 0; j < n; ++j) ur.row(j) = reference.inputs.row(std::min(k + j, last_node - 1));
+  }
+
+  NmpcStepReport Step(int k, const State& measured) {
+    return options.method == NmpcMethod::kSqp ? SqpStep(k, measured) : PenaltyStep(k, measured);
+  }
+
+  NmpcStepReport SqpStep(int k, const State& measured) {
+    const auto start = Clock::now();
+    NmpcStepReport rep;
+    SetWindow(k);
+    // Warm start: the previous plan's inputs shifted by one arc (the last one from the
+    // reference) and its multipliers alike; states simulated from the measurement.
+    if (warm) {
+      for (int j = 0; j + 1 < n; ++j) u.row(j) = u.row(j + 1);
+      u.row(n - 1) = ur.row(n - 1);
+      sqp->ShiftMultipliers();
+    } else {
+      u = ur;
+      sqp->ResetMultipliers();
+    }
+    x.row(0) = measured.transpose();
+    for (int j = 0; j < n; ++j) x.row(j + 1) = defect->Propagate(X(j), U(j)).transpose();
+    const InputMatrix u_start = u;
+    internal::TrackingSqpOptions so;
+    so.max_iterations = options.max_sqp_iterations;
+    so.tolerance = options.kkt_tolerance;
+    so.constraint_tolerance = options.constraint_tolerance;
+    so.exact_hessian = options.exact_hessian;
+    so.soft_weight = options.soft_weight;
+    so.time_limit = options.time_budget;
+    const internal::TrackingSqpSummary sum = sqp->Solve(xr, ur, so, &x, &u);
+    rep.converged = sum.converged;
+    rep.softened = sum.softened;
+    rep.outer_iterations = sum.iterations;
+    rep.inner_iterations = sum.qp_iterations;
+    rep.objective = sum.objective;
+    rep.stationarity = sum.stationarity;
+    rep.max_defect = sum.max_defect;
+    rep.max_violation = sum.max_violation;
+    if (!x.allFinite() || !u.allFinite()) {
+      u = u_start;
+      rep.fallback = true;
+      warm = false;
+    } else {
+      warm = true;
+    }
+    Finish(start, &rep);
+    return rep;
+  }
+
+  // Clamps the input to U, stamps the time and the status.
+  void Finish(Clock::time_point start, NmpcStepReport* rep) {
+    rep->input = u.row(0).transpose();
+    rep->input[kDeltaE] = std::clamp(rep->input[kDeltaE], scenario.delta_e.lo, scenario.delta_e.hi);
+    rep->input[kDeltaT] = std::clamp(rep->input[kDeltaT], scenario.delta_t.lo, scenario.delta_t.hi);
+    rep->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    if (rep->solve_seconds > options.time_budget) rep->over_budget = true;
+    rep->status = rep->fallback      ? "fallback"
+                  : rep->over_budget ? "over_budget"
+                  : rep->converged   ? "converged"
+                                     : "not_converged";
+  }
+
+  NmpcStepReport PenaltyStep(int k, const State& measured) {
+    const auto start = Clock::now();
+    NmpcStepReport rep;
+    SetWindow(k);
     // Warm start: the previous inputs shifted by one arc (the last one from the reference),
     // multipliers shifted alike; states re-simulated from the measurement so that the start
     // has no defects.
@@ -187,15 +266,7 @@ struct NmpcTracker::Impl {
     } else {
       warm = true;
     }
-    rep.input = u.row(0).transpose();
-    rep.input[kDeltaE] = std::clamp(rep.input[kDeltaE], scenario.delta_e.lo, scenario.delta_e.hi);
-    rep.input[kDeltaT] = std::clamp(rep.input[kDeltaT], scenario.delta_t.lo, scenario.delta_t.hi);
-    rep.solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    if (rep.solve_seconds > options.time_budget) rep.over_budget = true;
-    rep.status = rep.fallback      ? "fallback"
-                 : rep.over_budget ? "over_budget"
-                 : rep.converged   ? "converged"
-                                   : "not_converged";
+    Finish(start, &rep);
     return rep;
   }
 
@@ -219,6 +290,7 @@ struct NmpcTracker::Impl {
   Eigen::VectorXd lambda, mu_state, mu_corridor, mu_input;
   double rho = 1.0;
   bool warm = false;
+  std::unique_ptr<internal::TrackingSqp> sqp;
   ceres::Problem problem;
 };
 

@@ -20,13 +20,36 @@
 
 namespace perchland {
 
+// The inner solver of one NMPC step.
+enum class NmpcMethod {
+  // SQP to a KKT point (stationarity, defects, violation and complementarity tested): the
+  // states condensed out of each QP, a dense interior-point QP, an l1-merit line search.
+  kSqp,
+  // The penalty formulation over Ceres Levenberg-Marquardt: augmented-Lagrangian residual
+  // wrappers around the same functors, a fixed number of multiplier updates and LM
+  // iterations, stopped on feasibility alone. Kept as the comparison the SQP replaced: its
+  // plans can stop far from the optimum (tracking_test pins one such step).
+  kPenaltyLevenbergMarquardt,
+};
+
 struct NmpcOptions {
-  // Wall-clock budget of one step [s]: checked between outer iterations and passed to Ceres
-  // (which checks it between its own iterations), with the iteration counts bounded too.
+  NmpcMethod method = NmpcMethod::kSqp;
+  // Wall-clock budget of one step [s], checked between iterations (and passed to Ceres in
+  // the penalty method), with the iteration counts bounded too.
   double time_budget = 0.05;
-  // Measured over 100 gusty runs of the nominal reference (2 cores): one multiplier update
-  // per step (the multipliers carry over, shifted, from step to step) with rho = 1e5 tracks
-  // as well as eight updates of 30 iterations at rho = 1e6, at 0.5 ms instead of 2.3 ms.
+
+  // kSqp.
+  int max_sqp_iterations = 20;
+  double kkt_tolerance = 1e-7;         // stationarity and complementarity, relative
+  double constraint_tolerance = 1e-8;  // max |defect| [state units]
+  // Exact Hessian of the Lagrangian (defect and corridor curvature from the Jets' exact
+  // Jacobians, the condensed Hessian's eigenvalues floored) or the cost Hessian alone.
+  bool exact_hessian = true;
+  // l1 weight of the state rows (X_MPC and the corridors), soft so that every QP has a
+  // solution; exact (the hard solution) while the multipliers stay below it.
+  double soft_weight = 1e5;
+
+  // kPenaltyLevenbergMarquardt.
   int max_outer_iterations = 1;   // augmented-Lagrangian updates per step
   int max_inner_iterations = 10;  // Levenberg-Marquardt iterations per update
   double penalty = 1e5;           // rho of defects and inequalities
@@ -36,12 +59,15 @@ struct NmpcOptions {
 
 struct NmpcStepReport {
   Input input = Input::Zero();  // to apply now (inside U)
-  bool converged = false;       // violation_tolerance met
+  bool converged = false;       // kSqp: a KKT point; penalty: violation_tolerance met
+  bool softened = false;        // kSqp: converged with a state row of X_MPC violated
   bool over_budget = false;     // stopped by the time budget
   bool fallback = false;        // the solve failed: the shifted previous input is returned
-  int outer_iterations = 0;
-  int inner_iterations = 0;
+  int outer_iterations = 0;     // SQP iterations (QP solves), or multiplier updates
+  int inner_iterations = 0;     // QP interior-point iterations, or LM iterations
   double solve_seconds = 0.0;
+  double objective = 0.0;       // tracking cost of the plan (SPEC 5, no 1/2)
+  double stationarity = 0.0;    // kSqp: max |grad_u L|
   double max_defect = 0.0;
   double max_violation = 0.0;
   std::string status;  // "converged", "not_converged", "over_budget", "fallback"

@@ -1,0 +1,42 @@
+// Internal to the NMPC: a dense convex QP with linear inequalities, some of them soft,
+//
+//   min  1/2 v^T H v + h^T v + sum_{i soft} w_i t_i
+//   s.t. A v <= b + t,   t >= 0,   t_i = 0 for the hard rows,
+//
+// solved by Mehrotra's predictor-corrector interior point (Nocedal & Wright, 2006, 16.6).
+// A soft row is an exact l1 penalty: its multiplier is boxed to [0, w_i], so the solution is
+// the hard one whenever that is feasible with multipliers below w_i, and the QP always has a
+// solution when the hard rows alone are feasible (the NMPC's hard rows are the input box).
+// Sized for the condensed tracking QP (10 variables, 65 rows): each iteration forms and
+// factorises the n x n matrix H + A^T D^-1 A.
+#ifndef PERCHLAND_SRC_DENSE_QP_H_
+#define PERCHLAND_SRC_DENSE_QP_H_
+
+#include <Eigen/Core>
+
+namespace perchland {
+namespace internal {
+
+struct DenseQpOptions {
+  int max_iterations = 60;
+  double tolerance = 1e-10;  // residuals relative to the data, and the duality measure
+};
+
+struct DenseQpResult {
+  bool converged = false;
+  int iterations = 0;
+  Eigen::VectorXd v;  // primal solution
+  Eigen::VectorXd z;  // multipliers of A v <= b + t (>= 0; <= w_i on soft rows)
+  Eigen::VectorXd t;  // elastic slacks (0 on hard rows)
+};
+
+// H (n x n) must be symmetric positive definite. soft_weight[i] = +inf makes row i hard.
+DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
+                           const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                           const Eigen::VectorXd& soft_weight,
+                           const DenseQpOptions& options = DenseQpOptions());
+
+}  // namespace internal
+}  // namespace perchland
+
+#endif  // PERCHLAND_SRC_DENSE_QP_H_
