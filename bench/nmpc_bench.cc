@@ -7,6 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <unistd.h>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "perchland/generation.h"
 #include "perchland/gusts.h"
@@ -37,6 +42,24 @@ const Fixture& NominalFixture() {
   return f;
 }
 
+// Steal time of the whole machine so far [s] (the "steal" column of /proc/stat's cpu line:
+// time the hypervisor ran something else while this VM wanted the CPU), or -1 if unknown.
+double StealSeconds() {
+  std::ifstream in("/proc/stat");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("cpu ", 0) != 0) return -1.0;
+  std::istringstream f(line.substr(4));
+  long long v[8] = {0};
+  for (long long& x : v)
+    if (!(f >> x)) return -1.0;
+  return static_cast<double>(v[7]) / sysconf(_SC_CLK_TCK);
+}
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
+}
+
 void BM_NmpcStep(benchmark::State& state) {
   const Fixture& f = NominalFixture();
   const AircraftParams& a = f.aircraft;
@@ -48,6 +71,10 @@ void BM_NmpcStep(benchmark::State& state) {
   State x = ref.StateAt(0);
   int k = 0;
   double max_seconds = 0.0, max_cpu_seconds = 0.0;
+  std::vector<double> step_ms;
+  step_ms.reserve(state.max_iterations);
+  int not_converged = 0;
+  const double steal0 = StealSeconds();
   // Thread CPU time next to wall time: on this VM a step's wall time occasionally includes
   // tens of milliseconds the hypervisor gave to someone else.
   auto cpu_now = [] {
@@ -63,6 +90,8 @@ void BM_NmpcStep(benchmark::State& state) {
     max_cpu_seconds = std::max(max_cpu_seconds, cpu_now() - c0);
     state.SetIterationTime(sec);
     max_seconds = std::max(max_seconds, sec);
+    step_ms.push_back(1e3 * sec);
+    not_converged += !r.converged;
     const Eigen::Vector2d g = gust->Next();
     const Wind air{s.wind_us, s.wind_ws, g[0], g[1]};
     for (int j = 0; j < 10; ++j) x = Rk4Step(a, x, r.input, air, s.dt / 10);
@@ -73,8 +102,14 @@ void BM_NmpcStep(benchmark::State& state) {
       gust = std::make_unique<DrydenGust>(s.gusts, s.dt, ++seed);
     }
   }
+  state.counters["p50_ms"] = Percentile(step_ms, 0.5);
+  state.counters["p99_ms"] = Percentile(step_ms, 0.99);
+  state.counters["p999_ms"] = Percentile(step_ms, 0.999);
   state.counters["max_ms"] = 1e3 * max_seconds;
   state.counters["max_cpu_ms"] = 1e3 * max_cpu_seconds;
+  state.counters["not_converged"] = not_converged;
+  const double steal1 = StealSeconds();
+  if (steal0 >= 0 && steal1 >= 0) state.counters["steal_ms"] = 1e3 * (steal1 - steal0);
 }
 BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(2400);
 

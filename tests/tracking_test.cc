@@ -226,6 +226,94 @@ TEST(NmpcTracker, TimeBudgetIsHonouredWithASafeInput) {
   EXPECT_TRUE(s.delta_t.Contains(r.input[kDeltaT]));
 }
 
+// The cause of the misses of the penalty tracker, pinned on the state where it went wrong:
+// seed 33 at t = 19.0 s, 2.7 m below the reference in the pull-up. The penalty method's
+// plan (one multiplier update of 10 LM iterations) breaks the dynamics by centimetres per
+// arc and so claims a cost below the feasible optimum; the SQP stops at a KKT point, which
+// the same functors' penalty problem solved to convergence confirms.
+TEST(NmpcTracker, SolvesToAKktPointWhereTheShortPenaltySolveStopsInfeasible) {
+  const AircraftParams a = Aerosonde();
+  const Scenario s = Nominal();
+  SimulationOptions so;
+  so.seed = 33;
+  so.nmpc.time_budget = kInf;
+  const SimulationLog log = SimulateLanding(a, s, Reference(), so);
+  ASSERT_TRUE(log.tracked) << log.reason;
+  EXPECT_TRUE(log.requirements.met) << log.requirements.failed;
+  const int k = 190;
+  const State measured = log.steps[k].state;
+  ASSERT_GT(measured[kZ] - Reference().states(k, kZ), 2.0);  // the hard state: > 2 m low
+
+  NmpcOptions o;
+  o.time_budget = kInf;
+  NmpcTracker sqp(a, s, Reference(), o);
+  const NmpcStepReport r = sqp.Step(k, measured);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_FALSE(r.softened);
+  EXPECT_LE(r.max_defect, 1e-8);
+  EXPECT_LE(r.max_violation, 1e-8);
+  // Independently: the plan's inputs re-integrated from the measured state give its states,
+  // and every row of X_MPC and U holds along them.
+  const StateMatrix& xs = sqp.PredictedStates();
+  const InputMatrix& us = sqp.PredictedInputs();
+  const Wind wind{s.wind_us, s.wind_ws, 0, 0};
+  State x = measured;
+  double cost = 0.0;
+  for (int j = 0; j < s.nmpc.horizon; ++j) {
+    const Input u = us.row(j).transpose();
+    EXPECT_TRUE(s.delta_e.Contains(u[kDeltaE], 1e-9));
+    EXPECT_TRUE(s.delta_t.Contains(u[kDeltaT], 1e-9));
+    cost += s.nmpc.Qu[0] * std::pow(u[0] - Reference().inputs(k + j, 0), 2) +
+            s.nmpc.Qu[1] * std::pow(u[1] - Reference().inputs(k + j, 1), 2);
+    x = Rk4Step(a, x, u, wind, s.dt);
+    EXPECT_LE((x - xs.row(j + 1).transpose()).cwiseAbs().maxCoeff(), 1e-8) << "node " << j + 1;
+    const AirData<double> air = ComputeAirData(x, wind);
+    EXPECT_TRUE(s.nmpc.alpha.Contains(air.alpha, 1e-8));
+    EXPECT_TRUE(s.nmpc.theta.Contains(x[kTheta], 1e-8));
+    EXPECT_TRUE(s.nmpc.omega_y.Contains(x[kOmegaY], 1e-8));
+    const double floor = x[kX] < 0 ? s.nmpc.corridor_z_floor + s.nmpc.corridor_z_slope * x[kX]
+                                   : s.nmpc.corridor_z_floor;
+    EXPECT_GE(x[kZ], floor - 1e-8);
+    EXPECT_LE(x[kZ], s.nmpc.corridor_z_ceiling + 1e-8);
+    const double w = j + 1 == s.nmpc.horizon ? s.nmpc.terminal_factor : 1.0;
+    for (int i = 0; i < kStateSize; ++i)
+      cost += w * s.nmpc.Qx[i] * std::pow(x[i] - Reference().states(k + j + 1, i), 2);
+  }
+  EXPECT_NEAR(cost, r.objective, 1e-6 * r.objective);
+
+  // The short penalty solve: far from feasible, and "cheaper" than the feasible optimum.
+  NmpcOptions po = o;
+  po.method = NmpcMethod::kPenaltyLevenbergMarquardt;
+  NmpcTracker penalty(a, s, Reference(), po);
+  const NmpcStepReport p = penalty.Step(k, measured);
+  EXPECT_GT(p.max_defect, 1e-2);
+  EXPECT_LT(p.objective, 0.9 * r.objective);
+  // The same penalty problem solved to convergence reaches the SQP's KKT point.
+  po.max_outer_iterations = 30;
+  po.max_inner_iterations = 100;
+  po.penalty = 1e6;
+  NmpcTracker converged(a, s, Reference(), po);
+  const NmpcStepReport c = converged.Step(k, measured);
+  EXPECT_LE(c.max_defect, 1e-4);
+  EXPECT_NEAR(c.objective, r.objective, 1e-3 * r.objective);
+  EXPECT_NEAR(c.input[kDeltaE], r.input[kDeltaE], 1e-3);
+  EXPECT_NEAR(c.input[kDeltaT], r.input[kDeltaT], 1e-3);
+}
+
+// A closed-loop regression on a fixed sample: seeds 21-40, on which the interior-point
+// (IPOPT) NMPC of the same formulation meets 19 (it misses seed 27) and the penalty tracker
+// met 14.
+TEST(RunMonteCarlo, MeetsTheRequirementsOnNineteenOfTwentySeeds) {
+  MonteCarloOptions o;
+  o.runs = 20;
+  o.seed = 21;
+  o.keep_logs = false;
+  const MonteCarloSummary m = RunMonteCarlo(Aerosonde(), Nominal(), Reference(), o);
+  EXPECT_EQ(m.tracked, 20);
+  EXPECT_GE(m.met_requirements, 19);
+  EXPECT_EQ(m.fallback_steps, 0);
+}
+
 TEST(RunMonteCarlo, SameResultsWhateverTheThreadCount) {
   MonteCarloOptions o;
   o.runs = 4;

@@ -102,7 +102,9 @@ DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
     }
     for (int i = 0; i < m; ++i) D[i] = s[i] / z[i] + (soft[i] ? t[i] / y[i] : 0.0);
     AtDinv = A.transpose() * D.cwiseInverse().asDiagonal();
-    M = H + AtDinv * A;
+    // (Coefficient-wise: at n = 10, m = 65 Eigen's blocked GEMM costs more.)
+    M = H;
+    M.noalias() += AtDinv.lazyProduct(A);
     llt.compute(M);
     if (llt.info() != Eigen::Success) {
       M.diagonal().array() += 1e-10 * (1.0 + M.diagonal().cwiseAbs().maxCoeff());

@@ -182,6 +182,20 @@ struct NmpcTracker::Impl {
     return rep;
   }
 
+  // The tracking cost of the current plan (SPEC section 5, as the SQP's objective).
+  double PlanCost() const {
+    double f = 0.0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < kInputSize; ++i)
+        f += scenario.nmpc.Qu[i] * std::pow(u(j, i) - ur(j, i), 2);
+    for (int j = 1; j <= n; ++j) {
+      const double w = j == n ? scenario.nmpc.terminal_factor : 1.0;
+      for (int i = 0; i < kStateSize; ++i)
+        f += w * scenario.nmpc.Qx[i] * std::pow(x(j, i) - xr(j, i), 2);
+    }
+    return f;
+  }
+
   // Clamps the input to U, stamps the time and the status.
   void Finish(Clock::time_point start, NmpcStepReport* rep) {
     rep->input = u.row(0).transpose();
@@ -266,6 +280,7 @@ struct NmpcTracker::Impl {
     } else {
       warm = true;
     }
+    rep.objective = PlanCost();
     Finish(start, &rep);
     return rep;
   }

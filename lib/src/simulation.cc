@@ -66,6 +66,8 @@ SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
       st.status = rep.status;
       log.over_budget_steps += rep.over_budget;
       log.fallback_steps += rep.fallback;
+      log.not_converged_steps += !rep.converged;
+      log.softened_steps += rep.softened;
       if (o.gusts) g = gust.Next();
     } else {
       st.input = log.steps.back().input;
@@ -152,6 +154,8 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
     sum.tracked += l.tracked;
     sum.over_budget_steps += l.over_budget_steps;
     sum.fallback_steps += l.fallback_steps;
+    sum.not_converged_steps += l.not_converged_steps;
+    sum.softened_steps += l.softened_steps;
     for (const SimulationStep& st : l.steps)
       if (st.status != "t_f" && !st.status.empty()) solve_ms.push_back(1e3 * st.solve_seconds);
     if (l.tracked && l.requirements.met) {
@@ -166,6 +170,9 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
   sum.airspeed = Stats(vas);
   sum.solve_ms_median = Quantile(solve_ms, 0.5);
   sum.solve_ms_p95 = Quantile(solve_ms, 0.95);
+  sum.solve_ms_p99 = Quantile(solve_ms, 0.99);
+  sum.solve_ms_p999 = Quantile(solve_ms, 0.999);
+  sum.steps = static_cast<int>(solve_ms.size());
   sum.solve_ms_max = solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end());
   if (o.keep_logs) sum.logs = std::move(logs);
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -177,8 +184,9 @@ std::string MonteCarloSummary::BriefReport() const {
   os << "Monte Carlo: " << runs << " runs, " << tracked << " tracked, " << met_requirements
      << " met the requirements; at t_f x = " << x.mean << " +- " << x.stddev << " m, z = " << z.mean
      << " +- " << z.stddev << " m, Va = " << airspeed.mean << " +- " << airspeed.stddev
-     << " m/s; NMPC step median " << solve_ms_median << " ms, p95 " << solve_ms_p95 << " ms, max "
-     << solve_ms_max << " ms; " << seconds << " s";
+     << " m/s; NMPC step median " << solve_ms_median << " ms, p95 " << solve_ms_p95 << " ms, p99 "
+     << solve_ms_p99 << " ms, max " << solve_ms_max << " ms; " << not_converged_steps << " of "
+     << steps << " steps not converged; " << seconds << " s";
   return os.str();
 }
 

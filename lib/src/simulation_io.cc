@@ -46,13 +46,24 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
   j["final"] = {{"x", {{"mean", m.x.mean}, {"std", m.x.stddev}}},
                 {"z", {{"mean", m.z.mean}, {"std", m.z.stddev}}},
                 {"Va", {{"mean", m.airspeed.mean}, {"std", m.airspeed.stddev}}}};
-  j["solve_ms"] = {{"median", m.solve_ms_median}, {"p95", m.solve_ms_p95}, {"max", m.solve_ms_max}};
+  j["solve_ms"] = {{"median", m.solve_ms_median}, {"p95", m.solve_ms_p95},
+                   {"p99", m.solve_ms_p99},       {"p99.9", m.solve_ms_p999},
+                   {"max", m.solve_ms_max}};
+  j["steps"] = m.steps;
   j["over_budget_steps"] = m.over_budget_steps;
   j["fallback_steps"] = m.fallback_steps;
+  j["not_converged_steps"] = m.not_converged_steps;
+  j["softened_steps"] = m.softened_steps;
   j["seconds"] = m.seconds;
   j["reference"] = reference_source;
   const NmpcOptions& n = m.nmpc;
-  j["nmpc"] = {{"horizon", s.nmpc.horizon},
+  const bool sqp = n.method == NmpcMethod::kSqp;
+  j["nmpc"] = {{"method", sqp ? "sqp" : "penalty_lm"},
+               {"horizon", s.nmpc.horizon},
+               {"sqp_iterations", n.max_sqp_iterations},
+               {"kkt_tolerance", n.kkt_tolerance},
+               {"exact_hessian", n.exact_hessian},
+               {"soft_weight", n.soft_weight},
                {"multiplier_updates", n.max_outer_iterations},
                {"iterations_per_update", n.max_inner_iterations},
                {"penalty", n.penalty},
@@ -77,7 +88,8 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                     {"z", l.requirements.z},
                     {"Va", l.requirements.airspeed},
                     {"max_position_error", l.max_position_error},
-                    {"final_position_error", l.final_position_error}});
+                    {"final_position_error", l.final_position_error},
+                    {"not_converged_steps", l.not_converged_steps}});
   }
   j["per_run"] = runs;
   return j.dump(2) + "\n";

@@ -84,7 +84,7 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
       double w[kStateSize];
       for (int i = 0; i < kStateSize; ++i) w[i] = -lambda_[kStateSize * j + i];
       EvaluateSecondOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, w, next,
-                                                &lin->F_jac[j], &lin->F_hess[j]);
+                                                &lin->F_jac[j], &lin->F_hess[j], true);
     } else {
       EvaluateFirstOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, next, &lin->F_jac[j]);
       lin->F_hess[j].setZero();
@@ -98,7 +98,7 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
     if (second_order) {
       EvaluateSecondOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_,
                                                     z_.data() + nr_ * (j - 1), g, &lin->G[j],
-                                                    &lin->G_hess[j]);
+                                                    &lin->G_hess[j], true);
     } else {
       EvaluateFirstOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_, g, &lin->G[j]);
       lin->G_hess[j].setZero();
@@ -258,8 +258,9 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
       T.block<kStateSize, kInputSize>(row, ux(j)) += Bj;
       t0.segment<kStateSize>(row) -= lin.c.segment<kStateSize>(kStateSize * j);
     }
-    const Eigen::MatrixXd WT = W * T;
-    Hc.noalias() = T.transpose() * WT;
+    // (Small products: coefficient-wise, Eigen's blocked GEMM costs more at these sizes.)
+    const Eigen::MatrixXd WT = W.lazyProduct(T);
+    Hc.noalias() = T.transpose().lazyProduct(WT);
     hc.noalias() = T.transpose() * (W * t0 + grad);
     if (second_order) {
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hc);
@@ -322,7 +323,9 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
              phi <= phi0 + 1e-4 * step * slope + 1e-13 * (1.0 + std::abs(phi0));
     };
     double step = 1.0;
-    bool accepted = try_inputs(qp.v, 1.0);
+    // A step this short changes the merit by less than its round-off (the states, hundreds
+    // of metres, carry 1e-13 m of it, weighted by up to 2000): take it as it is.
+    bool accepted = try_inputs(qp.v, 1.0) || qp.v.lpNorm<Eigen::Infinity>() <= 1e-7;
     if (!accepted) {
       Eigen::VectorXd b_soc = b;
       b_soc.head(m_nodes) = -trial_rows + A.topRows(m_nodes) * qp.v;

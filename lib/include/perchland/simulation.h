@@ -47,6 +47,8 @@ struct SimulationLog {
   RequirementsResult requirements;
   int over_budget_steps = 0;
   int fallback_steps = 0;
+  int not_converged_steps = 0;  // NMPC steps that stopped short of their test (kSqp: KKT)
+  int softened_steps = 0;       // kSqp: converged with a row of X_MPC violated
   double max_position_error = 0.0;  // against the reference [m]
   double final_position_error = 0.0;
 };
@@ -75,8 +77,11 @@ struct Statistic {
 struct MonteCarloSummary {
   int runs = 0, tracked = 0, met_requirements = 0;
   Statistic x, z, airspeed;  // at t_f, over the runs that met the requirements
-  double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_max = 0.0;  // every NMPC step
-  int over_budget_steps = 0, fallback_steps = 0;
+  // Over every NMPC step of every run.
+  double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_p99 = 0.0, solve_ms_p999 = 0.0,
+         solve_ms_max = 0.0;
+  int steps = 0, over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0,
+      softened_steps = 0;
   double seconds = 0.0;
   NmpcOptions nmpc;                 // as the runs used it (time_budget infinite if ignored)
   std::vector<SimulationLog> logs;  // by run index, when keep_logs

@@ -32,10 +32,13 @@ void EvaluateFirstOrder(const F& f, const double* z, int m, double* value,
 
 // f(const T* z, T* out) evaluates the function's m <= MaxM outputs for T = ceres::Jet.
 // Fills value[0..m), the first m rows of `jacobian` and `hessian` = sum_i w_i d2f_i/dz2.
+// Central differences (2N Jacobians, error O(h^2)) by default; forward differences from the
+// Jacobian at z (N Jacobians, error O(h)) when `forward` is set, for a Newton method that
+// needs the curvature only roughly and the time more (the NMPC's SQP).
 template <int N, int MaxM, typename F>
 void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weights, double* value,
                          Eigen::Matrix<double, MaxM, N>* jacobian,
-                         Eigen::Matrix<double, N, N>* hessian) {
+                         Eigen::Matrix<double, N, N>* hessian, bool forward = false) {
   EvaluateFirstOrder<N, MaxM>(f, z, m, value, jacobian);
   bool any = false;
   for (int i = 0; i < m; ++i) any = any || weights[i] != 0.0;
@@ -46,17 +49,22 @@ void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weigh
   Eigen::Matrix<double, MaxM, N> jp, jm;
   for (int j = 0; j < N; ++j) zp[j] = z[j];
   for (int j = 0; j < N; ++j) {
-    // h ~ cbrt(machine epsilon) * scale: balances truncation and round-off.
-    const double h = 6e-6 * std::max(1.0, std::abs(z[j]));
+    // h ~ cbrt(machine epsilon) * scale (central) or sqrt(machine epsilon) * scale
+    // (forward): balances truncation and round-off.
+    const double h = (forward ? 1.5e-8 : 6e-6) * std::max(1.0, std::abs(z[j]));
     zp[j] = z[j] + h;
     EvaluateFirstOrder<N, MaxM>(f, zp, m, vp, &jp);
-    zp[j] = z[j] - h;
-    EvaluateFirstOrder<N, MaxM>(f, zp, m, vp, &jm);
+    if (forward) {
+      jm = *jacobian;
+    } else {
+      zp[j] = z[j] - h;
+      EvaluateFirstOrder<N, MaxM>(f, zp, m, vp, &jm);
+    }
+    const double span = forward ? h : 2.0 * h;
     zp[j] = z[j];
     for (int i = 0; i < m; ++i) {
       if (weights[i] == 0.0) continue;
-      for (int r = 0; r < N; ++r)
-        (*hessian)(r, j) += weights[i] * (jp(i, r) - jm(i, r)) / (2.0 * h);
+      for (int r = 0; r < N; ++r) (*hessian)(r, j) += weights[i] * (jp(i, r) - jm(i, r)) / span;
     }
   }
   *hessian = 0.5 * (*hessian + hessian->transpose()).eval();
