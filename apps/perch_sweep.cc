@@ -1,8 +1,10 @@
-// perch_sweep: feasibility studies of the landing generator.
+// perch_sweep: feasibility studies of the landing generator, and the tracking margin.
 //   perch_sweep --study=wind  [--wind_from=2 --wind_to=-6 --wind_step=1]
 //   perch_sweep --study=start [--x_lo=-290 --x_hi=-270 --z_lo=-210 --z_hi=-190 --spacing=2]
-// Writes cases/<label>/reference.csv (feasible cases), study.csv and summary.json; exit 0
-// when the study ran (its outcome is in the files), 2 on bad input.
+//   perch_sweep --study=turbulence [--reference=CSV --runs=200 --seed=1]
+// Writes cases/<label>/reference.csv (feasible cases), study.csv and summary.json (the
+// turbulence study: levels.csv and summary.json with its "levels"); exit 0 when the study
+// ran (its outcome is in the files), 2 on bad input.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
@@ -17,9 +19,15 @@
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/studies.h"
+#include "perchland/turbulence_study.h"
+#include "perchland/io/simulation_io.h"
 #include "progress.h"
 
-DEFINE_string(study, "start", "wind or start");
+DEFINE_string(study, "start", "wind, start or turbulence");
+DEFINE_string(reference, "",
+              "turbulence study: reference.csv to track (default: generate the nominal landing)");
+DEFINE_int32(runs, 200, "turbulence study: gusty runs per level");
+DEFINE_uint64(seed, 1, "turbulence study: seed of the first run of each level");
 DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
 DEFINE_string(scenario, "", "scenario YAML (default: data/scenarios/nominal.yaml)");
 DEFINE_double(wind_from, 2.0, "wind study: first u_s [m/s]");
@@ -33,9 +41,108 @@ DEFINE_double(spacing, 2.0, "start study: grid spacing [m]");
 DEFINE_int32(threads, 0, "worker threads (0: all cores)");
 DEFINE_string(out_dir, "out/sweep", "output directory");
 
+namespace perchland {
+namespace {
+
+// The turbulence study: the Monte Carlo of perch_track at each level of
+// DefaultTurbulenceLevels, on the given or the generated nominal reference.
+int RunTurbulence() {
+  AircraftParams aircraft;
+  Scenario scenario;
+  Trajectory reference;
+  std::string source;
+  try {
+    aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
+    scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
+    if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
+    if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
+    if (!FLAGS_reference.empty()) {
+      reference = ReadTrajectoryCsv(FLAGS_reference, scenario.tf);
+      CheckReferenceFitsScenario(FLAGS_reference, reference, scenario);
+      source = FLAGS_reference;
+    }
+    app::MakeDirectories(FLAGS_out_dir);
+  } catch (const std::exception& e) {
+    std::cerr << "perch_sweep: " << e.what() << "\n";
+    return 2;
+  }
+  if (FLAGS_reference.empty()) {
+    GenerationOptions go;
+    go.log_progress = false;
+    const GenerationResult g = GenerateLanding(aircraft, scenario, go);
+    if (!g.Feasible()) {
+      std::cerr << "perch_sweep: no reference: " << g.reason << "\n";
+      return 2;
+    }
+    reference = g.trajectory;
+    source = "generated (" + g.BriefReport() + ")";
+  }
+  MonteCarloOptions mo;
+  mo.runs = FLAGS_runs;
+  mo.seed = FLAGS_seed;
+  mo.threads = FLAGS_threads;
+  const std::vector<TurbulenceLevel> levels = DefaultTurbulenceLevels(scenario.gusts);
+  const auto results = RunTurbulenceStudy(
+      aircraft, scenario, reference, levels, mo,
+      [](int done, int total) { app::ShowProgress(done, total, "runs"); });
+  std::ostringstream csv;
+  csv << "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
+         "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n";
+  nlohmann::json list = nlohmann::json::array();
+  auto stat = [](const Statistic& s) { return nlohmann::json{{"mean", s.mean}, {"std", s.stddev}}; };
+  for (const TurbulenceLevelResult& r : results) {
+    const MonteCarloSummary& m = r.summary;
+    const bool clipped = std::isfinite(r.level.clip);
+    char clip[32] = "none";
+    if (clipped) std::snprintf(clip, sizeof(clip), "%.6g", r.level.clip);
+    char line[512];
+    std::snprintf(line, sizeof(line),
+                  "%.6g,%s,%d,%d,%d,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g\n",
+                  r.level.noise_std, clip,
+                  m.runs, m.tracked, m.met_requirements, r.met_fraction, r.met_ci_lo, r.met_ci_hi,
+                  m.x.mean, m.x.stddev, m.z.mean, m.z.stddev, m.airspeed.mean, m.airspeed.stddev,
+                  m.not_converged_steps, m.solve_ms_median, m.solve_ms_p99);
+    csv << line;
+    list.push_back({{"std", r.level.noise_std},
+                    {"clip", clipped ? nlohmann::json(r.level.clip) : nlohmann::json(nullptr)},
+                    {"runs", m.runs},
+                    {"tracked", m.tracked},
+                    {"met", m.met_requirements},
+                    {"met_fraction", r.met_fraction},
+                    {"met_ci95", {r.met_ci_lo, r.met_ci_hi}},
+                    {"x", stat(m.x)},
+                    {"z", stat(m.z)},
+                    {"Va", stat(m.airspeed)},
+                    {"not_converged_steps", m.not_converged_steps},
+                    {"solve_ms", {{"median", m.solve_ms_median}, {"p99", m.solve_ms_p99}}}});
+    std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements << "/" << m.runs << " met\n";
+  }
+  try {
+    WriteTextFileAtomically(FLAGS_out_dir + "/levels.csv", csv.str());
+    nlohmann::json j;
+    j["study"] = "turbulence";
+    j["reference"] = source;
+    j["runs_per_level"] = FLAGS_runs;
+    j["seed"] = FLAGS_seed;
+    j["interval"] = "Wilson score, 95 %";
+    j["levels"] = list;
+    WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << "perch_sweep: " << e.what() << "\n";
+    return 2;
+  }
+  std::cout << "turbulence study: " << results.size() << " levels; wrote " << FLAGS_out_dir
+            << "/levels.csv and summary.json\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace perchland
+
 int main(int argc, char** argv) {
   using namespace perchland;
-  app::Init(&argc, &argv, "perch_sweep: wind and start-position feasibility studies");
+  app::Init(&argc, &argv, "perch_sweep: wind and start-position feasibility studies, turbulence");
+  if (FLAGS_study == "turbulence") return RunTurbulence();
   AircraftParams aircraft;
   std::vector<StudyCase> cases;
   try {
@@ -55,7 +162,7 @@ int main(int argc, char** argv) {
         throw InputError("--x_lo/--z_lo: must not exceed --x_hi/--z_hi");
       cases = StartGridCases(base, FLAGS_x_lo, FLAGS_x_hi, FLAGS_z_lo, FLAGS_z_hi, FLAGS_spacing);
     } else {
-      throw InputError("--study: expected wind or start, got '" + FLAGS_study + "'");
+      throw InputError("--study: expected wind, start or turbulence, got '" + FLAGS_study + "'");
     }
     for (const StudyCase& c : cases) ThrowIfProblems(c.label, ValidateScenario(c.scenario));
     app::MakeDirectories(FLAGS_out_dir + "/cases");

@@ -18,6 +18,7 @@ add_library(perchland
   src/nmpc.cc
   src/gusts.cc
   src/simulation.cc
+  src/turbulence_study.cc
   src/simulation_io.cc
   src/studies.cc
 )

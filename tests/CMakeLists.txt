@@ -43,10 +43,19 @@ if(PERCHLAND_BUILD_APPS)
   set_tests_properties(app_perch_track PROPERTIES TIMEOUT 600)
 endif()
 
+# perch_sweep's turbulence study end to end (files, bad flags).
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME app_perch_sweep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_sweep_test.sh
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_sweep>)
+  set_tests_properties(app_perch_sweep PROPERTIES TIMEOUT 600)
+endif()
+
 # The figure tool on a fixture made by the apps.
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME plot_tool
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_tool_test.sh
-            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> ${PROJECT_SOURCE_DIR})
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> ${PROJECT_SOURCE_DIR}
+            $<TARGET_FILE:perch_sweep>)
   set_tests_properties(plot_tool PROPERTIES TIMEOUT 600)
 endif()

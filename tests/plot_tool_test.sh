@@ -5,6 +5,7 @@ set -u
 generate=$1
 track=$2
 root=$3
+sweep=$4
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 py=/usr/bin/python3
@@ -12,14 +13,17 @@ py=/usr/bin/python3
 "$generate" --out_dir="$tmp/gen" --minloglevel=1 >/dev/null || { echo "generate failed"; exit 1; }
 "$track" --reference="$tmp/gen/reference.csv" --runs=2 --out_dir="$tmp/trk" --minloglevel=1 \
   >/dev/null 2>&1 || { echo "track failed"; exit 1; }
-"$py" "$root/tools/plot_landing.py" --generate "$tmp/gen" --track "$tmp/trk" --out "$tmp/fig" \
-  > "$tmp/list" || { echo "plot tool failed"; exit 1; }
+"$sweep" --study=turbulence --reference="$tmp/gen/reference.csv" --runs=2 --out_dir="$tmp/turb" \
+  --minloglevel=1 >/dev/null 2>&1 || { echo "turbulence study failed"; exit 1; }
+"$py" "$root/tools/plot_landing.py" --generate "$tmp/gen" --track "$tmp/trk" \
+  --turbulence "$tmp/turb" --out "$tmp/fig" > "$tmp/list" || { echo "plot tool failed"; exit 1; }
 "$py" - "$tmp/list" <<'PY'
 import sys
 import matplotlib.image as mpimg
 import os
 paths = [l.strip() for l in open(sys.argv[1]) if l.strip()]
-expected = {"trajectory.png", "inputs.png", "states.png", "forces.png", "corridors.png", "gusts.png"}
+expected = {"trajectory.png", "inputs.png", "states.png", "forces.png", "corridors.png", "gusts.png",
+            "turbulence.png"}
 names = {os.path.basename(p) for p in paths}
 passed = failed = 0
 for name in sorted(expected):

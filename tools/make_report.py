@@ -17,7 +17,7 @@ def load(path):
 
 def main():
     ap = argparse.ArgumentParser()
-    for name in ("generate", "track", "start_sweep", "wind_sweep", "figures", "out"):
+    for name in ("generate", "track", "start_sweep", "wind_sweep", "turbulence", "figures", "out"):
         ap.add_argument("--" + name, required=name in ("generate", "out"))
     a = ap.parse_args()
     base = os.path.dirname(os.path.abspath(a.out))
@@ -48,8 +48,11 @@ def main():
               "| x(t_f) | %.3f +- %.3f m | 0.040 +- 0.048 m |" % (f["x"]["mean"], f["x"]["std"]),
               "| z(t_f) | %.3f +- %.3f m | -4.229 +- 0.025 m |" % (f["z"]["mean"], f["z"]["std"]),
               "| Va(t_f) | %.3f +- %.3f m/s | 7.096 +- 0.097 m/s |" % (f["Va"]["mean"], f["Va"]["std"]),
-              "| NMPC step median / p95 / max | %.2f / %.2f / %.1f ms | not reported |" % (
-                  t["solve_ms"]["median"], t["solve_ms"]["p95"], t["solve_ms"]["max"]),
+              "| NMPC step median / p95 / p99 / max | %.2f / %.2f / %.2f / %.1f ms | not reported |" % (
+                  t["solve_ms"]["median"], t["solve_ms"]["p95"], t["solve_ms"].get("p99", float("nan")),
+                  t["solve_ms"]["max"]),
+              "| NMPC steps not converged (KKT) | %s of %s | |" % (
+                  t.get("not_converged_steps", "?"), t.get("steps", "?")),
               "| study wall time | %.1f s | |" % t["seconds"], ""]
     for name, label, paper in (("start_sweep", "Start-position grid", "117 of 121 feasible"),
                                ("wind_sweep", "Constant-wind sweep", "feasible for -6 ... 0 m/s")):
@@ -73,10 +76,23 @@ def main():
             L.append("")
         elif s["infeasible"]:
             L += ["Infeasible: " + ", ".join(c["label"] for c in s["infeasible"]), ""]
+    if a.turbulence:
+        tb = load(os.path.join(a.turbulence, "summary.json"))
+        L += ["## Tracking margin against gust intensity", "",
+              "%d gusty runs per level (seeds %d ...), %s intervals; the paper's level is std 0.5, "
+              "clip 0.2 m/s." % (tb["runs_per_level"], tb["seed"], tb["interval"]), "",
+              "| noise std | clip [m/s] | met | 95 % interval | x(t_f) [m] | z(t_f) [m] | Va(t_f) [m/s] |",
+              "|---|---|---|---|---|---|---|"]
+        for l in tb["levels"]:
+            L.append("| %.2f | %s | %d / %d | %.1f-%.1f %% | %.3f +- %.3f | %.3f +- %.3f | %.3f +- %.3f |" % (
+                l["std"], "lifted" if l["clip"] is None else "%.2f" % l["clip"], l["met"], l["runs"],
+                100 * l["met_ci95"][0], 100 * l["met_ci95"][1], l["x"]["mean"], l["x"]["std"],
+                l["z"]["mean"], l["z"]["std"], l["Va"]["mean"], l["Va"]["std"]))
+        L.append("")
     if a.figures:
         L += ["## Figures", ""]
         for fig in ("trajectory", "inputs", "states", "forces", "corridors", "gusts",
-                    "start_grid", "wind_family"):
+                    "start_grid", "wind_family", "turbulence"):
             p = os.path.join(a.figures, fig + ".png")
             if os.path.exists(p):
                 L += ["![%s](%s)" % (fig, rel(p)), ""]

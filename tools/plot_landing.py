@@ -267,12 +267,45 @@ def plot_start_bundle(sweep_dir, out):
     plt.close(fig)
 
 
+def plot_turbulence(sweep_dir, out):
+    """Met share against driving-noise std, with the Wilson 95 % intervals, clip on and off."""
+    with open(os.path.join(sweep_dir, "summary.json")) as f:
+        levels = json.load(f)["levels"]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for clipped, colour, marker, shift in ((True, "tab:blue", "o", -0.006),
+                                           (False, "tab:red", "s", 0.006)):
+        rows = sorted((l for l in levels if (l["clip"] is not None) == clipped),
+                      key=lambda l: l["std"])
+        if not rows:
+            continue
+        std = [l["std"] + shift for l in rows]  # shifted apart so both bars show
+        met = [100.0 * l["met_fraction"] for l in rows]
+        lo = [m - 100.0 * l["met_ci95"][0] for m, l in zip(met, rows)]
+        hi = [100.0 * l["met_ci95"][1] - m for m, l in zip(met, rows)]
+        label = ("gusts clipped to +-%.2g m/s" % rows[0]["clip"]) if clipped else "clip lifted"
+        ax.errorbar(std, met, yerr=[lo, hi], color=colour, marker=marker, capsize=4,
+                    label=label)
+    ax.axvline(0.5, color="grey", ls=":", lw=1)
+    ax.text(0.505, 0.03, " SPEC / paper level", transform=ax.get_xaxis_transform(),
+            va="bottom", fontsize=8, color="grey")
+    ax.set_xlabel("driving-noise standard deviation")
+    ax.set_ylabel("runs meeting SPEC 7 [%]")
+    ax.set_title("Tracking margin against gust intensity (%d runs per level, 95 %% intervals)"
+                 % levels[0]["runs"])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--generate", required=True)
     ap.add_argument("--track")
     ap.add_argument("--wind_sweep", help="perch_sweep --study=wind output directory")
     ap.add_argument("--start_sweep", help="perch_sweep --study=start output directory")
+    ap.add_argument("--turbulence", help="perch_sweep --study=turbulence output directory")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -310,6 +343,8 @@ def main():
         plot_wind_family(args.wind_sweep, out("wind_family.png"))
     if args.start_sweep:
         plot_start_bundle(args.start_sweep, out("start_grid.png"))
+    if args.turbulence:
+        plot_turbulence(args.turbulence, out("turbulence.png"))
     for p in written:
         print(p)
 

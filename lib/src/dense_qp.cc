@@ -88,6 +88,8 @@ DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
     return std::min(a, StepToBoundary(y, dy, fraction, &soft));
   };
 
+  bool mehrotra = true;
+  double mu_history[2] = {0.0, 0.0};
   for (int it = 0; it < options.max_iterations; ++it) {
     rd = H * r.v + h + A.transpose() * z;
     rp = A * r.v + s - t - b;
@@ -122,15 +124,22 @@ DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
       if (soft[i]) mu_aff += (t[i] + a_aff * dt[i]) * (y[i] + a_aff * dy[i]);
     }
     mu_aff /= complementarity_pairs;
-    const double sigma = std::pow(mu_aff / mu, 3);
-    // Corrector: centring plus the second-order term of the predictor.
+    // Mehrotra's corrector (centring plus the predictor's second-order term) until the
+    // duality measure stalls: on degenerate QPs (several input bounds active at once) it can
+    // cycle (measured: a 4-iteration cycle at mu ~ 1e-4), so from then on plain centring
+    // with a fixed sigma, which is the convergent path-following method.
+    if (it >= 15 && mu > 0.9 * mu_history[it % 2]) mehrotra = false;
+    mu_history[it % 2] = mu;
+    const double sigma = mehrotra ? std::pow(mu_aff / mu, 3) : 0.2;
+    const double second_order = mehrotra ? 1.0 : 0.0;
     ds_aff = ds;
     dz_aff = dz;
     dt_aff = dt;
     dy_aff = dy;
-    rsz = s.cwiseProduct(z) + ds_aff.cwiseProduct(dz_aff) - Eigen::VectorXd::Constant(m, sigma * mu);
+    rsz = s.cwiseProduct(z) + second_order * ds_aff.cwiseProduct(dz_aff) -
+          Eigen::VectorXd::Constant(m, sigma * mu);
     for (int i = 0; i < m; ++i)
-      rty[i] = soft[i] ? t[i] * y[i] + dt_aff[i] * dy_aff[i] - sigma * mu : 0.0;
+      rty[i] = soft[i] ? t[i] * y[i] + second_order * dt_aff[i] * dy_aff[i] - sigma * mu : 0.0;
     solve_direction();
     const double a = step_length(0.995);
     r.v += a * dv;

@@ -323,9 +323,12 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
              phi <= phi0 + 1e-4 * step * slope + 1e-13 * (1.0 + std::abs(phi0));
     };
     double step = 1.0;
-    // A step this short changes the merit by less than its round-off (the states, hundreds
-    // of metres, carry 1e-13 m of it, weighted by up to 2000): take it as it is.
-    bool accepted = try_inputs(qp.v, 1.0) || qp.v.lpNorm<Eigen::Infinity>() <= 1e-7;
+    // A step this short, or whose predicted decrease is this small, changes the merit by less
+    // than its round-off (the states, hundreds of metres, carry 1e-13 m of it, weighted by
+    // up to 2000): take it as it is.
+    const double v_norm = qp.v.lpNorm<Eigen::Infinity>();
+    bool accepted = try_inputs(qp.v, 1.0) || v_norm <= 1e-7 ||
+                    (v_norm <= 1e-4 && -slope <= 1e-10 * (1.0 + std::abs(phi0)));
     if (!accepted) {
       Eigen::VectorXd b_soc = b;
       b_soc.head(m_nodes) = -trial_rows + A.topRows(m_nodes) * qp.v;
