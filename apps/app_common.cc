@@ -4,6 +4,7 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 
 #include "perchland/io/yaml_loader.h"
@@ -37,6 +38,24 @@ void MakeDirectories(const std::string& path) {
   std::filesystem::create_directories(path, ec);
   if (ec) throw InputError(path + ": cannot create directory: " + ec.message());
 }
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnInterrupt(int signal) {
+  if (g_stop.exchange(true)) {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+  }
+}
+}  // namespace
+
+const std::atomic<bool>* StopOnInterrupt() {
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+  return &g_stop;
+}
+
+bool Verbose() { return FLAGS_minloglevel < 2; }
 
 void Init(int* argc, char*** argv, const char* usage) {
   FLAGS_logtostderr = true;

@@ -2,6 +2,7 @@
 #ifndef PERCHLAND_APPS_APP_COMMON_H_
 #define PERCHLAND_APPS_APP_COMMON_H_
 
+#include <atomic>
 #include <string>
 
 #include "perchland/model/aircraft_params.h"
@@ -29,6 +30,13 @@ void MakeDirectories(const std::string& path);
 
 // Sets up glog to stderr and parses flags; returns argv's remaining count.
 void Init(int* argc, char*** argv, const char* usage);
+
+// Installs a SIGINT/SIGTERM handler that sets the returned flag (a study then stops after
+// the cases in flight); a second signal ends the process at once.
+const std::atomic<bool>* StopOnInterrupt();
+
+// True when the final result lines should be printed (--minloglevel below 2).
+bool Verbose();
 
 }  // namespace app
 }  // namespace perchland

@@ -22,6 +22,9 @@ DEFINE_double(wind, 0.0,
 DEFINE_double(x0, 0.0, "start x [m] (default: the scenario's)");
 DEFINE_double(z0, 0.0, "start z [m], z down (default: the scenario's)");
 DEFINE_double(tf, 0.0, "time at the net [s] (default: the scenario's)");
+DEFINE_double(max_seconds, 0.0,
+              "wall-clock limit [s]: then the best feasible landing found so far is returned "
+              "(0: none)");
 DEFINE_string(out_dir, "out/generate", "output directory");
 
 namespace {
@@ -43,6 +46,8 @@ int main(int argc, char** argv) {
     app::RequireFinite("x0", FLAGS_x0);
     app::RequireFinite("z0", FLAGS_z0);
     app::RequireFinite("tf", FLAGS_tf);
+    app::RequireFinite("max_seconds", FLAGS_max_seconds);
+    if (FLAGS_max_seconds < 0) throw InputError("--max_seconds: must not be negative");
     if (app::FlagSet("x0")) scenario.x0 = FLAGS_x0;
     if (app::FlagSet("z0")) scenario.z0 = FLAGS_z0;
     if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
@@ -54,7 +59,9 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  const GenerationResult result = GenerateLanding(aircraft, scenario);
+  GenerationOptions options;
+  if (FLAGS_max_seconds > 0) options.max_seconds = FLAGS_max_seconds;
+  const GenerationResult result = GenerateLanding(aircraft, scenario, options);
   LOG(INFO) << "\n" << result.FullReport();
   const std::string csv = FLAGS_out_dir + "/reference.csv";
   const std::string json = FLAGS_out_dir + "/summary.json";

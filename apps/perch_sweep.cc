@@ -8,13 +8,18 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "app_common.h"
+#include "perchland/io/study_io.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
@@ -39,6 +44,12 @@ DEFINE_double(z_lo, -210.0, "start study: lowest z0 [m]");
 DEFINE_double(z_hi, -190.0, "start study: highest z0 [m]");
 DEFINE_double(spacing, 2.0, "start study: grid spacing [m]");
 DEFINE_int32(threads, 0, "worker threads (0: all cores)");
+DEFINE_bool(resume, false,
+            "keep the solves (turbulence: the runs) an earlier, interrupted study of the same "
+            "settings wrote to --out_dir, compute only the missing ones");
+DEFINE_double(case_seconds, 0.0,
+              "wall-clock limit per case [s] (wind and start studies): a case that has not "
+              "converged by then keeps its best feasible landing, or none (0: no limit)");
 DEFINE_string(out_dir, "out/sweep", "output directory");
 
 namespace perchland {
@@ -82,9 +93,63 @@ int RunTurbulence() {
   mo.seed = FLAGS_seed;
   mo.threads = FLAGS_threads;
   const std::vector<TurbulenceLevel> levels = DefaultTurbulenceLevels(scenario.gusts);
+  // Each run's record goes to levels/<level>/run_NNN.json as it finishes; --resume keeps them.
+  mo.stop = app::StopOnInterrupt();
+  std::string write_error;
+  int resumed = 0;
+  auto level_dir = [](int level) { return FLAGS_out_dir + "/levels/" + std::to_string(level); };
+  auto run_path = [&](int level, int i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/run_%03d.json", i);
+    return level_dir(level) + name;
+  };
+  std::vector<std::vector<std::optional<RunRecord>>> done(levels.size());
+  std::vector<std::string> fingerprints(levels.size());
+  try {
+    for (size_t l = 0; l < levels.size(); ++l) {
+      app::MakeDirectories(level_dir(static_cast<int>(l)));
+      Scenario s = scenario;
+      s.gusts.noise_std = levels[l].noise_std;
+      s.gusts.clip = levels[l].clip;
+      fingerprints[l] = MonteCarloFingerprint(mo, s, reference);
+      if (!FLAGS_resume) continue;
+      done[l].resize(FLAGS_runs);
+      for (int i = 0; i < FLAGS_runs; ++i) {
+        done[l][i] = ReadRunRecord(run_path(static_cast<int>(l), i), fingerprints[l]);
+        resumed += done[l][i].has_value();
+      }
+    }
+    std::filesystem::remove(FLAGS_out_dir + "/summary.json");
+  } catch (const std::exception& e) {
+    std::cerr << "perch_sweep: " << e.what() << "\n";
+    return 2;
+  }
+  app::ProgressLine line(FLAGS_runs * static_cast<int>(levels.size()), "runs", resumed);
+  int current_level = 0;
   const auto results = RunTurbulenceStudy(
       aircraft, scenario, reference, levels, mo,
-      [](int done, int total) { app::ShowProgress(done, total, "runs"); });
+      [&](int done_runs, int) {
+        char what[64];
+        std::snprintf(what, sizeof(what), "level %d/%zu", current_level + 1, levels.size());
+        line.Update(done_runs, what);
+      },
+      [&](int level, const Scenario&, MonteCarloOptions* o) {
+        current_level = level;
+        o->done = done[level];
+        o->on_run = [&, level](int i, const SimulationLog& log) {
+          try {
+            WriteRunRecord(run_path(level, i), RecordOf(log), fingerprints[level]);
+          } catch (const std::exception& e) {
+            if (write_error.empty()) write_error = e.what();
+          }
+        };
+      });
+  if (!write_error.empty()) {
+    std::cerr << "perch_sweep: " << write_error << "\n";
+    return 2;
+  }
+  bool partial = false;
+  for (const TurbulenceLevelResult& r : results) partial = partial || r.summary.partial;
   std::ostringstream csv;
   csv << "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
          "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n";
@@ -115,7 +180,8 @@ int RunTurbulence() {
                     {"Va", stat(m.airspeed)},
                     {"not_converged_steps", m.not_converged_steps},
                     {"solve_ms", {{"median", m.solve_ms_median}, {"p99", m.solve_ms_p99}}}});
-    std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements << "/" << m.runs << " met\n";
+    if (app::Verbose())
+      std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements << "/" << m.runs << " met\n";
   }
   try {
     WriteTextFileAtomically(FLAGS_out_dir + "/levels.csv", csv.str());
@@ -125,14 +191,21 @@ int RunTurbulence() {
     j["runs_per_level"] = FLAGS_runs;
     j["seed"] = FLAGS_seed;
     j["interval"] = "Wilson score, 95 %";
+    j["partial"] = partial;
     j["levels"] = list;
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
     return 2;
   }
-  std::cout << "turbulence study: " << results.size() << " levels; wrote " << FLAGS_out_dir
-            << "/levels.csv and summary.json\n";
+  if (partial) {
+    std::cerr << "perch_sweep: interrupted; " << FLAGS_out_dir
+              << "/summary.json is marked partial (--resume completes the study)\n";
+    return 130;
+  }
+  if (app::Verbose())
+    std::cout << "turbulence study: " << results.size() << " levels; wrote " << FLAGS_out_dir
+              << "/levels.csv and summary.json\n";
   return 0;
 }
 
@@ -153,6 +226,8 @@ int main(int argc, char** argv) {
         {"x_lo", FLAGS_x_lo},           {"x_hi", FLAGS_x_hi},       {"z_lo", FLAGS_z_lo},
         {"z_hi", FLAGS_z_hi},           {"spacing", FLAGS_spacing}};
     for (const auto& [name, value] : numeric) app::RequireFinite(name, value);
+    app::RequireFinite("case_seconds", FLAGS_case_seconds);
+    if (FLAGS_case_seconds < 0) throw InputError("--case_seconds: must not be negative");
     if (FLAGS_study == "wind") {
       if (!(std::abs(FLAGS_wind_step) > 0)) throw InputError("--wind_step: must not be zero");
       cases = WindStudyCases(base, FLAGS_wind_from, FLAGS_wind_to, FLAGS_wind_step);
@@ -172,10 +247,58 @@ int main(int argc, char** argv) {
   }
   GenerationOptions options;
   options.log_progress = false;
-  const auto progress = [](int done, int total) { app::ShowProgress(done, total, "cases"); };
-  const auto results = FLAGS_study == "wind"
-                           ? RunWindStudy(aircraft, cases, options, FLAGS_threads, progress)
-                           : RunStudy(aircraft, cases, options, FLAGS_threads, progress);
+  if (FLAGS_case_seconds > 0) options.max_seconds = FLAGS_case_seconds;
+  // Each solve goes to solves/<key>.json as it finishes; --resume recalls them.
+  std::map<std::string, const StudyCase*> by_label;
+  for (const StudyCase& c : cases) by_label[c.label] = &c;
+  auto key_path = [](std::string key) {
+    std::replace(key.begin(), key.end(), '/', '.');
+    return FLAGS_out_dir + "/solves/" + key + ".json";
+  };
+  auto fingerprint = [&](const std::string& key) {
+    const std::string label = key.substr(0, key.find('/'));
+    const Scenario& sc = by_label.at(label)->scenario;
+    return nlohmann::json{{"study", FLAGS_study},  {"key", key},         {"x0", sc.x0},
+                          {"z0", sc.z0},           {"wind_us", sc.wind_us}, {"tf", sc.tf},
+                          {"case_seconds", FLAGS_case_seconds}}
+        .dump();
+  };
+  std::string write_error;
+  StudyHooks hooks;
+  hooks.on_solved = [&](const std::string& key, const StudyCaseResult& r) {
+    try {
+      WriteStudyCaseResult(key_path(key), r, fingerprint(key));
+    } catch (const std::exception& e) {
+      if (write_error.empty()) write_error = e.what();
+    }
+  };
+  if (FLAGS_resume)
+    hooks.recall = [&](const std::string& key) {
+      return ReadStudyCaseResult(key_path(key), fingerprint(key));
+    };
+  hooks.stop = app::StopOnInterrupt();
+  try {
+    app::MakeDirectories(FLAGS_out_dir + "/solves");
+    std::filesystem::remove(FLAGS_out_dir + "/summary.json");
+  } catch (const std::exception& e) {
+    std::cerr << "perch_sweep: " << e.what() << "\n";
+    return 2;
+  }
+  std::unique_ptr<app::ProgressLine> line;
+  const auto progress = [&](int done, int total) {
+    if (!line) line = std::make_unique<app::ProgressLine>(total, "cases");
+    line->Update(done);
+  };
+  const auto results =
+      FLAGS_study == "wind"
+          ? RunWindStudy(aircraft, cases, options, FLAGS_threads, progress, true, hooks)
+          : RunStudy(aircraft, cases, options, FLAGS_threads, progress, hooks);
+  int not_run = 0;
+  for (const StudyCaseResult& r : results) not_run += NotRun(r);
+  if (!write_error.empty()) {
+    std::cerr << "perch_sweep: " << write_error << "\n";
+    return 2;
+  }
 
   std::ostringstream csv;
   csv << "label,x0,z0,wind_us,tf,status,objective,solve_seconds,iterations,max_defect,"
@@ -185,6 +308,7 @@ int main(int argc, char** argv) {
   double seconds = 0.0;
   try {
     for (const StudyCaseResult& r : results) {
+      if (NotRun(r)) continue;
       const Scenario& s = r.study_case.scenario;
       char line[512];
       std::snprintf(line, sizeof(line),
@@ -209,6 +333,8 @@ int main(int argc, char** argv) {
     nlohmann::json j;
     j["study"] = FLAGS_study;
     j["cases"] = results.size();
+    j["cases_done"] = results.size() - not_run;
+    j["partial"] = not_run > 0;
     j["feasible"] = feasible;
     j["infeasible"] = infeasible;
     j["solve_seconds_total"] = seconds;
@@ -217,7 +343,14 @@ int main(int argc, char** argv) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
     return 2;
   }
-  std::cout << FLAGS_study << " study: " << feasible << " of " << results.size()
-            << " feasible; wrote " << FLAGS_out_dir << "/study.csv and summary.json\n";
+  if (not_run > 0) {
+    std::cerr << "perch_sweep: interrupted with " << not_run << " of " << results.size()
+              << " cases not solved; " << FLAGS_out_dir
+              << "/summary.json is marked partial (--resume completes the study)\n";
+    return 130;
+  }
+  if (app::Verbose())
+    std::cout << FLAGS_study << " study: " << feasible << " of " << results.size()
+              << " feasible; wrote " << FLAGS_out_dir << "/study.csv and summary.json\n";
   return 0;
 }

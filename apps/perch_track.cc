@@ -1,12 +1,16 @@
 // perch_track: NMPC tracking of a landing reference under Dryden gusts, one run or a
 // Monte Carlo study.
 //   perch_track --reference=out/generate/reference.csv --runs=100 --out_dir=out/track
-// Writes run_NNN.csv per run and summary.json; exit 0 when the study ran (its outcome is in
-// the summary), 2 on bad input.
+// Writes run_NNN.csv and run_NNN.json (its record) per run as each finishes, then
+// summary.json. --resume keeps the runs of an earlier, interrupted study of the same
+// settings and computes the rest; SIGINT stops after the runs in flight and writes a summary
+// marked partial. Exit 0 when the study ran (its outcome is in the summary), 2 on bad input,
+// 130 when interrupted.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "app_common.h"
@@ -38,6 +42,9 @@ DEFINE_int32(nmpc_updates, 0, "penalty: multiplier updates per step (0: the libr
 DEFINE_int32(nmpc_iterations, 0,
              "penalty: Levenberg-Marquardt iterations per update (0: the library default, 10)");
 DEFINE_double(nmpc_penalty, 0.0, "penalty: rho (0: the library default, 1e5)");
+DEFINE_bool(resume, false,
+            "keep the complete runs of an earlier study in --out_dir with the same settings "
+            "(run_NNN.json and run_NNN.csv), compute only the missing ones");
 DEFINE_bool(realtime, false,
             "enforce the time budget (results then depend on the machine's load); by default "
             "steps are bounded by iteration counts only, so a seed always gives the same run");
@@ -108,23 +115,57 @@ int main(int argc, char** argv) {
   if (FLAGS_nmpc_iterations > 0) mo.simulation.nmpc.max_inner_iterations = FLAGS_nmpc_iterations;
   if (FLAGS_nmpc_penalty > 0) mo.simulation.nmpc.penalty = FLAGS_nmpc_penalty;
   mo.ignore_time_budget = !FLAGS_realtime;
-  if (FLAGS_runs > 1) {
-    mo.progress = [](int done, int total) { app::ShowProgress(done, total, "runs"); };
+  const std::string fingerprint = MonteCarloFingerprint(mo, scenario, reference);
+  auto run_path = [](int i, const char* ext) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/run_%03d.%s", i, ext);
+    return FLAGS_out_dir + name;
+  };
+  int resumed = 0;
+  if (FLAGS_resume) {
+    mo.done.resize(FLAGS_runs);
+    for (int i = 0; i < FLAGS_runs; ++i) {
+      mo.done[i] = ReadRunRecord(run_path(i, "json"), fingerprint, run_path(i, "csv"));
+      resumed += mo.done[i].has_value();
+    }
+    LOG(INFO) << "resume: " << resumed << " of " << FLAGS_runs << " runs already complete";
   }
+  // A summary from an earlier study must not pass for this one until it is rewritten.
+  std::filesystem::remove(FLAGS_out_dir + "/summary.json");
+  app::ProgressLine progress(FLAGS_runs, "runs", resumed);
+  std::string write_error;
+  std::uint64_t last_seed = 0;  // on_run and progress are called one after the other, locked
+  mo.keep_logs = false;
+  mo.on_run = [&](int i, const SimulationLog& log) {
+    try {
+      WriteSimulationCsv(run_path(i, "csv"), log);
+      WriteRunRecord(run_path(i, "json"), RecordOf(log), fingerprint);
+    } catch (const std::exception& e) {
+      if (write_error.empty()) write_error = e.what();
+    }
+    last_seed = log.seed;
+  };
+  mo.progress = [&](int done, int) {
+    if (FLAGS_runs > 1) progress.Update(done, "seed " + std::to_string(last_seed) + " done");
+  };
+  mo.stop = app::StopOnInterrupt();
   const MonteCarloSummary sum = RunMonteCarlo(aircraft, scenario, reference, mo);
   try {
-    for (size_t i = 0; i < sum.logs.size(); ++i) {
-      char name[32];
-      std::snprintf(name, sizeof(name), "/run_%03zu.csv", i);
-      WriteSimulationCsv(FLAGS_out_dir + name, sum.logs[i]);
-    }
+    if (!write_error.empty()) throw std::runtime_error(write_error);
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json",
                             MonteCarloSummaryJson(sum, scenario, source));
   } catch (const std::exception& e) {
     std::cerr << "perch_track: " << e.what() << "\n";
     return 2;
   }
-  std::cout << sum.BriefReport() << "\nwrote " << FLAGS_out_dir << "/summary.json and "
-            << sum.logs.size() << " run_NNN.csv\n";
+  if (sum.partial) {
+    std::cerr << "perch_track: interrupted after " << sum.records.size() << " of " << sum.runs
+              << " runs; " << FLAGS_out_dir
+              << "/summary.json is marked partial (--resume completes the study)\n";
+    return 130;
+  }
+  if (app::Verbose())
+    std::cout << sum.BriefReport() << "\nwrote " << FLAGS_out_dir << "/summary.json and "
+              << sum.runs << " run_NNN.csv\n";
   return 0;
 }

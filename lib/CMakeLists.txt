@@ -21,6 +21,7 @@ add_library(perchland
   src/turbulence_study.cc
   src/simulation_io.cc
   src/studies.cc
+  src/study_io.cc
 )
 add_library(perchland::perchland ALIAS perchland)
 target_include_directories(perchland PUBLIC

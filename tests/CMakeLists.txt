@@ -51,6 +51,14 @@ if(PERCHLAND_BUILD_APPS)
   set_tests_properties(app_perch_sweep PROPERTIES TIMEOUT 600)
 endif()
 
+# Interrupted studies (SIGKILL, SIGINT) resume to the uninterrupted results.
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME app_resume
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_resume_test.sh
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> $<TARGET_FILE:perch_sweep>)
+  set_tests_properties(app_resume PROPERTIES TIMEOUT 600)
+endif()
+
 # The figure tool on a fixture made by the apps.
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME plot_tool

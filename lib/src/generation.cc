@@ -207,6 +207,7 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   // it). Leaves the last landing in r and previous, the t_f reached in *tf.
   auto continue_in_tf = [&](double wind, double* tf, double target, double step, double max_step) {
     while (std::abs(*tf - target) > 0.5 * dt) {
+      if (Clock::now() >= options.solver.deadline) return false;
       const double next_tf =
           target > *tf ? std::min(target, *tf + step) : std::max(target, *tf - step);
       const Scenario next = with(wind, next_tf);
@@ -284,6 +285,10 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   // converges; a 0.5 step, its L and then 0.25 steps do not).
   double step = from_half_wind ? 0.25 * std::abs(us - wind) : options.wind_continuation_step;
   while (ok && std::abs(wind - us) > 1e-9) {
+    if (Clock::now() >= options.solver.deadline) {
+      ok = false;
+      break;
+    }
     const double w = wind > us ? std::max(us, wind - step) : std::min(us, wind + step);
     const double tf_w = dt * std::round((tf_base - scenario.headwind_stretch * w) / dt);
     r = SolveFromGuess(aircraft, with(w, tf_w), previous, res->trim, inner);
@@ -349,9 +354,12 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
 
 }  // namespace
 
-GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
-                                 const GenerationOptions& options) {
-  const auto start = Clock::now();
+namespace {
+
+// GenerateLanding with the deadline already in options.solver.deadline.
+GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
+                                       const GenerationOptions& options,
+                                       Clock::time_point start) {
   GenerationResult res;
   {
     std::vector<std::string> problems = ValidateAircraft(aircraft);
@@ -537,6 +545,39 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
   res.solve_seconds = Seconds(start);
+  return res;
+}
+
+}  // namespace
+
+GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                                 const GenerationOptions& given) {
+  const auto start = Clock::now();
+  if (std::isnan(given.max_seconds) || !(given.max_seconds > 0)) {
+    GenerationResult bad;
+    bad.status = GenerationStatus::kInvalidInput;
+    bad.reason = "max_seconds: must be positive";
+    return bad;
+  }
+  // The wall-clock limit becomes the solvers' deadline; nested calls (the continuations)
+  // inherit it and keep the earliest.
+  GenerationOptions options = given;
+  if (std::isfinite(options.max_seconds)) {
+    const auto limit = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(options.max_seconds));
+    options.solver.deadline = std::min(options.solver.deadline, start + limit);
+  }
+  GenerationResult res = GenerateLandingWithin(aircraft, scenario, options, start);
+  if (res.status != GenerationStatus::kConverged && res.status != GenerationStatus::kInvalidInput &&
+      Clock::now() >= options.solver.deadline) {
+    res.time_limit_reached = true;
+    std::ostringstream os;
+    os << "time limit reached";
+    if (std::isfinite(given.max_seconds)) os << " (" << given.max_seconds << " s)";
+    os << (res.Feasible() ? ": the best feasible landing found so far"
+                          : ": no feasible landing found before it");
+    res.reason = os.str() + (res.reason.empty() ? "" : "; " + res.reason);
+  }
   return res;
 }
 

@@ -142,7 +142,6 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
   }
   double nu = 1.0;           // l1 penalty of the merit
   double prev_error = kInf;  // primal infeasibility at the last iterate
-  double logged_tau = -1.0;
   std::vector<std::pair<double, double>> filter;  // (theta, phi) pairs
   double filter_tau = -1.0, theta_max = kInf, theta_min = 0.0;
   double dw_last = 0.0;  // last successful regularisation
@@ -189,6 +188,10 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
 
   for (sum.iterations = 0; sum.iterations < o.max_iterations; ++sum.iterations) {
     auto t_eval = Clock::now();
+    if (t_eval >= o.deadline) {
+      sum.message = "time limit";
+      break;
+    }
     const bool exact = o.exact_hessian_after_error > 0 ? prev_error <= o.exact_hessian_after_error
                                                        : o.exact_hessian_after_error == 0;
     EvaluatePieces(ocp, lay, *t, *m, exact, &pc);
@@ -424,21 +427,15 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
     for (int i = 0; i < nm; ++i) {
       m->mu[i] = std::max(std::min(m->mu[i], 1e10 * tau / s[i]), tau / (1e10 * s[i]));
     }
-    if (o.log_progress) {
-      // One line per barrier level (and every 25 iterations); every iteration with -v=1.
-      const bool milestone = tau != logged_tau || (sum.iterations + 1) % 25 == 0;
-      logged_tau = tau;
+    if (o.log_progress && VLOG_IS_ON(1)) {
+      // Every iteration with --v=1; the default output is one line per stage (generation.cc).
       std::ostringstream line;
       line << "  IP " << sum.iterations + 1 << ": J = " << ocp.Objective(*t) << ", tau " << tau
            << ", KKT error " << sum.kkt_error << ", infeasibility " << primal << ", dw " << dw
            << ", step " << alpha << " (max " << alpha_p << ", dual " << alpha_d << ")"
            << (blocking >= 0 ? ", boundary: " + ocp.DescribeInequality(blocking) : std::string())
            << (accepted ? "" : " (forced)") << (exact ? "" : ", Gauss-Newton");
-      if (milestone) {
-        LOG(INFO) << line.str();
-      } else {
-        VLOG(1) << line.str();
-      }
+      VLOG(1) << line.str();
     }
   }
   if (!sum.converged && sum.message.empty()) sum.message = "iteration limit";

@@ -120,44 +120,34 @@ double Quantile(std::vector<double> v, double q) {
 
 }  // namespace
 
-MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
-                                const Trajectory& reference, const MonteCarloOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<SimulationLog> logs(o.runs);
-  std::atomic<int> next{0}, done{0};
-  std::mutex progress_mutex;
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min(threads, o.runs));
-  auto worker = [&]() {
-    for (int i = next++; i < o.runs; i = next++) {
-      SimulationOptions so = o.simulation;
-      so.seed = o.seed + static_cast<std::uint64_t>(i);
-      if (o.ignore_time_budget) so.nmpc.time_budget = std::numeric_limits<double>::infinity();
-      logs[i] = SimulateLanding(aircraft, scenario, reference, so);
-      const int d = ++done;
-      if (o.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        o.progress(d, o.runs);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
+RunRecord RecordOf(const SimulationLog& log) {
+  RunRecord r;
+  r.seed = log.seed;
+  r.tracked = log.tracked;
+  r.requirements = log.requirements;
+  r.max_position_error = log.max_position_error;
+  r.final_position_error = log.final_position_error;
+  r.over_budget_steps = log.over_budget_steps;
+  r.fallback_steps = log.fallback_steps;
+  r.not_converged_steps = log.not_converged_steps;
+  r.softened_steps = log.softened_steps;
+  for (const SimulationStep& st : log.steps)
+    if (st.status != "t_f" && !st.status.empty()) r.solve_ms.push_back(1e3 * st.solve_seconds);
+  return r;
+}
 
+MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
   MonteCarloSummary sum;
-  sum.runs = o.runs;
-  sum.nmpc = o.simulation.nmpc;
-  if (o.ignore_time_budget) sum.nmpc.time_budget = std::numeric_limits<double>::infinity();
+  sum.runs = runs;
+  sum.partial = static_cast<int>(records.size()) < runs;
   std::vector<double> xs, zs, vas, solve_ms;
-  for (const SimulationLog& l : logs) {
+  for (const RunRecord& l : records) {
     sum.tracked += l.tracked;
     sum.over_budget_steps += l.over_budget_steps;
     sum.fallback_steps += l.fallback_steps;
     sum.not_converged_steps += l.not_converged_steps;
     sum.softened_steps += l.softened_steps;
-    for (const SimulationStep& st : l.steps)
-      if (st.status != "t_f" && !st.status.empty()) solve_ms.push_back(1e3 * st.solve_seconds);
+    solve_ms.insert(solve_ms.end(), l.solve_ms.begin(), l.solve_ms.end());
     if (l.tracked && l.requirements.met) {
       ++sum.met_requirements;
       xs.push_back(l.requirements.x);
@@ -172,8 +162,54 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
   sum.solve_ms_p95 = Quantile(solve_ms, 0.95);
   sum.solve_ms_p99 = Quantile(solve_ms, 0.99);
   sum.solve_ms_p999 = Quantile(solve_ms, 0.999);
-  sum.steps = static_cast<int>(solve_ms.size());
   sum.solve_ms_max = solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end());
+  sum.steps = static_cast<int>(solve_ms.size());
+  sum.records = std::move(records);
+  return sum;
+}
+
+MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
+                                const Trajectory& reference, const MonteCarloOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<SimulationLog> logs(o.runs);
+  std::vector<std::optional<RunRecord>> records(o.runs);
+  std::vector<int> todo;
+  for (int i = 0; i < o.runs; ++i) {
+    if (i < static_cast<int>(o.done.size()) && o.done[i]) {
+      records[i] = o.done[i];
+    } else {
+      todo.push_back(i);
+    }
+  }
+  std::atomic<int> next{0}, done{o.runs - static_cast<int>(todo.size())};
+  std::mutex progress_mutex;
+  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::max(1, std::min<int>(threads, std::max<size_t>(1, todo.size())));
+  auto worker = [&]() {
+    for (int n = next++; n < static_cast<int>(todo.size()); n = next++) {
+      if (o.stop && o.stop->load()) break;
+      const int i = todo[n];
+      SimulationOptions so = o.simulation;
+      so.seed = o.seed + static_cast<std::uint64_t>(i);
+      if (o.ignore_time_budget) so.nmpc.time_budget = std::numeric_limits<double>::infinity();
+      logs[i] = SimulateLanding(aircraft, scenario, reference, so);
+      records[i] = RecordOf(logs[i]);
+      const int d = ++done;
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (o.on_run) o.on_run(i, logs[i]);
+      if (o.progress) o.progress(d, o.runs);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+
+  std::vector<RunRecord> finished;
+  for (std::optional<RunRecord>& r : records)
+    if (r) finished.push_back(std::move(*r));
+  MonteCarloSummary sum = SummarizeRuns(std::move(finished), o.runs);
+  sum.nmpc = o.simulation.nmpc;
+  if (o.ignore_time_budget) sum.nmpc.time_budget = std::numeric_limits<double>::infinity();
   if (o.keep_logs) sum.logs = std::move(logs);
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return sum;

@@ -1,7 +1,9 @@
 #include "perchland/io/simulation_io.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -41,6 +43,8 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                                   const std::string& reference_source) {
   nlohmann::json j;
   j["runs"] = m.runs;
+  j["runs_done"] = m.records.size();
+  j["partial"] = m.partial;
   j["tracked"] = m.tracked;
   j["met_requirements"] = m.met_requirements;
   j["final"] = {{"x", {{"mean", m.x.mean}, {"std", m.x.stddev}}},
@@ -79,7 +83,7 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                     {"success_airspeed", s.success.airspeed_fraction * s.airspeed0},
                     {"net_z", {s.net_z.lo, s.net_z.hi}}};
   nlohmann::json runs = nlohmann::json::array();
-  for (const SimulationLog& l : m.logs) {
+  for (const RunRecord& l : m.records) {
     runs.push_back({{"seed", l.seed},
                     {"tracked", l.tracked},
                     {"met_requirements", l.tracked && l.requirements.met},
@@ -93,6 +97,97 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
   }
   j["per_run"] = runs;
   return j.dump(2) + "\n";
+}
+
+std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
+                                  const Trajectory& reference) {
+  // FNV-1a over the reference's bytes: equal values, equal hash.
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, size_t n) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  mix(reference.states.data(), sizeof(double) * reference.states.size());
+  mix(reference.inputs.data(), sizeof(double) * reference.inputs.size());
+  const NmpcOptions& n = o.simulation.nmpc;
+  nlohmann::json j = {
+      {"reference_fnv1a", h},
+      {"scenario", {s.name, s.x0, s.z0, s.tf, s.wind_us, s.wind_ws, s.nmpc.horizon}},
+      {"gusts", {o.simulation.gusts, s.gusts.noise_std, s.gusts.clip, s.gusts.sigma_u,
+                 s.gusts.sigma_w}},
+      {"seed", o.seed},
+      {"substeps", o.simulation.substeps},
+      {"nmpc", {static_cast<int>(n.method), n.max_sqp_iterations, n.kkt_tolerance,
+                n.constraint_tolerance, n.exact_hessian, n.soft_weight, n.max_outer_iterations,
+                n.max_inner_iterations, n.penalty, o.ignore_time_budget ? -1.0 : n.time_budget}}};
+  return j.dump();
+}
+
+void WriteRunRecord(const std::string& path, const RunRecord& r, const std::string& fingerprint) {
+  nlohmann::json j = {{"fingerprint", fingerprint},
+                      {"seed", r.seed},
+                      {"tracked", r.tracked},
+                      {"requirements",
+                       {{"met", r.requirements.met},
+                        {"failed", r.requirements.failed},
+                        {"x", r.requirements.x},
+                        {"z", r.requirements.z},
+                        {"Va", r.requirements.airspeed},
+                        {"xdot", r.requirements.xdot},
+                        {"airspeed_ok", r.requirements.airspeed_ok},
+                        {"height_ok", r.requirements.height_ok},
+                        {"position_ok", r.requirements.position_ok}}},
+                      {"max_position_error", r.max_position_error},
+                      {"final_position_error", r.final_position_error},
+                      {"over_budget_steps", r.over_budget_steps},
+                      {"fallback_steps", r.fallback_steps},
+                      {"not_converged_steps", r.not_converged_steps},
+                      {"softened_steps", r.softened_steps},
+                      {"solve_ms", r.solve_ms}};
+  WriteTextFileAtomically(path, j.dump() + "\n");
+}
+
+std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::string& fingerprint,
+                                       const std::string& csv_path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("fingerprint").get<std::string>() != fingerprint) return std::nullopt;
+    RunRecord r;
+    r.seed = j.at("seed").get<std::uint64_t>();
+    r.tracked = j.at("tracked").get<bool>();
+    const nlohmann::json& q = j.at("requirements");
+    r.requirements.met = q.at("met").get<bool>();
+    r.requirements.failed = q.at("failed").get<std::string>();
+    r.requirements.x = q.at("x").get<double>();
+    r.requirements.z = q.at("z").get<double>();
+    r.requirements.airspeed = q.at("Va").get<double>();
+    r.requirements.xdot = q.at("xdot").get<double>();
+    r.requirements.airspeed_ok = q.at("airspeed_ok").get<bool>();
+    r.requirements.height_ok = q.at("height_ok").get<bool>();
+    r.requirements.position_ok = q.at("position_ok").get<bool>();
+    r.max_position_error = j.at("max_position_error").get<double>();
+    r.final_position_error = j.at("final_position_error").get<double>();
+    r.over_budget_steps = j.at("over_budget_steps").get<int>();
+    r.fallback_steps = j.at("fallback_steps").get<int>();
+    r.not_converged_steps = j.at("not_converged_steps").get<int>();
+    r.softened_steps = j.at("softened_steps").get<int>();
+    r.solve_ms = j.at("solve_ms").get<std::vector<double>>();
+    if (!csv_path.empty()) {
+      // The run's CSV: a header and one row per step (steps = NMPC steps + the t_f row).
+      std::ifstream csv(csv_path);
+      if (!csv) return std::nullopt;
+      std::string line;
+      size_t rows = 0;
+      while (std::getline(csv, line))
+        if (!line.empty()) ++rows;
+      if (rows != r.solve_ms.size() + 2) return std::nullopt;
+    }
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
 }
 
 void CheckReferenceFitsScenario(const std::string& path, const Trajectory& r, const Scenario& s) {

@@ -68,12 +68,50 @@ StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
   return r;
 }
 
+constexpr const char* kNotRun = "not run: interrupted";
+
+StudyCaseResult NotRunResult(const StudyCase& c) {
+  StudyCaseResult r;
+  r.study_case = c;
+  r.status = GenerationStatus::kInvalidInput;
+  r.reason = kNotRun;
+  return r;
+}
+
+// The solve `key` of case c: recalled, or solved now and reported; a placeholder when the
+// study has been told to stop.
+StudyCaseResult SolveOrRecall(const AircraftParams& aircraft, const StudyCase& c,
+                              const GenerationOptions& options, const std::string& key,
+                              const StudyHooks& hooks) {
+  // One lock for every on_solved call, whichever thread or chain it comes from.
+  static std::mutex on_solved_mutex;
+  if (hooks.recall) {
+    std::optional<StudyCaseResult> r = hooks.recall(key);
+    if (r) {
+      r->study_case = c;
+      return *r;
+    }
+  }
+  if (hooks.stop && hooks.stop->load()) return NotRunResult(c);
+  StudyCaseResult r = Solve(aircraft, c, options);
+  if (hooks.on_solved) {
+    std::lock_guard<std::mutex> lock(on_solved_mutex);
+    hooks.on_solved(key, r);
+  }
+  return r;
+}
+
 }  // namespace
+
+bool NotRun(const StudyCaseResult& r) {
+  return r.status == GenerationStatus::kInvalidInput && r.reason == kNotRun;
+}
 
 std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::vector<StudyCase>& cases,
                                       const GenerationOptions& options, int threads,
-                                      const std::function<void(int, int)>& progress) {
+                                      const std::function<void(int, int)>& progress,
+                                      const StudyHooks& hooks) {
   const int total = static_cast<int>(cases.size());
   std::vector<StudyCaseResult> results(total);
   std::atomic<int> next{0}, done{0};
@@ -85,7 +123,7 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
   if (threads > 1) per_case.threads = 1;
   auto worker = [&]() {
     for (int i = next++; i < total; i = next++) {
-      results[i] = Solve(aircraft, cases[i], per_case);
+      results[i] = SolveOrRecall(aircraft, cases[i], per_case, cases[i].label, hooks);
       const int d = ++done;
       if (progress) {
         std::lock_guard<std::mutex> lock(mutex);
@@ -103,7 +141,7 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,
                                           const std::function<void(int, int)>& progress,
-                                          bool chain_back) {
+                                          bool chain_back, const StudyHooks& hooks) {
   const int total = static_cast<int>(cases.size());
   std::vector<int> others, headwinds;
   for (int i = 0; i < total; ++i) (cases[i].scenario.wind_us < 0 ? headwinds : others).push_back(i);
@@ -125,7 +163,7 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     int strongest = -1;  // position in `headwinds` of the strongest feasible one
     for (size_t h = 0; h < headwinds.size(); ++h) {
       const int i = headwinds[h];
-      results[i] = Solve(aircraft, cases[i], o);
+      results[i] = SolveOrRecall(aircraft, cases[i], o, cases[i].label + "/out", hooks);
       if (results[i].Feasible()) {
         o.continuation_start =
             GenerationOptions::ContinuationStart{results[i].trajectory, cases[i].scenario.wind_us};
@@ -144,8 +182,14 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
         results[headwinds[strongest]].trajectory, cases[headwinds[strongest]].scenario.wind_us};
     for (int h = strongest - 1; h >= 0; --h) {
       const int i = headwinds[h];
-      StudyCaseResult b = Solve(aircraft, cases[i], back);
+      StudyCaseResult b =
+          SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
       StudyCaseResult& r = results[i];
+      if (NotRun(b)) {
+        r = b;  // the case is not complete without its chain back
+        report(1);
+        continue;
+      }
       if (b.Feasible()) {
         back.continuation_start =
             GenerationOptions::ContinuationStart{b.trajectory, cases[i].scenario.wind_us};
@@ -165,8 +209,8 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
   });
   std::vector<StudyCase> rest;
   for (int i : others) rest.push_back(cases[i]);
-  const std::vector<StudyCaseResult> r =
-      RunStudy(aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(1); });
+  const std::vector<StudyCaseResult> r = RunStudy(aircraft, rest, options, std::max(1, threads - 1),
+                                                  [&](int, int) { report(1); }, hooks);
   for (size_t j = 0; j < others.size(); ++j) results[others[j]] = r[j];
   chain.join();
   return results;

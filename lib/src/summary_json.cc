@@ -19,6 +19,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
   nlohmann::json j;
   j["status"] = GenerationStatusName(r.status);
   j["reason"] = r.reason;
+  j["time_limit_reached"] = r.time_limit_reached;
   j["objective"] = Num(r.objective);
   j["max_defect"] = Num(r.verification.max_defect);
   j["max_violation"] = Num(r.verification.max_violation);

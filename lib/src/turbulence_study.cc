@@ -22,7 +22,8 @@ void WilsonInterval(int successes, int trials, double z, double* lo, double* hi)
 std::vector<TurbulenceLevelResult> RunTurbulenceStudy(
     const AircraftParams& aircraft, const Scenario& scenario, const Trajectory& reference,
     const std::vector<TurbulenceLevel>& levels, MonteCarloOptions options,
-    const std::function<void(int done, int total)>& progress) {
+    const std::function<void(int done, int total)>& progress,
+    const std::function<void(int, const Scenario&, MonteCarloOptions*)>& configure_level) {
   std::vector<TurbulenceLevelResult> results;
   options.keep_logs = false;
   options.simulation.gusts = true;
@@ -38,7 +39,14 @@ std::vector<TurbulenceLevelResult> RunTurbulenceStudy(
       };
     TurbulenceLevelResult r;
     r.level = levels[i];
-    r.summary = RunMonteCarlo(aircraft, s, reference, options);
+    MonteCarloOptions level_options = options;
+    if (configure_level) configure_level(static_cast<int>(i), s, &level_options);
+    if (options.stop && options.stop->load()) {
+      r.summary = SummarizeRuns({}, options.runs);
+      results.push_back(std::move(r));
+      continue;
+    }
+    r.summary = RunMonteCarlo(aircraft, s, reference, level_options);
     r.met_fraction = static_cast<double>(r.summary.met_requirements) / r.summary.runs;
     WilsonInterval(r.summary.met_requirements, r.summary.runs, 1.96, &r.met_ci_lo, &r.met_ci_hi);
     results.push_back(std::move(r));

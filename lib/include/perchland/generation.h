@@ -16,6 +16,7 @@
 #ifndef PERCHLAND_GENERATION_H_
 #define PERCHLAND_GENERATION_H_
 
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -95,7 +96,12 @@ struct GenerationOptions {
   // When that continuation fails: also solve from the linear guess (and with the anchor).
   bool cold_start_after_continuation = true;
   double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
-  bool log_progress = true;             // glog lines per barrier level
+  // Wall-clock limit of the whole call [s] (continuations included). When it is reached the
+  // solves stop and the best verified landing of this scenario found so far is returned with
+  // its own status (kConverged / kFeasible), or kInfeasible when there is none;
+  // GenerationResult::time_limit_reached says so and the reason names the limit.
+  double max_seconds = std::numeric_limits<double>::infinity();
+  bool log_progress = true;  // glog lines per barrier level
 };
 
 enum class GenerationStatus {
@@ -132,6 +138,7 @@ struct GenerationResult {
   std::vector<StageReport> stages;
   std::string found_by;  // the stage whose landing this is (a StageReport name)
   double solve_seconds = 0.0;
+  bool time_limit_reached = false;  // GenerationOptions::max_seconds stopped the search
   LandingPhases phases;
 
   bool Feasible() const {

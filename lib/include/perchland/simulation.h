@@ -4,8 +4,10 @@
 #ifndef PERCHLAND_SIMULATION_H_
 #define PERCHLAND_SIMULATION_H_
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,6 +58,19 @@ struct SimulationLog {
 SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& scenario,
                               const Trajectory& reference, const SimulationOptions& options);
 
+// What a study keeps of one run: enough to summarise it, small enough to store per run
+// (io/simulation_io.h writes and reads it exactly), so that an interrupted study resumes to
+// the summary an uninterrupted one gives.
+struct RunRecord {
+  std::uint64_t seed = 0;
+  bool tracked = false;
+  RequirementsResult requirements;
+  double max_position_error = 0.0, final_position_error = 0.0;
+  int over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0, softened_steps = 0;
+  std::vector<double> solve_ms;  // every NMPC step, in order
+};
+RunRecord RecordOf(const SimulationLog& log);
+
 struct MonteCarloOptions {
   int runs = 100;
   std::uint64_t seed = 1;  // runs use seed, seed + 1, ...
@@ -68,6 +83,14 @@ struct MonteCarloOptions {
   // run. Set false to study the real-time behaviour under the budget.
   bool ignore_time_budget = true;
   std::function<void(int done, int total)> progress;  // called from worker threads, serialised
+  // Called as each run finishes (from its worker thread, serialised with `progress`), e.g.
+  // to write it to disk at once.
+  std::function<void(int index, const SimulationLog& log)> on_run;
+  // Runs already done (by index, from an earlier interrupted study): not run again, their
+  // records taken as they are. Empty or size `runs`.
+  std::vector<std::optional<RunRecord>> done;
+  // Set (e.g. by a SIGINT handler) to stop starting runs; those in flight finish.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct Statistic {
@@ -84,7 +107,9 @@ struct MonteCarloSummary {
       softened_steps = 0;
   double seconds = 0.0;
   NmpcOptions nmpc;                 // as the runs used it (time_budget infinite if ignored)
-  std::vector<SimulationLog> logs;  // by run index, when keep_logs
+  bool partial = false;             // stopped before every run was done
+  std::vector<RunRecord> records;   // by run index: every run done (all of them unless partial)
+  std::vector<SimulationLog> logs;  // by run index, when keep_logs (the runs run now)
   std::string BriefReport() const;
 };
 
@@ -92,6 +117,10 @@ struct MonteCarloSummary {
 // ignore_time_budget, independent of the clock).
 MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
                                 const Trajectory& reference, const MonteCarloOptions& options);
+
+// The statistics of a Monte Carlo from its run records (in index order); RunMonteCarlo's own.
+// Fills every field but nmpc, logs and seconds.
+MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs);
 
 }  // namespace perchland
 

@@ -4,7 +4,9 @@
 #ifndef PERCHLAND_STUDIES_H_
 #define PERCHLAND_STUDIES_H_
 
+#include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,20 @@ struct StudyCaseResult {
   }
 };
 
+// Hooks of a study run: streaming each solve to disk as it finishes, resuming from what an
+// interrupted run stored, stopping early. A solve is named by a key: the case label for
+// RunStudy; "<label>/out" and "<label>/back" for the two chains of RunWindStudy.
+struct StudyHooks {
+  // Each solve's result as it finishes (calls are serialised).
+  std::function<void(const std::string& key, const StudyCaseResult& result)> on_solved;
+  // An earlier run's result of the solve `key`, or nullopt to solve it now. Results recalled
+  // exactly (every double, the trajectory) give the study an uninterrupted run gives.
+  std::function<std::optional<StudyCaseResult>(const std::string& key)> recall;
+  // Set (e.g. by a SIGINT handler) to start no more solves; the cases not solved then come
+  // back with status kInvalidInput and the reason "not run: interrupted".
+  const std::atomic<bool>* stop = nullptr;
+};
+
 // u_s from `from` to `to` (inclusive) in steps of `step` (sign taken from to - from).
 std::vector<StudyCase> WindStudyCases(const Scenario& base, double from, double to, double step);
 // Starts on [x_lo, x_hi] x [z_lo, z_hi] with `spacing`.
@@ -48,7 +64,8 @@ std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double 
 std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::vector<StudyCase>& cases,
                                       const GenerationOptions& options, int threads,
-                                      const std::function<void(int done, int total)>& progress);
+                                      const std::function<void(int done, int total)>& progress,
+                                      const StudyHooks& hooks = StudyHooks());
 
 // The wind study: calm and tailwind cases in parallel; headwind cases one after the other
 // from the weakest, each stronger one continued from the previous feasible landing once
@@ -60,7 +77,11 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,
                                           const std::function<void(int done, int total)>& progress,
-                                          bool chain_back = true);
+                                          bool chain_back = true,
+                                          const StudyHooks& hooks = StudyHooks());
+
+// True when the result is a placeholder for a solve a stopped study did not run.
+bool NotRun(const StudyCaseResult& result);
 
 }  // namespace perchland
 

@@ -35,10 +35,16 @@ void WilsonInterval(int successes, int trials, double z, double* lo, double* hi)
 
 // Runs options.runs gusty landings per level (seeds options.seed, +1, ... at every level, so
 // the levels differ only by the intensity). `progress` gets (runs done, runs in all).
+// `configure_level` may set a level's Monte Carlo options before it runs (its on_run, done
+// and stop: streaming and resuming per level); it gets the level's scenario.
+// A level stopped early (options.stop) has summary.partial set, and the later levels are
+// not run (their summaries have no records).
 std::vector<TurbulenceLevelResult> RunTurbulenceStudy(
     const AircraftParams& aircraft, const Scenario& scenario, const Trajectory& reference,
     const std::vector<TurbulenceLevel>& levels, MonteCarloOptions options,
-    const std::function<void(int done, int total)>& progress = nullptr);
+    const std::function<void(int done, int total)>& progress = nullptr,
+    const std::function<void(int level, const Scenario& level_scenario,
+                             MonteCarloOptions* options)>& configure_level = nullptr);
 
 }  // namespace perchland
 

@@ -31,6 +31,7 @@
 #ifndef PERCHLAND_OCP_INTERIOR_POINT_H_
 #define PERCHLAND_OCP_INTERIOR_POINT_H_
 
+#include <chrono>
 #include <string>
 
 #include "perchland/ocp/multipliers.h"
@@ -65,6 +66,9 @@ struct InteriorPointOptions {
   // the exact Hessian then converges to the KKT point in a few steps.
   double exact_hessian_after_error = 1e-3;
   bool log_progress = true;
+  // Wall-clock deadline: checked before each iteration; reached, the solve stops with the
+  // message "time limit".
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 struct InteriorPointSummary {
