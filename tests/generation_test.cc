@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -351,6 +352,36 @@ TEST(TrajectoryCsv, RejectsMissingColumnsAndNaN) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(":3: column x"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace perchland
+
+namespace perchland {
+namespace {
+
+// A hard case (-3 m/s headwind: minutes of continuation) under a 2 s limit: the call returns
+// about then, says why, and whatever it returns as feasible passes the independent check.
+TEST(GenerateLanding, StopsAtTheTimeLimitWithTheBestLandingSoFar) {
+  GenerationOptions o;
+  o.log_progress = false;
+  o.max_seconds = 2.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const GenerationResult r = GenerateLanding(Aerosonde(), WithSteadyWind(Nominal(), -3.0), o);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 4.0);  // one iteration and the re-integration past the limit at most
+  EXPECT_TRUE(r.time_limit_reached);
+  EXPECT_NE(r.reason.find("time limit reached (2 s)"), std::string::npos) << r.reason;
+  EXPECT_NE(r.status, GenerationStatus::kConverged);
+  if (r.Feasible()) {
+    EXPECT_TRUE(r.verification.Passed(o.feasibility_tolerance));
+  }
+
+  o.max_seconds = 0.0;
+  EXPECT_EQ(GenerateLanding(Aerosonde(), Nominal(), o).status, GenerationStatus::kInvalidInput);
+  // Without a limit reached, nothing says there was one.
+  EXPECT_FALSE(NominalResult().time_limit_reached);
 }
 
 }  // namespace
