@@ -19,13 +19,13 @@
 #include <sstream>
 
 #include "app_common.h"
+#include "perchland/io/simulation_io.h"
 #include "perchland/io/study_io.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/studies.h"
 #include "perchland/turbulence_study.h"
-#include "perchland/io/simulation_io.h"
 #include "progress.h"
 
 DEFINE_string(study, "start", "wind, start or turbulence");
@@ -154,19 +154,21 @@ int RunTurbulence() {
   csv << "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
          "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n";
   nlohmann::json list = nlohmann::json::array();
-  auto stat = [](const Statistic& s) { return nlohmann::json{{"mean", s.mean}, {"std", s.stddev}}; };
+  auto stat = [](const Statistic& s) {
+    return nlohmann::json{{"mean", s.mean}, {"std", s.stddev}};
+  };
   for (const TurbulenceLevelResult& r : results) {
     const MonteCarloSummary& m = r.summary;
     const bool clipped = std::isfinite(r.level.clip);
     char clip[32] = "none";
     if (clipped) std::snprintf(clip, sizeof(clip), "%.6g", r.level.clip);
     char line[512];
-    std::snprintf(line, sizeof(line),
-                  "%.6g,%s,%d,%d,%d,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g\n",
-                  r.level.noise_std, clip,
-                  m.runs, m.tracked, m.met_requirements, r.met_fraction, r.met_ci_lo, r.met_ci_hi,
-                  m.x.mean, m.x.stddev, m.z.mean, m.z.stddev, m.airspeed.mean, m.airspeed.stddev,
-                  m.not_converged_steps, m.solve_ms_median, m.solve_ms_p99);
+    std::snprintf(
+        line, sizeof(line),
+        "%.6g,%s,%d,%d,%d,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g\n",
+        r.level.noise_std, clip, m.runs, m.tracked, m.met_requirements, r.met_fraction, r.met_ci_lo,
+        r.met_ci_hi, m.x.mean, m.x.stddev, m.z.mean, m.z.stddev, m.airspeed.mean, m.airspeed.stddev,
+        m.not_converged_steps, m.solve_ms_median, m.solve_ms_p99);
     csv << line;
     list.push_back({{"std", r.level.noise_std},
                     {"clip", clipped ? nlohmann::json(r.level.clip) : nlohmann::json(nullptr)},
@@ -181,7 +183,8 @@ int RunTurbulence() {
                     {"not_converged_steps", m.not_converged_steps},
                     {"solve_ms", {{"median", m.solve_ms_median}, {"p99", m.solve_ms_p99}}}});
     if (app::Verbose())
-      std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements << "/" << m.runs << " met\n";
+      std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements
+                << "/" << m.runs << " met\n";
   }
   try {
     WriteTextFileAtomically(FLAGS_out_dir + "/levels.csv", csv.str());
@@ -258,8 +261,12 @@ int main(int argc, char** argv) {
   auto fingerprint = [&](const std::string& key) {
     const std::string label = key.substr(0, key.find('/'));
     const Scenario& sc = by_label.at(label)->scenario;
-    return nlohmann::json{{"study", FLAGS_study},  {"key", key},         {"x0", sc.x0},
-                          {"z0", sc.z0},           {"wind_us", sc.wind_us}, {"tf", sc.tf},
+    return nlohmann::json{{"study", FLAGS_study},
+                          {"key", key},
+                          {"x0", sc.x0},
+                          {"z0", sc.z0},
+                          {"wind_us", sc.wind_us},
+                          {"tf", sc.tf},
                           {"case_seconds", FLAGS_case_seconds}}
         .dump();
   };

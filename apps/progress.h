@@ -19,8 +19,12 @@ class ProgressLine {
   // `what`: the unit counted ("runs", "cases"); `already`: done before this process started
   // (a resumed study), left out of the rate.
   ProgressLine(int total, const char* what, int already = 0)
-      : total_(total), already_(already), what_(what), tty_(isatty(fileno(stderr))),
-        start_(Clock::now()), last_print_(start_) {}
+      : total_(total),
+        already_(already),
+        what_(what),
+        tty_(isatty(fileno(stderr))),
+        start_(Clock::now()),
+        last_print_(start_) {}
 
   void Update(int done, const std::string& current = "") {
     const auto now = Clock::now();

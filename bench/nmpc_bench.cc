@@ -3,11 +3,11 @@
 //   build/bench/nmpc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <ctime>
-#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <string>

@@ -339,12 +339,12 @@ TEST(RunTurbulenceStudy, LevelsShareTheSeedsAndDifferOnlyByIntensity) {
   // Zero driving noise is the calm landing; an unclipped strong level is not.
   const std::vector<TurbulenceLevel> levels = {{0.0, 0.2}, {1.0, kInf}};
   int last_done = 0, total = 0;
-  const auto r = RunTurbulenceStudy(Aerosonde(), Nominal(), Reference(), levels, o,
-                                    [&](int done, int all) {
-                                      EXPECT_GT(done, last_done);
-                                      last_done = done;
-                                      total = all;
-                                    });
+  const auto r =
+      RunTurbulenceStudy(Aerosonde(), Nominal(), Reference(), levels, o, [&](int done, int all) {
+        EXPECT_GT(done, last_done);
+        last_done = done;
+        total = all;
+      });
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(last_done, 4);
   EXPECT_EQ(total, 4);

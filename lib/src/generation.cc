@@ -358,8 +358,7 @@ namespace {
 
 // GenerateLanding with the deadline already in options.solver.deadline.
 GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
-                                       const GenerationOptions& options,
-                                       Clock::time_point start) {
+                                       const GenerationOptions& options, Clock::time_point start) {
   GenerationResult res;
   {
     std::vector<std::string> problems = ValidateAircraft(aircraft);

@@ -140,8 +140,8 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
     m->mu = o.mu_based_multipliers ? (tau * s.cwiseInverse()).eval()
                                    : Eigen::VectorXd::Constant(nm, o.initial_bound_multiplier);
   }
-  double nu = 1.0;           // l1 penalty of the merit
-  double prev_error = kInf;  // primal infeasibility at the last iterate
+  double nu = 1.0;                                // l1 penalty of the merit
+  double prev_error = kInf;                       // primal infeasibility at the last iterate
   std::vector<std::pair<double, double>> filter;  // (theta, phi) pairs
   double filter_tau = -1.0, theta_max = kInf, theta_min = 0.0;
   double dw_last = 0.0;  // last successful regularisation

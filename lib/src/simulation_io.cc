@@ -50,8 +50,10 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
   j["final"] = {{"x", {{"mean", m.x.mean}, {"std", m.x.stddev}}},
                 {"z", {{"mean", m.z.mean}, {"std", m.z.stddev}}},
                 {"Va", {{"mean", m.airspeed.mean}, {"std", m.airspeed.stddev}}}};
-  j["solve_ms"] = {{"median", m.solve_ms_median}, {"p95", m.solve_ms_p95},
-                   {"p99", m.solve_ms_p99},       {"p99.9", m.solve_ms_p999},
+  j["solve_ms"] = {{"median", m.solve_ms_median},
+                   {"p95", m.solve_ms_p95},
+                   {"p99", m.solve_ms_p99},
+                   {"p99.9", m.solve_ms_p999},
                    {"max", m.solve_ms_max}};
   j["steps"] = m.steps;
   j["over_budget_steps"] = m.over_budget_steps;
@@ -113,13 +115,14 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
   nlohmann::json j = {
       {"reference_fnv1a", h},
       {"scenario", {s.name, s.x0, s.z0, s.tf, s.wind_us, s.wind_ws, s.nmpc.horizon}},
-      {"gusts", {o.simulation.gusts, s.gusts.noise_std, s.gusts.clip, s.gusts.sigma_u,
-                 s.gusts.sigma_w}},
+      {"gusts",
+       {o.simulation.gusts, s.gusts.noise_std, s.gusts.clip, s.gusts.sigma_u, s.gusts.sigma_w}},
       {"seed", o.seed},
       {"substeps", o.simulation.substeps},
-      {"nmpc", {static_cast<int>(n.method), n.max_sqp_iterations, n.kkt_tolerance,
-                n.constraint_tolerance, n.exact_hessian, n.soft_weight, n.max_outer_iterations,
-                n.max_inner_iterations, n.penalty, o.ignore_time_budget ? -1.0 : n.time_budget}}};
+      {"nmpc",
+       {static_cast<int>(n.method), n.max_sqp_iterations, n.kkt_tolerance, n.constraint_tolerance,
+        n.exact_hessian, n.soft_weight, n.max_outer_iterations, n.max_inner_iterations, n.penalty,
+        o.ignore_time_budget ? -1.0 : n.time_budget}}};
   return j.dump();
 }
 

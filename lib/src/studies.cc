@@ -182,8 +182,7 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
         results[headwinds[strongest]].trajectory, cases[headwinds[strongest]].scenario.wind_us};
     for (int h = strongest - 1; h >= 0; --h) {
       const int i = headwinds[h];
-      StudyCaseResult b =
-          SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
+      StudyCaseResult b = SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
       StudyCaseResult& r = results[i];
       if (NotRun(b)) {
         r = b;  // the case is not complete without its chain back
@@ -209,8 +208,8 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
   });
   std::vector<StudyCase> rest;
   for (int i : others) rest.push_back(cases[i]);
-  const std::vector<StudyCaseResult> r = RunStudy(aircraft, rest, options, std::max(1, threads - 1),
-                                                  [&](int, int) { report(1); }, hooks);
+  const std::vector<StudyCaseResult> r = RunStudy(
+      aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(1); }, hooks);
   for (size_t j = 0; j < others.size(); ++j) results[others[j]] = r[j];
   chain.join();
   return results;

@@ -23,13 +23,13 @@ using NodeHessian = Eigen::Matrix<double, kStateSize, kStateSize>;
 
 // Everything one iteration needs at the current point.
 struct TrackingSqp::Linearisation {
-  std::vector<ArcJacobian> F_jac;  // dF/d(x_j, u_j), arc j
-  std::vector<ArcHessian> F_hess;  // -sum_i lambda_j,i d2F_i, arc j
-  Eigen::VectorXd c;               // defects x_{j+1} - F(x_j, u_j), 6N
-  std::vector<NodeJacobian> G;     // dg_X/dx_j, node j (index j, 0 unused)
+  std::vector<ArcJacobian> F_jac;   // dF/d(x_j, u_j), arc j
+  std::vector<ArcHessian> F_hess;   // -sum_i lambda_j,i d2F_i, arc j
+  Eigen::VectorXd c;                // defects x_{j+1} - F(x_j, u_j), 6N
+  std::vector<NodeJacobian> G;      // dg_X/dx_j, node j (index j, 0 unused)
   std::vector<NodeHessian> G_hess;  // sum z d2g_X, node j
-  Eigen::VectorXd g;               // node rows (nodes 1..N), then input rows (arcs 0..N-1)
-  Eigen::MatrixXd G_input;         // dg_U/du (ni x 2), constant
+  Eigen::VectorXd g;                // node rows (nodes 1..N), then input rows (arcs 0..N-1)
+  Eigen::MatrixXd G_input;          // dg_U/du (ni x 2), constant
 };
 
 TrackingSqp::TrackingSqp(TrackingOcp ocp) : ocp_(std::move(ocp)) {
@@ -83,8 +83,8 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
     if (second_order) {
       double w[kStateSize];
       for (int i = 0; i < kStateSize; ++i) w[i] = -lambda_[kStateSize * j + i];
-      EvaluateSecondOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, w, next,
-                                                &lin->F_jac[j], &lin->F_hess[j], true);
+      EvaluateSecondOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, w, next, &lin->F_jac[j],
+                                                &lin->F_hess[j], true);
     } else {
       EvaluateFirstOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, next, &lin->F_jac[j]);
       lin->F_hess[j].setZero();
@@ -96,9 +96,8 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
     for (int i = 0; i < kStateSize; ++i) xj[i] = x(j, i);
     double* g = lin->g.data() + nr_ * (j - 1);
     if (second_order) {
-      EvaluateSecondOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_,
-                                                    z_.data() + nr_ * (j - 1), g, &lin->G[j],
-                                                    &lin->G_hess[j], true);
+      EvaluateSecondOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_, z_.data() + nr_ * (j - 1),
+                                                    g, &lin->G[j], &lin->G_hess[j], true);
     } else {
       EvaluateFirstOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_, g, &lin->G[j]);
       lin->G_hess[j].setZero();
@@ -142,7 +141,7 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
   const int nu_vars = kInputSize * n_, nx_vars = kStateSize * n_;
   const int nw = nu_vars + nx_vars;  // w = (du_0..du_{N-1}, dx_1..dx_N)
   const int m_nodes = nr_ * n_, m = m_nodes + ni_ * n_;
-  auto ux = [&](int j) { return kInputSize * j; };             // du_j in w
+  auto ux = [&](int j) { return kInputSize * j; };                  // du_j in w
   auto xx = [&](int j) { return nu_vars + kStateSize * (j - 1); };  // dx_j in w (j >= 1)
 
   TrackingSqpSummary sum;
@@ -186,19 +185,19 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
       Eigen::VectorXd lam(nx_vars);
       Eigen::Matrix<double, kStateSize, 1> next = Eigen::Matrix<double, kStateSize, 1>::Zero();
       for (int j = n_; j >= 1; --j) {
-        Eigen::Matrix<double, kStateSize, 1> r = -grad.segment<kStateSize>(xx(j)) -
-                                                 lin.G[j].topRows(nr_).transpose() *
-                                                     z_.segment(nr_ * (j - 1), nr_);
+        Eigen::Matrix<double, kStateSize, 1> r =
+            -grad.segment<kStateSize>(xx(j)) -
+            lin.G[j].topRows(nr_).transpose() * z_.segment(nr_ * (j - 1), nr_);
         if (j < n_) r += lin.F_jac[j].leftCols<kStateSize>().transpose() * next;
         lam.segment<kStateSize>(kStateSize * (j - 1)) = r;
         next = r;
       }
       double stat = 0.0;
       for (int j = 0; j < n_; ++j) {
-        const Eigen::Vector2d r =
-            grad.segment<kInputSize>(ux(j)) -
-            lin.F_jac[j].rightCols<kInputSize>().transpose() * lam.segment<kStateSize>(kStateSize * j) +
-            lin.G_input.transpose() * z_.segment(m_nodes + ni_ * j, ni_);
+        const Eigen::Vector2d r = grad.segment<kInputSize>(ux(j)) -
+                                  lin.F_jac[j].rightCols<kInputSize>().transpose() *
+                                      lam.segment<kStateSize>(kStateSize * j) +
+                                  lin.G_input.transpose() * z_.segment(m_nodes + ni_ * j, ni_);
         stat = std::max(stat, r.cwiseAbs().maxCoeff());
       }
       double comp = 0.0;

@@ -45,7 +45,7 @@ struct TrackingSqpOptions {
   // violation <= constraint_tolerance, complementarity <= tolerance * (1 + |grad f|_inf).
   double tolerance = 1e-7;
   double constraint_tolerance = 1e-8;
-  bool exact_hessian = true;  // else Gauss-Newton: the cost Hessian only
+  bool exact_hessian = true;    // else Gauss-Newton: the cost Hessian only
   double min_curvature = 1e-3;  // eigenvalue floor of the condensed Hessian (exact mode)
   double soft_weight = 1e5;     // l1 weight of the state rows
   double time_limit = 1e30;     // [s], checked between iterations
@@ -53,10 +53,10 @@ struct TrackingSqpOptions {
 };
 
 struct TrackingSqpSummary {
-  bool converged = false;   // KKT point found
-  bool softened = false;    // converged with a state row violated (the hard problem is not)
-  int iterations = 0;       // QP solves
-  int qp_iterations = 0;    // interior-point iterations over all QPs
+  bool converged = false;  // KKT point found
+  bool softened = false;   // converged with a state row violated (the hard problem is not)
+  int iterations = 0;      // QP solves
+  int qp_iterations = 0;   // interior-point iterations over all QPs
   int line_search_backtracks = 0;
   int second_order_corrections = 0;
   double objective = 0.0;

@@ -49,8 +49,8 @@ struct SimulationLog {
   RequirementsResult requirements;
   int over_budget_steps = 0;
   int fallback_steps = 0;
-  int not_converged_steps = 0;  // NMPC steps that stopped short of their test (kSqp: KKT)
-  int softened_steps = 0;       // kSqp: converged with a row of X_MPC violated
+  int not_converged_steps = 0;      // NMPC steps that stopped short of their test (kSqp: KKT)
+  int softened_steps = 0;           // kSqp: converged with a row of X_MPC violated
   double max_position_error = 0.0;  // against the reference [m]
   double final_position_error = 0.0;
 };
