@@ -7,6 +7,9 @@
 #include <csignal>
 #include <filesystem>
 
+#include "perchland/generation.h"
+#include "perchland/io/simulation_io.h"
+#include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 
 namespace perchland {
@@ -37,6 +40,23 @@ void MakeDirectories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec) throw InputError(path + ": cannot create directory: " + ec.message());
+}
+
+Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams& aircraft,
+                                   const Scenario& scenario, std::string* source) {
+  if (!path.empty()) {
+    Trajectory reference = ReadTrajectoryCsv(path, scenario.tf);
+    CheckReferenceFitsScenario(path, reference, scenario);
+    *source = path;
+    return reference;
+  }
+  LOG(INFO) << "no --reference: generating one";
+  GenerationOptions go;
+  go.log_progress = false;
+  const GenerationResult g = GenerateLanding(aircraft, scenario, go);
+  if (!g.Feasible()) throw InputError("no reference: " + g.reason);
+  *source = "generated (" + g.BriefReport() + ")";
+  return g.trajectory;
 }
 
 namespace {

@@ -7,6 +7,7 @@
 
 #include "perchland/model/aircraft_params.h"
 #include "perchland/scenario.h"
+#include "perchland/trajectory.h"
 
 namespace perchland {
 namespace app {
@@ -30,6 +31,12 @@ void MakeDirectories(const std::string& path);
 
 // Sets up glog to stderr and parses flags; returns argv's remaining count.
 void Init(int* argc, char*** argv, const char* usage);
+
+// The reference to track: read from `path` (checked against the scenario) or, when `path`
+// is empty, the scenario's landing generated now. Sets *source to what it came from.
+// Throws InputError (a bad file, or no feasible landing).
+Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams& aircraft,
+                                   const Scenario& scenario, std::string* source);
 
 // Installs a SIGINT/SIGTERM handler that sets the returned flag (a study then stops after
 // the cases in flight); a second signal ends the process at once.

@@ -67,26 +67,11 @@ int RunTurbulence() {
     scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
     if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
-    if (!FLAGS_reference.empty()) {
-      reference = ReadTrajectoryCsv(FLAGS_reference, scenario.tf);
-      CheckReferenceFitsScenario(FLAGS_reference, reference, scenario);
-      source = FLAGS_reference;
-    }
     app::MakeDirectories(FLAGS_out_dir);
+    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, scenario, &source);
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
     return 2;
-  }
-  if (FLAGS_reference.empty()) {
-    GenerationOptions go;
-    go.log_progress = false;
-    const GenerationResult g = GenerateLanding(aircraft, scenario, go);
-    if (!g.Feasible()) {
-      std::cerr << "perch_sweep: no reference: " << g.reason << "\n";
-      return 2;
-    }
-    reference = g.trajectory;
-    source = "generated (" + g.BriefReport() + ")";
   }
   MonteCarloOptions mo;
   mo.runs = FLAGS_runs;

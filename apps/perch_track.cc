@@ -77,27 +77,11 @@ int main(int argc, char** argv) {
     app::RequireFinite("nmpc_penalty", FLAGS_nmpc_penalty);
     if (FLAGS_nmpc_penalty < 0) throw InputError("--nmpc_penalty: must not be negative");
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
-    if (!FLAGS_reference.empty()) {
-      reference = ReadTrajectoryCsv(FLAGS_reference, scenario.tf);
-      CheckReferenceFitsScenario(FLAGS_reference, reference, scenario);
-      source = FLAGS_reference;
-    }
     app::MakeDirectories(FLAGS_out_dir);
+    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, scenario, &source);
   } catch (const std::exception& e) {
     std::cerr << "perch_track: " << e.what() << "\n";
     return 2;
-  }
-  if (FLAGS_reference.empty()) {
-    LOG(INFO) << "no --reference: generating one";
-    GenerationOptions go;
-    go.log_progress = false;
-    const GenerationResult g = GenerateLanding(aircraft, scenario, go);
-    if (!g.Feasible()) {
-      std::cerr << "perch_track: no reference: " << g.reason << "\n";
-      return 2;
-    }
-    reference = g.trajectory;
-    source = "generated (" + g.BriefReport() + ")";
   }
 
   MonteCarloOptions mo;

@@ -134,6 +134,12 @@ struct NmpcTracker::Impl {
     for (int j = 0; j < n; ++j) ur.row(j) = reference.inputs.row(std::min(k + j, last_node - 1));
   }
 
+  // The previous plan's inputs one arc on, the last one from the reference window.
+  void ShiftInputs() {
+    for (int j = 0; j + 1 < n; ++j) u.row(j) = u.row(j + 1);
+    u.row(n - 1) = ur.row(n - 1);
+  }
+
   NmpcStepReport Step(int k, const State& measured) {
     return options.method == NmpcMethod::kSqp ? SqpStep(k, measured) : PenaltyStep(k, measured);
   }
@@ -145,8 +151,7 @@ struct NmpcTracker::Impl {
     // Warm start: the previous plan's inputs shifted by one arc (the last one from the
     // reference) and its multipliers alike; states simulated from the measurement.
     if (warm) {
-      for (int j = 0; j + 1 < n; ++j) u.row(j) = u.row(j + 1);
-      u.row(n - 1) = ur.row(n - 1);
+      ShiftInputs();
       sqp->ShiftMultipliers();
     } else {
       u = ur;
@@ -217,8 +222,7 @@ struct NmpcTracker::Impl {
     // multipliers shifted alike; states re-simulated from the measurement so that the start
     // has no defects.
     if (warm) {
-      for (int j = 0; j + 1 < n; ++j) u.row(j) = u.row(j + 1);
-      u.row(n - 1) = ur.row(n - 1);
+      ShiftInputs();
       for (int j = 0; j + 1 < n; ++j)
         lambda.segment<kStateSize>(kStateSize * j) =
             lambda.segment<kStateSize>(kStateSize * (j + 1));

@@ -111,6 +111,21 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
   for (int j = 0; j < n_; ++j) (*ocp_.input_bounds)(&u(j, 0), lin->g.data() + nr_ * n_ + ni_ * j);
 }
 
+void TrackingSqp::BackwardDefectMultipliers(const Eigen::VectorXd& grad, const Linearisation& lin,
+                                            Eigen::VectorXd* lambda) const {
+  // The x_j rows of grad L: grad_j + lambda_{j-1} - A_j^T lambda_j + G_j^T z_j = 0.
+  const int x_offset = kInputSize * n_;
+  Eigen::Matrix<double, kStateSize, 1> next = Eigen::Matrix<double, kStateSize, 1>::Zero();
+  for (int j = n_; j >= 1; --j) {
+    Eigen::Matrix<double, kStateSize, 1> r =
+        -grad.segment<kStateSize>(x_offset + kStateSize * (j - 1)) -
+        lin.G[j].topRows(nr_).transpose() * z_.segment(nr_ * (j - 1), nr_);
+    if (j < n_) r += lin.F_jac[j].leftCols<kStateSize>().transpose() * next;
+    lambda->segment<kStateSize>(kStateSize * (j - 1)) = r;
+    next = r;
+  }
+}
+
 double TrackingSqp::SimulateAndMerit(const StateMatrix& xr, const InputMatrix& ur,
                                      double soft_weight, StateMatrix* x, const InputMatrix& u,
                                      Eigen::VectorXd* node_rows) const {
@@ -183,15 +198,7 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
     // is on the input rows.
     if (have_multipliers_) {
       Eigen::VectorXd lam(nx_vars);
-      Eigen::Matrix<double, kStateSize, 1> next = Eigen::Matrix<double, kStateSize, 1>::Zero();
-      for (int j = n_; j >= 1; --j) {
-        Eigen::Matrix<double, kStateSize, 1> r =
-            -grad.segment<kStateSize>(xx(j)) -
-            lin.G[j].topRows(nr_).transpose() * z_.segment(nr_ * (j - 1), nr_);
-        if (j < n_) r += lin.F_jac[j].leftCols<kStateSize>().transpose() * next;
-        lam.segment<kStateSize>(kStateSize * (j - 1)) = r;
-        next = r;
-      }
+      BackwardDefectMultipliers(grad, lin, &lam);
       double stat = 0.0;
       for (int j = 0; j < n_; ++j) {
         const Eigen::Vector2d r = grad.segment<kInputSize>(ux(j)) -
@@ -288,18 +295,7 @@ TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& 
     w = T * qp.v + t0;
     z_ = qp.z;
     // The QP's defect multipliers, backward over its x-rows (for the next exact Hessian).
-    {
-      const Eigen::VectorXd qgrad = W * w + grad;
-      Eigen::Matrix<double, kStateSize, 1> next = Eigen::Matrix<double, kStateSize, 1>::Zero();
-      for (int j = n_; j >= 1; --j) {
-        Eigen::Matrix<double, kStateSize, 1> r =
-            -qgrad.segment<kStateSize>(xx(j)) -
-            lin.G[j].topRows(nr_).transpose() * z_.segment(nr_ * (j - 1), nr_);
-        if (j < n_) r += lin.F_jac[j].leftCols<kStateSize>().transpose() * next;
-        lambda_.segment<kStateSize>(kStateSize * (j - 1)) = r;
-        next = r;
-      }
-    }
+    BackwardDefectMultipliers(W * w + grad, lin, &lambda_);
     have_multipliers_ = true;
     // Armijo backtracking on the exact-penalty merit f + w |g_X^+|_1 of the inputs; a full
     // step that fails gets one second-order correction (the QP again with the node rows

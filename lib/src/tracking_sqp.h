@@ -89,6 +89,10 @@ class TrackingSqp {
   struct Linearisation;
   void Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                  Linearisation* lin) const;
+  // The defect multipliers (6N) that zero the x-rows of grad L for the cost gradient `grad`
+  // (over w = (du, dx)) and the held inequality multipliers, backward in time.
+  void BackwardDefectMultipliers(const Eigen::VectorXd& grad, const Linearisation& lin,
+                                 Eigen::VectorXd* lambda) const;
   // Simulates x (rows 1..N) from u and returns f + soft_weight |g_X^+|_1; node_rows gets g_X.
   double SimulateAndMerit(const StateMatrix& xr, const InputMatrix& ur, double soft_weight,
                           StateMatrix* x, const InputMatrix& u, Eigen::VectorXd* node_rows) const;
