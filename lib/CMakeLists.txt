@@ -4,9 +4,7 @@ add_library(perchland
   src/scenario.cc
   src/yaml_loader.cc
   src/transcription.cc
-  src/augmented_lagrangian.cc
   src/kkt_pieces.cc
-  src/kkt_newton.cc
   src/interior_point.cc
   src/verification.cc
   src/phases.cc

@@ -15,7 +15,7 @@ namespace perchland {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-// The best verified local optimum of the nominal problem (issue 3 facts), for comparison.
+// The best verified local optimum of the nominal problem , for comparison.
 constexpr double kReferenceObjective = 992.07;
 
 AircraftParams Aerosonde() { return LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml"); }
@@ -90,7 +90,7 @@ TEST(GenerateLanding, NominalObjectiveAtTheBestKnownOptimum) {
   const GenerationResult& r = NominalResult();
   EXPECT_NEAR(r.objective, kReferenceObjective, 0.1 * kReferenceObjective);
   // Issue 4: at most 997 (within 0.5 % of 992.07); the thrust-weight homotopy reaches the
-  // verified local optimum 936.63 (issue 3 facts).
+  // verified local optimum 936.63 .
   EXPECT_LE(r.objective, 997.0);
   EXPECT_NEAR(r.objective, 936.63, 0.01);
   // The reported objective is the SPEC sum, recomputed here from the inputs.

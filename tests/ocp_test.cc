@@ -1,4 +1,4 @@
-// The transcription and its solvers on a small OCP: 20 arcs from trim, inputs bounded,
+// The transcription and its solver on a small OCP: 20 arcs from trim, inputs bounded,
 // pitch and AoA boxed; the optimum trades thrust against input rates.
 #include <gtest/gtest.h>
 
@@ -7,11 +7,10 @@
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
-#include "perchland/ocp/augmented_lagrangian.h"
 #include "perchland/ocp/interior_point.h"
-#include "perchland/ocp/kkt_newton.h"
 #include "perchland/ocp/second_order.h"
 #include "perchland/ocp/transcription.h"
+#include "kkt_pieces.h"
 
 namespace perchland {
 namespace {
@@ -94,7 +93,9 @@ TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
   }
 }
 
-TEST(KktNewton, JacobianMatchesFiniteDifferences) {
+// The exact Hessian of the Lagrangian the interior point factorises (cost, defect and
+// constraint curvature) against central differences of its gradient.
+TEST(LagrangianHessian, MatchesFiniteDifferencesOfTheGradient) {
   const ShootingTranscription ocp = SmallOcp();
   Trajectory t = TrimTrajectory(ocp);
   std::mt19937 rng(3);
@@ -104,31 +105,26 @@ TEST(KktNewton, JacobianMatchesFiniteDifferences) {
   Multipliers m{Eigen::VectorXd(6 * ocp.num_arcs), Eigen::VectorXd(ocp.NumInequalities())};
   for (int i = 0; i < m.lambda.size(); ++i) m.lambda[i] = 10 * nd(rng);
   for (int i = 0; i < m.mu.size(); ++i) m.mu[i] = std::abs(nd(rng));
-  Eigen::SparseMatrix<double> J;
-  const double tau = 1e-2;
-  const Eigen::VectorXd r0 = KktResidual(ocp, t, m, tau, &J);
-  const Eigen::MatrixXd Jd = J;
-  const int n = ocp.num_arcs, np = 6 * n + 2 * (n - 1), nl = 6 * n;
-  for (int j = 0; j < r0.size(); ++j) {
+  const Eigen::MatrixXd W = internal::LagrangianHessian(ocp, t, m);
+  const int n = ocp.num_arcs, np = 6 * n + 2 * (n - 1);
+  ASSERT_EQ(W.rows(), np);
+  EXPECT_GT(W.cwiseAbs().maxCoeff(), 1.0);  // the curvature terms are there
+  for (int j = 0; j < np; ++j) {
     Trajectory tp = t, tm = t;
-    Multipliers mp = m, mm = m;
     const double h = 1e-6;
-    auto bump = [&](Trajectory* tt, Multipliers* mu, double d) {
+    auto bump = [&](Trajectory* tt, double d) {
       if (j < 6 * n)
         tt->states(1 + j / 6, j % 6) += d;
-      else if (j < np)
-        tt->inputs(1 + (j - 6 * n) / 2, (j - 6 * n) % 2) += d;
-      else if (j < np + nl)
-        mu->lambda[j - np] += d;
       else
-        mu->mu[j - np - nl] += d;
+        tt->inputs(1 + (j - 6 * n) / 2, (j - 6 * n) % 2) += d;
     };
-    bump(&tp, &mp, h);
-    bump(&tm, &mm, -h);
+    bump(&tp, h);
+    bump(&tm, -h);
     const Eigen::VectorXd col =
-        (KktResidual(ocp, tp, mp, tau) - KktResidual(ocp, tm, mm, tau)) / (2 * h);
-    for (int i = 0; i < r0.size(); ++i)
-      ASSERT_NEAR(Jd(i, j), col[i], 1e-5 * (1 + std::abs(col[i]))) << i << "," << j;
+        (internal::LagrangianGradient(ocp, tp, m) - internal::LagrangianGradient(ocp, tm, m)) /
+        (2 * h);
+    for (int i = 0; i < np; ++i)
+      ASSERT_NEAR(W(i, j), col[i], 1e-4 * (1 + std::abs(col[i]))) << i << "," << j;
   }
 }
 
@@ -142,7 +138,7 @@ TEST(InteriorPoint, SolvesSmallProblemToKktPoint) {
   ASSERT_TRUE(s.converged) << s.BriefReport();
   EXPECT_LT(s.max_defect, 1e-9);
   EXPECT_LT(s.max_violation, 1e-9);
-  EXPECT_LT(LagrangianGradientNorm(ocp, t, m), 1e-6);
+  EXPECT_LT(internal::LagrangianGradientNorm(ocp, t, m), 1e-6);
   // The optimum cuts thrust (the trim's 0.33 costs more than the rate of cutting it).
   EXPECT_LT(t.inputs(ocp.num_arcs - 1, kDeltaT), 0.01);
   // Tightening the tolerance does not find a lower objective.
@@ -152,35 +148,6 @@ TEST(InteriorPoint, SolvesSmallProblemToKktPoint) {
   tight.tolerance = 1e-11;
   const InteriorPointSummary s2 = SolveInteriorPoint(ocp, tight, &t2, &m2, true);
   EXPECT_GE(s2.objective, s.objective * (1 - 1e-6));
-}
-
-TEST(AugmentedLagrangian, CeresLoopReachesTheSameOptimum) {
-  const ShootingTranscription ocp = SmallOcp();
-  Trajectory ti = TrimTrajectory(ocp), ta = ti;
-  Multipliers mi, ma;
-  InteriorPointOptions io;
-  io.log_progress = false;
-  ASSERT_TRUE(SolveInteriorPoint(ocp, io, &ti, &mi).converged);
-  AugmentedLagrangianOptions ao;
-  ao.log_progress = false;
-  ao.global_penalty = true;
-  ao.initial_penalty = 100;
-  ao.violation_tolerance = 1e-7;
-  const AugmentedLagrangianSummary s = SolveAugmentedLagrangian(ocp, ao, &ta, &ma);
-  EXPECT_TRUE(s.converged) << s.BriefReport();
-  EXPECT_NEAR(s.objective, ocp.Objective(ti), 1e-3 * ocp.Objective(ti));
-}
-
-TEST(RestoreFeasibility, RemovesDefectsOfAPerturbedTrajectory) {
-  const ShootingTranscription ocp = SmallOcp();
-  Trajectory t = TrimTrajectory(ocp);
-  for (int k = 1; k <= ocp.num_arcs; ++k) t.states(k, kW) += 0.5;
-  ASSERT_GT(ocp.Defects(t).cwiseAbs().maxCoeff(), 0.1);
-  FeasibilityOptions o;
-  o.cost_weight = 0.0;
-  const FeasibilitySummary s = RestoreFeasibility(ocp, o, &t);
-  EXPECT_LT(s.max_defect, 1e-8) << s.message;
-  EXPECT_LT(s.max_violation, 1e-8);
 }
 
 }  // namespace

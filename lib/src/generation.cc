@@ -9,7 +9,7 @@
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/ocp/kkt_newton.h"
+#include "kkt_pieces.h"
 
 namespace perchland {
 namespace {
@@ -435,7 +435,7 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
     res.multipliers = std::move(m);
     res.kkt_error = s.kkt_error;
     res.objective = ocp.Objective(res.trajectory);
-    res.stationarity = LagrangianGradientNorm(ocp, res.trajectory, res.multipliers);
+    res.stationarity = internal::LagrangianGradientNorm(ocp, res.trajectory, res.multipliers);
     res.verification = VerifyLanding(aircraft, scenario, ocp.x0, res.trajectory);
     res.phases = SegmentPhases(aircraft, res.trajectory, wind);
     const bool feasible = res.verification.Passed(options.feasibility_tolerance);

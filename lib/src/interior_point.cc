@@ -137,14 +137,11 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
     for (int i = 0; i < nm; ++i) m->mu[i] = std::max(m->mu[i], tau / s[i]);
   } else {
     m->lambda = Eigen::VectorXd::Zero(nl);
-    m->mu = o.mu_based_multipliers ? (tau * s.cwiseInverse()).eval()
-                                   : Eigen::VectorXd::Constant(nm, o.initial_bound_multiplier);
+    m->mu = Eigen::VectorXd::Constant(nm, o.initial_bound_multiplier);
   }
-  double nu = 1.0;                                // l1 penalty of the merit
-  double prev_error = kInf;                       // primal infeasibility at the last iterate
-  std::vector<std::pair<double, double>> filter;  // (theta, phi) pairs
-  double filter_tau = -1.0, theta_max = kInf, theta_min = 0.0;
-  double dw_last = 0.0;  // last successful regularisation
+  double nu = 1.0;           // l1 penalty of the merit
+  double prev_error = kInf;  // primal infeasibility at the last iterate
+  double dw_last = 0.0;      // last successful regularisation
 
   Eigen::VectorXd rd(np), rhs(nk), sol(nk), ds(nm), dmu(nm), Gdp(nm);
   std::vector<Triplet> trip;
@@ -348,61 +345,18 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
       *mt = EvaluateMerit(ocp, trial, s_trial, tau);
       return std::isfinite(mt->barrier) && std::isfinite(mt->violation);
     };
-    if (o.filter_line_search) {
-      // Filter line search (Waechter & Biegler 2006, section 2.3): a trial point is taken
-      // when it improves the infeasibility theta or the barrier objective phi enough and is
-      // not dominated by the filter; near feasibility with a descent direction the Armijo
-      // condition on phi decides instead (f-type step).
-      if (tau != filter_tau) {
-        filter.clear();
-        filter_tau = tau;
-        theta_max = 1e4 * std::max(1.0, m0.violation);
-        theta_min = 1e-4 * std::max(1.0, m0.violation);
-      }
-      constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-8, kDelta = 1.0;
-      constexpr double kSTheta = 1.1, kSPhi = 2.3;
-      bool f_type = false;
-      for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
-        Merit mt;
-        if (!try_step(alpha, &mt)) continue;
-        if (mt.violation > theta_max) continue;
-        bool dominated = false;
-        for (const auto& e : filter)
-          if (mt.violation >= e.first && mt.barrier >= e.second) dominated = true;
-        if (dominated) continue;
-        const double m_alpha = alpha * dbarrier;
-        const bool switching = m_alpha < 0 && alpha * std::pow(-m_alpha, kSPhi) >
-                                                  kDelta * std::pow(m0.violation, kSTheta);
-        if (switching && m0.violation <= theta_min) {
-          if (mt.barrier <= m0.barrier + o.armijo * m_alpha) {
-            accepted = f_type = true;
-            break;
-          }
-          continue;
-        }
-        if (mt.violation <= (1 - kGammaTheta) * m0.violation ||
-            mt.barrier <= m0.barrier - kGammaPhi * m0.violation) {
-          accepted = true;
-          break;
-        }
-      }
-      if (accepted && !f_type)
-        filter.emplace_back((1 - kGammaTheta) * m0.violation,
-                            m0.barrier - kGammaPhi * m0.violation);
-    } else {
-      // l1 merit phi + nu theta with nu large enough for a descent direction.
-      const double nu_needed =
-          m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
-      if (nu < nu_needed) nu = std::max(nu_needed, 1.5 * nu);
-      const double slope = dbarrier - nu * m0.violation;
-      const double phi0 = m0.barrier + nu * m0.violation;
-      for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
-        Merit mt;
-        if (!try_step(alpha, &mt)) continue;
-        if (mt.barrier + nu * mt.violation <= phi0 + o.armijo * alpha * std::min(slope, 0.0)) {
-          accepted = true;
-          break;
-        }
+    // l1 merit phi + nu theta with nu large enough for a descent direction.
+    const double nu_needed =
+        m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
+    if (nu < nu_needed) nu = std::max(nu_needed, 1.5 * nu);
+    const double slope = dbarrier - nu * m0.violation;
+    const double phi0 = m0.barrier + nu * m0.violation;
+    for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
+      Merit mt;
+      if (!try_step(alpha, &mt)) continue;
+      if (mt.barrier + nu * mt.violation <= phi0 + o.armijo * alpha * std::min(slope, 0.0)) {
+        accepted = true;
+        break;
       }
     }
     if (!accepted) {

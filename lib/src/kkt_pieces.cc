@@ -17,7 +17,7 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
   pc->g.resize(lay.nm);
   if (second_order) {
     pc->HA.resize(n);
-    pc->HG.resize(n + 1);
+    pc->HG.assign(n + 1, NodeHessian::Zero());  // nodes without constraints have none
   }
   const ShootingDefect& d = *ocp.defect;
   auto propagate = [&d](const auto* z, auto* out) {
@@ -158,6 +158,43 @@ void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Traject
     for (int j = 0; j < kStateSize; ++j) t->states(k, j) += alpha * dp[lay.X(k) + j];
   for (int k = 1; k < lay.n; ++k)
     for (int j = 0; j < kInputSize; ++j) t->inputs(k, j) += alpha * dp[lay.U(k) + j];
+}
+
+double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
+                              const Multipliers& m) {
+  return LagrangianGradient(ocp, t, m).cwiseAbs().maxCoeff();
+}
+
+Eigen::VectorXd LagrangianGradient(const ShootingTranscription& ocp, const Trajectory& t,
+                                   const Multipliers& m) {
+  const Layout lay(ocp);
+  Pieces pc;
+  EvaluatePieces(ocp, lay, t, m, false, &pc);
+  Eigen::VectorXd r(lay.np);
+  Stationarity(ocp, lay, t, m, pc, r.data());
+  return r;
+}
+
+Eigen::MatrixXd LagrangianHessian(const ShootingTranscription& ocp, const Trajectory& t,
+                                  const Multipliers& m) {
+  const Layout lay(ocp);
+  Pieces pc;
+  EvaluatePieces(ocp, lay, t, m, true, &pc);
+  std::vector<Triplet> trip;
+  ObjectiveHessian(ocp, lay, &trip);
+  for (int k = 0; k < lay.n; ++k)
+    for (int a = 0; a < kArc; ++a)
+      for (int b = 0; b < kArc; ++b) {
+        const int ia = lay.Arc(k, a), ib = lay.Arc(k, b);
+        if (ia >= 0 && ib >= 0) trip.emplace_back(ia, ib, pc.HA[k](a, b));
+      }
+  for (int k = 1; k <= lay.n; ++k)
+    for (int a = 0; a < kStateSize; ++a)
+      for (int b = 0; b < kStateSize; ++b)
+        trip.emplace_back(lay.X(k) + a, lay.X(k) + b, pc.HG[k](a, b));
+  Eigen::SparseMatrix<double> W(lay.np, lay.np);
+  W.setFromTriplets(trip.begin(), trip.end());
+  return Eigen::MatrixXd(W);
 }
 
 }  // namespace internal

@@ -83,6 +83,16 @@ void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
 // For each inequality row: the node it belongs to (>= 1), or -(arc) for input rows.
 std::vector<int> InequalityOwners(const ShootingTranscription& ocp, const Layout& lay);
 
+// ||grad_p L||_inf at (t, m): the first-order optimality measure generation reports.
+double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
+                              const Multipliers& m);
+// grad_p L and the exact Hessian of the Lagrangian in p (the interior point's W), dense: for
+// tests that check the one against differences of the other.
+Eigen::VectorXd LagrangianGradient(const ShootingTranscription& ocp, const Trajectory& t,
+                                   const Multipliers& m);
+Eigen::MatrixXd LagrangianHessian(const ShootingTranscription& ocp, const Trajectory& t,
+                                  const Multipliers& m);
+
 // p -> trajectory (x_0, u_0 kept) and back.
 void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t);
 

@@ -11,8 +11,7 @@
 //      steps until the infeasibility is below 1e-3, exact-Hessian steps to KKT error 1e-10);
 //   3. independent check: re-integrate the returned inputs and test every bound
 //      (verification.h); the status is read off that check, not off the solver.
-// Why not the augmented Lagrangian over Ceres LM that DESIGN.md sketches: see
-// ocp/interior_point.h (measured: it stalls in a basin that cheats on the pitch defects).
+// Why an interior point and not a penalty loop over Ceres LM: see ocp/interior_point.h.
 #ifndef PERCHLAND_GENERATION_H_
 #define PERCHLAND_GENERATION_H_
 

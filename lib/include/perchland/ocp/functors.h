@@ -1,7 +1,7 @@
-// Autodiff functors of the multiple-shooting transcription (SPEC section 4). Each one is a
+// Autodiff functors of the multiple-shooting transcription (docs/method.md). Each one is a
 // templated function of its parameter blocks, usable as a Ceres AutoDiffCostFunction, by
-// the augmented-Lagrangian wrappers (ocp/penalty.h), by the second-order evaluation of the
-// Newton refinement (ocp/kkt_newton.h) and by the NMPC tracker.
+// the penalty wrappers (ocp/penalty.h), by the first- and second-order evaluations of the
+// interior point (ocp/second_order.h) and by the NMPC tracker's SQP.
 #ifndef PERCHLAND_OCP_FUNCTORS_H_
 #define PERCHLAND_OCP_FUNCTORS_H_
 

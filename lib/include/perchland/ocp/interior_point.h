@@ -16,18 +16,16 @@
 // matrix is quasi-definite when W + G^T S^-1 M G + dw I > 0, so the LDL^T exists for any
 // ordering and its pivot signs give the inertia: dw grows until there are exactly np
 // positive pivots (inertia correction), which makes every step a descent direction.
-// Steps keep s, mu > 0 (fraction to the boundary); a filter line search on the
-// infeasibility theta = |c|_1 + |g + s|_1 and the barrier objective phi = f - tau sum ln s
-// accepts them (IPOPT's; an l1-merit backtracking is the alternative).
+// Steps keep s, mu > 0 (fraction to the boundary) and are accepted by backtracking on the
+// l1 merit phi + nu theta (barrier objective phi = f - tau sum ln s, infeasibility
+// theta = |c|_1 + |g + s|_1, nu raised until the step is a descent direction).
 // tau decreases monotonically (Fiacco-McCormick) once the barrier problem is solved to
 // kappa_eps * tau.
 //
-// Why not the augmented Lagrangian over Ceres LM (augmented_lagrangian.h): measured on this
-// problem it stalls at max defect ~1e-3 in a basin that cheats on the pitch defects (J ~ 810
-// on the fine grid here, 841 in the issue-3 facts), and KKT Newton from there (kkt_newton.h)
-// did not converge in our runs. This method reaches KKT error 1e-10 from the SPEC guess in
-// ~120-150 iterations, under a second. The functors, the Jets and the least-squares cost
-// structure are the same; only the outer solver differs.
+// Why an interior point and not the augmented Lagrangian over Ceres LM of the design
+// sketch: the penalty loop stalls near max defect 1e-3 on this problem, in a basin that
+// cheats on the pitch defects, and a Newton step on the KKT system from there did not
+// converge. The functors and Jets are the same; only the outer solver differs.
 #ifndef PERCHLAND_OCP_INTERIOR_POINT_H_
 #define PERCHLAND_OCP_INTERIOR_POINT_H_
 
@@ -51,10 +49,7 @@ struct InteriorPointOptions {
   double min_fraction_to_boundary = 0.99;
   double slack_push = 1e-2;  // initial slacks >= this
   double initial_bound_multiplier = 1.0;
-  bool mu_based_multipliers = false;  // mu_0 = tau_0 / s_0 instead of initial_bound_multiplier
   bool slack_reset = true;            // s <- max(s, -g) after each step
-  // IPOPT's filter line search (true) or backtracking on the l1 merit below (false).
-  bool filter_line_search = false;
   double constraint_regularization = 1e-9;  // dc
   double armijo = 1e-4;
   int max_backtracks = 40;

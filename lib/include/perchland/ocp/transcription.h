@@ -4,8 +4,8 @@
 //        g_node,k(x_k) <= 0                    k = 1..N    (StateConstraints by phase)
 //        g_input(u_k) <= 0                     k = 1..N-1  (InputConstraints)
 //        x_0, u_0 fixed.
-// It knows nothing about landings: generation.cc fills it from a Scenario. The solvers
-// (augmented_lagrangian.h, kkt_newton.h) work on it.
+// It knows nothing about landings: generation.cc fills it from a Scenario, and the interior
+// point (interior_point.h) solves it.
 #ifndef PERCHLAND_OCP_TRANSCRIPTION_H_
 #define PERCHLAND_OCP_TRANSCRIPTION_H_
 
