@@ -11,6 +11,15 @@ endif()
 option(PERCHLAND_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PERCHLAND_BUILD_APPS "Build the command-line apps" ON)
 option(PERCHLAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PERCHLAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(PERCHLAND_SANITIZE)
+  # Everything this project compiles; the Debian libraries (Ceres, glog, yaml-cpp) are not.
+  # Any report fails the run (no recovery), so a finding cannot pass unnoticed.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -73,8 +73,7 @@ int main(int argc, char** argv) {
     // A stale reference from an earlier run must not pass for this run's result.
     std::filesystem::remove(csv);
     if (result.Feasible())
-      WriteTrajectoryCsv(csv, result.trajectory, Wind{scenario.wind_us, scenario.wind_ws, 0, 0},
-                         &aircraft);
+      WriteTrajectoryCsv(csv, result.trajectory, scenario.SteadyWind(), &aircraft);
     WriteTextFileAtomically(json, GenerationSummaryJson(result, scenario));
   } catch (const std::exception& e) {
     std::cerr << "perch_generate: " << e.what() << "\n";

@@ -315,8 +315,7 @@ int main(int argc, char** argv) {
         ++feasible;
         const std::string dir = FLAGS_out_dir + "/cases/" + r.study_case.label;
         app::MakeDirectories(dir);
-        WriteTrajectoryCsv(dir + "/reference.csv", r.trajectory, Wind{s.wind_us, s.wind_ws, 0, 0},
-                           &aircraft);
+        WriteTrajectoryCsv(dir + "/reference.csv", r.trajectory, s.SteadyWind(), &aircraft);
       } else {
         infeasible.push_back({{"label", r.study_case.label}, {"reason", r.reason}});
       }

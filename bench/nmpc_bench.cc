@@ -93,8 +93,8 @@ void BM_NmpcStep(benchmark::State& state) {
     step_ms.push_back(1e3 * sec);
     not_converged += !r.converged;
     const Eigen::Vector2d g = gust->Next();
-    const Wind air{s.wind_us, s.wind_ws, g[0], g[1]};
-    for (int j = 0; j < 10; ++j) x = Rk4Step(a, x, r.input, air, s.dt / 10);
+    const Wind air = s.WindWithGust(g[0], g[1]);
+    x = PlantStep(a, x, r.input, air, s.dt, SimulationOptions().substeps);
     if (++k == s.ArcsToTf()) {  // next landing, next seed
       k = 0;
       x = ref.StateAt(0);

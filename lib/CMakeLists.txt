@@ -10,6 +10,7 @@ add_library(perchland
   src/phases.cc
   src/generation.cc
   src/trajectory_csv.cc
+  src/atomic_file.cc
   src/summary_json.cc
   src/dense_qp.cc
   src/tracking_sqp.cc

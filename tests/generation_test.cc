@@ -36,7 +36,7 @@ const GenerationResult& NominalResult() {
 // returned and the re-integrated states.
 double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap) {
   const AircraftParams p = Aerosonde();
-  const Wind wind{s.wind_us, s.wind_ws, 0, 0};
+  const Wind wind = s.SteadyWind();
   const TrimResult trim = ComputeTrim(p, s.airspeed0, wind);
   State x = trim.state;
   x[kX] = s.x0;

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <random>
 
+#include "kkt_pieces.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
 #include "perchland/ocp/second_order.h"
 #include "perchland/ocp/transcription.h"
-#include "kkt_pieces.h"
 
 namespace perchland {
 namespace {

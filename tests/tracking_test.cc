@@ -153,7 +153,7 @@ Excess XmpcExcess(const Scenario& s, const SimulationLog& log) {
   auto over = [](double v, const Interval& iv) { return std::max({0.0, iv.lo - v, v - iv.hi}); };
   for (const SimulationStep& st : log.steps) {
     const State& x = st.state;
-    const AirData<double> air = ComputeAirData(x, Wind{s.wind_us, s.wind_ws, 0, 0});
+    const AirData<double> air = ComputeAirData(x, s.SteadyWind());
     e.angles = std::max({e.angles, over(air.alpha, m.alpha), over(x[kTheta], m.theta),
                          over(x[kOmegaY], m.omega_y)});
     const double floor =
@@ -210,7 +210,7 @@ TEST(NmpcTracker, ConvergesBackFromAnOffsetStart) {
   for (int k = 0; k < steps; ++k) {
     const NmpcStepReport r = tracker.Step(k, x);
     ASSERT_FALSE(r.fallback);
-    for (int j = 0; j < 10; ++j) x = Rk4Step(a, x, r.input, Wind(), 0.01);
+    x = PlantStep(a, x, r.input, Wind(), s.dt, 10);
   }
   // Measured: the error first grows through the stall entry (the elevator saturates), is
   // held in the deep stall where only the throttle acts, and closes in the perch.
@@ -225,7 +225,8 @@ TEST(NmpcTracker, TimeBudgetIsHonouredWithASafeInput) {
   NmpcTracker tracker(Aerosonde(), s, Reference(), o);
   const NmpcStepReport r = tracker.Step(0, Reference().StateAt(0));
   EXPECT_TRUE(r.over_budget);
-  EXPECT_EQ(r.status, "over_budget");
+  EXPECT_EQ(r.status, NmpcStepStatus::kOverBudget);
+  EXPECT_STREQ(NmpcStepStatusName(r.status), "over_budget");
   EXPECT_TRUE(r.input.allFinite());
   EXPECT_TRUE(s.delta_e.Contains(r.input[kDeltaE]));
   EXPECT_TRUE(s.delta_t.Contains(r.input[kDeltaT]));
@@ -253,7 +254,7 @@ TEST(NmpcTracker, SolvesToAKktPointWhereTheShortPenaltySolveStopsInfeasible) {
   o.time_budget = kInf;
   NmpcTracker sqp(a, s, Reference(), o);
   const NmpcStepReport r = sqp.Step(k, measured);
-  ASSERT_TRUE(r.converged) << r.status;
+  ASSERT_TRUE(r.converged) << NmpcStepStatusName(r.status);
   EXPECT_FALSE(r.softened);
   EXPECT_LE(r.max_defect, 1e-8);
   EXPECT_LE(r.max_violation, 1e-8);
@@ -261,7 +262,7 @@ TEST(NmpcTracker, SolvesToAKktPointWhereTheShortPenaltySolveStopsInfeasible) {
   // and every row of X_MPC and U holds along them.
   const StateMatrix& xs = sqp.PredictedStates();
   const InputMatrix& us = sqp.PredictedInputs();
-  const Wind wind{s.wind_us, s.wind_ws, 0, 0};
+  const Wind wind = s.SteadyWind();
   State x = measured;
   double cost = 0.0;
   for (int j = 0; j < s.nmpc.horizon; ++j) {

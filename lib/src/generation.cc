@@ -7,9 +7,9 @@
 #include <sstream>
 #include <thread>
 
+#include "kkt_pieces.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "kkt_pieces.h"
 
 namespace perchland {
 namespace {
@@ -94,7 +94,7 @@ ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft, 
   // A coarse grid keeps t_f on a node; its horizon past t_f rounds up to whole coarse arcs.
   ocp.tf_index = s.ArcsToTf() / factor;
   ocp.num_arcs = ocp.tf_index + (s.TotalArcs() - s.ArcsToTf() + factor - 1) / factor;
-  const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+  const Wind wind = s.SteadyWind();
   ocp.defect = std::make_shared<ShootingDefect>(aircraft, wind, ocp.dt);
   ocp.thrust_scale = std::sqrt(ocp.dt * s.generation.thrust_weight);
   // The rate cost penalises differences per fine step; on a grid `factor` times coarser the
@@ -116,7 +116,7 @@ ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft, 
 
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& s,
                               const TrimResult& trim) {
-  const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+  const Wind wind = s.SteadyWind();
   const GenerationSpec& g = s.generation;
   const double a[6] = {s.x0, s.z0, s.airspeed0, trim.alpha, trim.theta, 0.0};
   const double b[6] = {g.guess_x,     g.guess_z,     g.guess_airspeed,
@@ -370,7 +370,7 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
       return res;
     }
   }
-  const Wind wind{scenario.wind_us, scenario.wind_ws, 0.0, 0.0};
+  const Wind wind = scenario.SteadyWind();
   res.trim = ComputeTrim(aircraft, scenario.airspeed0, wind);
   if (!res.trim.success) {
     res.status = GenerationStatus::kInvalidInput;

@@ -346,8 +346,7 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
       return std::isfinite(mt->barrier) && std::isfinite(mt->violation);
     };
     // l1 merit phi + nu theta with nu large enough for a descent direction.
-    const double nu_needed =
-        m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
+    const double nu_needed = m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
     if (nu < nu_needed) nu = std::max(nu_needed, 1.5 * nu);
     const double slope = dbarrier - nu * m0.violation;
     const double phi0 = m0.barrier + nu * m0.violation;

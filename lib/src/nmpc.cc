@@ -20,7 +20,7 @@ struct NmpcTracker::Impl {
   Impl(const AircraftParams& aircraft, const Scenario& s, const Trajectory& ref,
        const NmpcOptions& o)
       : scenario(s), reference(ref), options(o), n(s.nmpc.horizon) {
-    const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+    const Wind wind = s.SteadyWind();
     defect = std::make_shared<ShootingDefect>(aircraft, wind, s.dt);
     StateConstraintSet set;
     set.alpha = s.nmpc.alpha;
@@ -208,10 +208,10 @@ struct NmpcTracker::Impl {
     rep->input[kDeltaT] = std::clamp(rep->input[kDeltaT], scenario.delta_t.lo, scenario.delta_t.hi);
     rep->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     if (rep->solve_seconds > options.time_budget) rep->over_budget = true;
-    rep->status = rep->fallback      ? "fallback"
-                  : rep->over_budget ? "over_budget"
-                  : rep->converged   ? "converged"
-                                     : "not_converged";
+    rep->status = rep->fallback      ? NmpcStepStatus::kFallback
+                  : rep->over_budget ? NmpcStepStatus::kOverBudget
+                  : rep->converged   ? NmpcStepStatus::kConverged
+                                     : NmpcStepStatus::kNotConverged;
   }
 
   NmpcStepReport PenaltyStep(int k, const State& measured) {
@@ -312,6 +312,20 @@ struct NmpcTracker::Impl {
   std::unique_ptr<internal::TrackingSqp> sqp;
   ceres::Problem problem;
 };
+
+const char* NmpcStepStatusName(NmpcStepStatus status) {
+  switch (status) {
+    case NmpcStepStatus::kConverged:
+      return "converged";
+    case NmpcStepStatus::kNotConverged:
+      return "not_converged";
+    case NmpcStepStatus::kOverBudget:
+      return "over_budget";
+    case NmpcStepStatus::kFallback:
+      return "fallback";
+  }
+  return "?";
+}
 
 NmpcTracker::NmpcTracker(const AircraftParams& aircraft, const Scenario& scenario,
                          const Trajectory& reference, const NmpcOptions& options)

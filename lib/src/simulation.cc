@@ -1,5 +1,7 @@
 #include "perchland/simulation.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -7,12 +9,20 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
+#include "parallel_for.h"
 #include "perchland/gusts.h"
 #include "perchland/model/dynamics.h"
 
 namespace perchland {
+
+State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, const Wind& air,
+                double dt, int substeps) {
+  CHECK_GT(substeps, 0);
+  State next = x;
+  for (int j = 0; j < substeps; ++j) next = Rk4Step(aircraft, next, u, air, dt / substeps);
+  return next;
+}
 
 RequirementsResult CheckRequirements(const Scenario& s, const State& xf, const Wind& wind) {
   RequirementsResult r;
@@ -71,11 +81,10 @@ SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
       if (o.gusts) g = gust.Next();
     } else {
       st.input = log.steps.back().input;
-      st.status = "t_f";
     }
     st.gust_u = g[0];
     st.gust_w = g[1];
-    const Wind air{s.wind_us, s.wind_ws, g[0], g[1]};
+    const Wind air = s.WindWithGust(g[0], g[1]);
     const AirData<double> ad = ComputeAirData(x, air);
     st.airspeed = ad.Va;
     st.alpha = ad.alpha;
@@ -85,8 +94,7 @@ SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
       log.requirements = CheckRequirements(s, x, air);
       break;
     }
-    const double h = s.dt / o.substeps;
-    for (int j = 0; j < o.substeps; ++j) x = Rk4Step(aircraft, x, st.input, air, h);
+    x = PlantStep(aircraft, x, st.input, air, s.dt, o.substeps);
   }
   if (!log.tracked) {
     log.requirements = RequirementsResult();
@@ -132,7 +140,7 @@ RunRecord RecordOf(const SimulationLog& log) {
   r.not_converged_steps = log.not_converged_steps;
   r.softened_steps = log.softened_steps;
   for (const SimulationStep& st : log.steps)
-    if (st.status != "t_f" && !st.status.empty()) r.solve_ms.push_back(1e3 * st.solve_seconds);
+    if (st.status) r.solve_ms.push_back(1e3 * st.solve_seconds);
   return r;
 }
 
@@ -181,28 +189,23 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
       todo.push_back(i);
     }
   }
-  std::atomic<int> next{0}, done{o.runs - static_cast<int>(todo.size())};
+  std::atomic<int> done{o.runs - static_cast<int>(todo.size())};
   std::mutex progress_mutex;
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min<int>(threads, std::max<size_t>(1, todo.size())));
-  auto worker = [&]() {
-    for (int n = next++; n < static_cast<int>(todo.size()); n = next++) {
-      if (o.stop && o.stop->load()) break;
-      const int i = todo[n];
-      SimulationOptions so = o.simulation;
-      so.seed = o.seed + static_cast<std::uint64_t>(i);
-      if (o.ignore_time_budget) so.nmpc.time_budget = std::numeric_limits<double>::infinity();
-      logs[i] = SimulateLanding(aircraft, scenario, reference, so);
-      records[i] = RecordOf(logs[i]);
-      const int d = ++done;
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      if (o.on_run) o.on_run(i, logs[i]);
-      if (o.progress) o.progress(d, o.runs);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
+  internal::ParallelFor(
+      static_cast<int>(todo.size()), o.threads,
+      [&](int n) {
+        const int i = todo[n];
+        SimulationOptions so = o.simulation;
+        so.seed = o.seed + static_cast<std::uint64_t>(i);
+        if (o.ignore_time_budget) so.nmpc.time_budget = std::numeric_limits<double>::infinity();
+        logs[i] = SimulateLanding(aircraft, scenario, reference, so);
+        records[i] = RecordOf(logs[i]);
+        const int d = ++done;
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        if (o.on_run) o.on_run(i, logs[i]);
+        if (o.progress) o.progress(d, o.runs);
+      },
+      o.stop);
 
   std::vector<RunRecord> finished;
   for (std::optional<RunRecord>& r : records)

@@ -34,7 +34,9 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
     put(s.gust_u);
     put(s.gust_w);
     put(1e3 * s.solve_seconds);
-    out << "," << s.status << "\n";
+    // The t_f row says so; a run that left the envelope ends with an empty status.
+    const bool final_row = &s == &log.steps.back() && log.tracked;
+    out << "," << (s.status ? NmpcStepStatusName(*s.status) : final_row ? "t_f" : "") << "\n";
   }
   WriteTextFileAtomically(path, out.str());
 }

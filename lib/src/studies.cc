@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "parallel_for.h"
 #include "perchland/model/dynamics.h"
 
 namespace perchland {
@@ -61,7 +62,7 @@ StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
   if (g.trajectory.states.rows() > g.trajectory.tf_index && g.trajectory.tf_index > 0) {
     const State xf = g.trajectory.StateAt(g.trajectory.tf_index);
     r.z_tf = xf[kZ];
-    r.airspeed_tf = ComputeAirData(xf, Wind{s.wind_us, s.wind_ws, 0, 0}).Va;
+    r.airspeed_tf = ComputeAirData(xf, s.SteadyWind()).Va;
   }
   r.trajectory = g.trajectory;
   r.found_by = g.found_by;
@@ -114,26 +115,20 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const StudyHooks& hooks) {
   const int total = static_cast<int>(cases.size());
   std::vector<StudyCaseResult> results(total);
-  std::atomic<int> next{0}, done{0};
+  std::atomic<int> done{0};
   std::mutex mutex;
   if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, std::min(threads, total));
   // The cases already fill the cores: each generation runs its two paths one after the other.
   GenerationOptions per_case = options;
-  if (threads > 1) per_case.threads = 1;
-  auto worker = [&]() {
-    for (int i = next++; i < total; i = next++) {
-      results[i] = SolveOrRecall(aircraft, cases[i], per_case, cases[i].label, hooks);
-      const int d = ++done;
-      if (progress) {
-        std::lock_guard<std::mutex> lock(mutex);
-        progress(d, total);
-      }
+  if (std::min(threads, total) > 1) per_case.threads = 1;
+  internal::ParallelFor(total, threads, [&](int i) {
+    results[i] = SolveOrRecall(aircraft, cases[i], per_case, cases[i].label, hooks);
+    const int d = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(mutex);
+      progress(d, total);
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
+  });
   return results;
 }
 

@@ -75,7 +75,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                        {"theta_rad", iv(f.theta)}};
   const Trajectory& t = r.trajectory;
   if (t.states.rows() > t.tf_index && t.tf_index > 0) {
-    const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+    const Wind wind = s.SteadyWind();
     const State xf = t.StateAt(t.tf_index);
     const AirData<double> air = ComputeAirData(xf, wind);
     j["at_tf"] = {{"x", xf[kX]},
@@ -85,17 +85,6 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                   {"theta_deg", xf[kTheta] * kRadToDeg}};
   }
   return j.dump(2) + "\n";
-}
-
-void WriteTextFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw InputError(path + ": cannot write");
-    out << text;
-    if (!out) throw InputError(path + ": write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path + ": cannot rename");
 }
 
 }  // namespace perchland

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "perchland/io/atomic_file.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
 
@@ -19,10 +20,8 @@ constexpr int kNumColumns = 11;
 
 void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind& wind,
                         const AircraftParams* aircraft) {
-  const std::string tmp = path + ".tmp";
+  std::ostringstream out;
   {
-    std::ofstream out(tmp);
-    if (!out) throw InputError(path + ": cannot write");
     for (int c = 0; c < kNumColumns; ++c) out << (c ? "," : "") << kColumns[c];
     if (aircraft) out << ",lift,drag,moment";
     out << "\n";
@@ -51,9 +50,8 @@ void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind
       }
       out << "\n";
     }
-    if (!out) throw InputError(path + ": write failed");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw InputError(path + ": cannot rename");
+  WriteTextFileAtomically(path, out.str());
 }
 
 Trajectory ReadTrajectoryCsv(const std::string& path, double tf) {

@@ -27,7 +27,7 @@ void Check(const char* name, double v, const Interval& iv, int k, double t, doub
 VerificationReport VerifyLanding(const AircraftParams& p, const Scenario& s, const State& start,
                                  const Trajectory& traj) {
   VerificationReport r;
-  const Wind wind{s.wind_us, s.wind_ws, 0.0, 0.0};
+  const Wind wind = s.SteadyWind();
   const int n = traj.NumArcs();
   r.initial_state_matches = (traj.StateAt(0) - start).cwiseAbs().maxCoeff() <= 1e-9;
   State x = traj.StateAt(0);

@@ -57,6 +57,16 @@ struct NmpcOptions {
   ceres::LinearSolverType linear_solver = ceres::DENSE_NORMAL_CHOLESKY;
 };
 
+// How one NMPC step ended.
+enum class NmpcStepStatus {
+  kConverged,     // kSqp: a KKT point; penalty: violation_tolerance met
+  kNotConverged,  // the iteration limit came first; the last iterate's input is applied
+  kOverBudget,    // the time budget came first
+  kFallback,      // the solve failed; the shifted previous input is applied
+};
+// "converged", "not_converged", "over_budget", "fallback" (as in the run CSV files).
+const char* NmpcStepStatusName(NmpcStepStatus status);
+
 struct NmpcStepReport {
   Input input = Input::Zero();  // to apply now (inside U)
   bool converged = false;       // kSqp: a KKT point; penalty: violation_tolerance met
@@ -70,7 +80,7 @@ struct NmpcStepReport {
   double stationarity = 0.0;  // kSqp: max |grad_u L|
   double max_defect = 0.0;
   double max_violation = 0.0;
-  std::string status;  // "converged", "not_converged", "over_budget", "fallback"
+  NmpcStepStatus status = NmpcStepStatus::kNotConverged;
 };
 
 class NmpcTracker {

@@ -7,6 +7,8 @@
 #include <limits>
 #include <string>
 
+#include "perchland/model/state.h"
+
 namespace perchland {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -84,6 +86,11 @@ struct Scenario {
   NmpcSpec nmpc;
   GustSpec gusts;
   SuccessSpec success;
+
+  // The steady wind the aircraft flies in, no gust (what the OCP and the NMPC know).
+  Wind SteadyWind() const { return Wind{wind_us, wind_ws, 0.0, 0.0}; }
+  // The steady wind plus a body-frame gust (ug, wg) [m/s] (what the plant flies in).
+  Wind WindWithGust(double ug, double wg) const { return Wind{wind_us, wind_ws, ug, wg}; }
 
   // Number of arcs to t_f and in total (t_f and T_p must be multiples of dt).
   int ArcsToTf() const;

@@ -19,6 +19,11 @@
 
 namespace perchland {
 
+// The plant of the closed loop: `substeps` RK4 steps over dt [s], the input held and the
+// air (steady wind plus gust) fixed over the step.
+State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, const Wind& air,
+                double dt, int substeps);
+
 struct SimulationOptions {
   bool gusts = true;
   std::uint64_t seed = 1;
@@ -38,7 +43,9 @@ struct SimulationStep {
   double gust_u = 0.0, gust_w = 0.0;  // body frame, held on [t, t + dt)
   double airspeed = 0.0, alpha = 0.0;
   double solve_seconds = 0.0;
-  std::string status;
+  // The NMPC step taken here; none on the t_f row and on the row where a run left the
+  // envelope (no input was computed there).
+  std::optional<NmpcStepStatus> status;
 };
 
 struct SimulationLog {

@@ -6,15 +6,13 @@
 #include <string>
 
 #include "perchland/generation.h"
+#include "perchland/io/atomic_file.h"
 #include "perchland/scenario.h"
 
 namespace perchland {
 
 // The summary as a JSON text (pretty-printed).
 std::string GenerationSummaryJson(const GenerationResult& result, const Scenario& scenario);
-
-// Writes `text` to `path` atomically (temporary file renamed into place). Throws InputError.
-void WriteTextFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace perchland
 

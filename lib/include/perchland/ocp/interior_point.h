@@ -49,7 +49,7 @@ struct InteriorPointOptions {
   double min_fraction_to_boundary = 0.99;
   double slack_push = 1e-2;  // initial slacks >= this
   double initial_bound_multiplier = 1.0;
-  bool slack_reset = true;            // s <- max(s, -g) after each step
+  bool slack_reset = true;                  // s <- max(s, -g) after each step
   double constraint_regularization = 1e-9;  // dc
   double armijo = 1e-4;
   int max_backtracks = 40;
