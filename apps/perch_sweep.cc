@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
                     r.study_case.label.c_str(), s.x0, s.z0, s.wind_us, s.tf,
                     GenerationStatusName(r.status), r.objective, r.solve_seconds, r.iterations,
                     r.max_defect, r.max_violation, r.deep_stall_alpha * 180 / M_PI, r.z_tf,
-                    r.airspeed_tf, r.found_by.c_str());
+                    r.airspeed_tf, GenerationStageName(r.found_by));
       csv << line;
       seconds += r.solve_seconds;
       if (r.Feasible()) {

@@ -107,8 +107,8 @@ TEST(GenerateLanding, SaysWhichStageFoundTheLanding) {
   const GenerationResult& r = NominalResult();
   const StageReport* found = nullptr;
   for (const StageReport& st : r.stages)
-    if (st.name == r.found_by) found = &st;
-  ASSERT_NE(found, nullptr) << r.found_by;
+    if (st.stage == r.found_by) found = &st;
+  ASSERT_NE(found, nullptr) << GenerationStageName(r.found_by);
   EXPECT_NEAR(found->objective, r.objective, 1e-9 * r.objective);
   EXPECT_TRUE(found->converged);
 }
@@ -148,7 +148,7 @@ TEST(GenerateLanding, SameLandingOnOneOrTwoThreads) {
   EXPECT_EQ((one.trajectory.states - two.trajectory.states).cwiseAbs().maxCoeff(), 0.0);
   ASSERT_EQ(one.stages.size(), two.stages.size());
   for (size_t i = 0; i < one.stages.size(); ++i) {
-    EXPECT_EQ(one.stages[i].name, two.stages[i].name);
+    EXPECT_EQ(one.stages[i].stage, two.stages[i].stage);
     EXPECT_EQ(one.stages[i].iterations, two.stages[i].iterations);
   }
 }
@@ -216,8 +216,8 @@ TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
   const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
   ASSERT_TRUE(r.Feasible()) << r.FullReport();
   ASSERT_FALSE(r.stages.empty());
-  EXPECT_EQ(r.stages.back().name, "horizon_continuation");
-  EXPECT_EQ(r.found_by, "horizon_continuation");
+  EXPECT_EQ(r.stages.back().stage, GenerationStage::kHorizonContinuation);
+  EXPECT_STREQ(GenerationStageName(r.found_by), "horizon_continuation");
   EXPECT_NE(r.stages.back().message.find("from the given landing at u_s = -0.5"), std::string::npos)
       << r.stages.back().message;
   EXPECT_EQ(r.trajectory.tf_index, 265);
@@ -270,7 +270,7 @@ TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {
   const GenerationResult w = GenerateLanding(Aerosonde(), s, warm);
   ASSERT_EQ(w.status, GenerationStatus::kConverged) << w.FullReport();
   ASSERT_EQ(w.stages.size(), 1u) << "the warm start fell back to a cold start";
-  EXPECT_EQ(w.stages[0].name, "warm_start");
+  EXPECT_EQ(w.stages[0].stage, GenerationStage::kWarmStart);
   int cold_iterations = 0;
   for (const StageReport& st : c.stages) cold_iterations += st.iterations;
   EXPECT_LT(w.stages[0].iterations, cold_iterations);

@@ -73,6 +73,24 @@ Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription
   return t;
 }
 
+const char* GenerationStageName(GenerationStage stage) {
+  switch (stage) {
+    case GenerationStage::kWarmStart:
+      return "warm_start";
+    case GenerationStage::kThrustHomotopy:
+      return "thrust_homotopy";
+    case GenerationStage::kHomotopyWarmStart:
+      return "homotopy_warm_start";
+    case GenerationStage::kColdStart:
+      return "cold_start";
+    case GenerationStage::kHorizonContinuation:
+      return "horizon_continuation";
+    case GenerationStage::kChainBack:
+      return "chain_back";
+  }
+  return "?";
+}
+
 const char* GenerationStatusName(GenerationStatus s) {
   switch (s) {
     case GenerationStatus::kConverged:
@@ -144,9 +162,9 @@ GenerationResult SolveFromGuess(const AircraftParams& aircraft, const Scenario& 
 }
 
 // The stage report of one interior-point solve.
-StageReport StageOf(const std::string& name, const InteriorPointSummary& s) {
+StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
   StageReport r;
-  r.name = name;
+  r.stage = stage;
   r.iterations = s.iterations;
   r.exact_iterations = s.exact_iterations;
   r.inertia_corrections = s.inertia_corrections;
@@ -329,7 +347,7 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   if (us < options.continuation_anchor_wind || options.continuation_start || from_half_wind)
     path << ", wind to " << wind << " m/s";
   StageReport stage;
-  stage.name = "horizon_continuation";
+  stage.stage = GenerationStage::kHorizonContinuation;
   stage.seconds = Seconds(start);
   stage.objective = r.objective;
   stage.max_defect = r.verification.max_defect;
@@ -345,7 +363,7 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   stages.push_back(stage);
   if (stage.converged) {
     *res = r;
-    res->found_by = stage.name;
+    res->found_by = stage.stage;
   } else {
     res->reason += "; continuation: " + stage.message;
   }
@@ -424,13 +442,13 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   // checks; the stage appended): the parameters, which hide the function's own `res` and
   // `ocp`. Touches nothing else, so two may run at once.
   auto solve_into = [&](GenerationResult& res, const ShootingTranscription& ocp,
-                        const std::string& name, Trajectory t, Multipliers m, bool warm) {
+                        GenerationStage stage, Trajectory t, Multipliers m, bool warm) {
     InteriorPointOptions so = options.solver;
     so.log_progress = options.log_progress && so.log_progress;
     const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
-    if (options.log_progress) LOG(INFO) << name << ": " << s.BriefReport();
-    res.stages.push_back(StageOf(name, s));
-    res.found_by = name;
+    if (options.log_progress) LOG(INFO) << GenerationStageName(stage) << ": " << s.BriefReport();
+    res.stages.push_back(StageOf(stage, s));
+    res.found_by = stage;
     res.trajectory = std::move(t);
     res.multipliers = std::move(m);
     res.kkt_error = s.kkt_error;
@@ -456,8 +474,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
       res.reason = os.str();
     }
   };
-  auto solve = [&](const std::string& name, Trajectory t, Multipliers m, bool warm) {
-    solve_into(res, ocp, name, std::move(t), std::move(m), warm);
+  auto solve = [&](GenerationStage stage, Trajectory t, Multipliers m, bool warm) {
+    solve_into(res, ocp, stage, std::move(t), std::move(m), warm);
   };
 
   auto prepare = [&](const Trajectory& guess) {
@@ -472,7 +490,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   };
 
   if (options.initial_guess && options.warm_start_multipliers) {
-    solve("warm_start", prepare(*options.initial_guess), *options.warm_start_multipliers, true);
+    solve(GenerationStage::kWarmStart, prepare(*options.initial_guess),
+          *options.warm_start_multipliers, true);
     if (res.Feasible()) {
       res.solve_seconds = Seconds(start);
       return res;
@@ -495,7 +514,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   std::thread direct_thread;
   if (parallel) {
     direct_thread = std::thread([&, direct_ocp = ocp, direct_guess = guess]() {
-      solve_into(direct, direct_ocp, "cold_start", direct_guess, Multipliers(), false);
+      solve_into(direct, direct_ocp, GenerationStage::kColdStart, direct_guess, Multipliers(),
+                 false);
     });
     direct_done = true;
   }
@@ -515,11 +535,11 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
     Multipliers m;
     const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
     if (options.log_progress) LOG(INFO) << "thrust_homotopy: " << hs.BriefReport();
-    StageReport r = StageOf("thrust_homotopy", hs);
+    StageReport r = StageOf(GenerationStage::kThrustHomotopy, hs);
     r.objective = ocp.Objective(t);  // the true J, not the heavier one solved
     res.stages.push_back(r);
     if (hs.converged) {
-      solve("homotopy_warm_start", std::move(t), std::move(m), true);
+      solve(GenerationStage::kHomotopyWarmStart, std::move(t), std::move(m), true);
       if (res.status == GenerationStatus::kConverged && !options.also_solve_directly) {
         res.solve_seconds = Seconds(start);
         return res;
@@ -531,7 +551,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   // The homotopy's landing (if it converged), kept if the direct solve does no better: over
   // the 121-start grid each path finds the lower optimum about as often as the other.
   if (direct_thread.joinable()) direct_thread.join();
-  if (!direct_done) solve_into(direct, ocp, "cold_start", guess, Multipliers(), false);
+  if (!direct_done)
+    solve_into(direct, ocp, GenerationStage::kColdStart, guess, Multipliers(), false);
   std::vector<StageReport> stages = res.stages;
   stages.insert(stages.end(), direct.stages.begin(), direct.stages.end());
   const bool homotopy_converged = res.status == GenerationStatus::kConverged;
@@ -595,7 +616,8 @@ std::string GenerationResult::FullReport() const {
   os << "  trim: alpha " << trim.alpha * 180 / M_PI << " deg, delta_e " << trim.delta_e * 180 / M_PI
      << " deg, delta_t " << trim.delta_t << "\n";
   for (const StageReport& s : stages) {
-    os << "  stage " << s.name << ": " << (s.converged ? "converged" : "not converged")
+    os << "  stage " << GenerationStageName(s.stage) << ": "
+       << (s.converged ? "converged" : "not converged")
        << (s.message.empty() ? "" : " (" + s.message + ")") << ", " << s.iterations
        << " interior-point iterations (" << s.exact_iterations << " exact Hessian, "
        << s.inertia_corrections << " inertia corrections)";

@@ -187,7 +187,7 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
       if (b.Feasible()) {
         back.continuation_start =
             GenerationOptions::ContinuationStart{b.trajectory, cases[i].scenario.wind_us};
-        b.found_by = "chain back";
+        b.found_by = GenerationStage::kChainBack;
       }
       const double seconds = r.solve_seconds + b.solve_seconds;
       const int iterations = r.iterations + b.iterations;

@@ -24,7 +24,7 @@ void WriteStudyCaseResult(const std::string& path, const StudyCaseResult& r,
                             {"deep_stall_alpha", r.deep_stall_alpha},
                             {"z_tf", r.z_tf},
                             {"airspeed_tf", r.airspeed_tf},
-                            {"found_by", r.found_by},
+                            {"found_by", static_cast<int>(r.found_by)},
                             {"dt", t.dt},
                             {"tf_index", t.tf_index},
                             {"states", states},
@@ -53,7 +53,9 @@ std::optional<StudyCaseResult> ReadStudyCaseResult(const std::string& path,
     r.deep_stall_alpha = j.at("deep_stall_alpha").get<double>();
     r.z_tf = j.at("z_tf").get<double>();
     r.airspeed_tf = j.at("airspeed_tf").get<double>();
-    r.found_by = j.at("found_by").get<std::string>();
+    const int stage = j.at("found_by").get<int>();
+    if (stage < 0 || stage > static_cast<int>(GenerationStage::kChainBack)) return std::nullopt;
+    r.found_by = static_cast<GenerationStage>(stage);
     r.trajectory.dt = j.at("dt").get<double>();
     r.trajectory.tf_index = j.at("tf_index").get<int>();
     const std::vector<double> states = j.at("states").get<std::vector<double>>();

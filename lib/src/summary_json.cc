@@ -35,7 +35,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
     total += st.iterations;
     exact += st.exact_iterations;
     inertia += st.inertia_corrections;
-    stages.push_back({{"name", st.name},
+    stages.push_back({{"name", GenerationStageName(st.stage)},
                       {"converged", st.converged},
                       {"message", st.message},
                       {"iterations", st.iterations},
@@ -51,7 +51,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                      {"exact_hessian", exact},
                      {"inertia_corrections", inertia}};
   j["stages"] = stages;
-  j["found_by"] = r.found_by;
+  j["found_by"] = GenerationStageName(r.found_by);
   const LandingPhases& p = r.phases;
   j["phases"] = {{"critical_alpha_deg", p.critical_alpha * kRadToDeg},
                  {"stall_entry_s", p.stall_entry_time},

@@ -111,8 +111,20 @@ enum class GenerationStatus {
 };
 const char* GenerationStatusName(GenerationStatus s);
 
+// The stages of GenerateLanding (and the study's chain back), in the order they can run.
+enum class GenerationStage {
+  kWarmStart,            // from the given guess and multipliers
+  kThrustHomotopy,       // the heavier-thrust-weight solve
+  kHomotopyWarmStart,    // the true problem from the homotopy's solution
+  kColdStart,            // the direct solve from the guess
+  kHorizonContinuation,  // the t_f / wind continuations for headwinds
+  kChainBack,            // RunWindStudy's chain back from a stronger headwind
+};
+// "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
+const char* GenerationStageName(GenerationStage stage);
+
 struct StageReport {
-  std::string name;          // "warm_start" or "cold_start"
+  GenerationStage stage = GenerationStage::kColdStart;
   int iterations = 0;        // interior-point iterations
   int exact_iterations = 0;  // of which with the exact Hessian
   int inertia_corrections = 0;
@@ -135,7 +147,7 @@ struct GenerationResult {
   double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
   double kkt_error = 0.0;           // the solver's scaled KKT error at the end
   std::vector<StageReport> stages;
-  std::string found_by;  // the stage whose landing this is (a StageReport name)
+  GenerationStage found_by = GenerationStage::kColdStart;  // the stage whose landing this is
   double solve_seconds = 0.0;
   bool time_limit_reached = false;  // GenerationOptions::max_seconds stopped the search
   LandingPhases phases;

@@ -31,9 +31,8 @@ struct StudyCaseResult {
   double max_defect = 0.0, max_violation = 0.0;  // by independent re-integration
   double deep_stall_alpha = 0.0;                 // rad (0 when no stable window)
   double z_tf = 0.0, airspeed_tf = 0.0;
-  // GenerationResult::found_by ("cold_start", "homotopy_warm_start", "horizon_continuation",
-  // ...), or "chain back" for a landing of RunWindStudy's chain back.
-  std::string found_by;
+  // GenerationResult::found_by, or kChainBack for a landing of RunWindStudy's chain back.
+  GenerationStage found_by = GenerationStage::kColdStart;
   Trajectory trajectory;
   bool Feasible() const {
     return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
