@@ -7,7 +7,7 @@
 #include <csignal>
 #include <filesystem>
 
-#include "perchland/generation.h"
+#include "perchland/generation/generation.h"
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "perchland/model/aircraft_params.h"
-#include "perchland/scenario.h"
-#include "perchland/trajectory.h"
+#include "perchland/problem/scenario.h"
+#include "perchland/problem/trajectory.h"
 
 namespace perchland {
 namespace app {

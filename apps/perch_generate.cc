@@ -9,7 +9,7 @@
 #include <iostream>
 
 #include "app_common.h"
-#include "perchland/generation.h"
+#include "perchland/generation/generation.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"

@@ -24,8 +24,8 @@
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
-#include "perchland/studies.h"
-#include "perchland/turbulence_study.h"
+#include "perchland/studies/studies.h"
+#include "perchland/tracking/turbulence_study.h"
 #include "progress.h"
 
 DEFINE_string(study, "start", "wind, start or turbulence");

@@ -14,12 +14,12 @@
 #include <iostream>
 
 #include "app_common.h"
-#include "perchland/generation.h"
+#include "perchland/generation/generation.h"
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
-#include "perchland/simulation.h"
+#include "perchland/tracking/simulation.h"
 #include "progress.h"
 
 DEFINE_string(reference, "", "reference.csv from perch_generate (default: generate it now)");

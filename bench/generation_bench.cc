@@ -5,7 +5,7 @@
 #include <ceres/jet.h>
 #include <glog/logging.h>
 
-#include "perchland/generation.h"
+#include "perchland/generation/generation.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
 

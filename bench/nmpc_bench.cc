@@ -13,12 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "perchland/generation.h"
-#include "perchland/gusts.h"
+#include "perchland/generation/generation.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/nmpc.h"
-#include "perchland/simulation.h"
+#include "perchland/tracking/gusts.h"
+#include "perchland/tracking/nmpc.h"
+#include "perchland/tracking/simulation.h"
 
 namespace perchland {
 namespace {

@@ -1,30 +1,37 @@
+# The library, one folder a module, headers and sources side by side:
+#   model/ problem/ ocp/ generation/ tracking/ studies/ io/   (public headers: the API)
+#   <module>/internal/, internal/                              (not installed)
+# The build tree sees lib/ as include/perchland (a link), so that every file includes
+# "perchland/<module>/<header>.h" as an installed consumer does.
 add_library(perchland
-  src/dynamics.cc
-  src/trim.cc
-  src/scenario.cc
-  src/yaml_loader.cc
-  src/transcription.cc
-  src/kkt_pieces.cc
-  src/interior_point.cc
-  src/verification.cc
-  src/phases.cc
-  src/generation.cc
-  src/trajectory_csv.cc
-  src/atomic_file.cc
-  src/summary_json.cc
-  src/dense_qp.cc
-  src/tracking_sqp.cc
-  src/nmpc.cc
-  src/gusts.cc
-  src/simulation.cc
-  src/turbulence_study.cc
-  src/simulation_io.cc
-  src/studies.cc
-  src/study_io.cc
+  model/dynamics.cc
+  model/trim.cc
+  problem/scenario.cc
+  ocp/transcription.cc
+  ocp/kkt_pieces.cc
+  ocp/interior_point.cc
+  generation/verification.cc
+  generation/phases.cc
+  generation/generation.cc
+  tracking/dense_qp.cc
+  tracking/tracking_sqp.cc
+  tracking/nmpc.cc
+  tracking/gusts.cc
+  tracking/simulation.cc
+  tracking/turbulence_study.cc
+  studies/studies.cc
+  io/yaml_loader.cc
+  io/atomic_file.cc
+  io/trajectory_csv.cc
+  io/summary_json.cc
+  io/simulation_io.cc
+  io/study_io.cc
 )
 add_library(perchland::perchland ALIAS perchland)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/perchland SYMBOLIC)
 target_include_directories(perchland PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(perchland
   PUBLIC Ceres::ceres Eigen3::Eigen glog::glog
@@ -35,4 +42,7 @@ set_target_properties(perchland PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS perchland EXPORT perchlandTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The public headers only: internal/ folders stay in the source tree.
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/perchland
+  FILES_MATCHING PATTERN "*.h"
+  PATTERN "internal" EXCLUDE)

@@ -16,7 +16,6 @@ perchland_test(trim_test trim_test.cc)
 perchland_test(yaml_loader_test yaml_loader_test.cc)
 perchland_test(generation_test generation_test.cc)
 perchland_test(ocp_test ocp_test.cc)
-target_include_directories(ocp_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)  # internals under test
 perchland_test(tracking_test tracking_test.cc)
 
 # A consumer project built against the installed package (find_package(perchland)).

@@ -1,15 +1,16 @@
-#include "perchland/generation.h"
+#include "perchland/generation/generation.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/studies.h"
+#include "perchland/studies/studies.h"
 
 namespace perchland {
 namespace {
@@ -382,6 +383,29 @@ TEST(GenerateLanding, StopsAtTheTimeLimitWithTheBestLandingSoFar) {
   EXPECT_EQ(GenerateLanding(Aerosonde(), Nominal(), o).status, GenerationStatus::kInvalidInput);
   // Without a limit reached, nothing says there was one.
   EXPECT_FALSE(NominalResult().time_limit_reached);
+}
+
+}  // namespace
+}  // namespace perchland
+
+namespace perchland {
+namespace {
+
+// Options are checked before anything runs, and the message names the field.
+TEST(GenerationOptions, ValidateNamesTheBadField) {
+  GenerationOptions o;
+  std::string error;
+  EXPECT_TRUE(o.Validate(&error)) << error;
+  o.continuation_step = 0.0;  // would never move t_f
+  o.solver.kappa_tau = 1.5;
+  EXPECT_FALSE(o.Validate(&error));
+  EXPECT_NE(error.find("GenerationOptions::continuation_step"), std::string::npos) << error;
+  EXPECT_NE(error.find("GenerationOptions::solver: InteriorPointOptions::kappa_tau"),
+            std::string::npos)
+      << error;
+  const GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
+  EXPECT_NE(r.reason.find("continuation_step"), std::string::npos) << r.reason;
 }
 
 }  // namespace

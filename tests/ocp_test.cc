@@ -5,11 +5,11 @@
 #include <cmath>
 #include <random>
 
-#include "kkt_pieces.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
-#include "perchland/ocp/second_order.h"
+#include "perchland/ocp/internal/kkt_pieces.h"
+#include "perchland/ocp/internal/second_order.h"
 #include "perchland/ocp/transcription.h"
 
 namespace perchland {

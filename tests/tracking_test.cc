@@ -1,16 +1,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
-#include "perchland/generation.h"
-#include "perchland/gusts.h"
+#include "perchland/generation/generation.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/nmpc.h"
-#include "perchland/requirements.h"
-#include "perchland/simulation.h"
-#include "perchland/turbulence_study.h"
+#include "perchland/tracking/gusts.h"
+#include "perchland/tracking/nmpc.h"
+#include "perchland/tracking/requirements.h"
+#include "perchland/tracking/simulation.h"
+#include "perchland/tracking/turbulence_study.h"
 
 namespace perchland {
 namespace {
@@ -318,6 +320,31 @@ TEST(RunMonteCarlo, MeetsTheRequirementsOnNineteenOfTwentySeeds) {
   EXPECT_EQ(m.tracked, 20);
   EXPECT_GE(m.met_requirements, 19);
   EXPECT_EQ(m.fallback_steps, 0);
+}
+
+TEST(NmpcTracker, RejectsBadOptionsAndAReferenceOnAnotherGrid) {
+  const AircraftParams a = Aerosonde();
+  const Scenario s = Nominal();
+  NmpcOptions o;
+  o.max_sqp_iterations = 0;
+  try {
+    NmpcTracker t(a, s, Reference(), o);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("NmpcOptions::max_sqp_iterations"), std::string::npos)
+        << e.what();
+  }
+  Trajectory coarse = Reference();
+  coarse.dt = 0.2;
+  EXPECT_THROW(NmpcTracker(a, s, coarse), std::invalid_argument);
+  MonteCarloOptions mo;
+  mo.simulation.substeps = 0;
+  std::string error;
+  EXPECT_FALSE(mo.Validate(&error));
+  EXPECT_NE(error.find("MonteCarloOptions::simulation: SimulationOptions::substeps"),
+            std::string::npos)
+      << error;
+  EXPECT_THROW(RunMonteCarlo(a, s, Reference(), mo), std::invalid_argument);
 }
 
 TEST(WilsonInterval, MatchesTheScoreFormula) {

@@ -6,6 +6,14 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed")
 endif()
+# Only the public API is installed.
+if(NOT EXISTS ${WORK_DIR}/prefix/include/perchland/tracking/nmpc.h)
+  message(FATAL_ERROR "public header perchland/tracking/nmpc.h not installed")
+endif()
+file(GLOB_RECURSE internal_headers ${WORK_DIR}/prefix/include/perchland/*internal*)
+if(internal_headers)
+  message(FATAL_ERROR "internal headers installed: ${internal_headers}")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer
                 -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
                 -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)

@@ -1,0 +1,190 @@
+// The landing OCP of SPEC section 4 (paper section III-B): build the multiple-shooting
+// transcription from a Scenario and solve it to a feasible, locally optimal reference.
+//
+// Pipeline:
+//   1. start: the linear guess of SPEC section 3, a user guess, or a previous solution with
+//      its multipliers (warm start: tried first, falls back to 2-3);
+//   2. thrust-weight homotopy: solve with 3x the thrust weight, then the true problem
+//      warm-started from it; and the direct solve from the start (on a second thread when
+//      there are two cores); keep the lower landing.
+//      Each solve is the primal-dual interior point of ocp/interior_point.h (Gauss-Newton
+//      steps until the infeasibility is below 1e-3, exact-Hessian steps to KKT error 1e-10);
+//   3. independent check: re-integrate the returned inputs and test every bound
+//      (verification.h); the status is read off that check, not off the solver.
+// Why an interior point and not a penalty loop over Ceres LM: see ocp/interior_point.h.
+#ifndef PERCHLAND_GENERATION_H_
+#define PERCHLAND_GENERATION_H_
+
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "perchland/generation/phases.h"
+#include "perchland/generation/verification.h"
+#include "perchland/model/aircraft_params.h"
+#include "perchland/model/trim.h"
+#include "perchland/ocp/interior_point.h"
+#include "perchland/ocp/multipliers.h"
+#include "perchland/ocp/transcription.h"
+#include "perchland/problem/scenario.h"
+#include "perchland/problem/trajectory.h"
+
+namespace perchland {
+
+struct GenerationOptions {
+  // Where to start. Empty: the linear guess of SPEC section 3. A user guess (another
+  // planner's trajectory; on another grid of the same horizon it is resampled) replaces it.
+  // With `warm_start_multipliers` as well (a previous solution of a neighbouring problem,
+  // e.g. GenerationResult::multipliers) the solver starts from its primal-dual point; if
+  // that fails it falls back to a cold start from the linear guess.
+  std::optional<Trajectory> initial_guess;
+  std::optional<Multipliers> warm_start_multipliers;
+
+  InteriorPointOptions solver;
+  // > 1: first solve with thrust_weight times this from the start above, then the true
+  // problem warm-started from that solution (falls back to the direct solve). Measured on
+  // the nominal landing: 3 reaches J = 936.63 (5.5 and 6 reach 908.61 in 2-4 s, 4 and 8 do
+  // worse); the direct solve stops at 1018.57. 1 disables it.
+  double thrust_weight_homotopy = 3.0;
+  double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of that first solve
+  // Also solve directly from the start and keep the lower of the two converged landings
+  // (measured over the 121-start grid: the homotopy is lower at 54 starts, higher at 33).
+  bool also_solve_directly = true;
+  // Threads for the two paths above, which are independent: 0 = two when the machine has
+  // two cores or more, 1 = one after the other (e.g. inside a study that already runs cases
+  // in parallel). The result is the same either way.
+  int threads = 0;
+  // When nothing converged and the scenario's t_f was stretched for a headwind: continue
+  // from the unstretched t_f in steps of continuation_step [s] (halved on failure down to
+  // min_continuation_step), each solve started from the previous landing stretched in time.
+  bool horizon_continuation = true;
+  double continuation_step = 2.0;
+  double min_continuation_step = 0.2;
+  // Per continuation solve. Measured: 3000 lost u_s = -5 in the wind study (the -4.75 -> -5
+  // step needs more); with 6000 it converges (J = 5295.56).
+  int continuation_max_iterations = 6000;
+  // Headwinds stronger than this are reached by a continuation over the wind (t_f stretched
+  // along) from this wind's landing, in steps of wind_continuation_step [m/s], halved on
+  // failure down to min_wind_continuation_step. Measured: -2 -> -6 m/s in 30 solves (25 min),
+  // with L-shaped retries (below) at -3, -4.5 and -5.875.
+  double continuation_anchor_wind = -2.0;
+  double wind_continuation_step = 0.5;
+  double min_wind_continuation_step = 0.125;
+  // A wind step that fails with t_f stretched along is tried again as an L: the new wind at
+  // the previous t_f, then over t_f (steps from continuation_step / 2, doubled after each
+  // success up to max_continuation_step). Measured: -5 -> -6 m/s fails on the diagonal at
+  // -5.75 and converges as an L (-6 at t_f = 74 s, then 74 -> 84 s in four solves), in the
+  // flatter deep-stall family (AoA ~24 deg instead of 49).
+  bool l_shaped_wind_steps = true;
+  // For headwinds weaker than the anchor whose t_f continuation fails: solve half the wind
+  // from the linear guess and continue over the wind from there. Measured at -1 m/s: the t_f
+  // continuation stops at t_f = 30.8 s; -0.5 m/s converges from the guess (J = 1826.2) and
+  // -0.5 -> -1 in 0.125 steps converges (J = 2289.0).
+  bool half_wind_restart = true;
+  double max_continuation_step = 8.0;
+  // A landing of the same scenario at another headwind to start the wind continuation from:
+  // a weaker one (e.g. the previous case of a wind study going stronger), used instead of the
+  // anchor for winds stronger than the anchor; or a stronger one, for any headwind (SPEC
+  // section 9's direction: measured, the chain back from -6 m/s finds lower landings at -2 ...
+  // -5 than the chain out from the anchor).
+  struct ContinuationStart {
+    Trajectory trajectory;
+    double wind_us = 0.0;
+  };
+  std::optional<ContinuationStart> continuation_start;
+  // When that continuation fails: also solve from the linear guess (and with the anchor).
+  bool cold_start_after_continuation = true;
+  double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
+  // Wall-clock limit of the whole call [s] (continuations included). When it is reached the
+  // solves stop and the best verified landing of this scenario found so far is returned with
+  // its own status (kConverged / kFeasible), or kInfeasible when there is none;
+  // GenerationResult::time_limit_reached says so and the reason names the limit.
+  double max_seconds = std::numeric_limits<double>::infinity();
+  bool log_progress = true;  // glog lines per barrier level
+
+  // True when every field (the solver's too) is usable; else *error names each bad field.
+  // GenerateLanding returns kInvalidInput with that message.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+enum class GenerationStatus {
+  kConverged,     // feasible to feasibility_tolerance and KKT-converged
+  kFeasible,      // feasible, but the solver did not meet its optimality tolerance
+  kInfeasible,    // no point within feasibility_tolerance found
+  kInvalidInput,  // the scenario or options cannot be solved as given (no trim, ...)
+};
+const char* GenerationStatusName(GenerationStatus s);
+
+// The stages of GenerateLanding (and the study's chain back), in the order they can run.
+enum class GenerationStage {
+  kWarmStart,            // from the given guess and multipliers
+  kThrustHomotopy,       // the heavier-thrust-weight solve
+  kHomotopyWarmStart,    // the true problem from the homotopy's solution
+  kColdStart,            // the direct solve from the guess
+  kHorizonContinuation,  // the t_f / wind continuations for headwinds
+  kChainBack,            // RunWindStudy's chain back from a stronger headwind
+};
+// "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
+const char* GenerationStageName(GenerationStage stage);
+
+struct StageReport {
+  GenerationStage stage = GenerationStage::kColdStart;
+  int iterations = 0;        // interior-point iterations
+  int exact_iterations = 0;  // of which with the exact Hessian
+  int inertia_corrections = 0;
+  double seconds = 0.0;
+  double objective = 0.0;
+  double max_defect = 0.0;
+  double max_violation = 0.0;
+  bool converged = false;
+  std::string message;
+};
+
+struct GenerationResult {
+  GenerationStatus status = GenerationStatus::kInvalidInput;
+  std::string reason;  // why the status is not kConverged (empty when it is)
+  Trajectory trajectory;
+  Multipliers multipliers;
+  TrimResult trim;
+  double objective = 0.0;           // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
+  VerificationReport verification;  // independent re-integration check
+  double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
+  double kkt_error = 0.0;           // the solver's scaled KKT error at the end
+  std::vector<StageReport> stages;
+  GenerationStage found_by = GenerationStage::kColdStart;  // the stage whose landing this is
+  double solve_seconds = 0.0;
+  bool time_limit_reached = false;  // GenerationOptions::max_seconds stopped the search
+  LandingPhases phases;
+
+  bool Feasible() const {
+    return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
+  }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+// The transcription of the landing OCP on the scenario's grid (or a grid with arc length
+// scenario.dt * grid_factor, t_f on a node, the horizon past t_f rounded up), the fixed
+// start being `trim` placed at (x0, z0).
+ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
+                                                const Scenario& scenario, const TrimResult& trim,
+                                                int grid_factor = 1);
+
+// The linear initial guess of SPEC section 3 on the transcription's grid.
+Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,
+                              const TrimResult& trim);
+
+// A guess for a scenario with another t_f from a solved landing (SPEC section 9's
+// continuation): the target's node at time t' takes the source's node at t = t' tf_src /
+// tf_target (past t_f the prediction part is mapped one to one), positions and attitude as
+// they were, body velocities and pitch rate scaled by tf_src / tf_target, inputs as they
+// were. States and inputs are interpolated linearly.
+Trajectory TimeStretchedGuess(const Trajectory& source, const ShootingTranscription& target);
+
+// Never throws for a normal outcome: infeasible or unconverged is a status with a reason.
+GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                                 const GenerationOptions& options = GenerationOptions());
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_GENERATION_H_

@@ -1,0 +1,45 @@
+// Files of the tracking studies: run_NNN.csv (one row per control step) and the
+// Monte Carlo summary.json.
+#ifndef PERCHLAND_IO_SIMULATION_IO_H_
+#define PERCHLAND_IO_SIMULATION_IO_H_
+
+#include <optional>
+#include <string>
+
+#include "perchland/problem/scenario.h"
+#include "perchland/tracking/simulation.h"
+
+namespace perchland {
+
+// Header: t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha, then the reference
+// (x_ref ... delta_t_ref), gust_u, gust_w, solve_ms, status. Written atomically.
+void WriteSimulationCsv(const std::string& path, const SimulationLog& log);
+
+// summary.json of a Monte Carlo ("partial": true when it stopped early); per_run from
+// summary.records.
+std::string MonteCarloSummaryJson(const MonteCarloSummary& summary, const Scenario& scenario,
+                                  const std::string& reference_source);
+
+// What makes two studies' runs interchangeable: the reference (its values), the scenario,
+// the base seed, the gusts and the NMPC settings. Stored with each run record; a record
+// with another fingerprint is not resumed from.
+std::string MonteCarloFingerprint(const MonteCarloOptions& options, const Scenario& scenario,
+                                  const Trajectory& reference);
+
+// run_NNN.json: one run's record, every double exactly (17 significant digits), with the
+// fingerprint. Written atomically, after the run's CSV, so that it marks a complete run.
+void WriteRunRecord(const std::string& path, const RunRecord& record,
+                    const std::string& fingerprint);
+// The record at `path` when the file exists, parses, holds `fingerprint` and, when
+// `csv_path` is given, that CSV exists with one row per step; nullopt otherwise.
+std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::string& fingerprint,
+                                       const std::string& csv_path = "");
+
+// Checks that a reference read from a file fits the scenario: its dt, its length (at least
+// t_f + T_p), its start at (x0, z0). Throws InputError naming the file and the mismatch.
+void CheckReferenceFitsScenario(const std::string& path, const Trajectory& reference,
+                                const Scenario& scenario);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_IO_SIMULATION_IO_H_

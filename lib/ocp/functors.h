@@ -1,0 +1,171 @@
+// Autodiff functors of the multiple-shooting transcription (docs/method.md). Each one is a
+// templated function of its parameter blocks, usable as a Ceres AutoDiffCostFunction, by
+// the penalty wrappers (tracking/internal/penalty.h), by the first- and second-order evaluations of
+// the interior point (ocp/internal/second_order.h) and by the NMPC tracker's SQP.
+#ifndef PERCHLAND_OCP_FUNCTORS_H_
+#define PERCHLAND_OCP_FUNCTORS_H_
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "perchland/model/aircraft_params.h"
+#include "perchland/model/dynamics.h"
+#include "perchland/model/state.h"
+#include "perchland/problem/scenario.h"
+
+namespace perchland {
+
+// Shooting defect of one arc: c = x_{k+1} - F(x_k, u_k), F one RK4 step of length dt in a
+// known steady wind. 6 residuals; blocks x_k (6), u_k (2), x_{k+1} (6).
+class ShootingDefect {
+ public:
+  ShootingDefect(const AircraftParams& aircraft, const Wind& wind, double dt)
+      : aircraft_(aircraft), wind_(wind), dt_(dt) {}
+
+  // F(x_k, u_k): the state the arc reaches.
+  template <typename T>
+  StateT<T> Propagate(const T* xk, const T* uk) const {
+    const Eigen::Map<const StateT<T>> x(xk);
+    const Eigen::Map<const InputT<T>> u(uk);
+    return Rk4Step<T>(aircraft_, x, u, wind_, dt_);
+  }
+
+  template <typename T>
+  bool operator()(const T* xk, const T* uk, const T* xk1, T* c) const {
+    const StateT<T> next = Propagate(xk, uk);
+    for (int i = 0; i < kStateSize; ++i) c[i] = xk1[i] - next[i];
+    return true;
+  }
+
+  double dt() const { return dt_; }
+  const Wind& wind() const { return wind_; }
+
+ private:
+  AircraftParams aircraft_;
+  Wind wind_;
+  double dt_;
+};
+
+// Thrust cost sqrt(dt w) delta_t (1 residual; block u_k).
+struct ThrustCost {
+  explicit ThrustCost(double scale) : scale(scale) {}
+  template <typename T>
+  bool operator()(const T* u, T* r) const {
+    r[0] = scale * u[kDeltaT];
+    return true;
+  }
+  double scale;  // sqrt(dt * thrust_weight)
+};
+
+// Input-rate cost sqrt(dt w) (u_k - u_{k-1}) (2 residuals; blocks u_{k-1}, u_k).
+struct InputRateCost {
+  explicit InputRateCost(double scale) : scale(scale) {}
+  template <typename T>
+  bool operator()(const T* u_prev, const T* u, T* r) const {
+    r[0] = scale * (u[0] - u_prev[0]);
+    r[1] = scale * (u[1] - u_prev[1]);
+    return true;
+  }
+  double scale;  // sqrt(dt * input_rate_weight)
+};
+
+// A quantity of a node state that a bound can act on.
+enum class Quantity { kX, kZ, kU, kW, kAirspeed, kAlpha, kTheta, kOmegaY, kDeltaE, kDeltaT };
+const char* QuantityName(Quantity q);
+
+// One side of one interval: g = value - bound <= 0 (upper) or bound - value <= 0 (lower).
+struct Bound {
+  Quantity quantity;
+  bool upper;
+  double value;
+  std::string Describe() const;  // e.g. "alpha >= 1.5708"
+};
+
+// The finite sides of a constraint set, in a fixed order.
+std::vector<Bound> BoundsOf(const StateConstraintSet& set);
+std::vector<Bound> InputBoundsOf(const Interval& delta_e, const Interval& delta_t);
+
+// g = v - bound (upper) or bound - v (lower): <= 0 when v satisfies the bound.
+template <typename T>
+T BoundResidual(const Bound& b, const T& v) {
+  return b.upper ? v - b.value : T(b.value) - v;
+}
+
+// Evaluates a quantity of a state (and air data in the steady wind).
+template <typename T>
+T QuantityOf(Quantity q, const T* x, const Wind& wind) {
+  switch (q) {
+    case Quantity::kX:
+      return x[kX];
+    case Quantity::kZ:
+      return x[kZ];
+    case Quantity::kU:
+      return x[kU];
+    case Quantity::kW:
+      return x[kW];
+    case Quantity::kTheta:
+      return x[kTheta];
+    case Quantity::kOmegaY:
+      return x[kOmegaY];
+    default:
+      break;
+  }
+  const Eigen::Map<const StateT<T>> s(x);
+  const AirData<T> air = ComputeAirData<T>(s, wind);
+  if (q == Quantity::kAirspeed) return air.Va;
+  // atan2 jumps at +-180 deg; a trajectory pushed past the perch band (alpha > 180 deg)
+  // must see a large positive AoA, not a large negative one, or the bound pulls it the wrong
+  // way. Moving the branch cut to -90 deg keeps alpha continuous over every AoA a landing
+  // can reach (the bounds span [-10, 110] deg).
+  return air.alpha < T(-M_PI / 2) ? air.alpha + T(2 * M_PI) : air.alpha;
+}
+
+// State inequalities g(x_k) <= 0 of one node (one phase column of SPEC section 4, or the
+// AoA/pitch limits of X_MPC). Block x_k (6); Size() outputs.
+class StateConstraints {
+ public:
+  StateConstraints(std::vector<Bound> bounds, const Wind& wind)
+      : bounds_(std::move(bounds)), wind_(wind) {}
+
+  template <typename T>
+  bool operator()(const T* x, T* g) const {
+    for (size_t i = 0; i < bounds_.size(); ++i) {
+      const Bound& b = bounds_[i];
+      g[i] = BoundResidual(b, QuantityOf(b.quantity, x, wind_));
+    }
+    return true;
+  }
+
+  int Size() const { return static_cast<int>(bounds_.size()); }
+  const std::vector<Bound>& bounds() const { return bounds_; }
+
+ private:
+  std::vector<Bound> bounds_;
+  Wind wind_;
+};
+
+// Input inequalities g(u_k) <= 0 (the box U). Block u_k (2).
+class InputConstraints {
+ public:
+  explicit InputConstraints(std::vector<Bound> bounds) : bounds_(std::move(bounds)) {}
+
+  template <typename T>
+  bool operator()(const T* u, T* g) const {
+    for (size_t i = 0; i < bounds_.size(); ++i) {
+      const Bound& b = bounds_[i];
+      g[i] = BoundResidual(b, b.quantity == Quantity::kDeltaE ? u[kDeltaE] : u[kDeltaT]);
+    }
+    return true;
+  }
+
+  int Size() const { return static_cast<int>(bounds_.size()); }
+  const std::vector<Bound>& bounds() const { return bounds_; }
+
+ private:
+  std::vector<Bound> bounds_;
+};
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_OCP_FUNCTORS_H_

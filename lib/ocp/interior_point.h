@@ -1,0 +1,98 @@
+// Primal-dual interior-point method on a ShootingTranscription (after Waechter & Biegler's
+// IPOPT, 2006): the globaliser of the landing OCP.
+//
+//   min f(p) - tau sum ln s_i   s.t.  c(p) = 0,  g(p) + s = 0,  s > 0      (f = J / 2)
+//
+// Far from feasibility the constraint curvature is left out (Gauss-Newton: the reduced
+// KKT matrix is the convex cost Hessian plus barrier terms, so every step is well defined);
+// once the primal infeasibility is small the exact Hessian takes over for fast local
+// convergence (exact_hessian_after_error).
+//
+// Each step solves the symmetric reduced KKT system
+//   [ W + G^T S^-1 M G + dw I    C^T   ] [dp]   [ -grad L + G^T (mu - tau/s - S^-1 M (g+s)) ]
+//   [ C                         -dc I  ] [dl] = [ -c                                       ]
+// with W the exact Hessian of the Lagrangian (the defect curvature lambda^T d2F that
+// Gauss-Newton drops, ocp/internal/second_order.h), factorised by a sparse LDL^T. The regularised
+// matrix is quasi-definite when W + G^T S^-1 M G + dw I > 0, so the LDL^T exists for any
+// ordering and its pivot signs give the inertia: dw grows until there are exactly np
+// positive pivots (inertia correction), which makes every step a descent direction.
+// Steps keep s, mu > 0 (fraction to the boundary) and are accepted by backtracking on the
+// l1 merit phi + nu theta (barrier objective phi = f - tau sum ln s, infeasibility
+// theta = |c|_1 + |g + s|_1, nu raised until the step is a descent direction).
+// tau decreases monotonically (Fiacco-McCormick) once the barrier problem is solved to
+// kappa_eps * tau.
+//
+// Why an interior point and not the augmented Lagrangian over Ceres LM of the design
+// sketch: the penalty loop stalls near max defect 1e-3 on this problem, in a basin that
+// cheats on the pitch defects, and a Newton step on the KKT system from there did not
+// converge. The functors and Jets are the same; only the outer solver differs.
+#ifndef PERCHLAND_OCP_INTERIOR_POINT_H_
+#define PERCHLAND_OCP_INTERIOR_POINT_H_
+
+#include <chrono>
+#include <string>
+
+#include "perchland/ocp/multipliers.h"
+#include "perchland/ocp/transcription.h"
+
+namespace perchland {
+
+struct InteriorPointOptions {
+  int max_iterations = 1500;
+  double tolerance = 1e-9;              // KKT error (scaled as in IPOPT) at tau = 0
+  double constraint_tolerance = 1e-10;  // max |c|, |g + s| at the end
+  double initial_tau = 0.1;
+  double warm_start_tau = 1e-2;  // barrier parameter of a warm start
+  double kappa_eps = 10.0;       // barrier problem solved when error <= kappa_eps * tau
+  double kappa_tau = 0.2;        // tau <- min(kappa_tau tau, tau^theta_tau)
+  double theta_tau = 1.5;
+  double min_fraction_to_boundary = 0.99;
+  double slack_push = 1e-2;  // initial slacks >= this
+  double initial_bound_multiplier = 1.0;
+  bool slack_reset = true;                  // s <- max(s, -g) after each step
+  double constraint_regularization = 1e-9;  // dc
+  double armijo = 1e-4;
+  int max_backtracks = 40;
+  // Hessian of the Lagrangian: < 0 Gauss-Newton throughout (cost curvature and barrier
+  // only: the reduced KKT matrix is then convex); 0 exact throughout; > 0 Gauss-Newton
+  // until the primal infeasibility falls below this value, exact afterwards.
+  // Measured on the nominal landing: Gauss-Newton reaches a feasible point from the SPEC
+  // guess where the exact Hessian (strongly indefinite through the stall blend) does not;
+  // the exact Hessian then converges to the KKT point in a few steps.
+  double exact_hessian_after_error = 1e-3;
+  bool log_progress = true;
+  // Wall-clock deadline: checked before each iteration; reached, the solve stops with the
+  // message "time limit".
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+
+  // True when every field is usable; else *error names each bad field and why.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+struct InteriorPointSummary {
+  bool converged = false;
+  std::string message;
+  int iterations = 0;
+  int inertia_corrections = 0;  // factorisations repeated with a larger dw
+  int exact_iterations = 0;     // iterations with the exact Hessian (the rest Gauss-Newton)
+  int rejected_steps = 0;       // line searches that found no acceptable point
+  double tau = 0.0;
+  double kkt_error = 0.0;
+  double objective = 0.0;  // J
+  double max_defect = 0.0;
+  double max_violation = 0.0;
+  double seconds = 0.0;
+  double factorization_seconds = 0.0;
+  double evaluation_seconds = 0.0;
+  std::string BriefReport() const;
+};
+
+// Solves from `trajectory` (in/out). `multipliers` (in/out): used as the start when their
+// sizes match and `use_multipliers` is set (warm start), else initialised.
+InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
+                                        const InteriorPointOptions& options, Trajectory* trajectory,
+                                        Multipliers* multipliers, bool use_multipliers = false);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_OCP_INTERIOR_POINT_H_

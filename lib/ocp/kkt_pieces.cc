@@ -1,0 +1,201 @@
+#include "perchland/ocp/internal/kkt_pieces.h"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+
+#include "perchland/ocp/internal/second_order.h"
+
+namespace perchland {
+namespace internal {
+
+void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                    const Multipliers& m, bool second_order, Pieces* pc) {
+  const int n = ocp.num_arcs;
+  pc->A.resize(n);
+  pc->c.resize(lay.nl);
+  pc->g.resize(lay.nm);
+  if (second_order) {
+    pc->HA.resize(n);
+    pc->HG.assign(n + 1, NodeHessian::Zero());  // nodes without constraints have none
+  }
+  const ShootingDefect& d = *ocp.defect;
+  auto propagate = [&d](const auto* z, auto* out) {
+    const auto next = d.Propagate(z, z + kStateSize);
+    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
+  };
+  for (int k = 0; k < n; ++k) {
+    double z[kArc], f[kStateSize];
+    for (int j = 0; j < kStateSize; ++j) z[j] = t.states(k, j);
+    for (int j = 0; j < kInputSize; ++j) z[kStateSize + j] = t.inputs(k, j);
+    if (second_order) {
+      double w[kStateSize];
+      for (int i = 0; i < kStateSize; ++i) w[i] = -m.lambda[kStateSize * k + i];
+      EvaluateSecondOrder<kArc, kStateSize>(propagate, z, kStateSize, w, f, &pc->A[k], &pc->HA[k]);
+    } else {
+      EvaluateFirstOrder<kArc, kStateSize>(propagate, z, kStateSize, f, &pc->A[k]);
+    }
+    for (int i = 0; i < kStateSize; ++i) pc->c[kStateSize * k + i] = t.states(k + 1, i) - f[i];
+  }
+  pc->G.resize(n + 1);
+  for (int k = 1; k <= n; ++k) {
+    const auto& fn = ocp.node_constraints[k];
+    if (!fn || fn->Size() == 0) continue;
+    CHECK_LE(fn->Size(), kMaxNodeRows);
+    const int off = ocp.NodeRowOffset(k);
+    auto eval = [&fn](const auto* x, auto* out) { (*fn)(x, out); };
+    if (second_order) {
+      EvaluateSecondOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
+                                                    m.mu.data() + off, pc->g.data() + off,
+                                                    &pc->G[k], &pc->HG[k]);
+    } else {
+      EvaluateFirstOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
+                                                   pc->g.data() + off, &pc->G[k]);
+    }
+  }
+  if (ocp.input_constraints) {
+    for (int k = 1; k < n; ++k)
+      (*ocp.input_constraints)(t.inputs.row(k).data(), pc->g.data() + ocp.InputRowOffset(k));
+  }
+}
+
+// d g_row / d u for an input bound row: +-1 on one input.
+void InputBoundGradient(const Bound& b, int* input_index, double* sign) {
+  *input_index = b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT;
+  *sign = b.upper ? 1.0 : -1.0;
+}
+
+// Stationarity grad_p L into r[0..np).
+void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                  const Multipliers& m, const Pieces& pc, double* r) {
+  const int n = ocp.num_arcs;
+  ObjectiveGradient(ocp, lay, t, r);
+  for (int k = 0; k < n; ++k) {
+    const auto lam = m.lambda.segment<kStateSize>(kStateSize * k);
+    for (int i = 0; i < kStateSize; ++i) r[lay.X(k + 1) + i] += lam[i];
+    const Eigen::Matrix<double, kArc, 1> at = -pc.A[k].transpose() * lam;
+    for (int j = 0; j < kArc; ++j) {
+      const int idx = lay.Arc(k, j);
+      if (idx >= 0) r[idx] += at[j];
+    }
+  }
+  for (int k = 1; k <= n; ++k) {
+    const auto& fn = ocp.node_constraints[k];
+    if (!fn) continue;
+    const int off = ocp.NodeRowOffset(k);
+    for (int i = 0; i < fn->Size(); ++i)
+      for (int j = 0; j < kStateSize; ++j) r[lay.X(k) + j] += pc.G[k](i, j) * m.mu[off + i];
+  }
+  if (ocp.input_constraints) {
+    const auto& bounds = ocp.input_constraints->bounds();
+    for (int k = 1; k < n; ++k) {
+      const int off = ocp.InputRowOffset(k);
+      for (size_t i = 0; i < bounds.size(); ++i) {
+        int j;
+        double s;
+        InputBoundGradient(bounds[i], &j, &s);
+        r[lay.U(k) + j] += s * m.mu[off + i];
+      }
+    }
+  }
+}
+
+void InputRowGradient(const ShootingTranscription& ocp, const Layout& lay, int row, int* index,
+                      double* sign) {
+  const int per_arc = ocp.input_constraints->Size();
+  const int local = row - ocp.InputRowOffset(1);
+  int j;
+  InputBoundGradient(ocp.input_constraints->bounds()[local % per_arc], &j, sign);
+  *index = lay.U(1 + local / per_arc) + j;
+}
+
+void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                       double* r) {
+  std::fill(r, r + lay.np, 0.0);
+  const double st = ocp.thrust_scale * ocp.thrust_scale;
+  const double sr = ocp.rate_scale * ocp.rate_scale;
+  for (int k = 1; k < lay.n; ++k) {
+    r[lay.U(k) + kDeltaT] += st * t.inputs(k, kDeltaT);
+    for (int j = 0; j < kInputSize; ++j) {
+      const double du = sr * (t.inputs(k, j) - t.inputs(k - 1, j));
+      r[lay.U(k) + j] += du;
+      if (lay.U(k - 1) >= 0) r[lay.U(k - 1) + j] -= du;
+    }
+  }
+}
+
+void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
+                      std::vector<Triplet>* jac) {
+  const double st = ocp.thrust_scale * ocp.thrust_scale;
+  const double sr = ocp.rate_scale * ocp.rate_scale;
+  for (int k = 1; k < lay.n; ++k) {
+    jac->emplace_back(lay.U(k) + kDeltaT, lay.U(k) + kDeltaT, st);
+    for (int j = 0; j < kInputSize; ++j) {
+      jac->emplace_back(lay.U(k) + j, lay.U(k) + j, sr);
+      if (lay.U(k - 1) >= 0) {
+        jac->emplace_back(lay.U(k - 1) + j, lay.U(k - 1) + j, sr);
+        jac->emplace_back(lay.U(k) + j, lay.U(k - 1) + j, -sr);
+        jac->emplace_back(lay.U(k - 1) + j, lay.U(k) + j, -sr);
+      }
+    }
+  }
+}
+
+std::vector<int> InequalityOwners(const ShootingTranscription& ocp, const Layout& lay) {
+  std::vector<int> owner(lay.nm, 0);
+  for (int k = 1; k <= lay.n; ++k) {
+    if (!ocp.node_constraints[k]) continue;
+    for (int i = 0; i < ocp.node_constraints[k]->Size(); ++i) owner[ocp.NodeRowOffset(k) + i] = k;
+  }
+  const int in_size = ocp.input_constraints ? ocp.input_constraints->Size() : 0;
+  for (int k = 1; k < lay.n; ++k)
+    for (int i = 0; i < in_size; ++i) owner[ocp.InputRowOffset(k) + i] = -k;
+  return owner;
+}
+
+void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t) {
+  for (int k = 1; k <= lay.n; ++k)
+    for (int j = 0; j < kStateSize; ++j) t->states(k, j) += alpha * dp[lay.X(k) + j];
+  for (int k = 1; k < lay.n; ++k)
+    for (int j = 0; j < kInputSize; ++j) t->inputs(k, j) += alpha * dp[lay.U(k) + j];
+}
+
+double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
+                              const Multipliers& m) {
+  return LagrangianGradient(ocp, t, m).cwiseAbs().maxCoeff();
+}
+
+Eigen::VectorXd LagrangianGradient(const ShootingTranscription& ocp, const Trajectory& t,
+                                   const Multipliers& m) {
+  const Layout lay(ocp);
+  Pieces pc;
+  EvaluatePieces(ocp, lay, t, m, false, &pc);
+  Eigen::VectorXd r(lay.np);
+  Stationarity(ocp, lay, t, m, pc, r.data());
+  return r;
+}
+
+Eigen::MatrixXd LagrangianHessian(const ShootingTranscription& ocp, const Trajectory& t,
+                                  const Multipliers& m) {
+  const Layout lay(ocp);
+  Pieces pc;
+  EvaluatePieces(ocp, lay, t, m, true, &pc);
+  std::vector<Triplet> trip;
+  ObjectiveHessian(ocp, lay, &trip);
+  for (int k = 0; k < lay.n; ++k)
+    for (int a = 0; a < kArc; ++a)
+      for (int b = 0; b < kArc; ++b) {
+        const int ia = lay.Arc(k, a), ib = lay.Arc(k, b);
+        if (ia >= 0 && ib >= 0) trip.emplace_back(ia, ib, pc.HA[k](a, b));
+      }
+  for (int k = 1; k <= lay.n; ++k)
+    for (int a = 0; a < kStateSize; ++a)
+      for (int b = 0; b < kStateSize; ++b)
+        trip.emplace_back(lay.X(k) + a, lay.X(k) + b, pc.HG[k](a, b));
+  Eigen::SparseMatrix<double> W(lay.np, lay.np);
+  W.setFromTriplets(trip.begin(), trip.end());
+  return Eigen::MatrixXd(W);
+}
+
+}  // namespace internal
+}  // namespace perchland

@@ -1,0 +1,63 @@
+// Direct multiple shooting of an input-cost OCP on a uniform grid (SPEC section 4):
+//   min  J = sum_{k>=1} [ (sqrt(dt w_t) delta_t,k)^2 + |sqrt(dt w_r) (u_k - u_{k-1})|^2 ]
+//   s.t. x_{k+1} - F(x_k, u_k) = 0            k = 0..N-1  (ShootingDefect)
+//        g_node,k(x_k) <= 0                    k = 1..N    (StateConstraints by phase)
+//        g_input(u_k) <= 0                     k = 1..N-1  (InputConstraints)
+//        x_0, u_0 fixed.
+// It knows nothing about landings: generation.cc fills it from a Scenario, and the interior
+// point (interior_point.h) solves it.
+#ifndef PERCHLAND_OCP_TRANSCRIPTION_H_
+#define PERCHLAND_OCP_TRANSCRIPTION_H_
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "perchland/ocp/functors.h"
+#include "perchland/problem/trajectory.h"
+
+namespace perchland {
+
+struct ShootingTranscription {
+  int num_arcs = 0;
+  double dt = 0.1;
+  int tf_index = 0;  // node reported as t_f
+  std::shared_ptr<const ShootingDefect> defect;
+  double thrust_scale = 0.0;  // sqrt(dt w_t)
+  double rate_scale = 0.0;    // sqrt(dt w_r)
+  // node_constraints[k] for k = 1..N (entry 0 unused: x_0 is fixed).
+  std::vector<std::shared_ptr<const StateConstraints>> node_constraints;
+  std::shared_ptr<const InputConstraints> input_constraints;  // arcs 1..N-1
+  State x0 = State::Zero();
+  Input u0 = Input::Zero();
+
+  // Rows of the stacked inequality vector g: node constraints of nodes 1..N in order,
+  // then input constraints of arcs 1..N-1.
+  int NumInequalities() const;
+  int NodeRowOffset(int k) const;                 // first row of node k
+  int InputRowOffset(int k) const;                // first row of arc k
+  std::string DescribeInequality(int row) const;  // "node 240 (t = 24 s): alpha >= 1.5708"
+
+  // J of the header comment.
+  double Objective(const Trajectory& t) const;
+  // Stacked defects, 6 N (arc-major).
+  Eigen::VectorXd Defects(const Trajectory& t) const;
+  // Stacked inequalities g (<= 0 is feasible).
+  Eigen::VectorXd Inequalities(const Trajectory& t) const;
+
+  // Builds the piecewise-constant-input trajectory of `inputs` by integrating from x0
+  // (single shooting), keeping u_0 = u0.
+  Trajectory Simulate(const InputMatrix& inputs) const;
+
+  // A trajectory of the right shape (states/inputs zero except x_0, u_0).
+  Trajectory EmptyTrajectory() const;
+
+ private:
+  mutable std::vector<int> node_offsets_;  // cache, built on first use
+  void BuildOffsets() const;
+};
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_OCP_TRANSCRIPTION_H_

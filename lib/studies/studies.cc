@@ -1,0 +1,213 @@
+#include "perchland/studies/studies.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "perchland/internal/parallel_for.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+
+std::vector<StudyCase> WindStudyCases(const Scenario& base, double from, double to, double step) {
+  std::vector<StudyCase> cases;
+  const double dir = to >= from ? 1.0 : -1.0;
+  const int n = static_cast<int>(std::floor(std::abs(to - from) / std::abs(step) + 1e-9));
+  for (int i = 0; i <= n; ++i) {
+    const double us = from + dir * i * std::abs(step);
+    char label[64];
+    std::snprintf(label, sizeof(label), "wind_%+.2f", us);
+    cases.push_back({label, WithSteadyWind(base, us)});
+  }
+  return cases;
+}
+
+std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double x_hi, double z_lo,
+                                      double z_hi, double spacing) {
+  std::vector<StudyCase> cases;
+  const int nx = static_cast<int>(std::floor((x_hi - x_lo) / spacing + 1e-9));
+  const int nz = static_cast<int>(std::floor((z_hi - z_lo) / spacing + 1e-9));
+  for (int i = 0; i <= nx; ++i) {
+    for (int j = 0; j <= nz; ++j) {
+      Scenario s = base;
+      s.x0 = x_lo + i * spacing;
+      s.z0 = z_lo + j * spacing;
+      char label[64];
+      std::snprintf(label, sizeof(label), "start_%.1f_%.1f", s.x0, s.z0);
+      cases.push_back({label, s});
+    }
+  }
+  return cases;
+}
+
+namespace {
+
+StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
+                      const GenerationOptions& options) {
+  const Scenario& s = c.scenario;
+  const GenerationResult g = GenerateLanding(aircraft, s, options);
+  StudyCaseResult r;
+  r.study_case = c;
+  r.status = g.status;
+  r.reason = g.reason;
+  r.objective = g.objective;
+  r.solve_seconds = g.solve_seconds;
+  for (const StageReport& st : g.stages) r.iterations += st.iterations;
+  r.max_defect = g.verification.max_defect;
+  r.max_violation = g.verification.max_violation;
+  r.deep_stall_alpha = g.phases.deep_stall_alpha;
+  if (g.trajectory.states.rows() > g.trajectory.tf_index && g.trajectory.tf_index > 0) {
+    const State xf = g.trajectory.StateAt(g.trajectory.tf_index);
+    r.z_tf = xf[kZ];
+    r.airspeed_tf = ComputeAirData(xf, s.SteadyWind()).Va;
+  }
+  r.trajectory = g.trajectory;
+  r.found_by = g.found_by;
+  return r;
+}
+
+constexpr const char* kNotRun = "not run: interrupted";
+
+StudyCaseResult NotRunResult(const StudyCase& c) {
+  StudyCaseResult r;
+  r.study_case = c;
+  r.status = GenerationStatus::kInvalidInput;
+  r.reason = kNotRun;
+  return r;
+}
+
+// The solve `key` of case c: recalled, or solved now and reported; a placeholder when the
+// study has been told to stop.
+StudyCaseResult SolveOrRecall(const AircraftParams& aircraft, const StudyCase& c,
+                              const GenerationOptions& options, const std::string& key,
+                              const StudyHooks& hooks) {
+  // One lock for every on_solved call, whichever thread or chain it comes from.
+  static std::mutex on_solved_mutex;
+  if (hooks.recall) {
+    std::optional<StudyCaseResult> r = hooks.recall(key);
+    if (r) {
+      r->study_case = c;
+      return *r;
+    }
+  }
+  if (hooks.stop && hooks.stop->load()) return NotRunResult(c);
+  StudyCaseResult r = Solve(aircraft, c, options);
+  if (hooks.on_solved) {
+    std::lock_guard<std::mutex> lock(on_solved_mutex);
+    hooks.on_solved(key, r);
+  }
+  return r;
+}
+
+}  // namespace
+
+bool NotRun(const StudyCaseResult& r) {
+  return r.status == GenerationStatus::kInvalidInput && r.reason == kNotRun;
+}
+
+std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
+                                      const std::vector<StudyCase>& cases,
+                                      const GenerationOptions& options, int threads,
+                                      const std::function<void(int, int)>& progress,
+                                      const StudyHooks& hooks) {
+  const int total = static_cast<int>(cases.size());
+  std::vector<StudyCaseResult> results(total);
+  std::atomic<int> done{0};
+  std::mutex mutex;
+  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  // The cases already fill the cores: each generation runs its two paths one after the other.
+  GenerationOptions per_case = options;
+  if (std::min(threads, total) > 1) per_case.threads = 1;
+  internal::ParallelFor(total, threads, [&](int i) {
+    results[i] = SolveOrRecall(aircraft, cases[i], per_case, cases[i].label, hooks);
+    const int d = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(mutex);
+      progress(d, total);
+    }
+  });
+  return results;
+}
+
+std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
+                                          const std::vector<StudyCase>& cases,
+                                          const GenerationOptions& options, int threads,
+                                          const std::function<void(int, int)>& progress,
+                                          bool chain_back, const StudyHooks& hooks) {
+  const int total = static_cast<int>(cases.size());
+  std::vector<int> others, headwinds;
+  for (int i = 0; i < total; ++i) (cases[i].scenario.wind_us < 0 ? headwinds : others).push_back(i);
+  std::sort(headwinds.begin(), headwinds.end(),
+            [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
+  std::vector<StudyCaseResult> results(total);
+  // Progress counts the chain back as cases too (at most one per headwind but the strongest).
+  const int back_cases = chain_back ? std::max(0, static_cast<int>(headwinds.size()) - 1) : 0;
+  int done = 0;
+  std::mutex mutex;
+  auto report = [&](int n) {
+    std::lock_guard<std::mutex> lock(mutex);
+    done += n;
+    if (progress) progress(done, total + back_cases);
+  };
+  // Headwinds on one thread (a chain), the rest on the others.
+  std::thread chain([&]() {
+    GenerationOptions o = options;
+    int strongest = -1;  // position in `headwinds` of the strongest feasible one
+    for (size_t h = 0; h < headwinds.size(); ++h) {
+      const int i = headwinds[h];
+      results[i] = SolveOrRecall(aircraft, cases[i], o, cases[i].label + "/out", hooks);
+      if (results[i].Feasible()) {
+        o.continuation_start =
+            GenerationOptions::ContinuationStart{results[i].trajectory, cases[i].scenario.wind_us};
+        strongest = static_cast<int>(h);
+      }
+      report(1);
+    }
+    if (!chain_back) return;
+    // Back from the strongest feasible headwind, each weaker case continued from the previous
+    // landing of this chain (SPEC section 9's direction). A case keeps the lower landing.
+    if (back_cases > std::max(0, strongest)) report(back_cases - std::max(0, strongest));
+    if (strongest <= 0) return;
+    GenerationOptions back = options;
+    back.cold_start_after_continuation = false;
+    back.continuation_start = GenerationOptions::ContinuationStart{
+        results[headwinds[strongest]].trajectory, cases[headwinds[strongest]].scenario.wind_us};
+    for (int h = strongest - 1; h >= 0; --h) {
+      const int i = headwinds[h];
+      StudyCaseResult b = SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
+      StudyCaseResult& r = results[i];
+      if (NotRun(b)) {
+        r = b;  // the case is not complete without its chain back
+        report(1);
+        continue;
+      }
+      if (b.Feasible()) {
+        back.continuation_start =
+            GenerationOptions::ContinuationStart{b.trajectory, cases[i].scenario.wind_us};
+        b.found_by = GenerationStage::kChainBack;
+      }
+      const double seconds = r.solve_seconds + b.solve_seconds;
+      const int iterations = r.iterations + b.iterations;
+      if (b.Feasible() && (!r.Feasible() || b.objective < r.objective)) {
+        r = std::move(b);
+      } else if (!r.Feasible()) {
+        r.reason += "; chain back: " + b.reason;
+      }
+      r.solve_seconds = seconds;
+      r.iterations = iterations;
+      report(1);
+    }
+  });
+  std::vector<StudyCase> rest;
+  for (int i : others) rest.push_back(cases[i]);
+  const std::vector<StudyCaseResult> r = RunStudy(
+      aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(1); }, hooks);
+  for (size_t j = 0; j < others.size(); ++j) results[others[j]] = r[j];
+  chain.join();
+  return results;
+}
+
+}  // namespace perchland

@@ -1,0 +1,87 @@
+// Feasibility studies of the landing generator (paper section IV-B): a constant-wind sweep
+// (headwinds stretch the horizon, SPEC section 9) and a grid of start positions, cases
+// solved in parallel.
+#ifndef PERCHLAND_STUDIES_H_
+#define PERCHLAND_STUDIES_H_
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perchland/generation/generation.h"
+#include "perchland/model/aircraft_params.h"
+#include "perchland/problem/scenario.h"
+
+namespace perchland {
+
+struct StudyCase {
+  std::string label;  // e.g. "wind_-2.0" or "start_-290_-210"
+  Scenario scenario;
+};
+
+struct StudyCaseResult {
+  StudyCase study_case;
+  GenerationStatus status = GenerationStatus::kInvalidInput;
+  std::string reason;
+  double objective = 0.0;
+  double solve_seconds = 0.0;
+  int iterations = 0;
+  double max_defect = 0.0, max_violation = 0.0;  // by independent re-integration
+  double deep_stall_alpha = 0.0;                 // rad (0 when no stable window)
+  double z_tf = 0.0, airspeed_tf = 0.0;
+  // GenerationResult::found_by, or kChainBack for a landing of RunWindStudy's chain back.
+  GenerationStage found_by = GenerationStage::kColdStart;
+  Trajectory trajectory;
+  bool Feasible() const {
+    return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
+  }
+};
+
+// Hooks of a study run: streaming each solve to disk as it finishes, resuming from what an
+// interrupted run stored, stopping early. A solve is named by a key: the case label for
+// RunStudy; "<label>/out" and "<label>/back" for the two chains of RunWindStudy.
+struct StudyHooks {
+  // Each solve's result as it finishes (calls are serialised).
+  std::function<void(const std::string& key, const StudyCaseResult& result)> on_solved;
+  // An earlier run's result of the solve `key`, or nullopt to solve it now. Results recalled
+  // exactly (every double, the trajectory) give the study an uninterrupted run gives.
+  std::function<std::optional<StudyCaseResult>(const std::string& key)> recall;
+  // Set (e.g. by a SIGINT handler) to start no more solves; the cases not solved then come
+  // back with status kInvalidInput and the reason "not run: interrupted".
+  const std::atomic<bool>* stop = nullptr;
+};
+
+// u_s from `from` to `to` (inclusive) in steps of `step` (sign taken from to - from).
+std::vector<StudyCase> WindStudyCases(const Scenario& base, double from, double to, double step);
+// Starts on [x_lo, x_hi] x [z_lo, z_hi] with `spacing`.
+std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double x_hi, double z_lo,
+                                      double z_hi, double spacing);
+
+// Solves every case (threads: 0 = all cores); results in case order whatever the threads.
+std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
+                                      const std::vector<StudyCase>& cases,
+                                      const GenerationOptions& options, int threads,
+                                      const std::function<void(int done, int total)>& progress,
+                                      const StudyHooks& hooks = StudyHooks());
+
+// The wind study: calm and tailwind cases in parallel; headwind cases one after the other
+// from the weakest, each stronger one continued from the previous feasible landing once
+// past GenerationOptions::continuation_anchor_wind. With `chain_back`, then back from the
+// strongest feasible headwind to the weakest, each continued from the previous landing of
+// that chain (SPEC section 9's direction); a case keeps the lower of its landings, and its
+// solve_seconds and iterations count both chains.
+std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
+                                          const std::vector<StudyCase>& cases,
+                                          const GenerationOptions& options, int threads,
+                                          const std::function<void(int done, int total)>& progress,
+                                          bool chain_back = true,
+                                          const StudyHooks& hooks = StudyHooks());
+
+// True when the result is a placeholder for a solve a stopped study did not run.
+bool NotRun(const StudyCaseResult& result);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_STUDIES_H_

@@ -1,0 +1,109 @@
+// Internal to the NMPC: sequential quadratic programming on the tracking OCP of SPEC
+// section 5, built on the generation functors (ShootingDefect, StateConstraints,
+// InputConstraints) and LineOfSightCorridor, differentiated by ceres::Jet.
+//
+//   min  sum_{j=1..N} |x_j - xr_j|^2_{Q_j} + sum_{j=0..N-1} |u_j - ur_j|^2_{Qu}
+//   s.t. x_{j+1} - F(x_j, u_j) = 0,  g_X(x_j) <= 0 (j = 1..N),  g_U(u_j) <= 0,  x_0 fixed.
+//
+// Each iteration linearises the defects and constraints, condenses the states out of the
+// QP (dx = S du + s, so the QP has the 2N inputs only), solves it with a dense interior
+// point (dense_qp.h) and takes a step along it with an l1-merit backtracking line search.
+// The state rows are soft with an exact l1 penalty of weight soft_weight, so the QP is
+// always solvable; when the hard problem is feasible the solution is the hard one.
+// The loop stops at a KKT point: stationarity of the Lagrangian (the x-multipliers follow
+// exactly from the x-rows, so the test is on the input rows), defects, violation and
+// complementarity, all tested at the iterate.
+#ifndef PERCHLAND_SRC_TRACKING_SQP_H_
+#define PERCHLAND_SRC_TRACKING_SQP_H_
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "perchland/ocp/functors.h"
+#include "perchland/problem/trajectory.h"
+#include "perchland/tracking/internal/dense_qp.h"
+#include "perchland/tracking/internal/tracking_functors.h"
+
+namespace perchland {
+namespace internal {
+
+struct TrackingOcp {
+  int horizon = 5;  // N arcs
+  std::shared_ptr<const ShootingDefect> defect;
+  std::shared_ptr<const StateConstraints> state_bounds;  // nodes 1..N
+  std::shared_ptr<const LineOfSightCorridor> corridor;   // nodes 1..N
+  std::shared_ptr<const InputConstraints> input_bounds;  // arcs 0..N-1 (hard)
+  std::array<double, kStateSize> qx{}, qxf{};            // Q_j (j < N) and Q_N
+  std::array<double, kInputSize> qu{};
+};
+
+struct TrackingSqpOptions {
+  int max_iterations = 20;
+  // KKT test: stationarity <= tolerance * (1 + |grad f|_inf), max |defect| and max
+  // violation <= constraint_tolerance, complementarity <= tolerance * (1 + |grad f|_inf).
+  double tolerance = 1e-7;
+  double constraint_tolerance = 1e-8;
+  bool exact_hessian = true;    // else Gauss-Newton: the cost Hessian only
+  double min_curvature = 1e-3;  // eigenvalue floor of the condensed Hessian (exact mode)
+  double soft_weight = 1e5;     // l1 weight of the state rows
+  double time_limit = 1e30;     // [s], checked between iterations
+  DenseQpOptions qp;
+};
+
+struct TrackingSqpSummary {
+  bool converged = false;  // KKT point found
+  bool softened = false;   // converged with a state row violated (the hard problem is not)
+  int iterations = 0;      // QP solves
+  int qp_iterations = 0;   // interior-point iterations over all QPs
+  int line_search_backtracks = 0;
+  int second_order_corrections = 0;
+  double objective = 0.0;
+  double stationarity = 0.0;
+  double max_defect = 0.0;
+  double max_violation = 0.0;
+  double complementarity = 0.0;
+};
+
+class TrackingSqp {
+ public:
+  explicit TrackingSqp(TrackingOcp ocp);
+
+  int NumNodeRows() const { return nr_; }   // rows of g_X per node
+  int NumInputRows() const { return ni_; }  // rows of g_U per arc
+
+  // Solves from (x, u) (in/out; x row 0 is the measured state and stays). The multipliers
+  // held by the solver are the start (see ShiftMultipliers / ResetMultipliers).
+  TrackingSqpSummary Solve(const StateMatrix& xr, const InputMatrix& ur,
+                           const TrackingSqpOptions& options, StateMatrix* x, InputMatrix* u);
+
+  // Moves the multipliers one arc forward (the warm start of the next control step).
+  void ShiftMultipliers();
+  void ResetMultipliers();
+
+  const Eigen::VectorXd& DefectMultipliers() const { return lambda_; }  // 6N
+  const Eigen::VectorXd& InequalityMultipliers() const { return z_; }   // node rows, inputs
+
+ private:
+  struct Linearisation;
+  void Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
+                 Linearisation* lin) const;
+  // The defect multipliers (6N) that zero the x-rows of grad L for the cost gradient `grad`
+  // (over w = (du, dx)) and the held inequality multipliers, backward in time.
+  void BackwardDefectMultipliers(const Eigen::VectorXd& grad, const Linearisation& lin,
+                                 Eigen::VectorXd* lambda) const;
+  // Simulates x (rows 1..N) from u and returns f + soft_weight |g_X^+|_1; node_rows gets g_X.
+  double SimulateAndMerit(const StateMatrix& xr, const InputMatrix& ur, double soft_weight,
+                          StateMatrix* x, const InputMatrix& u, Eigen::VectorXd* node_rows) const;
+
+  TrackingOcp ocp_;
+  int n_, nr_, ni_, ns_;
+  Eigen::VectorXd lambda_, z_;
+  bool have_multipliers_ = false;
+};
+
+}  // namespace internal
+}  // namespace perchland
+
+#endif  // PERCHLAND_SRC_TRACKING_SQP_H_

@@ -1,0 +1,258 @@
+#include "perchland/tracking/simulation.h"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include "perchland/internal/option_checks.h"
+#include "perchland/internal/parallel_for.h"
+#include "perchland/model/dynamics.h"
+#include "perchland/tracking/gusts.h"
+
+namespace perchland {
+
+bool SimulationOptions::Validate(std::string* error) const {
+  std::string nmpc_error;
+  const bool nmpc_ok = nmpc.Validate(&nmpc_error);  // before its message is read
+  return internal::OptionChecks("SimulationOptions")
+      .AtLeast("substeps", substeps, 1)
+      .Above("envelope_position_error", envelope_position_error, 0.0)
+      .Nested(nmpc_ok, "SimulationOptions::nmpc: " + nmpc_error)
+      .Done(error);
+}
+
+bool MonteCarloOptions::Validate(std::string* error) const {
+  std::string simulation_error;
+  const bool simulation_ok = simulation.Validate(&simulation_error);
+  return internal::OptionChecks("MonteCarloOptions")
+      .AtLeast("runs", runs, 1)
+      .AtLeast("threads", threads, 0)
+      .That(done.empty() || static_cast<int>(done.size()) == runs, "done",
+            "must be empty or hold one entry per run")
+      .Nested(simulation_ok, "MonteCarloOptions::simulation: " + simulation_error)
+      .Done(error);
+}
+
+State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, const Wind& air,
+                double dt, int substeps) {
+  CHECK_GT(substeps, 0);
+  State next = x;
+  for (int j = 0; j < substeps; ++j) next = Rk4Step(aircraft, next, u, air, dt / substeps);
+  return next;
+}
+
+RequirementsResult CheckRequirements(const Scenario& s, const State& xf, const Wind& wind) {
+  RequirementsResult r;
+  r.x = xf[kX];
+  r.z = xf[kZ];
+  r.airspeed = ComputeAirData(xf, wind).Va;
+  r.xdot = std::cos(xf[kTheta]) * xf[kU] + std::sin(xf[kTheta]) * xf[kW];
+  r.airspeed_ok = r.airspeed <= s.success.airspeed_fraction * s.airspeed0;
+  r.height_ok = s.success.z.Contains(r.z);
+  r.position_ok = std::abs(r.x) <= std::abs(r.xdot) * s.dt;
+  std::vector<std::string> failed;
+  if (!r.airspeed_ok) failed.push_back("Va(t_f) above c1 Va_r");
+  if (!r.height_ok) failed.push_back("z(t_f) outside the net");
+  if (!r.position_ok) failed.push_back("|x(t_f)| above xdot(t_f) dt");
+  for (size_t i = 0; i < failed.size(); ++i) r.failed += (i ? "; " : "") + failed[i];
+  r.met = failed.empty();
+  return r;
+}
+
+SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
+                              const Trajectory& reference, const SimulationOptions& o) {
+  SimulationLog log;
+  log.seed = o.seed;
+  NmpcTracker tracker(aircraft, s, reference, o.nmpc);
+  DrydenGust gust(s.gusts, s.dt, o.seed);
+  const int steps = s.ArcsToTf();
+  State x = reference.StateAt(0);
+  log.tracked = true;
+  Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  for (int k = 0; k <= steps; ++k) {
+    SimulationStep st;
+    st.t = k * s.dt;
+    st.state = x;
+    st.reference_state = reference.StateAt(std::min(k, reference.NumArcs()));
+    st.reference_input = reference.InputAt(std::min(k, reference.NumArcs() - 1));
+    const double err = std::hypot(x[kX] - st.reference_state[kX], x[kZ] - st.reference_state[kZ]);
+    log.max_position_error = std::max(log.max_position_error, err);
+    if (!x.allFinite() || err > o.envelope_position_error) {
+      log.tracked = false;
+      std::ostringstream os;
+      os << (x.allFinite() ? "left the envelope" : "diverged") << " at t = " << st.t
+         << " s (position error " << err << " m)";
+      log.reason = os.str();
+      log.steps.push_back(st);
+      break;
+    }
+    if (k < steps) {
+      const NmpcStepReport rep = tracker.Step(k, x);
+      st.input = rep.input;
+      st.solve_seconds = rep.solve_seconds;
+      st.status = rep.status;
+      log.over_budget_steps += rep.over_budget;
+      log.fallback_steps += rep.fallback;
+      log.not_converged_steps += !rep.converged;
+      log.softened_steps += rep.softened;
+      if (o.gusts) g = gust.Next();
+    } else {
+      st.input = log.steps.back().input;
+    }
+    st.gust_u = g[0];
+    st.gust_w = g[1];
+    const Wind air = s.WindWithGust(g[0], g[1]);
+    const AirData<double> ad = ComputeAirData(x, air);
+    st.airspeed = ad.Va;
+    st.alpha = ad.alpha;
+    log.steps.push_back(st);
+    if (k == steps) {
+      log.final_position_error = err;
+      log.requirements = CheckRequirements(s, x, air);
+      break;
+    }
+    x = PlantStep(aircraft, x, st.input, air, s.dt, o.substeps);
+  }
+  if (!log.tracked) {
+    log.requirements = RequirementsResult();
+    log.requirements.failed = "not tracked: " + log.reason;
+  }
+  return log;
+}
+
+namespace {
+
+Statistic Stats(const std::vector<double>& v) {
+  Statistic s;
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  if (v.size() > 1) {
+    for (double x : v) s.stddev += (x - s.mean) * (x - s.mean);
+    s.stddev = std::sqrt(s.stddev / (v.size() - 1));
+  }
+  return s;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  const double f = pos - i;
+  return i + 1 < v.size() ? (1 - f) * v[i] + f * v[i + 1] : v[i];
+}
+
+}  // namespace
+
+RunRecord RecordOf(const SimulationLog& log) {
+  RunRecord r;
+  r.seed = log.seed;
+  r.tracked = log.tracked;
+  r.requirements = log.requirements;
+  r.max_position_error = log.max_position_error;
+  r.final_position_error = log.final_position_error;
+  r.over_budget_steps = log.over_budget_steps;
+  r.fallback_steps = log.fallback_steps;
+  r.not_converged_steps = log.not_converged_steps;
+  r.softened_steps = log.softened_steps;
+  for (const SimulationStep& st : log.steps)
+    if (st.status) r.solve_ms.push_back(1e3 * st.solve_seconds);
+  return r;
+}
+
+MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
+  MonteCarloSummary sum;
+  sum.runs = runs;
+  sum.partial = static_cast<int>(records.size()) < runs;
+  std::vector<double> xs, zs, vas, solve_ms;
+  for (const RunRecord& l : records) {
+    sum.tracked += l.tracked;
+    sum.over_budget_steps += l.over_budget_steps;
+    sum.fallback_steps += l.fallback_steps;
+    sum.not_converged_steps += l.not_converged_steps;
+    sum.softened_steps += l.softened_steps;
+    solve_ms.insert(solve_ms.end(), l.solve_ms.begin(), l.solve_ms.end());
+    if (l.tracked && l.requirements.met) {
+      ++sum.met_requirements;
+      xs.push_back(l.requirements.x);
+      zs.push_back(l.requirements.z);
+      vas.push_back(l.requirements.airspeed);
+    }
+  }
+  sum.x = Stats(xs);
+  sum.z = Stats(zs);
+  sum.airspeed = Stats(vas);
+  sum.solve_ms_median = Quantile(solve_ms, 0.5);
+  sum.solve_ms_p95 = Quantile(solve_ms, 0.95);
+  sum.solve_ms_p99 = Quantile(solve_ms, 0.99);
+  sum.solve_ms_p999 = Quantile(solve_ms, 0.999);
+  sum.solve_ms_max = solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end());
+  sum.steps = static_cast<int>(solve_ms.size());
+  sum.records = std::move(records);
+  return sum;
+}
+
+MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
+                                const Trajectory& reference, const MonteCarloOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string invalid;
+  if (!o.Validate(&invalid)) throw std::invalid_argument(invalid);
+  std::vector<SimulationLog> logs(o.runs);
+  std::vector<std::optional<RunRecord>> records(o.runs);
+  std::vector<int> todo;
+  for (int i = 0; i < o.runs; ++i) {
+    if (i < static_cast<int>(o.done.size()) && o.done[i]) {
+      records[i] = o.done[i];
+    } else {
+      todo.push_back(i);
+    }
+  }
+  std::atomic<int> done{o.runs - static_cast<int>(todo.size())};
+  std::mutex progress_mutex;
+  internal::ParallelFor(
+      static_cast<int>(todo.size()), o.threads,
+      [&](int n) {
+        const int i = todo[n];
+        SimulationOptions so = o.simulation;
+        so.seed = o.seed + static_cast<std::uint64_t>(i);
+        if (o.ignore_time_budget) so.nmpc.time_budget = std::numeric_limits<double>::infinity();
+        logs[i] = SimulateLanding(aircraft, scenario, reference, so);
+        records[i] = RecordOf(logs[i]);
+        const int d = ++done;
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        if (o.on_run) o.on_run(i, logs[i]);
+        if (o.progress) o.progress(d, o.runs);
+      },
+      o.stop);
+
+  std::vector<RunRecord> finished;
+  for (std::optional<RunRecord>& r : records)
+    if (r) finished.push_back(std::move(*r));
+  MonteCarloSummary sum = SummarizeRuns(std::move(finished), o.runs);
+  sum.nmpc = o.simulation.nmpc;
+  if (o.ignore_time_budget) sum.nmpc.time_budget = std::numeric_limits<double>::infinity();
+  if (o.keep_logs) sum.logs = std::move(logs);
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return sum;
+}
+
+std::string MonteCarloSummary::BriefReport() const {
+  std::ostringstream os;
+  os << "Monte Carlo: " << runs << " runs, " << tracked << " tracked, " << met_requirements
+     << " met the requirements; at t_f x = " << x.mean << " +- " << x.stddev << " m, z = " << z.mean
+     << " +- " << z.stddev << " m, Va = " << airspeed.mean << " +- " << airspeed.stddev
+     << " m/s; NMPC step median " << solve_ms_median << " ms, p95 " << solve_ms_p95 << " ms, p99 "
+     << solve_ms_p99 << " ms, max " << solve_ms_max << " ms; " << not_converged_steps << " of "
+     << steps << " steps not converged; " << seconds << " s";
+  return os.str();
+}
+
+}  // namespace perchland

@@ -1,0 +1,141 @@
+// Closed loop: the plant (the same dynamics, steady wind plus Dryden gusts, RK4 with
+// substeps, zero-order-hold input) flown by the NMPC from t0 to t_f, and Monte Carlo studies
+// of it (SPEC sections 5-7).
+#ifndef PERCHLAND_SIMULATION_H_
+#define PERCHLAND_SIMULATION_H_
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perchland/model/aircraft_params.h"
+#include "perchland/problem/scenario.h"
+#include "perchland/problem/trajectory.h"
+#include "perchland/tracking/nmpc.h"
+#include "perchland/tracking/requirements.h"
+
+namespace perchland {
+
+// The plant of the closed loop: `substeps` RK4 steps over dt [s], the input held and the
+// air (steady wind plus gust) fixed over the step.
+State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, const Wind& air,
+                double dt, int substeps);
+
+struct SimulationOptions {
+  bool gusts = true;
+  std::uint64_t seed = 1;
+  int substeps = 10;  // RK4 steps per control period
+  NmpcOptions nmpc;
+  // A run whose position leaves the reference by more than this [m], or whose state turns
+  // non-finite, is "not tracked" and stops there.
+  double envelope_position_error = 10.0;
+
+  // True when every field (nmpc's too) is usable; else *error names each bad field.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+struct SimulationStep {
+  double t = 0.0;
+  State state = State::Zero();
+  Input input = Input::Zero();  // applied on [t, t + dt) (the last row repeats it)
+  State reference_state = State::Zero();
+  Input reference_input = Input::Zero();
+  double gust_u = 0.0, gust_w = 0.0;  // body frame, held on [t, t + dt)
+  double airspeed = 0.0, alpha = 0.0;
+  double solve_seconds = 0.0;
+  // The NMPC step taken here; none on the t_f row and on the row where a run left the
+  // envelope (no input was computed there).
+  std::optional<NmpcStepStatus> status;
+};
+
+struct SimulationLog {
+  std::uint64_t seed = 0;
+  std::vector<SimulationStep> steps;  // t0 .. t_f
+  bool tracked = false;
+  std::string reason;  // why not tracked
+  RequirementsResult requirements;
+  int over_budget_steps = 0;
+  int fallback_steps = 0;
+  int not_converged_steps = 0;      // NMPC steps that stopped short of their test (kSqp: KKT)
+  int softened_steps = 0;           // kSqp: converged with a row of X_MPC violated
+  double max_position_error = 0.0;  // against the reference [m]
+  double final_position_error = 0.0;
+};
+
+SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                              const Trajectory& reference, const SimulationOptions& options);
+
+// What a study keeps of one run: enough to summarise it, small enough to store per run
+// (io/simulation_io.h writes and reads it exactly), so that an interrupted study resumes to
+// the summary an uninterrupted one gives.
+struct RunRecord {
+  std::uint64_t seed = 0;
+  bool tracked = false;
+  RequirementsResult requirements;
+  double max_position_error = 0.0, final_position_error = 0.0;
+  int over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0, softened_steps = 0;
+  std::vector<double> solve_ms;  // every NMPC step, in order
+};
+RunRecord RecordOf(const SimulationLog& log);
+
+struct MonteCarloOptions {
+  int runs = 100;
+  std::uint64_t seed = 1;  // runs use seed, seed + 1, ...
+  int threads = 0;         // 0: all cores
+  SimulationOptions simulation;
+  bool keep_logs = true;
+  // The NMPC's wall-clock budget makes a step's result depend on the machine's load (on
+  // this VM a step now and then stalls for tens of ms). A study is offline: by default it
+  // bounds the steps by their iteration counts only, so that a seed always gives the same
+  // run. Set false to study the real-time behaviour under the budget.
+  bool ignore_time_budget = true;
+  std::function<void(int done, int total)> progress;  // called from worker threads, serialised
+  // Called as each run finishes (from its worker thread, serialised with `progress`), e.g.
+  // to write it to disk at once.
+  std::function<void(int index, const SimulationLog& log)> on_run;
+  // Runs already done (by index, from an earlier interrupted study): not run again, their
+  // records taken as they are. Empty or size `runs`.
+  std::vector<std::optional<RunRecord>> done;
+  // Set (e.g. by a SIGINT handler) to stop starting runs; those in flight finish.
+  const std::atomic<bool>* stop = nullptr;
+
+  // True when every field (simulation's too) is usable; else *error names each bad field.
+  // RunMonteCarlo throws std::invalid_argument with that message.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+struct Statistic {
+  double mean = 0.0, stddev = 0.0;
+};
+
+struct MonteCarloSummary {
+  int runs = 0, tracked = 0, met_requirements = 0;
+  Statistic x, z, airspeed;  // at t_f, over the runs that met the requirements
+  // Over every NMPC step of every run.
+  double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_p99 = 0.0, solve_ms_p999 = 0.0,
+         solve_ms_max = 0.0;
+  int steps = 0, over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0,
+      softened_steps = 0;
+  double seconds = 0.0;
+  NmpcOptions nmpc;                 // as the runs used it (time_budget infinite if ignored)
+  bool partial = false;             // stopped before every run was done
+  std::vector<RunRecord> records;   // by run index: every run done (all of them unless partial)
+  std::vector<SimulationLog> logs;  // by run index, when keep_logs (the runs run now)
+  std::string BriefReport() const;
+};
+
+// Results do not depend on the thread count: each run is seeded and independent (and, with
+// ignore_time_budget, independent of the clock).
+MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
+                                const Trajectory& reference, const MonteCarloOptions& options);
+
+// The statistics of a Monte Carlo from its run records (in index order); RunMonteCarlo's own.
+// Fills every field but nmpc, logs and seconds.
+MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_SIMULATION_H_
