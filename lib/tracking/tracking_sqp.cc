@@ -151,206 +151,239 @@ double TrackingSqp::SimulateAndMerit(const StateMatrix& xr, const InputMatrix& u
   return f + soft_weight * violation;
 }
 
+// The dense arrays of one solve, sized once.
+struct TrackingSqp::Workspace {
+  Workspace(int nu_vars, int nw, int m)
+      : grad(nw),
+        t0(nw),
+        hc(nu_vars),
+        b(m),
+        soft(m),
+        w(nw),
+        W(nw, nw),
+        T(nw, nu_vars),
+        Hc(nu_vars, nu_vars),
+        A(m, nu_vars) {}
+  Linearisation lin;
+  Eigen::VectorXd grad, t0, hc, b, soft, w, trial_rows;
+  Eigen::MatrixXd W, T, Hc, A;
+};
+
+double TrackingSqp::CostAndGradient(const StateMatrix& x, const InputMatrix& u,
+                                    const StateMatrix& xr, const InputMatrix& ur,
+                                    Eigen::VectorXd* grad) const {
+  grad->setZero();
+  double f = 0.0;
+  for (int j = 0; j < n_; ++j)
+    for (int i = 0; i < kInputSize; ++i) {
+      const double e = u(j, i) - ur(j, i);
+      f += ocp_.qu[i] * e * e;
+      (*grad)[U(j) + i] = 2.0 * ocp_.qu[i] * e;
+    }
+  for (int j = 1; j <= n_; ++j) {
+    const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
+    for (int i = 0; i < kStateSize; ++i) {
+      const double e = x(j, i) - xr(j, i);
+      f += q[i] * e * e;
+      (*grad)[X(j) + i] = 2.0 * q[i] * e;
+    }
+  }
+  return f;
+}
+
+bool TrackingSqp::KktPoint(const Workspace& ws, const TrackingSqpOptions& o,
+                           TrackingSqpSummary* sum) {
+  // With the inequality multipliers of the last QP, the defect multipliers solve the x-rows
+  // of grad L = 0 exactly (backward); the residual left is on the input rows.
+  const Linearisation& lin = ws.lin;
+  const int m_nodes = nr_ * n_, m = m_nodes + ni_ * n_;
+  Eigen::VectorXd lam(kStateSize * n_);
+  BackwardDefectMultipliers(ws.grad, lin, &lam);
+  double stat = 0.0;
+  for (int j = 0; j < n_; ++j) {
+    const Eigen::Vector2d r =
+        ws.grad.segment<kInputSize>(U(j)) -
+        lin.F_jac[j].rightCols<kInputSize>().transpose() * lam.segment<kStateSize>(kStateSize * j) +
+        lin.G_input.transpose() * z_.segment(m_nodes + ni_ * j, ni_);
+    stat = std::max(stat, r.cwiseAbs().maxCoeff());
+  }
+  double comp = 0.0;
+  for (int r = 0; r < m; ++r) {
+    const double gr = lin.g[r];
+    const bool soft_row = r < m_nodes;
+    comp = std::max(comp, z_[r] * std::max(-gr, 0.0));
+    if (gr > 0 && soft_row) comp = std::max(comp, (o.soft_weight - z_[r]) * gr);
+  }
+  lambda_ = lam;
+  sum->stationarity = stat;
+  sum->complementarity = comp;
+  const double scale = 1.0 + ws.grad.lpNorm<Eigen::Infinity>();
+  if (stat <= o.tolerance * scale && comp <= o.tolerance * scale &&
+      sum->max_defect <= o.constraint_tolerance) {
+    sum->converged = true;
+    sum->softened = sum->max_violation > o.constraint_tolerance;
+    return true;
+  }
+  return false;
+}
+
+void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& o,
+                                   Workspace* ws) const {
+  const Linearisation& lin = ws->lin;
+  const int nu_vars = kInputSize * n_, m_nodes = nr_ * n_;
+  Eigen::MatrixXd& W = ws->W;
+  Eigen::MatrixXd& T = ws->T;
+  Eigen::VectorXd& t0 = ws->t0;
+  // Full-space Hessian of the Lagrangian (or of the cost alone).
+  W.setZero();
+  for (int j = 0; j < n_; ++j)
+    for (int i = 0; i < kInputSize; ++i) W(U(j) + i, U(j) + i) = 2.0 * ocp_.qu[i];
+  for (int j = 1; j <= n_; ++j) {
+    const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
+    for (int i = 0; i < kStateSize; ++i) W(X(j) + i, X(j) + i) = 2.0 * q[i];
+  }
+  if (second_order) {
+    for (int j = 0; j < n_; ++j) {
+      const ArcHessian& H = lin.F_hess[j];
+      W.block<kInputSize, kInputSize>(U(j), U(j)) += H.bottomRightCorner<2, 2>();
+      if (j >= 1) {
+        W.block<kStateSize, kStateSize>(X(j), X(j)) += H.topLeftCorner<6, 6>();
+        W.block<kStateSize, kInputSize>(X(j), U(j)) += H.topRightCorner<6, 2>();
+        W.block<kInputSize, kStateSize>(U(j), X(j)) += H.bottomLeftCorner<2, 6>();
+      }
+    }
+    for (int j = 1; j <= n_; ++j) W.block<kStateSize, kStateSize>(X(j), X(j)) += lin.G_hess[j];
+  }
+  // Condensing: dx_{j+1} = A_j dx_j + B_j du_j - c_j from dx_0 = 0, i.e. w = T du + t0.
+  T.setZero();
+  t0.setZero();
+  T.topRows(nu_vars).setIdentity();
+  for (int j = 0; j < n_; ++j) {
+    const auto Aj = lin.F_jac[j].leftCols<kStateSize>();
+    const auto Bj = lin.F_jac[j].rightCols<kInputSize>();
+    const int row = X(j + 1);
+    if (j >= 1) {
+      T.middleRows<kStateSize>(row) = Aj * T.middleRows<kStateSize>(X(j));
+      t0.segment<kStateSize>(row) = Aj * t0.segment<kStateSize>(X(j));
+    }
+    T.block<kStateSize, kInputSize>(row, U(j)) += Bj;
+    t0.segment<kStateSize>(row) -= lin.c.segment<kStateSize>(kStateSize * j);
+  }
+  // (Small products: coefficient-wise, Eigen's blocked GEMM costs more at these sizes.)
+  const Eigen::MatrixXd WT = W.lazyProduct(T);
+  ws->Hc.noalias() = T.transpose().lazyProduct(WT);
+  ws->hc.noalias() = T.transpose() * (W * t0 + ws->grad);
+  if (second_order) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(ws->Hc);
+    const Eigen::VectorXd ev = eig.eigenvalues().cwiseMax(o.min_curvature);
+    if (eig.eigenvalues().minCoeff() < o.min_curvature)
+      ws->Hc = eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
+  }
+  // Linearised inequalities in du: node rows (soft), input rows (hard).
+  for (int j = 1; j <= n_; ++j) {
+    const auto Gj = lin.G[j].topRows(nr_);
+    ws->A.middleRows(nr_ * (j - 1), nr_) = Gj * T.middleRows<kStateSize>(X(j));
+    ws->b.segment(nr_ * (j - 1), nr_) =
+        -lin.g.segment(nr_ * (j - 1), nr_) - Gj * t0.segment<kStateSize>(X(j));
+  }
+  ws->A.bottomRows(ni_ * n_).setZero();
+  for (int j = 0; j < n_; ++j) {
+    ws->A.block(m_nodes + ni_ * j, U(j), ni_, kInputSize) = lin.G_input;
+    ws->b.segment(m_nodes + ni_ * j, ni_) = -lin.g.segment(m_nodes + ni_ * j, ni_);
+  }
+  ws->soft.head(m_nodes).setConstant(o.soft_weight);
+  ws->soft.tail(ni_ * n_).setConstant(std::numeric_limits<double>::infinity());
+}
+
+void TrackingSqp::LineSearch(const DenseQpResult& qp, const StateMatrix& xr, const InputMatrix& ur,
+                             const TrackingSqpOptions& o, Workspace* ws, StateMatrix* x,
+                             InputMatrix* u, double* phi, TrackingSqpSummary* sum) const {
+  // Armijo backtracking on the exact-penalty merit f + w |g_X^+|_1 of the inputs; a full step
+  // that fails gets one second-order correction (the QP again with the node rows shifted by
+  // their values at the trial point) before it is shortened.
+  const int m_nodes = nr_ * n_;
+  double violation0 = 0.0;
+  for (int r = 0; r < m_nodes; ++r) violation0 += std::max(ws->lin.g[r], 0.0);
+  const double slack_sum = qp.t.head(m_nodes).sum();
+  const double slope =
+      std::min(0.0, ws->hc.dot(qp.v) - o.soft_weight * std::max(violation0 - slack_sum, 0.0));
+  const InputMatrix u0 = *u;
+  const StateMatrix x0 = *x;
+  const double phi0 = *phi;
+  auto try_inputs = [&](const Eigen::VectorXd& du, double step) {
+    for (int j = 0; j < n_; ++j)
+      u->row(j) = u0.row(j) + step * du.segment<kInputSize>(U(j)).transpose();
+    *phi = SimulateAndMerit(xr, ur, o.soft_weight, x, *u, &ws->trial_rows);
+    // The round-off allowance lets through the last, tiny steps of the local convergence,
+    // whose decrease the merit cannot resolve.
+    return std::isfinite(*phi) &&
+           *phi <= phi0 + 1e-4 * step * slope + 1e-13 * (1.0 + std::abs(phi0));
+  };
+  double step = 1.0;
+  // A step this short, or whose predicted decrease is this small, changes the merit by less
+  // than its round-off (the states, hundreds of metres, carry 1e-13 m of it, weighted by up
+  // to 2000): take it as it is.
+  const double v_norm = qp.v.lpNorm<Eigen::Infinity>();
+  bool accepted = try_inputs(qp.v, 1.0) || v_norm <= 1e-7 ||
+                  (v_norm <= 1e-4 && -slope <= 1e-10 * (1.0 + std::abs(phi0)));
+  if (!accepted) {
+    Eigen::VectorXd b_soc = ws->b;
+    b_soc.head(m_nodes) = -ws->trial_rows + ws->A.topRows(m_nodes) * qp.v;
+    const DenseQpResult soc = SolveDenseQp(ws->Hc, ws->hc, ws->A, b_soc, ws->soft, o.qp);
+    sum->qp_iterations += soc.iterations;
+    if (soc.v.allFinite()) accepted = try_inputs(soc.v, 1.0);
+    if (accepted) ++sum->second_order_corrections;
+  }
+  while (!accepted && step > 1e-6) {
+    step *= 0.5;
+    ++sum->line_search_backtracks;
+    accepted = try_inputs(qp.v, step);
+  }
+  if (!accepted) {  // no decrease along the direction: stay
+    *u = u0;
+    *x = x0;
+    *phi = phi0;
+  }
+}
+
 TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& ur,
-                                      const TrackingSqpOptions& o, StateMatrix* x_io,
-                                      InputMatrix* u_io) {
+                                      const TrackingSqpOptions& o, StateMatrix* x, InputMatrix* u) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  StateMatrix& x = *x_io;
-  InputMatrix& u = *u_io;
-  CHECK_EQ(x.rows(), n_ + 1);
-  CHECK_EQ(u.rows(), n_);
+  CHECK_EQ(x->rows(), n_ + 1);
+  CHECK_EQ(u->rows(), n_);
   CHECK_EQ(xr.rows(), n_ + 1);
   CHECK_EQ(ur.rows(), n_);
-  const int nu_vars = kInputSize * n_, nx_vars = kStateSize * n_;
-  const int nw = nu_vars + nx_vars;  // w = (du_0..du_{N-1}, dx_1..dx_N)
+  const int nu_vars = kInputSize * n_, nw = nu_vars + kStateSize * n_;
   const int m_nodes = nr_ * n_, m = m_nodes + ni_ * n_;
-  auto ux = [&](int j) { return kInputSize * j; };                  // du_j in w
-  auto xx = [&](int j) { return nu_vars + kStateSize * (j - 1); };  // dx_j in w (j >= 1)
-
   TrackingSqpSummary sum;
-  Linearisation lin;
-  Eigen::VectorXd trial_rows;
-  // The iterates are kept dynamically feasible: states are the simulation of the inputs
-  // from x_0. The multiple-shooting QP of each iteration then is the condensed Newton step
-  // of the inputs, and the merit needs no defect term (so the second-order growth of the
-  // defects along a step cannot make the line search reject it, the Maratos effect).
-  double phi = SimulateAndMerit(xr, ur, o.soft_weight, &x, u, &trial_rows);
-  Eigen::VectorXd grad(nw);
-  Eigen::MatrixXd W(nw, nw), T(nw, nu_vars), Hc(nu_vars, nu_vars), A(m, nu_vars);
-  Eigen::VectorXd t0(nw), hc(nu_vars), b(m), soft(m), w(nw);
+  Workspace ws(nu_vars, nw, m);
+  // The iterates are kept dynamically feasible: states are the simulation of the inputs from
+  // x_0. The multiple-shooting QP of each iteration then is the condensed Newton step of the
+  // inputs, and the merit needs no defect term (so the second-order growth of the defects
+  // along a step cannot make the line search reject it, the Maratos effect).
+  double phi = SimulateAndMerit(xr, ur, o.soft_weight, x, *u, &ws.trial_rows);
   for (int it = 0;; ++it) {
     const bool second_order = o.exact_hessian && have_multipliers_;
-    Linearise(x, u, second_order, &lin);
-    // Cost gradient.
-    grad.setZero();
-    double f = 0.0;
-    for (int j = 0; j < n_; ++j)
-      for (int i = 0; i < kInputSize; ++i) {
-        const double e = u(j, i) - ur(j, i);
-        f += ocp_.qu[i] * e * e;
-        grad[ux(j) + i] = 2.0 * ocp_.qu[i] * e;
-      }
-    for (int j = 1; j <= n_; ++j) {
-      const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
-      for (int i = 0; i < kStateSize; ++i) {
-        const double e = x(j, i) - xr(j, i);
-        f += q[i] * e * e;
-        grad[xx(j) + i] = 2.0 * q[i] * e;
-      }
-    }
-    sum.objective = f;
-    sum.max_defect = lin.c.cwiseAbs().maxCoeff();
-    sum.max_violation = std::max(0.0, lin.g.head(m_nodes).maxCoeff());
-    // KKT test at the iterate with the inequality multipliers of the last QP: the defect
-    // multipliers solve the x-rows of grad L = 0 exactly (backward), and the residual left
-    // is on the input rows.
-    if (have_multipliers_) {
-      Eigen::VectorXd lam(nx_vars);
-      BackwardDefectMultipliers(grad, lin, &lam);
-      double stat = 0.0;
-      for (int j = 0; j < n_; ++j) {
-        const Eigen::Vector2d r = grad.segment<kInputSize>(ux(j)) -
-                                  lin.F_jac[j].rightCols<kInputSize>().transpose() *
-                                      lam.segment<kStateSize>(kStateSize * j) +
-                                  lin.G_input.transpose() * z_.segment(m_nodes + ni_ * j, ni_);
-        stat = std::max(stat, r.cwiseAbs().maxCoeff());
-      }
-      double comp = 0.0;
-      for (int r = 0; r < m; ++r) {
-        const double gr = lin.g[r];
-        const bool soft_row = r < m_nodes;
-        comp = std::max(comp, z_[r] * std::max(-gr, 0.0));
-        if (gr > 0 && soft_row) comp = std::max(comp, (o.soft_weight - z_[r]) * gr);
-      }
-      lambda_ = lam;
-      sum.stationarity = stat;
-      sum.complementarity = comp;
-      const double scale = 1.0 + grad.lpNorm<Eigen::Infinity>();
-      if (stat <= o.tolerance * scale && comp <= o.tolerance * scale &&
-          sum.max_defect <= o.constraint_tolerance) {
-        sum.converged = true;
-        sum.softened = sum.max_violation > o.constraint_tolerance;
-        break;
-      }
-    }
+    Linearise(*x, *u, second_order, &ws.lin);
+    sum.objective = CostAndGradient(*x, *u, xr, ur, &ws.grad);
+    sum.max_defect = ws.lin.c.cwiseAbs().maxCoeff();
+    sum.max_violation = std::max(0.0, ws.lin.g.head(m_nodes).maxCoeff());
+    if (have_multipliers_ && KktPoint(ws, o, &sum)) break;
     if (it >= o.max_iterations ||
         std::chrono::duration<double>(Clock::now() - start).count() >= o.time_limit)
       break;
-
-    // Full-space Hessian of the Lagrangian (or of the cost alone).
-    W.setZero();
-    for (int j = 0; j < n_; ++j)
-      for (int i = 0; i < kInputSize; ++i) W(ux(j) + i, ux(j) + i) = 2.0 * ocp_.qu[i];
-    for (int j = 1; j <= n_; ++j) {
-      const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
-      for (int i = 0; i < kStateSize; ++i) W(xx(j) + i, xx(j) + i) = 2.0 * q[i];
-    }
-    if (second_order) {
-      for (int j = 0; j < n_; ++j) {
-        const ArcHessian& H = lin.F_hess[j];
-        W.block<kInputSize, kInputSize>(ux(j), ux(j)) += H.bottomRightCorner<2, 2>();
-        if (j >= 1) {
-          W.block<kStateSize, kStateSize>(xx(j), xx(j)) += H.topLeftCorner<6, 6>();
-          W.block<kStateSize, kInputSize>(xx(j), ux(j)) += H.topRightCorner<6, 2>();
-          W.block<kInputSize, kStateSize>(ux(j), xx(j)) += H.bottomLeftCorner<2, 6>();
-        }
-      }
-      for (int j = 1; j <= n_; ++j) W.block<kStateSize, kStateSize>(xx(j), xx(j)) += lin.G_hess[j];
-    }
-    // Condensing: dx_{j+1} = A_j dx_j + B_j du_j - c_j from dx_0 = 0, i.e. w = T du + t0.
-    T.setZero();
-    t0.setZero();
-    T.topRows(nu_vars).setIdentity();
-    for (int j = 0; j < n_; ++j) {
-      const auto Aj = lin.F_jac[j].leftCols<kStateSize>();
-      const auto Bj = lin.F_jac[j].rightCols<kInputSize>();
-      const int row = xx(j + 1);
-      if (j >= 1) {
-        T.middleRows<kStateSize>(row) = Aj * T.middleRows<kStateSize>(xx(j));
-        t0.segment<kStateSize>(row) = Aj * t0.segment<kStateSize>(xx(j));
-      }
-      T.block<kStateSize, kInputSize>(row, ux(j)) += Bj;
-      t0.segment<kStateSize>(row) -= lin.c.segment<kStateSize>(kStateSize * j);
-    }
-    // (Small products: coefficient-wise, Eigen's blocked GEMM costs more at these sizes.)
-    const Eigen::MatrixXd WT = W.lazyProduct(T);
-    Hc.noalias() = T.transpose().lazyProduct(WT);
-    hc.noalias() = T.transpose() * (W * t0 + grad);
-    if (second_order) {
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hc);
-      const Eigen::VectorXd ev = eig.eigenvalues().cwiseMax(o.min_curvature);
-      if (eig.eigenvalues().minCoeff() < o.min_curvature)
-        Hc = eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
-    }
-    // Linearised inequalities in du: node rows (soft), input rows (hard).
-    for (int j = 1; j <= n_; ++j) {
-      const auto Gj = lin.G[j].topRows(nr_);
-      A.middleRows(nr_ * (j - 1), nr_) = Gj * T.middleRows<kStateSize>(xx(j));
-      b.segment(nr_ * (j - 1), nr_) =
-          -lin.g.segment(nr_ * (j - 1), nr_) - Gj * t0.segment<kStateSize>(xx(j));
-    }
-    A.bottomRows(ni_ * n_).setZero();
-    for (int j = 0; j < n_; ++j) {
-      A.block(m_nodes + ni_ * j, ux(j), ni_, kInputSize) = lin.G_input;
-      b.segment(m_nodes + ni_ * j, ni_) = -lin.g.segment(m_nodes + ni_ * j, ni_);
-    }
-    soft.head(m_nodes).setConstant(o.soft_weight);
-    soft.tail(ni_ * n_).setConstant(std::numeric_limits<double>::infinity());
-    const DenseQpResult qp = SolveDenseQp(Hc, hc, A, b, soft, o.qp);
+    BuildCondensedQp(second_order, o, &ws);
+    const DenseQpResult qp = SolveDenseQp(ws.Hc, ws.hc, ws.A, ws.b, ws.soft, o.qp);
     sum.iterations = it + 1;
     sum.qp_iterations += qp.iterations;
     if (!qp.v.allFinite()) break;
-    w = T * qp.v + t0;
+    ws.w = ws.T * qp.v + ws.t0;
     z_ = qp.z;
     // The QP's defect multipliers, backward over its x-rows (for the next exact Hessian).
-    BackwardDefectMultipliers(W * w + grad, lin, &lambda_);
+    BackwardDefectMultipliers(ws.W * ws.w + ws.grad, ws.lin, &lambda_);
     have_multipliers_ = true;
-    // Armijo backtracking on the exact-penalty merit f + w |g_X^+|_1 of the inputs; a full
-    // step that fails gets one second-order correction (the QP again with the node rows
-    // shifted by their values at the trial point) before it is shortened.
-    double violation0 = 0.0;
-    for (int r = 0; r < m_nodes; ++r) violation0 += std::max(lin.g[r], 0.0);
-    const double slack_sum = qp.t.head(m_nodes).sum();
-    const double slope =
-        std::min(0.0, hc.dot(qp.v) - o.soft_weight * std::max(violation0 - slack_sum, 0.0));
-    const InputMatrix u0 = u;
-    const StateMatrix x0 = x;
-    const double phi0 = phi;
-    auto try_inputs = [&](const Eigen::VectorXd& du, double step) {
-      for (int j = 0; j < n_; ++j)
-        u.row(j) = u0.row(j) + step * du.segment<kInputSize>(ux(j)).transpose();
-      phi = SimulateAndMerit(xr, ur, o.soft_weight, &x, u, &trial_rows);
-      // The round-off allowance lets through the last, tiny steps of the local convergence,
-      // whose decrease the merit cannot resolve.
-      return std::isfinite(phi) &&
-             phi <= phi0 + 1e-4 * step * slope + 1e-13 * (1.0 + std::abs(phi0));
-    };
-    double step = 1.0;
-    // A step this short, or whose predicted decrease is this small, changes the merit by less
-    // than its round-off (the states, hundreds of metres, carry 1e-13 m of it, weighted by
-    // up to 2000): take it as it is.
-    const double v_norm = qp.v.lpNorm<Eigen::Infinity>();
-    bool accepted = try_inputs(qp.v, 1.0) || v_norm <= 1e-7 ||
-                    (v_norm <= 1e-4 && -slope <= 1e-10 * (1.0 + std::abs(phi0)));
-    if (!accepted) {
-      Eigen::VectorXd b_soc = b;
-      b_soc.head(m_nodes) = -trial_rows + A.topRows(m_nodes) * qp.v;
-      const DenseQpResult soc = SolveDenseQp(Hc, hc, A, b_soc, soft, o.qp);
-      sum.qp_iterations += soc.iterations;
-      if (soc.v.allFinite()) accepted = try_inputs(soc.v, 1.0);
-      if (accepted) ++sum.second_order_corrections;
-    }
-    while (!accepted && step > 1e-6) {
-      step *= 0.5;
-      ++sum.line_search_backtracks;
-      accepted = try_inputs(qp.v, step);
-    }
-    if (!accepted) {  // no decrease along the direction: stay
-      u = u0;
-      x = x0;
-      phi = phi0;
-    }
+    LineSearch(qp, xr, ur, o, &ws, x, u, &phi, &sum);
   }
   return sum;
 }

@@ -87,6 +87,22 @@ class TrackingSqp {
 
  private:
   struct Linearisation;
+  struct Workspace;
+  // Offsets in w = (du_0..du_{N-1}, dx_1..dx_N) of du_j and of dx_j (j >= 1).
+  int U(int j) const { return kInputSize * j; }
+  int X(int j) const { return kInputSize * n_ + kStateSize * (j - 1); }
+  // The tracking cost at (x, u) and its gradient over w.
+  double CostAndGradient(const StateMatrix& x, const InputMatrix& u, const StateMatrix& xr,
+                         const InputMatrix& ur, Eigen::VectorXd* grad) const;
+  // The KKT test at the iterate (fills the summary's residuals; updates the defect
+  // multipliers); true at a KKT point.
+  bool KktPoint(const Workspace& ws, const TrackingSqpOptions& o, TrackingSqpSummary* sum);
+  // The condensed QP in du of the linearisation in ws (Hc, hc, A, b, soft; W, T, t0 too).
+  void BuildCondensedQp(bool second_order, const TrackingSqpOptions& o, Workspace* ws) const;
+  // Takes a step along the QP's solution (or its correction), updating x, u and the merit.
+  void LineSearch(const DenseQpResult& qp, const StateMatrix& xr, const InputMatrix& ur,
+                  const TrackingSqpOptions& o, Workspace* ws, StateMatrix* x, InputMatrix* u,
+                  double* phi, TrackingSqpSummary* sum) const;
   void Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                  Linearisation* lin) const;
   // The defect multipliers (6N) that zero the x-rows of grad L for the cost gradient `grad`
