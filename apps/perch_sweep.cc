@@ -15,6 +15,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -257,7 +258,13 @@ int main(int argc, char** argv) {
   };
   std::string write_error;
   StudyHooks hooks;
+  std::string last_solved;  // the progress line's current case
+  std::mutex last_solved_mutex;
   hooks.on_solved = [&](const std::string& key, const StudyCaseResult& r) {
+    {
+      std::lock_guard<std::mutex> lock(last_solved_mutex);
+      last_solved = key + ": " + GenerationStatusName(r.status);
+    }
     try {
       WriteStudyCaseResult(key_path(key), r, fingerprint(key));
     } catch (const std::exception& e) {
@@ -279,7 +286,8 @@ int main(int argc, char** argv) {
   std::unique_ptr<app::ProgressLine> line;
   const auto progress = [&](int done, int total) {
     if (!line) line = std::make_unique<app::ProgressLine>(total, "cases");
-    line->Update(done);
+    std::lock_guard<std::mutex> lock(last_solved_mutex);
+    line->Update(done, last_solved);
   };
   const auto results =
       FLAGS_study == "wind"
