@@ -21,116 +21,187 @@ double StepToBoundary(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, doubl
   return a;
 }
 
+// The interior point's iterate and its phases: start, residuals, Newton system (factorised
+// once per iteration, solved for the predictor and the corrector), step.
+class QpInteriorPoint {
+ public:
+  QpInteriorPoint(const Eigen::MatrixXd& H, const Eigen::VectorXd& h, const Eigen::MatrixXd& A,
+                  const Eigen::VectorXd& b, const Eigen::VectorXd& w)
+      : H_(H),
+        h_(h),
+        A_(A),
+        b_(b),
+        w_(w),
+        n_(static_cast<int>(h.size())),
+        m_(static_cast<int>(b.size())),
+        soft_(m_) {
+    for (int i = 0; i < m_; ++i) soft_[i] = std::isfinite(w_[i]);
+    pairs_ = m_ + static_cast<int>(soft_.count());
+    for (Eigen::VectorXd* v :
+         {&s_, &z_, &t_, &y_, &rp_, &rw_, &rsz_, &rty_, &D_, &rhs_, &ds_, &dz_, &dt_, &dy_})
+      v->setZero(m_);
+    v_ = Eigen::VectorXd::Zero(n_);
+    rd_.resize(n_);
+    dv_.resize(n_);
+    M_.resize(n_, n_);
+    AtDinv_.resize(n_, m_);
+  }
+
+  // v = 0, unit slacks and multipliers (hard rows); on a soft row the elastic slack covers
+  // any violation at v = 0 and y = w - z, so the dual box residual starts at zero.
+  void Start() {
+    t_.setZero();
+    y_.setOnes();
+    for (int i = 0; i < m_; ++i) {
+      z_[i] = 1.0;
+      if (soft_[i]) {
+        z_[i] = std::min(1.0, 0.5 * w_[i]);
+        y_[i] = w_[i] - z_[i];
+        t_[i] = std::max(-b_[i], 0.0) + 1.0 / y_[i];
+        s_[i] = std::max(b_[i] + t_[i], 1.0);
+      } else {
+        s_[i] = std::max(b_[i], 1.0);
+      }
+    }
+  }
+
+  // The residuals at the iterate; returns the duality measure mu.
+  double Residuals() {
+    rd_ = H_ * v_ + h_ + A_.transpose() * z_;
+    rp_ = A_ * v_ + s_ - t_ - b_;
+    for (int i = 0; i < m_; ++i) rw_[i] = soft_[i] ? w_[i] - z_[i] - y_[i] : 0.0;
+    double sum = s_.dot(z_);
+    for (int i = 0; i < m_; ++i)
+      if (soft_[i]) sum += t_[i] * y_[i];
+    return pairs_ ? sum / pairs_ : 0.0;
+  }
+
+  bool Converged(double mu, double tolerance) const {
+    const double scale_d = 1.0 + h_.lpNorm<Eigen::Infinity>();
+    const double scale_p = 1.0 + (m_ ? b_.lpNorm<Eigen::Infinity>() : 0.0);
+    return rd_.lpNorm<Eigen::Infinity>() <= tolerance * scale_d &&
+           (m_ == 0 || rp_.lpNorm<Eigen::Infinity>() <= tolerance * scale_p) && mu <= tolerance;
+  }
+
+  // H + A^T D^-1 A, D = s / z + t / y; false when even a regularised one is not SPD.
+  bool Factorise() {
+    for (int i = 0; i < m_; ++i) D_[i] = s_[i] / z_[i] + (soft_[i] ? t_[i] / y_[i] : 0.0);
+    AtDinv_ = A_.transpose() * D_.cwiseInverse().asDiagonal();
+    // (Coefficient-wise: at n = 10, m = 65 Eigen's blocked GEMM costs more.)
+    M_ = H_;
+    M_.noalias() += AtDinv_.lazyProduct(A_);
+    llt_.compute(M_);
+    if (llt_.info() == Eigen::Success) return true;
+    M_.diagonal().array() += 1e-10 * (1.0 + M_.diagonal().cwiseAbs().maxCoeff());
+    llt_.compute(M_);
+    return llt_.info() == Eigen::Success;
+  }
+
+  // The Newton direction towards s z = t y = sigma_mu; second_order = 1 subtracts the
+  // products of the previous (predictor) direction as well (Mehrotra's corrector).
+  void Direction(double sigma_mu, double second_order) {
+    if (second_order == 0.0 && sigma_mu == 0.0) {  // the predictor
+      rsz_ = s_.cwiseProduct(z_);
+      for (int i = 0; i < m_; ++i) rty_[i] = soft_[i] ? t_[i] * y_[i] : 0.0;
+    } else {
+      rsz_ = s_.cwiseProduct(z_) + second_order * ds_.cwiseProduct(dz_) -
+             Eigen::VectorXd::Constant(m_, sigma_mu);
+      for (int i = 0; i < m_; ++i)
+        rty_[i] = soft_[i] ? t_[i] * y_[i] + second_order * dt_[i] * dy_[i] - sigma_mu : 0.0;
+    }
+    for (int i = 0; i < m_; ++i) {
+      rhs_[i] = -rp_[i] + rsz_[i] / z_[i];
+      if (soft_[i]) rhs_[i] -= (rty_[i] + t_[i] * rw_[i]) / y_[i];
+    }
+    dv_ = llt_.solve(-rd_ + AtDinv_ * rhs_);
+    dz_ = (A_ * dv_ - rhs_).cwiseQuotient(D_);
+    ds_ = (-rsz_ - s_.cwiseProduct(dz_)).cwiseQuotient(z_);
+    for (int i = 0; i < m_; ++i) {
+      dy_[i] = soft_[i] ? rw_[i] - dz_[i] : 0.0;
+      dt_[i] = soft_[i] ? (-rty_[i] - t_[i] * dy_[i]) / y_[i] : 0.0;
+    }
+  }
+
+  // The largest step keeping every slack and multiplier above (1 - fraction) of itself.
+  double StepLength(double fraction) const {
+    double a = StepToBoundary(s_, ds_, fraction);
+    a = std::min(a, StepToBoundary(z_, dz_, fraction));
+    a = std::min(a, StepToBoundary(t_, dt_, fraction, &soft_));
+    return std::min(a, StepToBoundary(y_, dy_, fraction, &soft_));
+  }
+
+  // The duality measure after a step of length a.
+  double DualityAfter(double a) const {
+    double sum = 0.0;
+    for (int i = 0; i < m_; ++i) {
+      sum += (s_[i] + a * ds_[i]) * (z_[i] + a * dz_[i]);
+      if (soft_[i]) sum += (t_[i] + a * dt_[i]) * (y_[i] + a * dy_[i]);
+    }
+    return sum / pairs_;
+  }
+
+  void Step(double a) {
+    v_ += a * dv_;
+    s_ += a * ds_;
+    z_ += a * dz_;
+    for (int i = 0; i < m_; ++i) {
+      if (!soft_[i]) continue;
+      t_[i] += a * dt_[i];
+      y_[i] += a * dy_[i];
+    }
+  }
+
+  void Result(DenseQpResult* r) const {
+    r->v = v_;
+    r->z = z_;
+    r->t = t_;
+    for (int i = 0; i < m_; ++i)
+      if (!soft_[i]) r->t[i] = 0.0;
+  }
+
+ private:
+  const Eigen::MatrixXd& H_;
+  const Eigen::VectorXd& h_;
+  const Eigen::MatrixXd& A_;
+  const Eigen::VectorXd& b_;
+  const Eigen::VectorXd& w_;
+  const int n_, m_;
+  Eigen::Array<bool, Eigen::Dynamic, 1> soft_;
+  int pairs_ = 0;  // complementarity pairs: s z on every row, t y on the soft ones
+  Eigen::VectorXd v_, s_, z_, t_, y_;
+  Eigen::VectorXd rd_, rp_, rw_, rsz_, rty_, D_, rhs_;
+  Eigen::VectorXd dv_, ds_, dz_, dt_, dy_;
+  Eigen::MatrixXd M_, AtDinv_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
 }  // namespace
 
 DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
                            const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                            const Eigen::VectorXd& soft_weight, const DenseQpOptions& options) {
-  const int n = static_cast<int>(h.size());
-  const int m = static_cast<int>(b.size());
+  const int n = static_cast<int>(h.size()), m = static_cast<int>(b.size());
   CHECK_EQ(H.rows(), n);
   CHECK_EQ(H.cols(), n);
   CHECK_EQ(A.rows(), m);
   CHECK_EQ(A.cols(), n);
   CHECK_EQ(soft_weight.size(), m);
-  Eigen::Array<bool, Eigen::Dynamic, 1> soft(m);
-  for (int i = 0; i < m; ++i) soft[i] = std::isfinite(soft_weight[i]);
-  const int complementarity_pairs = m + static_cast<int>(soft.count());
-
+  QpInteriorPoint ip(H, h, A, b, soft_weight);
+  ip.Start();
   DenseQpResult r;
-  r.v = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd s(m), z(m), t = Eigen::VectorXd::Zero(m), y = Eigen::VectorXd::Ones(m);
-  // Start: v = 0, unit slacks and multipliers (hard rows); on a soft row the elastic slack
-  // covers any violation at v = 0 and y = w - z, so the dual box residual starts at zero.
-  const Eigen::VectorXd gap = b;
-  for (int i = 0; i < m; ++i) {
-    z[i] = 1.0;
-    if (soft[i]) {
-      z[i] = std::min(1.0, 0.5 * soft_weight[i]);
-      y[i] = soft_weight[i] - z[i];
-      t[i] = std::max(-gap[i], 0.0) + 1.0 / y[i];
-      s[i] = std::max(gap[i] + t[i], 1.0);
-    } else {
-      s[i] = std::max(gap[i], 1.0);
-    }
-  }
-  const double scale_d = 1.0 + h.lpNorm<Eigen::Infinity>();
-  const double scale_p = 1.0 + (m ? b.lpNorm<Eigen::Infinity>() : 0.0);
-
-  Eigen::VectorXd rd(n), rp(m), rw(m), rsz(m), rty(m), D(m), rhs(m);
-  Eigen::VectorXd dv(n), ds(m), dz(m), dt(m), dy(m);
-  Eigen::VectorXd ds_aff(m), dz_aff(m), dt_aff(m), dy_aff(m);
-  Eigen::MatrixXd M(n, n), AtDinv(n, m);
-  Eigen::LLT<Eigen::MatrixXd> llt(n);
-
-  auto duality = [&]() {
-    double sum = s.dot(z);
-    for (int i = 0; i < m; ++i)
-      if (soft[i]) sum += t[i] * y[i];
-    return complementarity_pairs ? sum / complementarity_pairs : 0.0;
-  };
-  // Solves the Newton system for the current rsz, rty (factorisation reused).
-  auto solve_direction = [&]() {
-    for (int i = 0; i < m; ++i) {
-      rhs[i] = -rp[i] + rsz[i] / z[i];
-      if (soft[i]) rhs[i] -= (rty[i] + t[i] * rw[i]) / y[i];
-    }
-    dv = llt.solve(-rd + AtDinv * rhs);
-    dz = (A * dv - rhs).cwiseQuotient(D);
-    ds = (-rsz - s.cwiseProduct(dz)).cwiseQuotient(z);
-    for (int i = 0; i < m; ++i) {
-      if (soft[i]) {
-        dy[i] = rw[i] - dz[i];
-        dt[i] = (-rty[i] - t[i] * dy[i]) / y[i];
-      } else {
-        dy[i] = 0.0;
-        dt[i] = 0.0;
-      }
-    }
-  };
-  auto step_length = [&](double fraction) {
-    double a = StepToBoundary(s, ds, fraction);
-    a = std::min(a, StepToBoundary(z, dz, fraction));
-    a = std::min(a, StepToBoundary(t, dt, fraction, &soft));
-    return std::min(a, StepToBoundary(y, dy, fraction, &soft));
-  };
-
   bool mehrotra = true;
   double mu_history[2] = {0.0, 0.0};
   for (int it = 0; it < options.max_iterations; ++it) {
-    rd = H * r.v + h + A.transpose() * z;
-    rp = A * r.v + s - t - b;
-    for (int i = 0; i < m; ++i) rw[i] = soft[i] ? soft_weight[i] - z[i] - y[i] : 0.0;
-    const double mu = duality();
+    const double mu = ip.Residuals();
     r.iterations = it;
-    if (rd.lpNorm<Eigen::Infinity>() <= options.tolerance * scale_d &&
-        (m == 0 || rp.lpNorm<Eigen::Infinity>() <= options.tolerance * scale_p) &&
-        mu <= options.tolerance) {
+    if (ip.Converged(mu, options.tolerance)) {
       r.converged = true;
       break;
     }
-    for (int i = 0; i < m; ++i) D[i] = s[i] / z[i] + (soft[i] ? t[i] / y[i] : 0.0);
-    AtDinv = A.transpose() * D.cwiseInverse().asDiagonal();
-    // (Coefficient-wise: at n = 10, m = 65 Eigen's blocked GEMM costs more.)
-    M = H;
-    M.noalias() += AtDinv.lazyProduct(A);
-    llt.compute(M);
-    if (llt.info() != Eigen::Success) {
-      M.diagonal().array() += 1e-10 * (1.0 + M.diagonal().cwiseAbs().maxCoeff());
-      llt.compute(M);
-      if (llt.info() != Eigen::Success) break;
-    }
-    // Predictor (affine scaling).
-    rsz = s.cwiseProduct(z);
-    for (int i = 0; i < m; ++i) rty[i] = soft[i] ? t[i] * y[i] : 0.0;
-    solve_direction();
-    const double a_aff = step_length(1.0);
-    double mu_aff = 0.0;
-    for (int i = 0; i < m; ++i) {
-      mu_aff += (s[i] + a_aff * ds[i]) * (z[i] + a_aff * dz[i]);
-      if (soft[i]) mu_aff += (t[i] + a_aff * dt[i]) * (y[i] + a_aff * dy[i]);
-    }
-    mu_aff /= complementarity_pairs;
+    if (!ip.Factorise()) break;
+    // Predictor (affine scaling), then the corrector from its step.
+    ip.Direction(0.0, 0.0);
+    const double mu_aff = ip.DualityAfter(ip.StepLength(1.0));
     // Mehrotra's corrector (centring plus the predictor's second-order term) until the
     // duality measure stalls: on degenerate QPs (several input bounds active at once) it can
     // cycle (measured: a 4-iteration cycle at mu ~ 1e-4), so from then on plain centring
@@ -138,31 +209,11 @@ DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
     if (it >= 15 && mu > 0.9 * mu_history[it % 2]) mehrotra = false;
     mu_history[it % 2] = mu;
     const double sigma = mehrotra ? std::pow(mu_aff / mu, 3) : 0.2;
-    const double second_order = mehrotra ? 1.0 : 0.0;
-    ds_aff = ds;
-    dz_aff = dz;
-    dt_aff = dt;
-    dy_aff = dy;
-    rsz = s.cwiseProduct(z) + second_order * ds_aff.cwiseProduct(dz_aff) -
-          Eigen::VectorXd::Constant(m, sigma * mu);
-    for (int i = 0; i < m; ++i)
-      rty[i] = soft[i] ? t[i] * y[i] + second_order * dt_aff[i] * dy_aff[i] - sigma * mu : 0.0;
-    solve_direction();
-    const double a = step_length(0.995);
-    r.v += a * dv;
-    s += a * ds;
-    z += a * dz;
-    for (int i = 0; i < m; ++i) {
-      if (!soft[i]) continue;
-      t[i] += a * dt[i];
-      y[i] += a * dy[i];
-    }
+    ip.Direction(sigma * mu, mehrotra ? 1.0 : 0.0);
+    ip.Step(ip.StepLength(0.995));
     r.iterations = it + 1;
   }
-  r.z = z;
-  r.t = t;
-  for (int i = 0; i < m; ++i)
-    if (!soft[i]) r.t[i] = 0.0;
+  ip.Result(&r);
   return r;
 }
 
