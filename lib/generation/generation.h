@@ -41,14 +41,13 @@ struct GenerationOptions {
   std::optional<Multipliers> warm_start_multipliers;
 
   InteriorPointOptions solver;
-  // > 1: first solve with thrust_weight times this from the start above, then the true
-  // problem warm-started from that solution (falls back to the direct solve). Measured on
-  // the nominal landing: 3 reaches J = 936.63 (5.5 and 6 reach 908.61 in 2-4 s, 4 and 8 do
-  // worse); the direct solve stops at 1018.57. 1 disables it.
+  // > 1: first solve with thrust_weight times this factor from the start above, then the
+  // true problem warm-started from that solution (a homotopy that reaches a lower optimum
+  // of the nominal landing than the direct solve; README, "Known limits"). 1 disables it.
   double thrust_weight_homotopy = 3.0;
   double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of that first solve
   // Also solve directly from the start and keep the lower of the two converged landings
-  // (measured over the 121-start grid: the homotopy is lower at 54 starts, higher at 33).
+  // (over the start grid neither path is always lower).
   bool also_solve_directly = true;
   // Threads for the two paths above, which are independent: 0 = two when the machine has
   // two cores or more, 1 = one after the other (e.g. inside a study that already runs cases
@@ -60,33 +59,26 @@ struct GenerationOptions {
   bool horizon_continuation = true;
   double continuation_step = 2.0;
   double min_continuation_step = 0.2;
-  // Per continuation solve. Measured: 3000 lost u_s = -5 in the wind study (the -4.75 -> -5
-  // step needs more); with 6000 it converges (J = 5295.56).
+  // Interior-point iterations per continuation solve (at least solver.max_iterations).
   int continuation_max_iterations = 6000;
   // Headwinds stronger than this are reached by a continuation over the wind (t_f stretched
   // along) from this wind's landing, in steps of wind_continuation_step [m/s], halved on
-  // failure down to min_wind_continuation_step. Measured: -2 -> -6 m/s in 30 solves (25 min),
-  // with L-shaped retries (below) at -3, -4.5 and -5.875.
+  // failure down to min_wind_continuation_step [m/s].
   double continuation_anchor_wind = -2.0;
   double wind_continuation_step = 0.5;
   double min_wind_continuation_step = 0.125;
   // A wind step that fails with t_f stretched along is tried again as an L: the new wind at
   // the previous t_f, then over t_f (steps from continuation_step / 2, doubled after each
-  // success up to max_continuation_step). Measured: -5 -> -6 m/s fails on the diagonal at
-  // -5.75 and converges as an L (-6 at t_f = 74 s, then 74 -> 84 s in four solves), in the
-  // flatter deep-stall family (AoA ~24 deg instead of 49).
+  // success up to max_continuation_step [s]).
   bool l_shaped_wind_steps = true;
   // For headwinds weaker than the anchor whose t_f continuation fails: solve half the wind
-  // from the linear guess and continue over the wind from there. Measured at -1 m/s: the t_f
-  // continuation stops at t_f = 30.8 s; -0.5 m/s converges from the guess (J = 1826.2) and
-  // -0.5 -> -1 in 0.125 steps converges (J = 2289.0).
+  // from the linear guess and continue over the wind from there, in four steps.
   bool half_wind_restart = true;
   double max_continuation_step = 8.0;
   // A landing of the same scenario at another headwind to start the wind continuation from:
   // a weaker one (e.g. the previous case of a wind study going stronger), used instead of the
-  // anchor for winds stronger than the anchor; or a stronger one, for any headwind (SPEC
-  // section 9's direction: measured, the chain back from -6 m/s finds lower landings at -2 ...
-  // -5 than the chain out from the anchor).
+  // anchor for winds stronger than the anchor; or a stronger one, for any headwind (the
+  // direction the method prescribes; the wind study's chain back).
   struct ContinuationStart {
     Trajectory trajectory;
     double wind_us = 0.0;

@@ -56,9 +56,9 @@ struct InteriorPointOptions {
   // Hessian of the Lagrangian: < 0 Gauss-Newton throughout (cost curvature and barrier
   // only: the reduced KKT matrix is then convex); 0 exact throughout; > 0 Gauss-Newton
   // until the primal infeasibility falls below this value, exact afterwards.
-  // Measured on the nominal landing: Gauss-Newton reaches a feasible point from the SPEC
-  // guess where the exact Hessian (strongly indefinite through the stall blend) does not;
-  // the exact Hessian then converges to the KKT point in a few steps.
+  // Why: from the linear guess Gauss-Newton reaches a feasible point where the exact Hessian
+  // (strongly indefinite through the stall blend) does not; the exact Hessian then
+  // converges to the KKT point in a few steps.
   double exact_hessian_after_error = 1e-3;
   bool log_progress = true;
   // Wall-clock deadline: checked before each iteration; reached, the solve stops with the
