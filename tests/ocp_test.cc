@@ -34,6 +34,7 @@ ShootingTranscription SmallOcp() {
   ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf({-0.7, 0.7}, {0, 1}));
   ocp.x0 = trim.state;
   ocp.u0 = trim.input;
+  ocp.Finalize();
   return ocp;
 }
 

@@ -1,11 +1,19 @@
 #include "perchland/ocp/transcription.h"
 
+#include <glog/logging.h>
+
 #include <sstream>
 
 namespace perchland {
 
-void ShootingTranscription::BuildOffsets() const {
-  if (static_cast<int>(node_offsets_.size()) == num_arcs + 2) return;
+void ShootingTranscription::Finalize() {
+  CHECK_GT(num_arcs, 0) << "ShootingTranscription::num_arcs";
+  CHECK_GT(dt, 0.0) << "ShootingTranscription::dt";
+  CHECK(tf_index >= 1 && tf_index <= num_arcs) << "ShootingTranscription::tf_index " << tf_index;
+  CHECK(defect) << "ShootingTranscription::defect";
+  CHECK_EQ(static_cast<int>(node_constraints.size()), num_arcs + 1)
+      << "ShootingTranscription::node_constraints: one entry per node 0..N";
+  CHECK(input_constraints || num_arcs == 1) << "ShootingTranscription::input_constraints";
   node_offsets_.assign(num_arcs + 2, 0);
   int row = 0;
   for (int k = 1; k <= num_arcs; ++k) {
@@ -15,13 +23,18 @@ void ShootingTranscription::BuildOffsets() const {
   node_offsets_[num_arcs + 1] = row;  // first input row
 }
 
+void ShootingTranscription::CheckFinalized() const {
+  CHECK_EQ(static_cast<int>(node_offsets_.size()), num_arcs + 2)
+      << "ShootingTranscription::Finalize() not called after the last change";
+}
+
 int ShootingTranscription::NodeRowOffset(int k) const {
-  BuildOffsets();
+  CheckFinalized();
   return node_offsets_[k];
 }
 
 int ShootingTranscription::InputRowOffset(int k) const {
-  BuildOffsets();
+  CheckFinalized();
   const int per_arc = input_constraints ? input_constraints->Size() : 0;
   return node_offsets_[num_arcs + 1] + (k - 1) * per_arc;
 }
@@ -29,7 +42,7 @@ int ShootingTranscription::InputRowOffset(int k) const {
 int ShootingTranscription::NumInequalities() const { return InputRowOffset(num_arcs); }
 
 std::string ShootingTranscription::DescribeInequality(int row) const {
-  BuildOffsets();
+  CheckFinalized();
   std::ostringstream os;
   if (row < node_offsets_[num_arcs + 1]) {
     int k = 1;

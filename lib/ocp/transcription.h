@@ -19,6 +19,9 @@
 
 namespace perchland {
 
+// Plain problem data: fill the fields, then call Finalize() once before use. The const
+// methods below only read, so a finalized transcription may be shared between threads (the
+// two solve paths of GenerateLanding do).
 struct ShootingTranscription {
   int num_arcs = 0;
   double dt = 0.1;
@@ -31,6 +34,11 @@ struct ShootingTranscription {
   std::shared_ptr<const InputConstraints> input_constraints;  // arcs 1..N-1
   State x0 = State::Zero();
   Input u0 = Input::Zero();
+
+  // Checks the fields against each other (sizes, shared pieces present) and computes the row
+  // offsets of g. Must be called again after a field changes; the methods CHECK that it was
+  // called for the current num_arcs.
+  void Finalize();
 
   // Rows of the stacked inequality vector g: node constraints of nodes 1..N in order,
   // then input constraints of arcs 1..N-1.
@@ -54,8 +62,8 @@ struct ShootingTranscription {
   Trajectory EmptyTrajectory() const;
 
  private:
-  mutable std::vector<int> node_offsets_;  // cache, built on first use
-  void BuildOffsets() const;
+  std::vector<int> node_offsets_;  // first row of node k; [N + 1]: first input row
+  void CheckFinalized() const;
 };
 
 }  // namespace perchland
