@@ -133,293 +133,411 @@ std::string InteriorPointSummary::BriefReport() const {
   return os.str();
 }
 
-InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
-                                        const InteriorPointOptions& o, Trajectory* t,
-                                        Multipliers* m, bool use_multipliers) {
-  const auto start = Clock::now();
-  const Layout lay(ocp);
-  const int np = lay.np, nl = lay.nl, nm = lay.nm, nk = np + nl;
-  const std::vector<int> owner = InequalityOwners(ocp, lay);
-  InteriorPointSummary sum;
+namespace {
 
-  const bool warm = use_multipliers && m->lambda.size() == nl && m->mu.size() == nm;
-  if (!warm) PushIntoSimpleBounds(ocp, t);
-  Pieces pc;
-  EvaluatePieces(ocp, lay, *t, Multipliers{Eigen::VectorXd::Zero(nl), Eigen::VectorXd::Zero(nm)},
-                 false, &pc);
-  Eigen::VectorXd s = (-pc.g).cwiseMax(o.slack_push);
-  double tau = o.initial_tau;
+// The solver's fixed numbers, IPOPT's defaults where it has them (Waechter & Biegler 2006).
+constexpr double kTauMinFactor = 10.0;         // tau stops at tolerance / this
+constexpr double kScalingThreshold = 100.0;    // s_max of the scaled KKT error (eq. 5)
+constexpr double kMultiplierSafeguard = 1e10;  // kappa_Sigma: mu within [1/k, k] * tau / s
+// Inertia correction (section 3.1): the first dw, its decrease from the last successful
+// value, its growth without and with a previous value, its limit, and the attempts.
+constexpr double kFirstRegularization = 1e-4;
+constexpr double kMinRegularization = 1e-20;
+constexpr double kRegularizationDecrease = 3.0;  // dw <- dw_last / this
+constexpr double kFirstRegularizationGrowth = 100.0;
+constexpr double kRegularizationGrowth = 8.0;
+constexpr double kMaxRegularization = 1e40;
+constexpr int kMaxInertiaAttempts = 60;
+// l1 merit penalty nu: raised to the value that makes the step a descent direction with this
+// margin (nu >= (dphi + margin) / (share * theta)), and by at least this factor.
+constexpr double kPenaltyMargin = 1e-4;
+constexpr double kPenaltyShare = 0.9;
+constexpr double kPenaltyGrowth = 1.5;
+constexpr double kBacktrackFactor = 0.5;
+constexpr int kForcedStepHalvings = 10;  // a rejected line search still moves alpha_p / 2^10
+
+// One solve: the state of the iteration and its phases, in the order Solve() runs them.
+class InteriorPointSolver {
+ public:
+  InteriorPointSolver(const ShootingTranscription& ocp, const InteriorPointOptions& o,
+                      Trajectory* t, Multipliers* m)
+      : ocp_(ocp),
+        o_(o),
+        t_(*t),
+        m_(*m),
+        lay_(ocp),
+        np_(lay_.np),
+        nl_(lay_.nl),
+        nm_(lay_.nm),
+        owner_(InequalityOwners(ocp, lay_)),
+        rd_(np_),
+        rhs_(np_ + nl_),
+        gdp_(nm_),
+        k_(np_ + nl_, np_ + nl_) {}
+
+  InteriorPointSummary Solve(bool use_multipliers);
+
+ private:
+  void Initialize(bool use_multipliers);
+  // Evaluates the pieces at the iterate; false when the KKT error is not finite.
+  bool Evaluate();
+  double KktError(double mu_target) const;
+  void UpdateBarrier();
+  void AssembleKkt();
+  bool FactorizeWithInertiaCorrection();
+  void ComputeDirection();
+  void LineSearchAndStep();
+  void LogIteration() const;
+
+  void ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const;  // G dp
+  void AddGTranspose(const Eigen::VectorXd& v, double* out) const;     // out += G^T v
+
+  const ShootingTranscription& ocp_;
+  const InteriorPointOptions& o_;
+  Trajectory& t_;
+  Multipliers& m_;
+  const Layout lay_;
+  const int np_, nl_, nm_;
+  const std::vector<int> owner_;  // node (> 0) or -arc of each inequality row
+  InteriorPointSummary sum_;
+
+  Pieces pc_;
+  Eigen::VectorXd s_;         // slacks of g + s = 0
+  double tau_ = 0.0;          // barrier parameter
+  double nu_ = 1.0;           // l1 penalty of the merit
+  double prev_error_ = kInf;  // primal infeasibility at the last iterate
+  double dw_ = 0.0;           // this iteration's regularisation
+  double dw_last_ = 0.0;      // last successful regularisation
+  bool exact_ = false;        // this iteration uses the exact Hessian
+  Eigen::VectorXd rd_, rg_, rhs_, sigma_, dp_, dl_, ds_, dmu_, gdp_;
+  double primal_ = 0.0, sd_ = 1.0, sc_ = 1.0;  // infeasibility and the error's scalings
+  // Step of the line search: the accepted length, the boundary limits and the blocking row.
+  double alpha_ = 0.0, alpha_p_ = 1.0, alpha_d_ = 1.0;
+  int blocking_ = -1;
+  bool accepted_ = false;
+
+  std::vector<Triplet> trip_;
+  size_t base_size_ = 0;  // triplets before the regularisation
+  Eigen::SparseMatrix<double> k_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
+  bool analyzed_ = false;
+};
+
+void InteriorPointSolver::ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const {
+  for (int i = 0; i < nm_; ++i) {
+    const int k = owner_[i];
+    if (k > 0) {
+      const int local = i - ocp_.NodeRowOffset(k);
+      double v = 0.0;
+      for (int j = 0; j < kStateSize; ++j) v += pc_.G[k](local, j) * dp[lay_.X(k) + j];
+      (*out)[i] = v;
+    } else {
+      int idx;
+      double sg;
+      InputRowGradient(ocp_, lay_, i, &idx, &sg);
+      (*out)[i] = sg * dp[idx];
+    }
+  }
+}
+
+void InteriorPointSolver::AddGTranspose(const Eigen::VectorXd& v, double* out) const {
+  for (int i = 0; i < nm_; ++i) {
+    const int k = owner_[i];
+    if (k > 0) {
+      const int local = i - ocp_.NodeRowOffset(k);
+      for (int j = 0; j < kStateSize; ++j) out[lay_.X(k) + j] += pc_.G[k](local, j) * v[i];
+    } else {
+      int idx;
+      double sg;
+      InputRowGradient(ocp_, lay_, i, &idx, &sg);
+      out[idx] += sg * v[i];
+    }
+  }
+}
+
+// Start: the bound push, slacks off zero, and the multipliers (given or initial).
+void InteriorPointSolver::Initialize(bool use_multipliers) {
+  const bool warm = use_multipliers && m_.lambda.size() == nl_ && m_.mu.size() == nm_;
+  if (!warm) PushIntoSimpleBounds(ocp_, &t_);
+  EvaluatePieces(ocp_, lay_, t_,
+                 Multipliers{Eigen::VectorXd::Zero(nl_), Eigen::VectorXd::Zero(nm_)}, false, &pc_);
+  s_ = (-pc_.g).cwiseMax(o_.slack_push);
+  tau_ = o_.initial_tau;
   if (warm) {
     // A neighbouring solution: restart the barrier at warm_start_tau with the slacks and
     // multipliers pushed off zero so that complementarity s mu is about tau (a too small
     // tau pins the iterates to the old active set and the steps to the boundary).
-    tau = o.warm_start_tau;
-    s = (-pc.g).cwiseMax(std::sqrt(tau) * 1e-2);
-    for (int i = 0; i < nm; ++i) m->mu[i] = std::max(m->mu[i], tau / s[i]);
+    tau_ = o_.warm_start_tau;
+    s_ = (-pc_.g).cwiseMax(std::sqrt(tau_) * 1e-2);
+    for (int i = 0; i < nm_; ++i) m_.mu[i] = std::max(m_.mu[i], tau_ / s_[i]);
   } else {
-    m->lambda = Eigen::VectorXd::Zero(nl);
-    m->mu = Eigen::VectorXd::Constant(nm, o.initial_bound_multiplier);
+    m_.lambda = Eigen::VectorXd::Zero(nl_);
+    m_.mu = Eigen::VectorXd::Constant(nm_, o_.initial_bound_multiplier);
   }
-  double nu = 1.0;           // l1 penalty of the merit
-  double prev_error = kInf;  // primal infeasibility at the last iterate
-  double dw_last = 0.0;      // last successful regularisation
+}
 
-  Eigen::VectorXd rd(np), rhs(nk), sol(nk), ds(nm), dmu(nm), Gdp(nm);
-  std::vector<Triplet> trip;
-  Eigen::SparseMatrix<double> K(nk, nk);
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
-  bool analyzed = false;
-  const double tau_min = o.tolerance / 10.0;
+bool InteriorPointSolver::Evaluate() {
+  const auto t_eval = Clock::now();
+  exact_ = o_.exact_hessian_after_error > 0 ? prev_error_ <= o_.exact_hessian_after_error
+                                            : o_.exact_hessian_after_error == 0;
+  EvaluatePieces(ocp_, lay_, t_, m_, exact_, &pc_);
+  if (exact_) {
+    ++sum_.exact_iterations;
+  } else {
+    // Gauss-Newton: the constraint curvature is dropped; the reduced Hessian is then the
+    // (convex) cost Hessian plus barrier terms.
+    pc_.HA.assign(lay_.n, ArcHessian::Zero());
+    pc_.HG.assign(lay_.n + 1, NodeHessian::Zero());
+  }
+  Stationarity(ocp_, lay_, t_, m_, pc_, rd_.data());
+  sum_.evaluation_seconds += Seconds(t_eval);
+  rg_ = pc_.g + s_;
+  const double mult_norm = (m_.lambda.lpNorm<1>() + m_.mu.lpNorm<1>()) / std::max(1, nl_ + nm_);
+  sd_ = std::max(kScalingThreshold, mult_norm) / kScalingThreshold;
+  sc_ = std::max(kScalingThreshold, m_.mu.lpNorm<1>() / std::max(1, nm_)) / kScalingThreshold;
+  primal_ = std::max(pc_.c.cwiseAbs().maxCoeff(), rg_.cwiseAbs().maxCoeff());
+  sum_.kkt_error = KktError(0.0);
+  prev_error_ = primal_;
+  return std::isfinite(sum_.kkt_error);
+}
 
-  // G dp for the stacked inequalities.
-  auto apply_g = [&](const Eigen::VectorXd& dp, Eigen::VectorXd* out) {
-    for (int i = 0; i < nm; ++i) {
-      const int k = owner[i];
-      if (k > 0) {
-        const int local = i - ocp.NodeRowOffset(k);
-        double v = 0.0;
-        for (int j = 0; j < kStateSize; ++j) v += pc.G[k](local, j) * dp[lay.X(k) + j];
-        (*out)[i] = v;
-      } else {
-        int idx;
-        double sg;
-        InputRowGradient(ocp, lay, i, &idx, &sg);
-        (*out)[i] = sg * dp[idx];
+// Scaled KKT error of the barrier problem at mu_target (IPOPT eq. 5).
+double InteriorPointSolver::KktError(double mu_target) const {
+  const double comp = (s_.cwiseProduct(m_.mu).array() - mu_target).abs().maxCoeff();
+  return std::max({rd_.cwiseAbs().maxCoeff() / sd_, primal_, comp / sc_});
+}
+
+// Fiacco-McCormick: tau decreases, possibly several times at one point, once the barrier
+// problem is solved to kappa_eps * tau.
+void InteriorPointSolver::UpdateBarrier() {
+  const double tau_min = o_.tolerance / kTauMinFactor;
+  while (tau_ > tau_min && KktError(tau_) <= o_.kappa_eps * tau_) {
+    tau_ = std::max(tau_min, std::min(o_.kappa_tau * tau_, std::pow(tau_, o_.theta_tau)));
+  }
+}
+
+// The reduced KKT matrix (lower triangle) without the regularisation, and its right-hand side.
+void InteriorPointSolver::AssembleKkt() {
+  sigma_ = m_.mu.cwiseQuotient(s_);
+  trip_.clear();
+  ObjectiveHessian(ocp_, lay_, &trip_);
+  for (int k = 0; k < lay_.n; ++k) {
+    for (int a = 0; a < kArc; ++a) {
+      const int ia = lay_.Arc(k, a);
+      if (ia < 0) continue;
+      for (int b = 0; b < kArc; ++b) {
+        const int ib = lay_.Arc(k, b);
+        if (ib >= 0 && ib <= ia) trip_.emplace_back(ia, ib, pc_.HA[k](a, b));
       }
     }
-  };
-  // out += G^T v.
-  auto apply_gt = [&](const Eigen::VectorXd& v, double* out) {
-    for (int i = 0; i < nm; ++i) {
-      const int k = owner[i];
-      if (k > 0) {
-        const int local = i - ocp.NodeRowOffset(k);
-        for (int j = 0; j < kStateSize; ++j) out[lay.X(k) + j] += pc.G[k](local, j) * v[i];
-      } else {
-        int idx;
-        double sg;
-        InputRowGradient(ocp, lay, i, &idx, &sg);
-        out[idx] += sg * v[i];
+    for (int i = 0; i < kStateSize; ++i) {
+      const int row = lay_.L(k) + i;
+      trip_.emplace_back(row, lay_.X(k + 1) + i, 1.0);
+      for (int j = 0; j < kArc; ++j) {
+        const int col = lay_.Arc(k, j);
+        if (col >= 0) trip_.emplace_back(row, col, -pc_.A[k](i, j));
       }
+      trip_.emplace_back(row, row, -o_.constraint_regularization);
     }
-  };
+  }
+  for (int k = 1; k <= lay_.n; ++k) {
+    const auto& fn = ocp_.node_constraints[k];
+    NodeHessian h = NodeHessian::Zero();
+    if (fn) {
+      const int off = ocp_.NodeRowOffset(k);
+      const int rows = fn->Size();
+      const auto gk = pc_.G[k].topRows(rows);
+      h = pc_.HG[k] + gk.transpose() * sigma_.segment(off, rows).asDiagonal() * gk;
+    }
+    for (int a = 0; a < kStateSize; ++a)
+      for (int b = 0; b <= a; ++b) trip_.emplace_back(lay_.X(k) + a, lay_.X(k) + b, h(a, b));
+  }
+  for (int i = 0; i < nm_; ++i) {
+    if (owner_[i] > 0) continue;
+    int idx;
+    double sg;
+    InputRowGradient(ocp_, lay_, i, &idx, &sg);
+    trip_.emplace_back(idx, idx, sigma_[i]);
+  }
+  base_size_ = trip_.size();
 
-  for (sum.iterations = 0; sum.iterations < o.max_iterations; ++sum.iterations) {
-    auto t_eval = Clock::now();
-    if (t_eval >= o.deadline) {
-      sum.message = "time limit";
-      break;
+  rhs_.setZero();
+  rhs_.head(np_) = -rd_;
+  const Eigen::VectorXd v = m_.mu - tau_ * s_.cwiseInverse() - sigma_.cwiseProduct(rg_);
+  AddGTranspose(v, rhs_.data());
+  rhs_.tail(nl_) = -pc_.c;
+}
+
+// LDL^T of the KKT matrix with dw raised until it has exactly np positive pivots (IPOPT's
+// inertia correction); false when no dw up to kMaxRegularization gives that inertia.
+bool InteriorPointSolver::FactorizeWithInertiaCorrection() {
+  dw_ = 0.0;
+  for (int attempt = 0; attempt < kMaxInertiaAttempts; ++attempt) {
+    trip_.resize(base_size_);
+    if (dw_ > 0)
+      for (int i = 0; i < np_; ++i) trip_.emplace_back(i, i, dw_);
+    k_.setFromTriplets(trip_.begin(), trip_.end());
+    const auto t_fact = Clock::now();
+    if (!analyzed_) {
+      ldlt_.analyzePattern(k_);
+      analyzed_ = true;
     }
-    const bool exact = o.exact_hessian_after_error > 0 ? prev_error <= o.exact_hessian_after_error
-                                                       : o.exact_hessian_after_error == 0;
-    EvaluatePieces(ocp, lay, *t, *m, exact, &pc);
-    if (exact) {
-      ++sum.exact_iterations;
+    ldlt_.factorize(k_);
+    sum_.factorization_seconds += Seconds(t_fact);
+    int positive = 0;
+    if (ldlt_.info() == Eigen::Success) {
+      const Eigen::VectorXd d = ldlt_.vectorD();
+      for (int i = 0; i < np_ + nl_; ++i) positive += d[i] > 0;
+    }
+    if (ldlt_.info() == Eigen::Success && positive == np_) {
+      if (dw_ > 0) dw_last_ = dw_;
+      return true;
+    }
+    ++sum_.inertia_corrections;
+    if (dw_ == 0.0) {
+      dw_ = dw_last_ == 0.0 ? kFirstRegularization
+                            : std::max(kMinRegularization, dw_last_ / kRegularizationDecrease);
     } else {
-      // Gauss-Newton: the constraint curvature is dropped; the reduced Hessian is then the
-      // (convex) cost Hessian plus barrier terms.
-      pc.HA.assign(lay.n, ArcHessian::Zero());
-      pc.HG.assign(lay.n + 1, NodeHessian::Zero());
+      dw_ *= dw_last_ == 0.0 ? kFirstRegularizationGrowth : kRegularizationGrowth;
     }
-    Stationarity(ocp, lay, *t, *m, pc, rd.data());
-    sum.evaluation_seconds += Seconds(t_eval);
-    const Eigen::VectorXd rg = pc.g + s;
-    // Scaled KKT error (IPOPT eq. 5, s_max = 100).
-    const double mult_norm = (m->lambda.lpNorm<1>() + m->mu.lpNorm<1>()) / std::max(1, nl + nm);
-    const double sd = std::max(100.0, mult_norm) / 100.0;
-    const double sc = std::max(100.0, m->mu.lpNorm<1>() / std::max(1, nm)) / 100.0;
-    const double primal = std::max(pc.c.cwiseAbs().maxCoeff(), rg.cwiseAbs().maxCoeff());
-    auto error = [&](double mu_target) {
-      const double comp = (s.cwiseProduct(m->mu).array() - mu_target).abs().maxCoeff();
-      return std::max({rd.cwiseAbs().maxCoeff() / sd, primal, comp / sc});
-    };
-    sum.kkt_error = error(0.0);
-    prev_error = std::max(pc.c.cwiseAbs().maxCoeff(), rg.cwiseAbs().maxCoeff());
-    if (!std::isfinite(sum.kkt_error)) {
-      sum.message = "non-finite KKT error";
+    if (dw_ > kMaxRegularization) break;
+  }
+  return false;
+}
+
+// The primal-dual direction from the factorised system: dp, dl, then ds and dmu.
+void InteriorPointSolver::ComputeDirection() {
+  const Eigen::VectorXd sol = ldlt_.solve(rhs_);
+  dp_ = sol.head(np_);
+  dl_ = sol.tail(nl_);
+  ApplyG(dp_, &gdp_);
+  ds_ = -rg_ - gdp_;
+  dmu_ = (tau_ * s_.cwiseInverse() - m_.mu) - sigma_.cwiseProduct(ds_);
+}
+
+// Fraction to the boundary, backtracking on the l1 merit, and the step of (p, s, lambda, mu).
+void InteriorPointSolver::LineSearchAndStep() {
+  const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
+  alpha_p_ = 1.0;
+  alpha_d_ = 1.0;
+  blocking_ = -1;
+  for (int i = 0; i < nm_; ++i) {
+    if (ds_[i] < 0 && -ftb * s_[i] / ds_[i] < alpha_p_) {
+      alpha_p_ = -ftb * s_[i] / ds_[i];
+      blocking_ = i;
+    }
+    if (dmu_[i] < 0) alpha_d_ = std::min(alpha_d_, -ftb * m_.mu[i] / dmu_[i]);
+  }
+
+  Eigen::VectorXd grad_f(np_);
+  ObjectiveGradient(ocp_, lay_, t_, grad_f.data());
+  const Merit m0 = EvaluateMerit(ocp_, t_, s_, tau_);
+  const double dbarrier = grad_f.dot(dp_) - tau_ * ds_.cwiseQuotient(s_).sum();
+  Trajectory trial;
+  Eigen::VectorXd s_trial;
+  auto try_step = [&](double a, Merit* mt) {
+    trial = t_;
+    AddStep(lay_, dp_, a, &trial);
+    s_trial = s_ + a * ds_;
+    *mt = EvaluateMerit(ocp_, trial, s_trial, tau_);
+    return std::isfinite(mt->barrier) && std::isfinite(mt->violation);
+  };
+  const double nu_needed =
+      m0.violation > 1e-14 ? (dbarrier + kPenaltyMargin) / (kPenaltyShare * m0.violation) : 0.0;
+  if (nu_ < nu_needed) nu_ = std::max(nu_needed, kPenaltyGrowth * nu_);
+  const double slope = dbarrier - nu_ * m0.violation;
+  const double phi0 = m0.barrier + nu_ * m0.violation;
+  alpha_ = alpha_p_;
+  accepted_ = false;
+  for (int b = 0; b < o_.max_backtracks; ++b, alpha_ *= kBacktrackFactor) {
+    Merit mt;
+    if (!try_step(alpha_, &mt)) continue;
+    if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_ * std::min(slope, 0.0)) {
+      accepted_ = true;
       break;
-    }
-    if (sum.kkt_error <= o.tolerance && primal <= o.constraint_tolerance) {
-      sum.converged = true;
-      break;
-    }
-    // Barrier update, possibly several times at one point.
-    while (tau > tau_min && error(tau) <= o.kappa_eps * tau) {
-      tau = std::max(tau_min, std::min(o.kappa_tau * tau, std::pow(tau, o.theta_tau)));
-    }
-    const Eigen::VectorXd sigma = m->mu.cwiseQuotient(s);
-
-    // Reduced KKT matrix (lower triangle is read).
-    trip.clear();
-    ObjectiveHessian(ocp, lay, &trip);
-    for (int k = 0; k < lay.n; ++k) {
-      for (int a = 0; a < kArc; ++a) {
-        const int ia = lay.Arc(k, a);
-        if (ia < 0) continue;
-        for (int b = 0; b < kArc; ++b) {
-          const int ib = lay.Arc(k, b);
-          if (ib >= 0 && ib <= ia) trip.emplace_back(ia, ib, pc.HA[k](a, b));
-        }
-      }
-      for (int i = 0; i < kStateSize; ++i) {
-        const int row = lay.L(k) + i;
-        trip.emplace_back(row, lay.X(k + 1) + i, 1.0);
-        for (int j = 0; j < kArc; ++j) {
-          const int col = lay.Arc(k, j);
-          if (col >= 0) trip.emplace_back(row, col, -pc.A[k](i, j));
-        }
-        trip.emplace_back(row, row, -o.constraint_regularization);
-      }
-    }
-    for (int k = 1; k <= lay.n; ++k) {
-      const auto& fn = ocp.node_constraints[k];
-      NodeHessian h = NodeHessian::Zero();
-      if (fn) {
-        const int off = ocp.NodeRowOffset(k);
-        const int rows = fn->Size();
-        const auto Gk = pc.G[k].topRows(rows);
-        h = pc.HG[k] + Gk.transpose() * sigma.segment(off, rows).asDiagonal() * Gk;
-      }
-      for (int a = 0; a < kStateSize; ++a)
-        for (int b = 0; b <= a; ++b) trip.emplace_back(lay.X(k) + a, lay.X(k) + b, h(a, b));
-    }
-    for (int i = 0; i < nm; ++i) {
-      if (owner[i] > 0) continue;
-      int idx;
-      double sg;
-      InputRowGradient(ocp, lay, i, &idx, &sg);
-      trip.emplace_back(idx, idx, sigma[i]);
-    }
-    const size_t base_size = trip.size();
-
-    // Right-hand side.
-    rhs.setZero();
-    rhs.head(np) = -rd;
-    const Eigen::VectorXd v = m->mu - tau * s.cwiseInverse() - sigma.cwiseProduct(rg);
-    apply_gt(v, rhs.data());
-    rhs.tail(nl) = -pc.c;
-
-    // Factorise with inertia correction.
-    double dw = 0.0;
-    bool ok = false;
-    for (int attempt = 0; attempt < 60; ++attempt) {
-      trip.resize(base_size);
-      if (dw > 0)
-        for (int i = 0; i < np; ++i) trip.emplace_back(i, i, dw);
-      K.setFromTriplets(trip.begin(), trip.end());
-      const auto t_fact = Clock::now();
-      if (!analyzed) {
-        ldlt.analyzePattern(K);
-        analyzed = true;
-      }
-      ldlt.factorize(K);
-      sum.factorization_seconds += Seconds(t_fact);
-      int positive = 0;
-      if (ldlt.info() == Eigen::Success) {
-        const Eigen::VectorXd d = ldlt.vectorD();
-        for (int i = 0; i < nk; ++i) positive += d[i] > 0;
-      }
-      if (ldlt.info() == Eigen::Success && positive == np) {
-        ok = true;
-        break;
-      }
-      ++sum.inertia_corrections;
-      dw = dw == 0.0 ? (dw_last == 0.0 ? 1e-4 : std::max(1e-20, dw_last / 3.0))
-                     : dw * (dw_last == 0.0 ? 100.0 : 8.0);
-      if (dw > 1e40) break;
-    }
-    if (!ok) {
-      sum.message = "inertia correction failed";
-      break;
-    }
-    if (dw > 0) dw_last = dw;
-    sol = ldlt.solve(rhs);
-    const Eigen::VectorXd dp = sol.head(np), dl = sol.tail(nl);
-    apply_g(dp, &Gdp);
-    ds = -rg - Gdp;
-    dmu = (tau * s.cwiseInverse() - m->mu) - sigma.cwiseProduct(ds);
-
-    // Fraction to the boundary.
-    const double ftb = std::max(o.min_fraction_to_boundary, 1.0 - tau);
-    double alpha_p = 1.0, alpha_d = 1.0;
-    int blocking = -1;
-    for (int i = 0; i < nm; ++i) {
-      if (ds[i] < 0 && -ftb * s[i] / ds[i] < alpha_p) {
-        alpha_p = -ftb * s[i] / ds[i];
-        blocking = i;
-      }
-      if (dmu[i] < 0) alpha_d = std::min(alpha_d, -ftb * m->mu[i] / dmu[i]);
-    }
-
-    Eigen::VectorXd grad_f(np);
-    ObjectiveGradient(ocp, lay, *t, grad_f.data());
-    const Merit m0 = EvaluateMerit(ocp, *t, s, tau);
-    const double dbarrier = grad_f.dot(dp) - tau * ds.cwiseQuotient(s).sum();
-    double alpha = alpha_p;
-    bool accepted = false;
-    Trajectory trial;
-    Eigen::VectorXd s_trial;
-    auto try_step = [&](double a, Merit* mt) {
-      trial = *t;
-      AddStep(lay, dp, a, &trial);
-      s_trial = s + a * ds;
-      *mt = EvaluateMerit(ocp, trial, s_trial, tau);
-      return std::isfinite(mt->barrier) && std::isfinite(mt->violation);
-    };
-    // l1 merit phi + nu theta with nu large enough for a descent direction.
-    const double nu_needed = m0.violation > 1e-14 ? (dbarrier + 1e-4) / (0.9 * m0.violation) : 0.0;
-    if (nu < nu_needed) nu = std::max(nu_needed, 1.5 * nu);
-    const double slope = dbarrier - nu * m0.violation;
-    const double phi0 = m0.barrier + nu * m0.violation;
-    for (int b = 0; b < o.max_backtracks; ++b, alpha *= 0.5) {
-      Merit mt;
-      if (!try_step(alpha, &mt)) continue;
-      if (mt.barrier + nu * mt.violation <= phi0 + o.armijo * alpha * std::min(slope, 0.0)) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
-      // No acceptable point along the step: take a short one anyway (a restoration phase
-      // would go here); the next barrier level or regularisation may recover.
-      alpha = alpha_p * std::pow(0.5, 10);
-      Merit mt;
-      try_step(alpha, &mt);
-      ++sum.rejected_steps;
-    }
-    *t = trial;
-    s = s_trial;
-    if (o.slack_reset) {
-      // A constraint satisfied with more margin than its slack claims gets that margin as
-      // slack: keeps slacks (and so the barrier's view of the boundary) from collapsing.
-      const Eigen::VectorXd g_new = ocp.Inequalities(*t);
-      for (int i = 0; i < nm; ++i) s[i] = std::max(s[i], -g_new[i]);
-    }
-    m->lambda += alpha * dl;
-    m->mu += alpha_d * dmu;
-    // Keep mu within a factor of the barrier's complementarity (IPOPT eq. 16).
-    for (int i = 0; i < nm; ++i) {
-      m->mu[i] = std::max(std::min(m->mu[i], 1e10 * tau / s[i]), tau / (1e10 * s[i]));
-    }
-    if (o.log_progress && VLOG_IS_ON(1)) {
-      // Every iteration with --v=1; the default output is one line per stage (generation.cc).
-      std::ostringstream line;
-      line << "  IP " << sum.iterations + 1 << ": J = " << ocp.Objective(*t) << ", tau " << tau
-           << ", KKT error " << sum.kkt_error << ", infeasibility " << primal << ", dw " << dw
-           << ", step " << alpha << " (max " << alpha_p << ", dual " << alpha_d << ")"
-           << (blocking >= 0 ? ", boundary: " + ocp.DescribeInequality(blocking) : std::string())
-           << (accepted ? "" : " (forced)") << (exact ? "" : ", Gauss-Newton");
-      VLOG(1) << line.str();
     }
   }
-  if (!sum.converged && sum.message.empty()) sum.message = "iteration limit";
-  sum.tau = tau;
-  const Eigen::VectorXd c = ocp.Defects(*t), g = ocp.Inequalities(*t);
-  sum.max_defect = c.cwiseAbs().maxCoeff();
-  sum.max_violation = std::max(0.0, g.maxCoeff());
-  sum.objective = ocp.Objective(*t);
-  sum.seconds = Seconds(start);
-  return sum;
+  if (!accepted_) {
+    // No acceptable point along the step: take a short one anyway; the next barrier level or
+    // regularisation may recover.
+    alpha_ = alpha_p_ * std::pow(kBacktrackFactor, kForcedStepHalvings);
+    Merit mt;
+    try_step(alpha_, &mt);
+    ++sum_.rejected_steps;
+  }
+  t_ = trial;
+  s_ = s_trial;
+  if (o_.slack_reset) {
+    // A constraint satisfied with more margin than its slack claims gets that margin as
+    // slack: keeps slacks (and so the barrier's view of the boundary) from collapsing.
+    const Eigen::VectorXd g_new = ocp_.Inequalities(t_);
+    for (int i = 0; i < nm_; ++i) s_[i] = std::max(s_[i], -g_new[i]);
+  }
+  m_.lambda += alpha_ * dl_;
+  m_.mu += alpha_d_ * dmu_;
+  // Keep mu within a factor of the barrier's complementarity (IPOPT eq. 16).
+  for (int i = 0; i < nm_; ++i) {
+    m_.mu[i] = std::max(std::min(m_.mu[i], kMultiplierSafeguard * tau_ / s_[i]),
+                        tau_ / (kMultiplierSafeguard * s_[i]));
+  }
+}
+
+void InteriorPointSolver::LogIteration() const {
+  if (!o_.log_progress || !VLOG_IS_ON(1)) return;
+  // Every iteration with --v=1; the default output is one line per stage (generation.cc).
+  std::ostringstream line;
+  line << "  IP " << sum_.iterations + 1 << ": J = " << ocp_.Objective(t_) << ", tau " << tau_
+       << ", KKT error " << sum_.kkt_error << ", infeasibility " << primal_ << ", dw " << dw_
+       << ", step " << alpha_ << " (max " << alpha_p_ << ", dual " << alpha_d_ << ")"
+       << (blocking_ >= 0 ? ", boundary: " + ocp_.DescribeInequality(blocking_) : std::string())
+       << (accepted_ ? "" : " (forced)") << (exact_ ? "" : ", Gauss-Newton");
+  VLOG(1) << line.str();
+}
+
+InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
+  const auto start = Clock::now();
+  Initialize(use_multipliers);
+  for (sum_.iterations = 0; sum_.iterations < o_.max_iterations; ++sum_.iterations) {
+    if (Clock::now() >= o_.deadline) {
+      sum_.message = "time limit";
+      break;
+    }
+    if (!Evaluate()) {
+      sum_.message = "non-finite KKT error";
+      break;
+    }
+    if (sum_.kkt_error <= o_.tolerance && primal_ <= o_.constraint_tolerance) {
+      sum_.converged = true;
+      break;
+    }
+    UpdateBarrier();
+    AssembleKkt();
+    if (!FactorizeWithInertiaCorrection()) {
+      sum_.message = "inertia correction failed";
+      break;
+    }
+    ComputeDirection();
+    LineSearchAndStep();
+    LogIteration();
+  }
+  if (!sum_.converged && sum_.message.empty()) sum_.message = "iteration limit";
+  sum_.tau = tau_;
+  const Eigen::VectorXd c = ocp_.Defects(t_), g = ocp_.Inequalities(t_);
+  sum_.max_defect = c.cwiseAbs().maxCoeff();
+  sum_.max_violation = std::max(0.0, g.maxCoeff());
+  sum_.objective = ocp_.Objective(t_);
+  sum_.seconds = Seconds(start);
+  return sum_;
+}
+
+}  // namespace
+
+InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
+                                        const InteriorPointOptions& options, Trajectory* t,
+                                        Multipliers* m, bool use_multipliers) {
+  CHECK(t != nullptr && m != nullptr);
+  CHECK_EQ(t->NumArcs(), ocp.num_arcs) << "SolveInteriorPoint: the trajectory's grid";
+  return InteriorPointSolver(ocp, options, t, m).Solve(use_multipliers);
 }
 
 }  // namespace perchland
