@@ -46,57 +46,53 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// A trajectory on another grid of the same horizon, linearly interpolated (states) and
-// sampled (inputs) onto the transcription's grid.
-Trajectory Resample(const ShootingTranscription& ocp, const Trajectory& in) {
-  Trajectory t = ocp.EmptyTrajectory();
-  const double horizon_in = in.dt * in.NumArcs();
-  for (int k = 1; k <= ocp.num_arcs; ++k) {
-    const double time = std::min(k * ocp.dt, horizon_in);
-    const double s = time / in.dt;
-    const int i = std::min(static_cast<int>(std::floor(s)), in.NumArcs() - 1);
+// The one guess interpolation: the target's node at time t' takes the source at time
+// t = t' * time_scale up to the target's t_f, one to one past it (the prediction part),
+// clamped to the source's horizon. States are interpolated linearly, and before t_f the body
+// velocities and pitch rate are multiplied by time_scale (the same path flown slower or
+// faster); inputs are sampled (the arc that contains the source time).
+Trajectory Regrid(const Trajectory& src, const ShootingTranscription& target, double time_scale) {
+  CHECK_GT(src.NumArcs(), 0) << "guess without arcs";
+  CHECK_GT(src.dt, 0.0) << "guess without a time step";
+  Trajectory t = target.EmptyTrajectory();
+  const double tf_dst = target.tf_index * target.dt;
+  const double horizon_src = src.NumArcs() * src.dt;
+  auto source_time = [&](double time) {
+    const double s = time <= tf_dst ? time * time_scale : tf_dst * time_scale + (time - tf_dst);
+    return std::min(s, horizon_src);
+  };
+  for (int k = 1; k <= target.num_arcs; ++k) {
+    const double time = k * target.dt;
+    const double s = source_time(time) / src.dt;
+    const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
     const double f = s - i;
-    t.states.row(k) = (1 - f) * in.states.row(i) + f * in.states.row(i + 1);
+    t.states.row(k) = (1 - f) * src.states.row(i) + f * src.states.row(i + 1);
+    if (time <= tf_dst) {
+      t.states(k, kU) *= time_scale;
+      t.states(k, kW) *= time_scale;
+      t.states(k, kOmegaY) *= time_scale;
+    }
   }
-  for (int k = 1; k < ocp.num_arcs; ++k) {
-    const int i =
-        std::min(static_cast<int>(std::floor(k * ocp.dt / in.dt + 1e-9)), in.NumArcs() - 1);
-    t.inputs.row(k) = in.inputs.row(i);
+  for (int k = 1; k < target.num_arcs; ++k) {
+    // The guard keeps a source time that is a whole number of arcs from rounding down.
+    const double s = source_time(k * target.dt) / src.dt + 1e-9;
+    const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
+    t.inputs.row(k) = src.inputs.row(i);
   }
   return t;
+}
+
+// A guess on another grid of the same horizon, onto the transcription's grid.
+Trajectory Resample(const ShootingTranscription& ocp, const Trajectory& in) {
+  return Regrid(in, ocp, 1.0);
 }
 
 }  // namespace
 
 Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription& target) {
-  Trajectory t = target.EmptyTrajectory();
   const double tf_src = src.tf_index * src.dt, tf_dst = target.tf_index * target.dt;
-  const double scale = tf_src / tf_dst;
-  const double horizon_src = src.NumArcs() * src.dt;
-  auto source_time = [&](double time) {
-    const double s = time <= tf_dst ? time * scale : tf_src + (time - tf_dst);
-    return std::min(s, horizon_src);
-  };
-  auto lerp_state = [&](double time) {
-    const double s = source_time(time) / src.dt;
-    const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
-    const double f = s - i;
-    State x = ((1 - f) * src.states.row(i) + f * src.states.row(i + 1)).transpose();
-    if (time <= tf_dst) {
-      x[kU] *= scale;
-      x[kW] *= scale;
-      x[kOmegaY] *= scale;
-    }
-    return x;
-  };
-  for (int k = 1; k <= target.num_arcs; ++k)
-    t.states.row(k) = lerp_state(k * target.dt).transpose();
-  for (int k = 1; k < target.num_arcs; ++k) {
-    const double s = source_time(k * target.dt) / src.dt;
-    const int i = std::min(static_cast<int>(std::floor(s)), src.NumArcs() - 1);
-    t.inputs.row(k) = src.inputs.row(i);
-  }
-  return t;
+  CHECK_GT(tf_src, 0.0) << "TimeStretchedGuess: the source has no t_f";
+  return Regrid(src, target, tf_src / tf_dst);
 }
 
 const char* GenerationStageName(GenerationStage stage) {
@@ -155,6 +151,7 @@ ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft, 
   ocp.x0[kX] = s.x0;
   ocp.x0[kZ] = s.z0;
   ocp.u0 = trim.input;
+  ocp.Finalize();
   return ocp;
 }
 
