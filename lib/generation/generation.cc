@@ -213,179 +213,220 @@ bool ContinuesFromGivenLanding(const Scenario& scenario, const GenerationOptions
 // SPEC section 9: headwind landings (t_f stretched by headwind_stretch * |u_s|) do not
 // converge from the linear guess. Two continuations, each solve started from the previous
 // landing stretched in time, a failed step retried with half the step:
-//   over t_f at fixed wind, from the unstretched t_f (measured at u_s = -2: 24 -> 44 s in 16
-//   solves, J = 3252), for winds down to continuation_anchor_wind; if that fails, from half
-//   the wind (solved from the guess) over the wind;
+//   over t_f at fixed wind, from the unstretched t_f, for winds down to
+//   continuation_anchor_wind; if that fails, from half the wind (solved from the guess) over
+//   the wind;
 //   over the wind with t_f stretched along, from the anchor's landing (or from
 //   options.continuation_start: a weaker headwind going stronger, or any stronger one going
 //   weaker), a failed step tried again as an L (wind at the old t_f, then over t_f).
-void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
-                         const GenerationOptions& options, GenerationResult* res) {
-  const double dt = scenario.dt, us = scenario.wind_us;
-  const double tf_base = scenario.tf + scenario.headwind_stretch * std::min(0.0, us);
-  if (!(us < 0.0) || !(tf_base < scenario.tf - 0.5 * dt) || tf_base < 2 * dt) return;
-  const auto start = Clock::now();
-  GenerationOptions inner = options;
-  inner.horizon_continuation = false;
-  inner.continuation_start.reset();
-  inner.thrust_weight_homotopy = 1.0;  // the direct solve: each step is a small change
-  inner.solver.max_iterations =
-      std::max(inner.solver.max_iterations, options.continuation_max_iterations);
-  inner.initial_guess.reset();
-  inner.warm_start_multipliers.reset();
-  auto with = [&](double wind, double tf) {
-    Scenario s = scenario;
-    s.wind_us = wind;
-    s.tf = dt * std::round(tf / dt);
-    return s;
-  };
-  int solves = 0;
-  std::ostringstream path;
-  GenerationResult r;
-  Trajectory previous;
-  // t_f from *tf to `target` at `wind`, from `previous`, in steps starting at `step` (halved
-  // on failure down to min_continuation_step; when max_step > 0, doubled after a success up to
-  // it). Leaves the last landing in r and previous, the t_f reached in *tf.
-  auto continue_in_tf = [&](double wind, double* tf, double target, double step, double max_step) {
-    while (std::abs(*tf - target) > 0.5 * dt) {
-      if (Clock::now() >= options.solver.deadline) return false;
-      const double next_tf =
-          target > *tf ? std::min(target, *tf + step) : std::max(target, *tf - step);
-      const Scenario next = with(wind, next_tf);
-      r = SolveFromGuess(aircraft, next, previous, res->trim, inner);
-      ++solves;
-      if (options.log_progress)
-        LOG(INFO) << "horizon continuation: u_s = " << wind << " m/s, t_f = " << next.tf
-                  << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
-      if (!r.Feasible()) {
-        step = 0.5 * std::min(step, std::abs(next.tf - *tf));  // a smaller step than the failed one
-        if (step < options.min_continuation_step) return false;
-        continue;
-      }
-      previous = r.trajectory;
-      *tf = next.tf;
-      if (max_step > 0) step = std::min(2 * step, max_step);
-    }
-    return true;
-  };
-  double wind = us;
-  bool ok = false;
-  bool from_half_wind = false;
-  if (ContinuesFromGivenLanding(scenario, options)) {
-    previous = options.continuation_start->trajectory;
-    wind = options.continuation_start->wind_us;
-    ok = true;
-    path << "from the given landing at u_s = " << wind;
-  } else if (us < options.continuation_anchor_wind) {
-    // The anchor, solved (with its own t_f continuation) by a nested call.
-    GenerationOptions anchor = options;
-    anchor.continuation_start.reset();
-    anchor.initial_guess.reset();
-    anchor.warm_start_multipliers.reset();
-    wind = options.continuation_anchor_wind;
-    r = GenerateLanding(aircraft, with(wind, tf_base - scenario.headwind_stretch * wind), anchor);
-    ++solves;
-    ok = r.Feasible();
-    previous = r.trajectory;
-    path << "anchor u_s = " << wind << " " << (ok ? "solved" : "failed");
-  } else {
-    // Over t_f at the scenario's wind.
-    r = GenerateLanding(aircraft, with(us, tf_base), inner);
-    ++solves;
-    previous = r.trajectory;  // a guess even when this first solve failed
-    double tf = tf_base;
-    if (previous.states.rows() > 0)
-      // Measured at -2 m/s: a step grown back after a halving fails again (55 s each), so this
-      // leg keeps the halved step.
-      ok = continue_in_tf(us, &tf, scenario.tf, options.continuation_step, 0.0) && r.Feasible();
-    path << "t_f from " << tf_base << " s to " << tf << " s";
-    wind = us;
-    if (!ok && options.half_wind_restart) {
-      // Then from half the wind, solved from the linear guess (both paths, no continuation),
-      // over the wind from there below.
-      GenerationOptions half = options;
-      half.horizon_continuation = false;
-      half.continuation_start.reset();
-      half.initial_guess.reset();
-      half.warm_start_multipliers.reset();
-      const double w = 0.5 * us;
-      r = GenerateLanding(aircraft, with(w, tf_base - scenario.headwind_stretch * w), half);
-      ++solves;
-      ok = r.Feasible();
-      path << "; u_s = " << w << " from the guess " << (ok ? "solved" : "failed");
-      if (ok) {
-        previous = r.trajectory;
-        wind = w;
-        from_half_wind = true;
-      }
-    }
+class HorizonContinuation {
+ public:
+  HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
+                      const GenerationOptions& options, const TrimResult& trim)
+      : aircraft_(aircraft),
+        scenario_(scenario),
+        options_(options),
+        trim_(trim),
+        dt_(scenario.dt),
+        us_(scenario.wind_us),
+        tf_base_(scenario.tf + scenario.headwind_stretch * std::min(0.0, scenario.wind_us)) {
+    inner_ = options;
+    inner_.horizon_continuation = false;
+    inner_.continuation_start.reset();
+    inner_.thrust_weight_homotopy = 1.0;  // the direct solve: each step is a small change
+    inner_.solver.max_iterations =
+        std::max(inner_.solver.max_iterations, options.continuation_max_iterations);
+    inner_.initial_guess.reset();
+    inner_.warm_start_multipliers.reset();
   }
-  // Over the wind, t_f stretched along. A failed step is tried again as an L: the new wind at
-  // the old t_f, then t_f out to the stretched one; only then is the wind step halved.
-  // From half the wind: in four steps (measured at -1 m/s: -0.5 -> -1 in 0.125 steps
-  // converges; a 0.5 step, its L and then 0.25 steps do not).
-  double step = from_half_wind ? 0.25 * std::abs(us - wind) : options.wind_continuation_step;
-  while (ok && std::abs(wind - us) > 1e-9) {
-    if (Clock::now() >= options.solver.deadline) {
-      ok = false;
-      break;
-    }
-    const double w = wind > us ? std::max(us, wind - step) : std::min(us, wind + step);
-    const double tf_w = dt * std::round((tf_base - scenario.headwind_stretch * w) / dt);
-    r = SolveFromGuess(aircraft, with(w, tf_w), previous, res->trim, inner);
-    ++solves;
-    if (options.log_progress)
-      LOG(INFO) << "wind continuation: u_s = " << w << " m/s: " << GenerationStatusName(r.status)
-                << ", J = " << r.objective;
-    if (!r.Feasible() && options.l_shaped_wind_steps) {
-      double tf = dt * std::round((tf_base - scenario.headwind_stretch * wind) / dt);
-      r = SolveFromGuess(aircraft, with(w, tf), previous, res->trim, inner);
-      ++solves;
-      if (options.log_progress)
-        LOG(INFO) << "wind continuation: u_s = " << w << " m/s at t_f = " << tf
-                  << " s: " << GenerationStatusName(r.status) << ", J = " << r.objective;
-      if (r.Feasible()) {
-        const Trajectory before = previous;
-        previous = r.trajectory;
-        if (continue_in_tf(w, &tf, tf_w, 0.5 * options.continuation_step,
-                           options.max_continuation_step)) {
-          path << ", L at " << w << " m/s";
-        } else {
-          previous = before;
-          r.status = GenerationStatus::kInfeasible;
-        }
-      }
-    }
-    if (!r.Feasible()) {
-      step = 0.5 * std::min(step, std::abs(w - wind));  // a smaller step than the failed one
-      if (step < options.min_wind_continuation_step) {
-        ok = false;
-        break;
-      }
+
+  // Whether the scenario's t_f was stretched for a headwind (else there is nothing to do).
+  bool Applies() const {
+    return us_ < 0.0 && tf_base_ < scenario_.tf - 0.5 * dt_ && tf_base_ >= 2 * dt_;
+  }
+
+  // Runs the continuations and appends their stage to res->stages; a landing at the
+  // scenario's wind and t_f replaces *res, else the reason is extended.
+  void Run(GenerationResult* res);
+
+ private:
+  Scenario With(double wind, double tf) const {
+    Scenario s = scenario_;
+    s.wind_us = wind;
+    s.tf = dt_ * std::round(tf / dt_);
+    return s;
+  }
+  double StretchedTf(double wind) const {
+    return dt_ * std::round((tf_base_ - scenario_.headwind_stretch * wind) / dt_);
+  }
+  // A full GenerateLanding of another scenario (the anchor, half the wind) with `options`.
+  bool SolveFresh(const Scenario& s, GenerationOptions o);
+  // One continuation step: `next` from previous_ stretched onto its grid, into r_.
+  void Step(const Scenario& next, const char* leg);
+  bool ContinueInTf(double wind, double* tf, double target, double step, double max_step);
+  // The landing the wind continuation starts from, into previous_ and *wind.
+  bool Start(double* wind, bool* from_half_wind);
+  bool ContinueInWind(double* wind, bool from_half_wind);
+  bool TryLShapedStep(double wind, double w);
+
+  const AircraftParams& aircraft_;
+  const Scenario& scenario_;
+  const GenerationOptions& options_;
+  const TrimResult& trim_;
+  const double dt_, us_, tf_base_;
+  GenerationOptions inner_;
+  int solves_ = 0;
+  std::ostringstream path_;
+  GenerationResult r_;   // the last solve
+  Trajectory previous_;  // the last feasible landing (the next step's guess)
+};
+
+bool HorizonContinuation::SolveFresh(const Scenario& s, GenerationOptions o) {
+  o.continuation_start.reset();
+  o.initial_guess.reset();
+  o.warm_start_multipliers.reset();
+  r_ = GenerateLanding(aircraft_, s, o);
+  ++solves_;
+  return r_.Feasible();
+}
+
+void HorizonContinuation::Step(const Scenario& next, const char* leg) {
+  r_ = SolveFromGuess(aircraft_, next, previous_, trim_, inner_);
+  ++solves_;
+  if (options_.log_progress)
+    LOG(INFO) << leg << " continuation: u_s = " << next.wind_us << " m/s, t_f = " << next.tf
+              << " s: " << GenerationStatusName(r_.status) << ", J = " << r_.objective;
+}
+
+// t_f from *tf to `target` at `wind`, from previous_, in steps starting at `step` (halved on
+// failure down to min_continuation_step; when max_step > 0, doubled after a success up to
+// it). Leaves the last landing in r_ and previous_, the t_f reached in *tf.
+bool HorizonContinuation::ContinueInTf(double wind, double* tf, double target, double step,
+                                       double max_step) {
+  while (std::abs(*tf - target) > 0.5 * dt_) {
+    if (Clock::now() >= options_.solver.deadline) return false;
+    const double next_tf =
+        target > *tf ? std::min(target, *tf + step) : std::max(target, *tf - step);
+    const Scenario next = With(wind, next_tf);
+    Step(next, "horizon");
+    if (!r_.Feasible()) {
+      step = 0.5 * std::min(step, std::abs(next.tf - *tf));  // a smaller step than the failed one
+      if (step < options_.min_continuation_step) return false;
       continue;
     }
-    previous = r.trajectory;
-    wind = w;
+    previous_ = r_.trajectory;
+    *tf = next.tf;
+    if (max_step > 0) step = std::min(2 * step, max_step);
   }
-  if (us < options.continuation_anchor_wind || options.continuation_start || from_half_wind)
-    path << ", wind to " << wind << " m/s";
+  return true;
+}
+
+bool HorizonContinuation::Start(double* wind, bool* from_half_wind) {
+  *from_half_wind = false;
+  if (ContinuesFromGivenLanding(scenario_, options_)) {
+    previous_ = options_.continuation_start->trajectory;
+    *wind = options_.continuation_start->wind_us;
+    path_ << "from the given landing at u_s = " << *wind;
+    return true;
+  }
+  if (us_ < options_.continuation_anchor_wind) {
+    // The anchor, solved (with its own t_f continuation) by a nested GenerateLanding.
+    *wind = options_.continuation_anchor_wind;
+    const bool ok =
+        SolveFresh(With(*wind, tf_base_ - scenario_.headwind_stretch * *wind), options_);
+    previous_ = r_.trajectory;
+    path_ << "anchor u_s = " << *wind << " " << (ok ? "solved" : "failed");
+    return ok;
+  }
+  // Over t_f at the scenario's wind.
+  r_ = GenerateLanding(aircraft_, With(us_, tf_base_), inner_);
+  ++solves_;
+  previous_ = r_.trajectory;  // a guess even when this first solve failed
+  double tf = tf_base_;
+  // The halved step is kept (max_step 0): a step grown back after a halving failed again.
+  const bool ok = previous_.states.rows() > 0 &&
+                  ContinueInTf(us_, &tf, scenario_.tf, options_.continuation_step, 0.0) &&
+                  r_.Feasible();
+  path_ << "t_f from " << tf_base_ << " s to " << tf << " s";
+  *wind = us_;
+  if (ok || !options_.half_wind_restart) return ok;
+  // Then from half the wind, solved from the linear guess (both paths, no continuation).
+  GenerationOptions half = options_;
+  half.horizon_continuation = false;
+  const double w = 0.5 * us_;
+  const bool half_ok = SolveFresh(With(w, tf_base_ - scenario_.headwind_stretch * w), half);
+  path_ << "; u_s = " << w << " from the guess " << (half_ok ? "solved" : "failed");
+  if (half_ok) {
+    previous_ = r_.trajectory;
+    *wind = w;
+    *from_half_wind = true;
+  }
+  return half_ok;
+}
+
+// A failed wind step tried again as an L: the new wind w at the old t_f, then t_f out to the
+// stretched one. On failure previous_ is as before and r_ is marked infeasible.
+bool HorizonContinuation::TryLShapedStep(double wind, double w) {
+  double tf = StretchedTf(wind);
+  Step(With(w, tf), "wind (L)");
+  if (!r_.Feasible()) return false;
+  const Trajectory before = previous_;
+  previous_ = r_.trajectory;
+  if (ContinueInTf(w, &tf, StretchedTf(w), 0.5 * options_.continuation_step,
+                   options_.max_continuation_step)) {
+    path_ << ", L at " << w << " m/s";
+    return true;
+  }
+  previous_ = before;
+  r_.status = GenerationStatus::kInfeasible;  // the L's last t_f step failed
+  return false;
+}
+
+// Over the wind, t_f stretched along, to the scenario's wind; a failed step (and its L) halves
+// the step down to min_wind_continuation_step. From half the wind: in four steps.
+bool HorizonContinuation::ContinueInWind(double* wind, bool from_half_wind) {
+  double step = from_half_wind ? 0.25 * std::abs(us_ - *wind) : options_.wind_continuation_step;
+  while (std::abs(*wind - us_) > 1e-9) {
+    if (Clock::now() >= options_.solver.deadline) return false;
+    const double w = *wind > us_ ? std::max(us_, *wind - step) : std::min(us_, *wind + step);
+    Step(With(w, StretchedTf(w)), "wind");
+    if (!r_.Feasible() && options_.l_shaped_wind_steps) TryLShapedStep(*wind, w);
+    if (!r_.Feasible()) {
+      step = 0.5 * std::min(step, std::abs(w - *wind));  // a smaller step than the failed one
+      if (step < options_.min_wind_continuation_step) return false;
+      continue;
+    }
+    previous_ = r_.trajectory;
+    *wind = w;
+  }
+  return true;
+}
+
+void HorizonContinuation::Run(GenerationResult* res) {
+  const auto start = Clock::now();
+  double wind = us_;
+  bool from_half_wind = false;
+  bool ok = Start(&wind, &from_half_wind);
+  ok = ok && ContinueInWind(&wind, from_half_wind);
+  if (us_ < options_.continuation_anchor_wind || options_.continuation_start || from_half_wind)
+    path_ << ", wind to " << wind << " m/s";
   StageReport stage;
   stage.stage = GenerationStage::kHorizonContinuation;
   stage.seconds = Seconds(start);
-  stage.objective = r.objective;
-  stage.max_defect = r.verification.max_defect;
-  stage.max_violation = r.verification.max_violation;
-  stage.converged = ok && r.Feasible() &&
-                    std::abs(r.trajectory.tf_index * dt - scenario.tf) < 0.5 * dt &&
-                    std::abs(wind - us) < 1e-9;
+  stage.objective = r_.objective;
+  stage.max_defect = r_.verification.max_defect;
+  stage.max_violation = r_.verification.max_violation;
+  stage.converged = ok && r_.Feasible() &&
+                    std::abs(r_.trajectory.tf_index * dt_ - scenario_.tf) < 0.5 * dt_ &&
+                    std::abs(wind - us_) < 1e-9;
   std::ostringstream msg;
-  msg << solves << " solves: " << path.str();
+  msg << solves_ << " solves: " << path_.str();
   stage.message = msg.str();
-  for (const StageReport& st : r.stages) stage.iterations += st.iterations;
+  for (const StageReport& st : r_.stages) stage.iterations += st.iterations;
   std::vector<StageReport> stages = res->stages;
   stages.push_back(stage);
   if (stage.converged) {
-    *res = r;
+    *res = r_;
     res->found_by = stage.stage;
   } else {
     res->reason += "; continuation: " + stage.message;
@@ -393,202 +434,218 @@ void HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenari
   res->stages = stages;
 }
 
+void RunHorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
+                            const GenerationOptions& options, GenerationResult* res) {
+  HorizonContinuation c(aircraft, scenario, options, res->trim);
+  if (c.Applies()) c.Run(res);
+}
+
 }  // namespace
 
 namespace {
 
-// GenerateLanding with the deadline already in options.solver.deadline.
-GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
-                                       const GenerationOptions& options, Clock::time_point start) {
-  GenerationResult res;
-  {
-    std::vector<std::string> problems = ValidateAircraft(aircraft);
-    for (const std::string& p : ValidateScenario(scenario)) problems.push_back(p);
-    if (!problems.empty()) {
-      res.status = GenerationStatus::kInvalidInput;
-      res.reason = problems.front();
-      for (size_t i = 1; i < problems.size(); ++i) res.reason += "; " + problems[i];
-      return res;
-    }
+// What makes a scenario unsolvable before any iteration: an invalid aircraft or scenario or
+// no trim at the start (kInvalidInput), or a net out of reach in the time allowed
+// (kInfeasible). Fills res->trim; true when res holds such a verdict.
+bool RejectBeforeSolving(const AircraftParams& aircraft, const Scenario& scenario,
+                         GenerationResult* res) {
+  std::vector<std::string> problems = ValidateAircraft(aircraft);
+  for (const std::string& p : ValidateScenario(scenario)) problems.push_back(p);
+  if (!problems.empty()) {
+    res->status = GenerationStatus::kInvalidInput;
+    res->reason = problems.front();
+    for (size_t i = 1; i < problems.size(); ++i) res->reason += "; " + problems[i];
+    return true;
   }
-  const Wind wind = scenario.SteadyWind();
-  res.trim = ComputeTrim(aircraft, scenario.airspeed0, wind);
-  if (!res.trim.success) {
-    res.status = GenerationStatus::kInvalidInput;
-    res.reason = "start: " + res.trim.message;
-    return res;
+  res->trim = ComputeTrim(aircraft, scenario.airspeed0, scenario.SteadyWind());
+  if (!res->trim.success) {
+    res->status = GenerationStatus::kInvalidInput;
+    res->reason = "start: " + res->trim.message;
+    return true;
   }
-  const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
-  {
-    // A net too far for the time allowed fails the ground-speed bounds whatever the inputs:
-    // say so at once instead of iterating.
-    const Interval& u = scenario.generation.before_tf.u;
-    const Interval& w = scenario.generation.before_tf.w;
-    const double umax = std::max(std::abs(u.lo), std::abs(u.hi));
-    const double wmax = std::max(std::abs(w.lo), std::abs(w.hi));
-    const double vmax = std::sqrt(umax * umax + wmax * wmax);
-    const double distance = std::hypot(scenario.net_x - scenario.x0,
-                                       0.5 * (scenario.net_z.lo + scenario.net_z.hi) - scenario.z0);
-    if (std::isfinite(vmax) && distance > vmax * scenario.tf) {
-      res.status = GenerationStatus::kInfeasible;
-      std::ostringstream os;
-      os << "net unreachable: " << distance << " m to the net in t_f = " << scenario.tf
-         << " s needs " << distance / scenario.tf << " m/s, above the ground-speed bound " << vmax
-         << " m/s of |u|, |w| <= " << umax << ", " << wmax;
-      res.reason = os.str();
-      res.solve_seconds = Seconds(start);
-      return res;
-    }
+  // A net too far for the time allowed fails the ground-speed bounds whatever the inputs.
+  const Interval& u = scenario.generation.before_tf.u;
+  const Interval& w = scenario.generation.before_tf.w;
+  const double umax = std::max(std::abs(u.lo), std::abs(u.hi));
+  const double wmax = std::max(std::abs(w.lo), std::abs(w.hi));
+  const double vmax = std::sqrt(umax * umax + wmax * wmax);
+  const double distance = std::hypot(scenario.net_x - scenario.x0,
+                                     0.5 * (scenario.net_z.lo + scenario.net_z.hi) - scenario.z0);
+  if (std::isfinite(vmax) && distance > vmax * scenario.tf) {
+    res->status = GenerationStatus::kInfeasible;
+    std::ostringstream os;
+    os << "net unreachable: " << distance << " m to the net in t_f = " << scenario.tf << " s needs "
+       << distance / scenario.tf << " m/s, above the ground-speed bound " << vmax
+       << " m/s of |u|, |w| <= " << umax << ", " << wmax;
+    res->reason = os.str();
+    return true;
   }
+  return false;
+}
 
-  // A study's next-stronger headwind: straight to the wind continuation from the given
-  // landing (the direct solves are measured to fail there).
-  bool continued = false;
-  std::string continuation_reason;  // why that failed, kept for the final reason
-  if (options.horizon_continuation && ContinuesFromGivenLanding(scenario, options)) {
-    HorizonContinuation(aircraft, scenario, options, &res);
-    continued = true;
-    if (res.Feasible()) {
-      res.solve_seconds = Seconds(start);
-      return res;
-    }
-    if (!options.cold_start_after_continuation) {
-      res.status = GenerationStatus::kInfeasible;
-      res.reason = "no feasible landing found" + res.reason;  // "; continuation: ..."
-      res.solve_seconds = Seconds(start);
-      return res;
-    }
-    continuation_reason = res.reason;
+InteriorPointOptions StageSolverOptions(const GenerationOptions& options) {
+  InteriorPointOptions so = options.solver;
+  so.log_progress = options.log_progress && so.log_progress;
+  return so;
+}
+
+// One interior-point solve of `ocp` from (t, m) into *res: its trajectory, the independent
+// check, the status read off that check, and the stage appended. Touches nothing else, so
+// two may run at once on separate results.
+void SolveStage(const AircraftParams& aircraft, const Scenario& scenario,
+                const GenerationOptions& options, const ShootingTranscription& ocp,
+                GenerationStage stage, Trajectory t, Multipliers m, bool warm,
+                GenerationResult* res) {
+  const InteriorPointSummary s = SolveInteriorPoint(ocp, StageSolverOptions(options), &t, &m, warm);
+  if (options.log_progress) LOG(INFO) << GenerationStageName(stage) << ": " << s.BriefReport();
+  res->stages.push_back(StageOf(stage, s));
+  res->found_by = stage;
+  res->trajectory = std::move(t);
+  res->multipliers = std::move(m);
+  res->kkt_error = s.kkt_error;
+  res->objective = ocp.Objective(res->trajectory);
+  res->stationarity = internal::LagrangianGradientNorm(ocp, res->trajectory, res->multipliers);
+  res->verification = VerifyLanding(aircraft, scenario, ocp.x0, res->trajectory);
+  res->phases = SegmentPhases(aircraft, res->trajectory, scenario.SteadyWind());
+  const bool feasible = res->verification.Passed(options.feasibility_tolerance);
+  if (feasible && s.converged) {
+    res->status = GenerationStatus::kConverged;
+    res->reason.clear();
+  } else if (feasible) {
+    res->status = GenerationStatus::kFeasible;
+    res->reason = "feasible, but not optimal to tolerance: " + s.message;
+  } else {
+    res->status = GenerationStatus::kInfeasible;
+    std::ostringstream os;
+    os << "no feasible landing found (" << (s.converged ? "solver converged" : s.message)
+       << "): max defect " << res->verification.max_defect << ", max violation "
+       << res->verification.max_violation;
+    if (!res->verification.worst_constraint.empty())
+      os << " (" << res->verification.worst_constraint << ")";
+    res->reason = os.str();
   }
+}
 
-  // One interior-point solve of `ocp` from (t, m) into `res` (its trajectory, status and
-  // checks; the stage appended): the parameters, which hide the function's own `res` and
-  // `ocp`. Touches nothing else, so two may run at once.
-  auto solve_into = [&](GenerationResult& res, const ShootingTranscription& ocp,
-                        GenerationStage stage, Trajectory t, Multipliers m, bool warm) {
-    InteriorPointOptions so = options.solver;
-    so.log_progress = options.log_progress && so.log_progress;
-    const InteriorPointSummary s = SolveInteriorPoint(ocp, so, &t, &m, warm);
-    if (options.log_progress) LOG(INFO) << GenerationStageName(stage) << ": " << s.BriefReport();
-    res.stages.push_back(StageOf(stage, s));
-    res.found_by = stage;
-    res.trajectory = std::move(t);
-    res.multipliers = std::move(m);
-    res.kkt_error = s.kkt_error;
-    res.objective = ocp.Objective(res.trajectory);
-    res.stationarity = internal::LagrangianGradientNorm(ocp, res.trajectory, res.multipliers);
-    res.verification = VerifyLanding(aircraft, scenario, ocp.x0, res.trajectory);
-    res.phases = SegmentPhases(aircraft, res.trajectory, wind);
-    const bool feasible = res.verification.Passed(options.feasibility_tolerance);
-    if (feasible && s.converged) {
-      res.status = GenerationStatus::kConverged;
-      res.reason.clear();
-    } else if (feasible) {
-      res.status = GenerationStatus::kFeasible;
-      res.reason = "feasible, but not optimal to tolerance: " + s.message;
-    } else {
-      res.status = GenerationStatus::kInfeasible;
-      std::ostringstream os;
-      os << "no feasible landing found (" << (s.converged ? "solver converged" : s.message)
-         << "): max defect " << res.verification.max_defect << ", max violation "
-         << res.verification.max_violation;
-      if (!res.verification.worst_constraint.empty())
-        os << " (" << res.verification.worst_constraint << ")";
-      res.reason = os.str();
-    }
-  };
-  auto solve = [&](GenerationStage stage, Trajectory t, Multipliers m, bool warm) {
-    solve_into(res, ocp, stage, std::move(t), std::move(m), warm);
-  };
+// A user guess on the transcription's grid, with its fixed start.
+Trajectory PrepareGuess(const ShootingTranscription& ocp, const Trajectory& guess) {
+  Trajectory t = guess.NumArcs() == ocp.num_arcs && std::abs(guess.dt - ocp.dt) < 1e-12
+                     ? guess
+                     : Resample(ocp, guess);
+  t.dt = ocp.dt;
+  t.tf_index = ocp.tf_index;
+  t.states.row(0) = ocp.x0.transpose();
+  t.inputs.row(0) = ocp.u0.transpose();
+  return t;
+}
 
-  auto prepare = [&](const Trajectory& guess) {
-    Trajectory t = guess.NumArcs() == ocp.num_arcs && std::abs(guess.dt - ocp.dt) < 1e-12
-                       ? guess
-                       : Resample(ocp, guess);
-    t.dt = ocp.dt;
-    t.tf_index = ocp.tf_index;
-    t.states.row(0) = ocp.x0.transpose();
-    t.inputs.row(0) = ocp.u0.transpose();
-    return t;
-  };
+// The thrust-weight homotopy into *res: the heavier problem to homotopy_tolerance from
+// `guess`, then the true problem warm-started from it (the stage kHomotopyWarmStart).
+void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenario,
+                         const GenerationOptions& options, const ShootingTranscription& ocp,
+                         const Trajectory& guess, GenerationResult* res) {
+  Scenario heavy = scenario;
+  heavy.generation.thrust_weight *= options.thrust_weight_homotopy;
+  const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res->trim);
+  InteriorPointOptions so = StageSolverOptions(options);
+  // Only the basin matters here: the warm start does the accuracy.
+  so.tolerance = std::max(so.tolerance, options.homotopy_tolerance);
+  so.constraint_tolerance = std::max(so.constraint_tolerance, options.homotopy_tolerance);
+  Trajectory t = guess;
+  Multipliers m;
+  const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
+  if (options.log_progress) LOG(INFO) << "thrust_homotopy: " << hs.BriefReport();
+  StageReport r = StageOf(GenerationStage::kThrustHomotopy, hs);
+  r.objective = ocp.Objective(t);  // the true J, not the heavier one solved
+  res->stages.push_back(r);
+  if (hs.converged)
+    SolveStage(aircraft, scenario, options, ocp, GenerationStage::kHomotopyWarmStart, std::move(t),
+               std::move(m), true, res);
+  if (res->status != GenerationStatus::kConverged && options.log_progress)
+    LOG(INFO) << "thrust homotopy failed (" << res->reason << "); direct";
+}
 
-  if (options.initial_guess && options.warm_start_multipliers) {
-    solve(GenerationStage::kWarmStart, prepare(*options.initial_guess),
-          *options.warm_start_multipliers, true);
-    if (res.Feasible()) {
-      res.solve_seconds = Seconds(start);
-      return res;
-    }
-    if (options.log_progress) LOG(INFO) << "warm start failed (" << res.reason << "); cold start";
-  }
-  const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
-                               ? prepare(*options.initial_guess)
-                               : LinearInitialGuess(ocp, scenario, res.trim);
-  // The direct solve does not depend on the homotopy: with two cores it runs beside it, on
-  // its own copy of the transcription, into its own result (merged below in a fixed order,
-  // so the outcome does not depend on the threads).
+// The cold start from `guess`: the thrust homotopy and the direct solve (independent: on two
+// threads when there are two cores, each on its own copy of the transcription), merged in a
+// fixed order so that the outcome does not depend on the threads. The homotopy's landing is
+// kept unless the direct one converged lower: over the start grid each path finds the lower
+// optimum about as often as the other.
+void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
+               const GenerationOptions& options, const ShootingTranscription& ocp,
+               const Trajectory& guess, GenerationResult* res) {
   const bool homotopy_on = options.thrust_weight_homotopy > 1.0;
   const bool parallel =
       homotopy_on && options.also_solve_directly &&
       (options.threads >= 2 || (options.threads == 0 && std::thread::hardware_concurrency() >= 2));
-  GenerationResult direct = res;
+  GenerationResult direct = *res;
   direct.stages.clear();
-  bool direct_done = false;
+  auto solve_direct = [&](const ShootingTranscription& direct_ocp) {
+    SolveStage(aircraft, scenario, options, direct_ocp, GenerationStage::kColdStart, guess,
+               Multipliers(), false, &direct);
+  };
   std::thread direct_thread;
-  if (parallel) {
-    direct_thread = std::thread([&, direct_ocp = ocp, direct_guess = guess]() {
-      solve_into(direct, direct_ocp, GenerationStage::kColdStart, direct_guess, Multipliers(),
-                 false);
-    });
-    direct_done = true;
-  }
+  if (parallel) direct_thread = std::thread([&, direct_ocp = ocp]() { solve_direct(direct_ocp); });
   if (homotopy_on) {
-    // Solve with a heavier thrust weight first, then the true problem from there: measured on
-    // the nominal landing this reaches J = 936.63 (heavier factors reach 908.61, unreliably)
-    // where the direct solve stops at 1018.57.
-    Scenario heavy = scenario;
-    heavy.generation.thrust_weight *= options.thrust_weight_homotopy;
-    const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res.trim);
-    InteriorPointOptions so = options.solver;
-    so.log_progress = options.log_progress && so.log_progress;
-    // Only the basin matters here: the warm start below does the accuracy.
-    so.tolerance = std::max(so.tolerance, options.homotopy_tolerance);
-    so.constraint_tolerance = std::max(so.constraint_tolerance, options.homotopy_tolerance);
-    Trajectory t = guess;
-    Multipliers m;
-    const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
-    if (options.log_progress) LOG(INFO) << "thrust_homotopy: " << hs.BriefReport();
-    StageReport r = StageOf(GenerationStage::kThrustHomotopy, hs);
-    r.objective = ocp.Objective(t);  // the true J, not the heavier one solved
-    res.stages.push_back(r);
-    if (hs.converged) {
-      solve(GenerationStage::kHomotopyWarmStart, std::move(t), std::move(m), true);
-      if (res.status == GenerationStatus::kConverged && !options.also_solve_directly) {
-        res.solve_seconds = Seconds(start);
-        return res;
-      }
-    }
-    if (res.status != GenerationStatus::kConverged && options.log_progress)
-      LOG(INFO) << "thrust homotopy failed (" << res.reason << "); direct";
+    SolveThrustHomotopy(aircraft, scenario, options, ocp, guess, res);
+    if (res->status == GenerationStatus::kConverged && !options.also_solve_directly) return;
   }
-  // The homotopy's landing (if it converged), kept if the direct solve does no better: over
-  // the 121-start grid each path finds the lower optimum about as often as the other.
-  if (direct_thread.joinable()) direct_thread.join();
-  if (!direct_done)
-    solve_into(direct, ocp, GenerationStage::kColdStart, guess, Multipliers(), false);
-  std::vector<StageReport> stages = res.stages;
+  if (parallel)
+    direct_thread.join();
+  else
+    solve_direct(ocp);
+  std::vector<StageReport> stages = res->stages;
   stages.insert(stages.end(), direct.stages.begin(), direct.stages.end());
-  const bool homotopy_converged = res.status == GenerationStatus::kConverged;
+  const bool homotopy_converged = res->status == GenerationStatus::kConverged;
   if (!homotopy_converged ||
-      (direct.status == GenerationStatus::kConverged && direct.objective < res.objective))
-    res = std::move(direct);
-  res.stages = std::move(stages);
-  if (!res.Feasible() && options.horizon_continuation && !continued)
-    HorizonContinuation(aircraft, scenario, options, &res);
+      (direct.status == GenerationStatus::kConverged && direct.objective < res->objective))
+    *res = std::move(direct);
+  res->stages = std::move(stages);
+}
+
+// GenerateLanding with the deadline already in options.solver.deadline: the stages of the
+// header's pipeline, each returning as soon as it has a feasible landing.
+GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
+                                       const GenerationOptions& options, Clock::time_point start) {
+  GenerationResult res;
+  auto done = [&]() {
+    res.solve_seconds = Seconds(start);
+    return res;
+  };
+  if (RejectBeforeSolving(aircraft, scenario, &res)) return done();
+  const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
+
+  // A study's next-stronger headwind: straight to the wind continuation from the given
+  // landing (the direct solves fail there).
+  const bool continue_first =
+      options.horizon_continuation && ContinuesFromGivenLanding(scenario, options);
+  std::string continuation_reason;  // why that failed, kept for the final reason
+  if (continue_first) {
+    RunHorizonContinuation(aircraft, scenario, options, &res);
+    if (res.Feasible()) return done();
+    if (!options.cold_start_after_continuation) {
+      res.status = GenerationStatus::kInfeasible;
+      res.reason = "no feasible landing found" + res.reason;  // "; continuation: ..."
+      return done();
+    }
+    continuation_reason = res.reason;
+  }
+
+  if (options.initial_guess && options.warm_start_multipliers) {
+    SolveStage(aircraft, scenario, options, ocp, GenerationStage::kWarmStart,
+               PrepareGuess(ocp, *options.initial_guess), *options.warm_start_multipliers, true,
+               &res);
+    if (res.Feasible()) return done();
+    if (options.log_progress) LOG(INFO) << "warm start failed (" << res.reason << "); cold start";
+  }
+  const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
+                               ? PrepareGuess(ocp, *options.initial_guess)
+                               : LinearInitialGuess(ocp, scenario, res.trim);
+  SolveCold(aircraft, scenario, options, ocp, guess, &res);
+  if (res.Feasible()) return done();
+  if (options.horizon_continuation && !continue_first)
+    RunHorizonContinuation(aircraft, scenario, options, &res);
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
-  res.solve_seconds = Seconds(start);
-  return res;
+  return done();
 }
 
 }  // namespace
