@@ -5,6 +5,7 @@
 # "perchland/<module>/<header>.h" as an installed consumer does.
 add_library(perchland
   model/dynamics.cc
+  model/aircraft_params.cc
   model/trim.cc
   problem/scenario.cc
   ocp/transcription.cc

@@ -27,6 +27,10 @@ add_test(NAME install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
 
+# The module layers and the public/internal split of lib/ (tools/check_layering.py).
+add_test(NAME layering
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh ${PROJECT_SOURCE_DIR})
+
 # perch_generate end to end (exit codes, files, messages).
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME app_perch_generate

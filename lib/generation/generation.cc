@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "perchland/internal/option_checks.h"
-#include "perchland/io/yaml_loader.h"
+#include "perchland/model/aircraft_params.h"
 #include "perchland/model/dynamics.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
 

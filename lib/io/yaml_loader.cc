@@ -242,109 +242,81 @@ AircraftParams LoadAircraft(const std::string& path) {
   return a;
 }
 
-std::vector<std::string> ValidateAircraft(const AircraftParams& a) {
-  std::vector<std::string> problems;
-  auto positive = [&](const char* key, double v, const char* what) {
-    if (!(v > 0.0) || !std::isfinite(v)) {
-      std::ostringstream os;
-      os << key << ": " << what << " must be positive (got " << v << ")";
-      problems.push_back(os.str());
-    }
-  };
-  positive("mass", a.mass, "mass");
-  positive("Jy", a.Jy, "pitch inertia");
-  positive("S", a.S, "wing area");
-  positive("b", a.b, "span");
-  positive("c", a.c, "chord");
-  positive("rho", a.rho, "air density");
-  positive("g", a.g, "gravity");
-  positive("e", a.e, "Oswald efficiency");
-  positive("S_prop", a.S_prop, "propeller area");
-  positive("k_motor", a.k_motor, "motor constant");
-  positive("M_blend", a.M_blend, "blend rate");
-  return problems;
-}
+namespace {
 
-Scenario LoadScenario(const std::string& path) {
-  const YAML::Node root = ParseFile(path);
-  std::vector<std::string> problems;
-  Reader r(path, &problems);
-  Scenario s;
-  r.CheckKeys(root, "",
-              {"name", "start", "net", "timing", "wind", "inputs", "generation", "nmpc", "gusts",
-               "success"});
-  if (root["name"] && root["name"].IsScalar()) s.name = root["name"].Scalar();
-
+void ReadStartNetTimingWindInputs(Reader& r, const YAML::Node& root, Scenario* s) {
   const YAML::Node start = r.Map(root, "", "start", {"x", "z", "airspeed"});
-  r.Get(start, "start", "x", &s.x0);
-  r.Get(start, "start", "z", &s.z0);
-  r.Get(start, "start", "airspeed", &s.airspeed0);
+  r.Get(start, "start", "x", &s->x0);
+  r.Get(start, "start", "z", &s->z0);
+  r.Get(start, "start", "airspeed", &s->airspeed0);
 
   const YAML::Node net = r.Map(root, "", "net", {"x", "z"});
-  r.Get(net, "net", "x", &s.net_x);
-  r.GetInterval(net, "net", "z", &s.net_z);
+  r.Get(net, "net", "x", &s->net_x);
+  r.GetInterval(net, "net", "z", &s->net_z);
 
   const YAML::Node timing = r.Map(root, "", "timing", {"tf", "Tp", "dt", "headwind_stretch"});
-  r.Get(timing, "timing", "tf", &s.tf);
-  r.Get(timing, "timing", "Tp", &s.Tp);
-  r.Get(timing, "timing", "dt", &s.dt);
-  r.Get(timing, "timing", "headwind_stretch", &s.headwind_stretch);
+  r.Get(timing, "timing", "tf", &s->tf);
+  r.Get(timing, "timing", "Tp", &s->Tp);
+  r.Get(timing, "timing", "dt", &s->dt);
+  r.Get(timing, "timing", "headwind_stretch", &s->headwind_stretch);
 
   const YAML::Node wind = r.Map(root, "", "wind", {"us", "ws"});
-  r.Get(wind, "wind", "us", &s.wind_us);
-  r.Get(wind, "wind", "ws", &s.wind_ws);
+  r.Get(wind, "wind", "us", &s->wind_us);
+  r.Get(wind, "wind", "ws", &s->wind_ws);
 
   const YAML::Node inputs = r.Map(root, "", "inputs", {"delta_e_deg", "delta_t"});
-  r.GetInterval(inputs, "inputs", "delta_e_deg", &s.delta_e, kDeg);
-  r.GetInterval(inputs, "inputs", "delta_t", &s.delta_t);
+  r.GetInterval(inputs, "inputs", "delta_e_deg", &s->delta_e, kDeg);
+  r.GetInterval(inputs, "inputs", "delta_t", &s->delta_t);
+}
 
-  GenerationSpec& g = s.generation;
+void ReadGeneration(Reader& r, const YAML::Node& root, GenerationSpec* g) {
   const YAML::Node gen = r.Map(root, "", "generation",
                                {"thrust_weight", "input_rate_weight", "before_tf", "at_tf",
                                 "after_tf", "initial_guess_end"});
-  r.Get(gen, "generation", "thrust_weight", &g.thrust_weight);
-  r.Get(gen, "generation", "input_rate_weight", &g.input_rate_weight);
-  if (gen) {
-    ReadConstraintSet(r, r.Map(gen, "generation", "before_tf", kConstraintKeys),
-                      "generation.before_tf", &g.before_tf);
-    ReadConstraintSet(r, r.Map(gen, "generation", "at_tf", kConstraintKeys), "generation.at_tf",
-                      &g.at_tf);
-    ReadConstraintSet(r, r.Map(gen, "generation", "after_tf", kConstraintKeys),
-                      "generation.after_tf", &g.after_tf);
-    const std::string p = "generation.initial_guess_end";
-    const YAML::Node guess = r.Map(gen, "generation", "initial_guess_end",
-                                   {"x", "z", "airspeed", "alpha_deg", "theta_deg", "omega_y"});
-    r.Get(guess, p, "x", &g.guess_x);
-    r.Get(guess, p, "z", &g.guess_z);
-    r.Get(guess, p, "airspeed", &g.guess_airspeed);
-    r.Get(guess, p, "alpha_deg", &g.guess_alpha, kDeg);
-    r.Get(guess, p, "theta_deg", &g.guess_theta, kDeg);
-    r.Get(guess, p, "omega_y", &g.guess_omega_y);
-  }
+  r.Get(gen, "generation", "thrust_weight", &g->thrust_weight);
+  r.Get(gen, "generation", "input_rate_weight", &g->input_rate_weight);
+  if (!gen) return;
+  ReadConstraintSet(r, r.Map(gen, "generation", "before_tf", kConstraintKeys),
+                    "generation.before_tf", &g->before_tf);
+  ReadConstraintSet(r, r.Map(gen, "generation", "at_tf", kConstraintKeys), "generation.at_tf",
+                    &g->at_tf);
+  ReadConstraintSet(r, r.Map(gen, "generation", "after_tf", kConstraintKeys), "generation.after_tf",
+                    &g->after_tf);
+  const std::string p = "generation.initial_guess_end";
+  const YAML::Node guess = r.Map(gen, "generation", "initial_guess_end",
+                                 {"x", "z", "airspeed", "alpha_deg", "theta_deg", "omega_y"});
+  r.Get(guess, p, "x", &g->guess_x);
+  r.Get(guess, p, "z", &g->guess_z);
+  r.Get(guess, p, "airspeed", &g->guess_airspeed);
+  r.Get(guess, p, "alpha_deg", &g->guess_alpha, kDeg);
+  r.Get(guess, p, "theta_deg", &g->guess_theta, kDeg);
+  r.Get(guess, p, "omega_y", &g->guess_omega_y);
+}
 
-  NmpcSpec& m = s.nmpc;
+void ReadNmpc(Reader& r, const YAML::Node& root, NmpcSpec* m) {
   const YAML::Node nmpc = r.Map(root, "", "nmpc",
                                 {"horizon", "Qx", "terminal_factor", "Qu", "alpha_deg", "theta_deg",
                                  "omega_y", "position_corridor", "airspeed_corridor"});
-  if (nmpc) {
-    r.GetInt(nmpc, "nmpc", "horizon", &m.horizon);
-    r.GetArray(nmpc, "nmpc", "Qx", &m.Qx);
-    r.Get(nmpc, "nmpc", "terminal_factor", &m.terminal_factor);
-    r.GetArray(nmpc, "nmpc", "Qu", &m.Qu);
-    r.GetInterval(nmpc, "nmpc", "alpha_deg", &m.alpha, kDeg);
-    r.GetInterval(nmpc, "nmpc", "theta_deg", &m.theta, kDeg);
-    r.GetInterval(nmpc, "nmpc", "omega_y", &m.omega_y);
-    const YAML::Node pc =
-        r.Map(nmpc, "nmpc", "position_corridor", {"z_floor", "z_slope", "z_ceiling"});
-    r.Get(pc, "nmpc.position_corridor", "z_floor", &m.corridor_z_floor);
-    r.Get(pc, "nmpc.position_corridor", "z_slope", &m.corridor_z_slope);
-    r.Get(pc, "nmpc.position_corridor", "z_ceiling", &m.corridor_z_ceiling);
-    const YAML::Node ac = r.Map(nmpc, "nmpc", "airspeed_corridor", {"va_max", "va_slope"});
-    r.Get(ac, "nmpc.airspeed_corridor", "va_max", &m.corridor_va_max);
-    r.Get(ac, "nmpc.airspeed_corridor", "va_slope", &m.corridor_va_slope);
-  }
+  if (!nmpc) return;
+  r.GetInt(nmpc, "nmpc", "horizon", &m->horizon);
+  r.GetArray(nmpc, "nmpc", "Qx", &m->Qx);
+  r.Get(nmpc, "nmpc", "terminal_factor", &m->terminal_factor);
+  r.GetArray(nmpc, "nmpc", "Qu", &m->Qu);
+  r.GetInterval(nmpc, "nmpc", "alpha_deg", &m->alpha, kDeg);
+  r.GetInterval(nmpc, "nmpc", "theta_deg", &m->theta, kDeg);
+  r.GetInterval(nmpc, "nmpc", "omega_y", &m->omega_y);
+  const YAML::Node pc =
+      r.Map(nmpc, "nmpc", "position_corridor", {"z_floor", "z_slope", "z_ceiling"});
+  r.Get(pc, "nmpc.position_corridor", "z_floor", &m->corridor_z_floor);
+  r.Get(pc, "nmpc.position_corridor", "z_slope", &m->corridor_z_slope);
+  r.Get(pc, "nmpc.position_corridor", "z_ceiling", &m->corridor_z_ceiling);
+  const YAML::Node ac = r.Map(nmpc, "nmpc", "airspeed_corridor", {"va_max", "va_slope"});
+  r.Get(ac, "nmpc.airspeed_corridor", "va_max", &m->corridor_va_max);
+  r.Get(ac, "nmpc.airspeed_corridor", "va_slope", &m->corridor_va_slope);
+}
 
-  GustSpec& gs = s.gusts;
+void ReadGustsAndSuccess(Reader& r, const YAML::Node& root, Scenario* s) {
+  GustSpec& gs = s->gusts;
   const YAML::Node gusts = r.Map(
       root, "", "gusts", {"sigma_u", "sigma_w", "L_u", "L_w", "airspeed", "noise_std", "clip"});
   r.Get(gusts, "gusts", "sigma_u", &gs.sigma_u);
@@ -356,114 +328,30 @@ Scenario LoadScenario(const std::string& path) {
   r.Get(gusts, "gusts", "clip", &gs.clip);
 
   const YAML::Node success = r.Map(root, "", "success", {"airspeed_fraction", "z"});
-  r.Get(success, "success", "airspeed_fraction", &s.success.airspeed_fraction);
-  r.GetInterval(success, "success", "z", &s.success.z);
+  r.Get(success, "success", "airspeed_fraction", &s->success.airspeed_fraction);
+  r.GetInterval(success, "success", "z", &s->success.z);
+}
 
+}  // namespace
+
+Scenario LoadScenario(const std::string& path) {
+  const YAML::Node root = ParseFile(path);
+  std::vector<std::string> problems;
+  Reader r(path, &problems);
+  Scenario s;
+  r.CheckKeys(root, "",
+              {"name", "start", "net", "timing", "wind", "inputs", "generation", "nmpc", "gusts",
+               "success"});
+  if (root["name"] && root["name"].IsScalar()) s.name = root["name"].Scalar();
+  ReadStartNetTimingWindInputs(r, root, &s);
+  ReadGeneration(r, root, &s.generation);
+  ReadNmpc(r, root, &s.nmpc);
+  ReadGustsAndSuccess(r, root, &s);
   if (problems.empty()) {
     for (const std::string& p : ValidateScenario(s)) problems.push_back(path + ": " + p);
   }
   ThrowIfProblems("", problems);
   return s;
-}
-
-std::vector<std::string> ValidateScenario(const Scenario& s) {
-  std::vector<std::string> problems;
-  auto add = [&](const std::string& key, const std::string& what) {
-    problems.push_back(key + ": " + what);
-  };
-  auto finite = [&](const std::string& key, double v) {
-    if (!std::isfinite(v)) add(key, "non-finite value");
-    return std::isfinite(v);
-  };
-  auto positive = [&](const std::string& key, double v) {
-    if (finite(key, v) && !(v > 0.0)) add(key, "must be positive");
-  };
-  auto interval = [&](const std::string& key, const Interval& iv) {
-    if (std::isnan(iv.lo) || std::isnan(iv.hi))
-      add(key, "NaN bound");
-    else if (iv.lo > iv.hi)
-      add(key, "lower bound above upper bound");
-  };
-  auto set = [&](const std::string& key, const StateConstraintSet& c) {
-    interval(key + ".x", c.x);
-    interval(key + ".z", c.z);
-    interval(key + ".u", c.u);
-    interval(key + ".w", c.w);
-    interval(key + ".airspeed", c.airspeed);
-    interval(key + ".alpha_deg", c.alpha);
-    interval(key + ".theta_deg", c.theta);
-    interval(key + ".omega_y", c.omega_y);
-  };
-  finite("start.x", s.x0);
-  finite("start.z", s.z0);
-  positive("start.airspeed", s.airspeed0);
-  finite("net.x", s.net_x);
-  interval("net.z", s.net_z);
-  positive("timing.dt", s.dt);
-  positive("timing.tf", s.tf);
-  if (finite("timing.Tp", s.Tp) && s.Tp < 0) add("timing.Tp", "must not be negative");
-  finite("timing.headwind_stretch", s.headwind_stretch);
-  if (std::isfinite(s.dt) && s.dt > 0 && std::isfinite(s.tf) && std::isfinite(s.Tp)) {
-    auto multiple = [&](const std::string& key, double v) {
-      const double n = v / s.dt;
-      if (std::abs(n - std::round(n)) > 1e-9 * std::max(1.0, n))
-        add(key, "must be a multiple of timing.dt");
-    };
-    multiple("timing.tf", s.tf);
-    multiple("timing.Tp", s.Tp);
-    if (s.tf / s.dt < 2) add("timing.tf", "needs at least two shooting arcs before t_f");
-    if (s.tf / s.dt > 1e5) add("timing.tf", "more than 1e5 shooting arcs");
-  }
-  finite("wind.us", s.wind_us);
-  finite("wind.ws", s.wind_ws);
-  if (std::isfinite(s.x0) && std::isfinite(s.net_x) && !(s.x0 < s.net_x))
-    add("start.x", "start must lie before the net (x0 < net.x)");
-  interval("inputs.delta_e_deg", s.delta_e);
-  interval("inputs.delta_t", s.delta_t);
-  const GenerationSpec& g = s.generation;
-  if (finite("generation.thrust_weight", g.thrust_weight) && g.thrust_weight < 0)
-    add("generation.thrust_weight", "must not be negative");
-  if (finite("generation.input_rate_weight", g.input_rate_weight) && g.input_rate_weight < 0)
-    add("generation.input_rate_weight", "must not be negative");
-  set("generation.before_tf", g.before_tf);
-  set("generation.at_tf", g.at_tf);
-  set("generation.after_tf", g.after_tf);
-  positive("generation.initial_guess_end.airspeed", g.guess_airspeed);
-  finite("generation.initial_guess_end.x", g.guess_x);
-  finite("generation.initial_guess_end.z", g.guess_z);
-  finite("generation.initial_guess_end.alpha_deg", g.guess_alpha);
-  finite("generation.initial_guess_end.theta_deg", g.guess_theta);
-  finite("generation.initial_guess_end.omega_y", g.guess_omega_y);
-  const NmpcSpec& m = s.nmpc;
-  if (m.horizon < 1) add("nmpc.horizon", "must be at least 1");
-  for (size_t i = 0; i < m.Qx.size(); ++i)
-    if (!(m.Qx[i] >= 0) || !std::isfinite(m.Qx[i])) add("nmpc.Qx", "weights must be >= 0");
-  for (size_t i = 0; i < m.Qu.size(); ++i)
-    if (!(m.Qu[i] >= 0) || !std::isfinite(m.Qu[i])) add("nmpc.Qu", "weights must be >= 0");
-  if (finite("nmpc.terminal_factor", m.terminal_factor) && m.terminal_factor < 0)
-    add("nmpc.terminal_factor", "must not be negative");
-  interval("nmpc.alpha_deg", m.alpha);
-  interval("nmpc.theta_deg", m.theta);
-  interval("nmpc.omega_y", m.omega_y);
-  finite("nmpc.position_corridor.z_floor", m.corridor_z_floor);
-  finite("nmpc.position_corridor.z_slope", m.corridor_z_slope);
-  finite("nmpc.position_corridor.z_ceiling", m.corridor_z_ceiling);
-  if (m.corridor_z_floor > m.corridor_z_ceiling)
-    add("nmpc.position_corridor", "z_floor above z_ceiling");
-  finite("nmpc.airspeed_corridor.va_max", m.corridor_va_max);
-  finite("nmpc.airspeed_corridor.va_slope", m.corridor_va_slope);
-  const GustSpec& gs = s.gusts;
-  if (finite("gusts.sigma_u", gs.sigma_u) && gs.sigma_u < 0) add("gusts.sigma_u", "negative");
-  if (finite("gusts.sigma_w", gs.sigma_w) && gs.sigma_w < 0) add("gusts.sigma_w", "negative");
-  positive("gusts.L_u", gs.L_u);
-  positive("gusts.L_w", gs.L_w);
-  positive("gusts.airspeed", gs.airspeed);
-  if (finite("gusts.noise_std", gs.noise_std) && gs.noise_std < 0)
-    add("gusts.noise_std", "negative");
-  if (finite("gusts.clip", gs.clip) && gs.clip < 0) add("gusts.clip", "negative");
-  positive("success.airspeed_fraction", s.success.airspeed_fraction);
-  interval("success.z", s.success.z);
-  return problems;
 }
 
 }  // namespace perchland

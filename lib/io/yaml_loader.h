@@ -18,19 +18,13 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Reads data/aircraft/*.yaml. Throws InputError.
+// Reads data/aircraft/*.yaml and validates it (ValidateAircraft, model/aircraft_params.h).
+// Throws InputError.
 AircraftParams LoadAircraft(const std::string& path);
 
-// Reads data/scenarios/*.yaml and validates it (ValidateScenario). Throws InputError.
+// Reads data/scenarios/*.yaml and validates it (ValidateScenario, problem/scenario.h).
+// Throws InputError.
 Scenario LoadScenario(const std::string& path);
-
-// Physical sanity of aircraft parameters: positive mass, areas, inertia, ... Returns one
-// message per problem (empty when fine).
-std::vector<std::string> ValidateAircraft(const AircraftParams& aircraft);
-
-// Consistency of a scenario: finite values, lo <= hi in every interval, positive dt, t_f
-// and T_p multiples of dt, start behind the net, ... Returns one message per problem.
-std::vector<std::string> ValidateScenario(const Scenario& scenario);
 
 // Throws InputError listing every problem, prefixed by `where`, when a list is non-empty.
 void ThrowIfProblems(const std::string& where, const std::vector<std::string>& problems);

@@ -3,6 +3,7 @@
 #define PERCHLAND_MODEL_AIRCRAFT_PARAMS_H_
 
 #include <string>
+#include <vector>
 
 namespace perchland {
 
@@ -37,6 +38,10 @@ struct AircraftParams {
   // Aspect ratio b^2 / S.
   double AspectRatio() const { return b * b / S; }
 };
+
+// Physical sanity of aircraft parameters: positive mass, areas, inertia, ... Returns one
+// message per problem, naming the YAML key (empty when fine).
+std::vector<std::string> ValidateAircraft(const AircraftParams& aircraft);
 
 }  // namespace perchland
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "perchland/model/state.h"
 
@@ -99,6 +100,11 @@ struct Scenario {
 
 // Sets the steady wind and, for a headwind, stretches t_f as SPEC section 9 says.
 Scenario WithSteadyWind(Scenario scenario, double us, bool stretch_for_headwind = true);
+
+// Consistency of a scenario: finite values, lo <= hi in every interval, positive dt, t_f
+// and T_p multiples of dt, start behind the net, ... Returns one message per problem, naming
+// the YAML key (empty when fine).
+std::vector<std::string> ValidateScenario(const Scenario& scenario);
 
 }  // namespace perchland
 

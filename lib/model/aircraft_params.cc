@@ -1,0 +1,31 @@
+#include "perchland/model/aircraft_params.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace perchland {
+
+std::vector<std::string> ValidateAircraft(const AircraftParams& a) {
+  std::vector<std::string> problems;
+  auto positive = [&](const char* key, double v, const char* what) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      std::ostringstream os;
+      os << key << ": " << what << " must be positive (got " << v << ")";
+      problems.push_back(os.str());
+    }
+  };
+  positive("mass", a.mass, "mass");
+  positive("Jy", a.Jy, "pitch inertia");
+  positive("S", a.S, "wing area");
+  positive("b", a.b, "span");
+  positive("c", a.c, "chord");
+  positive("rho", a.rho, "air density");
+  positive("g", a.g, "gravity");
+  positive("e", a.e, "Oswald efficiency");
+  positive("S_prop", a.S_prop, "propeller area");
+  positive("k_motor", a.k_motor, "motor constant");
+  positive("M_blend", a.M_blend, "blend rate");
+  return problems;
+}
+
+}  // namespace perchland
