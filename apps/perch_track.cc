@@ -32,7 +32,7 @@ DEFINE_bool(gusts, true, "Dryden gusts on");
 DEFINE_int32(threads, 0, "worker threads (0: all cores)");
 DEFINE_string(out_dir, "out/track", "output directory");
 DEFINE_double(time_budget_ms, 50.0, "NMPC wall-clock budget per step [ms]");
-DEFINE_int32(horizon, 0, "NMPC horizon N' in arcs (0: the scenario's; SPEC: 5)");
+DEFINE_int32(horizon, 0, "NMPC horizon N' in arcs (0: the scenario's, 5)");
 DEFINE_string(nmpc_method, "sqp",
               "NMPC inner solver: sqp (to a KKT point) or penalty (augmented-Lagrangian "
               "penalty over Ceres LM, the earlier tracker)");

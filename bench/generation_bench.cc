@@ -1,5 +1,6 @@
-// Generation speed (Release): the nominal landing from the SPEC guess, a warm-started
-// re-solve from a neighbouring solution, and the model pieces inside every iteration.
+// Generation speed (Release): the nominal landing from the linear guess of docs/method.md, a
+// warm-started re-solve from a neighbouring solution, and the model pieces inside every
+// iteration.
 //   build/bench/generation_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 #include <ceres/jet.h>

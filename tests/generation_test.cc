@@ -32,7 +32,7 @@ const GenerationResult& NominalResult() {
 }
 
 // The test's own check, sharing nothing with the solver or verification.cc: integrate the
-// returned inputs from the trimmed start with RK4 and test every SPEC section 4 bound on
+// returned inputs from the trimmed start with RK4 and test every bound of docs/method.md, "Generation OCP", on
 // every node. Returns the largest violation; *max_gap gets the largest distance between the
 // returned and the re-integrated states.
 double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap) {
@@ -94,7 +94,7 @@ TEST(GenerateLanding, NominalObjectiveAtTheBestKnownOptimum) {
   // verified local optimum 936.63 .
   EXPECT_LE(r.objective, 997.0);
   EXPECT_NEAR(r.objective, 936.63, 0.01);
-  // The reported objective is the SPEC sum, recomputed here from the inputs.
+  // The reported objective is the sum of docs/method.md, recomputed here from the inputs.
   const Scenario s = Nominal();
   double j = 0.0;
   for (int k = 1; k < r.trajectory.NumArcs(); ++k) {
@@ -189,7 +189,7 @@ INSTANTIATE_TEST_SUITE_P(PaperGrid, OtherStarts,
                          });
 
 TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
-  // u_s = -2 m/s, t_f = 24 + 10 * 2 = 44 s (SPEC sections 8-9): reached by the horizon
+  // u_s = -2 m/s, t_f = 24 + 10 * 2 = 44 s (docs/method.md): reached by the horizon
   // continuation (measured ~2 min here).
   const Scenario s = WithSteadyWind(Nominal(), -2.0);
   ASSERT_DOUBLE_EQ(s.tf, 44.0);
@@ -204,7 +204,7 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
 }
 
 TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
-  // SPEC section 9's direction: -0.25 m/s (t_f = 26.5 s) from the landing at -0.5 m/s
+  // The direction of docs/method.md, "Choices where the paper is silent": -0.25 m/s (t_f = 26.5 s) from the landing at -0.5 m/s
   // (t_f = 29 s), by the wind continuation alone (no cold start after it).
   GenerationOptions o;
   o.log_progress = false;

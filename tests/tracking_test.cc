@@ -199,8 +199,8 @@ TEST(NmpcTracker, ConvergesBackFromAnOffsetStart) {
   const AircraftParams a = Aerosonde();
   const Scenario s = Nominal();
   NmpcTracker tracker(a, s, Reference());
-  // 1 m low (z down) and 0.5 m behind. From 2 m low and 1 m behind, the NMPC of SPEC
-  // section 5 solved exactly does not recover (the IPOPT NMPC of the same formulation
+  // 1 m low (z down) and 0.5 m behind. From 2 m low and 1 m behind, the NMPC of docs/method.md,
+  // "NMPC tracking", solved exactly, does not recover (the IPOPT NMPC of the same formulation
   // neither, measured: the 0.5 s horizon pitches up hard, loses the airspeed and ends 30-90 m
   // off); the earlier penalty tracker did, through the damping of its inexact solves.
   State x = Reference().StateAt(0);

@@ -286,10 +286,10 @@ def plot_turbulence(sweep_dir, out):
         ax.errorbar(std, met, yerr=[lo, hi], color=colour, marker=marker, capsize=4,
                     label=label)
     ax.axvline(0.5, color="grey", ls=":", lw=1)
-    ax.text(0.505, 0.03, " SPEC / paper level", transform=ax.get_xaxis_transform(),
+    ax.text(0.505, 0.03, " paper's level", transform=ax.get_xaxis_transform(),
             va="bottom", fontsize=8, color="grey")
     ax.set_xlabel("driving-noise standard deviation")
-    ax.set_ylabel("runs meeting SPEC 7 [%]")
+    ax.set_ylabel("runs meeting the success test [%]")
     ax.set_title("Tracking margin against gust intensity (%d runs per level, 95 %% intervals)"
                  % levels[0]["runs"])
     ax.grid(alpha=0.3)

@@ -1,4 +1,4 @@
-# Aerosonde UAV, longitudinal model (SPEC section 2; Beard & McLain 2012, App. E.2).
+# Aerosonde UAV, longitudinal model (docs/method.md; Beard & McLain 2012, App. E.2).
 name: aerosonde
 mass: 13.5            # kg
 Jy: 1.135             # kg m^2, pitch inertia

@@ -1,4 +1,4 @@
-# Nominal deep-stall + perch landing (SPEC sections 3-7). SI units; angles in degrees
+# Nominal deep-stall + perch landing (docs/method.md). SI units; angles in degrees
 # where the key ends in _deg. Intervals are [lo, hi]; null leaves a side open.
 name: nominal
 start:
@@ -12,7 +12,7 @@ timing:
   tf: 24           # s, time at the net
   Tp: 0.5          # s, prediction horizon past t_f
   dt: 0.1          # s, shooting / sampling step
-  headwind_stretch: 10  # s per m/s of headwind added to t_f (SPEC section 9)
+  headwind_stretch: 10  # s per m/s of headwind added to t_f (docs/method.md)
 wind:
   us: 0            # m/s, steady inertial x wind (positive: tailwind)
   ws: 0            # m/s, steady inertial z wind (positive: down)
@@ -33,7 +33,7 @@ generation:
   at_tf:                   # X_f, t = t_f
     x: [0, 1.0e-4]
     z: [-4.2, -2.2]
-    airspeed: [null, 7]    # m/s (SPEC choice: the table value)
+    airspeed: [null, 7]    # m/s (the paper's table value)
     alpha_deg: [90, 110]
     theta_deg: [0, 90]
     omega_y: [-1.46, 1.46]
@@ -44,7 +44,7 @@ generation:
     alpha_deg: [90, 110]
     theta_deg: [0, 90]
     omega_y: [-1.46, 1.46]
-  initial_guess_end:       # last node of the linear initial guess (SPEC section 3)
+  initial_guess_end:       # last node of the linear initial guess (docs/method.md)
     x: 0
     z: -3.2
     airspeed: 7
@@ -66,7 +66,7 @@ nmpc:
   airspeed_corridor:       # Va <= va_max + va_slope x (x < 0), Va <= va_max (x >= 0)
     va_max: 7.5
     va_slope: -0.55
-gusts:                     # bounded Dryden, low-altitude light turbulence (SPEC section 6)
+gusts:                     # bounded Dryden, low-altitude light turbulence (docs/method.md)
   sigma_u: 1.06            # m/s
   sigma_w: 0.7             # m/s
   L_u: 200                 # m
@@ -74,6 +74,6 @@ gusts:                     # bounded Dryden, low-altitude light turbulence (SPEC
   airspeed: 25             # m/s, V of the filters
   noise_std: 0.5           # driving white noise standard deviation
   clip: 0.2                # m/s, |gust| bound
-success:                   # requirements at t_f (SPEC section 7)
+success:                   # requirements at t_f (docs/method.md)
   airspeed_fraction: 0.3   # Va(t_f) <= 0.3 Va_r
   z: [-4.7, -1.7]          # m

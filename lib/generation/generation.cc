@@ -202,7 +202,8 @@ StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
 
 // Whether the scenario is reached by a wind continuation from options.continuation_start:
 // from a weaker headwind up to the anchor (the study's chain towards stronger winds), or from
-// any stronger headwind (SPEC section 9's direction, the study's chain back).
+// any stronger headwind (the direction of docs/method.md, "Choices where the paper is silent", the
+// study's chain back).
 bool ContinuesFromGivenLanding(const Scenario& scenario, const GenerationOptions& options) {
   if (!options.continuation_start || !(scenario.wind_us < 0.0)) return false;
   const double from = options.continuation_start->wind_us;
@@ -210,9 +211,9 @@ bool ContinuesFromGivenLanding(const Scenario& scenario, const GenerationOptions
          from < scenario.wind_us - 1e-9;
 }
 
-// SPEC section 9: headwind landings (t_f stretched by headwind_stretch * |u_s|) do not
-// converge from the linear guess. Two continuations, each solve started from the previous
-// landing stretched in time, a failed step retried with half the step:
+// docs/method.md, "Choices where the paper is silent": headwind landings (t_f stretched by
+// headwind_stretch * |u_s|) do not converge from the linear guess. Two continuations, each solve
+// started from the previous landing stretched in time, a failed step retried with half the step:
 //   over t_f at fixed wind, from the unstretched t_f, for winds down to
 //   continuation_anchor_wind; if that fails, from half the wind (solved from the guess) over
 //   the wind;

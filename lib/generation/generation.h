@@ -1,9 +1,10 @@
-// The landing OCP of SPEC section 4 (paper section III-B): build the multiple-shooting
-// transcription from a Scenario and solve it to a feasible, locally optimal reference.
+// The landing OCP of docs/method.md, "Generation OCP" (paper section III-B): build the
+// multiple-shooting transcription from a Scenario and solve it to a feasible, locally optimal
+// reference.
 //
 // Pipeline:
-//   1. start: the linear guess of SPEC section 3, a user guess, or a previous solution with
-//      its multipliers (warm start: tried first, falls back to 2-3);
+//   1. start: the linear guess (docs/method.md, "Generation OCP"), a user guess, or a previous
+//      solution with its multipliers (warm start: tried first, falls back to 2-3);
 //   2. thrust-weight homotopy: solve with 3x the thrust weight, then the true problem
 //      warm-started from it; and the direct solve from the start (on a second thread when
 //      there are two cores); keep the lower landing.
@@ -32,11 +33,11 @@
 namespace perchland {
 
 struct GenerationOptions {
-  // Where to start. Empty: the linear guess of SPEC section 3. A user guess (another
-  // planner's trajectory; on another grid of the same horizon it is resampled) replaces it.
-  // With `warm_start_multipliers` as well (a previous solution of a neighbouring problem,
-  // e.g. GenerationResult::multipliers) the solver starts from its primal-dual point; if
-  // that fails it falls back to a cold start from the linear guess.
+  // Where to start. Empty: the linear guess of docs/method.md, "Generation OCP". A user guess
+  // (another planner's trajectory; on another grid of the same horizon it is resampled) replaces
+  // it. With `warm_start_multipliers` as well (a previous solution of a neighbouring problem, e.g.
+  // GenerationResult::multipliers) the solver starts from its primal-dual point; if that fails it
+  // falls back to a cold start from the linear guess.
   std::optional<Trajectory> initial_guess;
   std::optional<Multipliers> warm_start_multipliers;
 
@@ -162,15 +163,16 @@ ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
                                                 const Scenario& scenario, const TrimResult& trim,
                                                 int grid_factor = 1);
 
-// The linear initial guess of SPEC section 3 on the transcription's grid.
+// The linear initial guess of docs/method.md, "Generation OCP" on the transcription's grid.
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,
                               const TrimResult& trim);
 
-// A guess for a scenario with another t_f from a solved landing (SPEC section 9's
-// continuation): the target's node at time t' takes the source's node at t = t' tf_src /
-// tf_target (past t_f the prediction part is mapped one to one), positions and attitude as
-// they were, body velocities and pitch rate scaled by tf_src / tf_target, inputs as they
-// were. States and inputs are interpolated linearly.
+// A guess for a scenario with another t_f from a solved landing (the continuation of
+// docs/method.md, "Choices where the paper is silent"): the target's node at time t' takes
+// the source's node at t = t' tf_src / tf_target (past t_f the prediction part is mapped one
+// to one), positions and attitude as they were, body velocities and pitch rate scaled by
+// tf_src / tf_target, inputs as they were. States are interpolated linearly, inputs sampled.
+// Precondition: the source has a t_f (tf_index >= 1).
 Trajectory TimeStretchedGuess(const Trajectory& source, const ShootingTranscription& target);
 
 // Never throws for a normal outcome: infeasible or unconverged is a status with a reason.

@@ -1,6 +1,7 @@
 // Independent feasibility check of a landing trajectory: re-integrates the returned inputs
 // from the start with the model's RK4 step (single shooting, no solver code) and tests every
-// bound of SPEC section 4 on every node, reading the constraint sets from the Scenario.
+// bound of docs/method.md, "Generation OCP" on every node, reading the constraint sets from the
+// Scenario.
 #ifndef PERCHLAND_VERIFICATION_H_
 #define PERCHLAND_VERIFICATION_H_
 

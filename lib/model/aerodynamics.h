@@ -1,5 +1,5 @@
-// Blended pre/post-stall aerodynamic coefficients (SPEC section 1). Templated on the scalar
-// so that double, ceres::Jet and nested Jets share one implementation.
+// Blended pre/post-stall aerodynamic coefficients (docs/method.md, "Model"). Templated on the
+// scalar so that double, ceres::Jet and nested Jets share one implementation.
 #ifndef PERCHLAND_MODEL_AERODYNAMICS_H_
 #define PERCHLAND_MODEL_AERODYNAMICS_H_
 

@@ -1,4 +1,4 @@
-// Aircraft parameters of the longitudinal model (SPEC section 2, Beard & McLain App. E.2).
+// Aircraft parameters of the longitudinal model (docs/method.md, "Model", Beard & McLain App. E.2).
 #ifndef PERCHLAND_MODEL_AIRCRAFT_PARAMS_H_
 #define PERCHLAND_MODEL_AIRCRAFT_PARAMS_H_
 

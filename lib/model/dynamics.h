@@ -1,5 +1,5 @@
 // Longitudinal rigid-body dynamics of the fixed-wing UAV and the RK4 step used by both the
-// optimal-control transcription and the plant simulator (SPEC section 1). One templated
+// optimal-control transcription and the plant simulator (docs/method.md, "Model"). One templated
 // implementation serves double, ceres::Jet and nested Jets; there is no other copy.
 #ifndef PERCHLAND_MODEL_DYNAMICS_H_
 #define PERCHLAND_MODEL_DYNAMICS_H_
@@ -18,7 +18,8 @@ struct AirData {
   T ua;     // body-x airspeed component [m/s]
   T wa;     // body-z airspeed component [m/s]
   T Va;     // airspeed [m/s]
-  T alpha;  // angle of attack atan2(wa, ua) [rad] (SPEC section 9)
+  T alpha;  // angle of attack atan2(wa, ua) [rad] (docs/method.md, "Choices where the paper is
+            // silent")
 };
 
 // Wind in the body frame: R_BI(theta) [us, ws] + [ug, wg].
@@ -59,7 +60,7 @@ AirData<T> ComputeAirData(const StateT<T>& x, const Wind& wind) {
 }
 
 // Body-frame ground velocity (u, w) of a given airspeed, AoA and pitch in a wind
-// (SPEC section 3: u = Va cos a + uw, w = Va sin a + ww).
+// (docs/method.md, "Generation OCP": u = Va cos a + uw, w = Va sin a + ww).
 template <typename T>
 void GroundVelocityFromAirData(const T& Va, const T& alpha, const T& theta, const Wind& wind, T* u,
                                T* w) {
@@ -71,7 +72,8 @@ void GroundVelocityFromAirData(const T& Va, const T& alpha, const T& theta, cons
   *w = Va * sin(alpha) + ww;
 }
 
-// Builds a state from the (x, z, Va, alpha, theta, omega_y) description of SPEC section 3.
+// Builds a state from the (x, z, Va, alpha, theta, omega_y) description of docs/method.md,
+// "Generation OCP".
 inline State StateFromAirData(double x, double z, double Va, double alpha, double theta,
                               double omega_y, const Wind& wind) {
   State s;

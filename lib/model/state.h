@@ -1,4 +1,4 @@
-// State and input layout (SPEC section 1) and the wind seen by the aircraft.
+// State and input layout (docs/method.md, "Model") and the wind seen by the aircraft.
 #ifndef PERCHLAND_MODEL_STATE_H_
 #define PERCHLAND_MODEL_STATE_H_
 
@@ -23,7 +23,7 @@ using State = StateT<double>;
 using Input = InputT<double>;
 
 // Steady wind (us, ws) in the inertial frame (us > 0: tailwind, blowing towards the net)
-// plus gusts (ug, wg) in the body frame (SPEC section 1).
+// plus gusts (ug, wg) in the body frame (docs/method.md, "Model").
 struct Wind {
   double us = 0.0;
   double ws = 0.0;

@@ -1,4 +1,4 @@
-// Steady level flight trim (SPEC section 2 sanity figures).
+// Steady level flight trim (docs/method.md, "Model" sanity figures).
 #ifndef PERCHLAND_MODEL_TRIM_H_
 #define PERCHLAND_MODEL_TRIM_H_
 

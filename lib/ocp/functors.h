@@ -121,8 +121,8 @@ T QuantityOf(Quantity q, const T* x, const Wind& wind) {
   return air.alpha < T(-M_PI / 2) ? air.alpha + T(2 * M_PI) : air.alpha;
 }
 
-// State inequalities g(x_k) <= 0 of one node (one phase column of SPEC section 4, or the
-// AoA/pitch limits of X_MPC). Block x_k (6); Size() outputs.
+// State inequalities g(x_k) <= 0 of one node (one phase column of docs/method.md, "Generation OCP",
+// or the AoA/pitch limits of X_MPC). Block x_k (6); Size() outputs.
 class StateConstraints {
  public:
   StateConstraints(std::vector<Bound> bounds, const Wind& wind)

@@ -1,4 +1,5 @@
-// Direct multiple shooting of an input-cost OCP on a uniform grid (SPEC section 4):
+// Direct multiple shooting of an input-cost OCP on a uniform grid (docs/method.md, "Generation
+// OCP"):
 //   min  J = sum_{k>=1} [ (sqrt(dt w_t) delta_t,k)^2 + |sqrt(dt w_r) (u_k - u_{k-1})|^2 ]
 //   s.t. x_{k+1} - F(x_k, u_k) = 0            k = 0..N-1  (ShootingDefect)
 //        g_node,k(x_k) <= 0                    k = 1..N    (StateConstraints by phase)

@@ -1,5 +1,6 @@
 // The landing scenario as data: start, net, timing, wind, the constraint sets of the
-// generation OCP and the NMPC, weights, gusts and the success test (SPEC sections 3-7).
+// generation OCP and the NMPC, weights, gusts and the success test (docs/method.md, "Generation
+// OCP", "NMPC tracking", "Gusts", "Success at t_f").
 #ifndef PERCHLAND_SCENARIO_H_
 #define PERCHLAND_SCENARIO_H_
 
@@ -22,25 +23,27 @@ struct Interval {
   bool IsBounded() const { return lo > -kInf || hi < kInf; }
 };
 
-// Bounds on the state and air data at one node (one column of the SPEC section 4 table).
+// Bounds on the state and air data at one node (one column of the docs/method.md, "Generation OCP"
+// table).
 struct StateConstraintSet {
   Interval x, z, u, w, airspeed, alpha, theta, omega_y;
 };
 
-// The generation OCP of SPEC section 4.
+// The generation OCP of docs/method.md, "Generation OCP".
 struct GenerationSpec {
   StateConstraintSet before_tf;       // X_g1, t0 < t < t_f
   StateConstraintSet at_tf;           // X_f, t = t_f
   StateConstraintSet after_tf;        // X_g2, t_f < t <= t_f + T_p
   double thrust_weight = 1000.0;      // on delta_t^2, times dt
   double input_rate_weight = 4000.0;  // on |u_k - u_{k-1}|^2, times dt
-  // Terminal node of the linear initial guess (SPEC section 3): x, z, Va, alpha, theta, q.
+  // Terminal node of the linear initial guess (docs/method.md, "Generation OCP"): x, z, Va, alpha,
+  // theta, q.
   double guess_x = 0.0, guess_z = -3.2, guess_airspeed = 7.0;
   double guess_alpha = 1.9198621771937625, guess_theta = 1.5707963267948966;
   double guess_omega_y = 0.0;
 };
 
-// NMPC tracking of SPEC section 5.
+// NMPC tracking of docs/method.md, "NMPC tracking".
 struct NmpcSpec {
   int horizon = 5;  // N' arcs
   std::array<double, 6> Qx = {200, 200, 10, 10, 1, 1};
@@ -54,7 +57,7 @@ struct NmpcSpec {
   double corridor_va_max = 7.5, corridor_va_slope = -0.55;
 };
 
-// Bounded Dryden gusts of SPEC section 6.
+// Bounded Dryden gusts of docs/method.md, "Gusts".
 struct GustSpec {
   double sigma_u = 1.06, sigma_w = 0.7;  // intensities [m/s]
   double L_u = 200.0, L_w = 50.0;        // wavelengths [m]
@@ -63,7 +66,7 @@ struct GustSpec {
   double clip = 0.2;                     // |gust| <= clip [m/s]
 };
 
-// Success test at t_f of SPEC section 7.
+// Success test at t_f of docs/method.md, "Success at t_f".
 struct SuccessSpec {
   double airspeed_fraction = 0.3;  // Va(t_f) <= c1 * Va_r
   Interval z = {-4.7, -1.7};       // net opening
@@ -79,7 +82,8 @@ struct Scenario {
   double Tp = 0.5;                      // prediction horizon past t_f [s]
   double dt = 0.1;                      // shooting step [s]
   double wind_us = 0.0, wind_ws = 0.0;  // steady inertial wind [m/s]
-  // Headwind horizon stretch (SPEC sections 8-9): t_f = tf - stretch * us for us < 0.
+  // Headwind horizon stretch (docs/method.md, "Choices where the paper is silent"): t_f = tf -
+  // stretch * us for us < 0.
   double headwind_stretch = 10.0;
   Interval delta_e = {-0.6981317007977318, 0.6981317007977318};  // [rad]
   Interval delta_t = {0.0, 1.0};
@@ -98,7 +102,8 @@ struct Scenario {
   int TotalArcs() const;
 };
 
-// Sets the steady wind and, for a headwind, stretches t_f as SPEC section 9 says.
+// Sets the steady wind and, for a headwind, stretches t_f as docs/method.md, "Choices where the
+// paper is silent" says.
 Scenario WithSteadyWind(Scenario scenario, double us, bool stretch_for_headwind = true);
 
 // Consistency of a scenario: finite values, lo <= hi in every interval, positive dt, t_f

@@ -168,7 +168,8 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     }
     if (!chain_back) return;
     // Back from the strongest feasible headwind, each weaker case continued from the previous
-    // landing of this chain (SPEC section 9's direction). A case keeps the lower landing.
+    // landing of this chain (the direction of docs/method.md, "Choices where the paper is silent").
+    // A case keeps the lower landing.
     if (back_cases > std::max(0, strongest)) report(back_cases - std::max(0, strongest));
     if (strongest <= 0) return;
     GenerationOptions back = options;

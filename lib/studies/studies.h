@@ -1,6 +1,6 @@
 // Feasibility studies of the landing generator (paper section IV-B): a constant-wind sweep
-// (headwinds stretch the horizon, SPEC section 9) and a grid of start positions, cases
-// solved in parallel.
+// (headwinds stretch the horizon, docs/method.md, "Choices where the paper is silent") and a grid
+// of start positions, cases solved in parallel.
 #ifndef PERCHLAND_STUDIES_H_
 #define PERCHLAND_STUDIES_H_
 
@@ -70,8 +70,8 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 // from the weakest, each stronger one continued from the previous feasible landing once
 // past GenerationOptions::continuation_anchor_wind. With `chain_back`, then back from the
 // strongest feasible headwind to the weakest, each continued from the previous landing of
-// that chain (SPEC section 9's direction); a case keeps the lower of its landings, and its
-// solve_seconds and iterations count both chains.
+// that chain (the direction of docs/method.md, "Choices where the paper is silent"); a case keeps
+// the lower of its landings, and its solve_seconds and iterations count both chains.
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,

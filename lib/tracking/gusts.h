@@ -1,4 +1,4 @@
-// Bounded Dryden gusts (SPEC section 6): two shaping filters driven by white noise, each
+// Bounded Dryden gusts (docs/method.md, "Gusts"): two shaping filters driven by white noise, each
 // discretised exactly (zero-order hold of the noise over the plant step), output clipped.
 //   H_u(s) = sigma_u sqrt(2 V / (pi L_u)) / (s + V / L_u)
 //   H_w(s) = sigma_w sqrt(3 V / (pi L_w)) / (s + V / L_w)^2

@@ -223,7 +223,8 @@ struct NmpcTracker::Impl {
     return rep;
   }
 
-  // The tracking cost of the current plan (SPEC section 5, as the SQP's objective).
+  // The tracking cost of the current plan (docs/method.md, "NMPC tracking", as the SQP's
+  // objective).
   double PlanCost() const {
     double f = 0.0;
     for (int j = 0; j < n; ++j)

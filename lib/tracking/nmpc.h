@@ -78,7 +78,7 @@ struct NmpcStepReport {
   int outer_iterations = 0;     // SQP iterations (QP solves), or multiplier updates
   int inner_iterations = 0;     // QP interior-point iterations, or LM iterations
   double solve_seconds = 0.0;
-  double objective = 0.0;     // tracking cost of the plan (SPEC 5, no 1/2)
+  double objective = 0.0;     // tracking cost of the plan (docs/method.md, "NMPC tracking", no 1/2)
   double stationarity = 0.0;  // kSqp: max |grad_u L|
   double max_defect = 0.0;
   double max_violation = 0.0;

@@ -1,4 +1,4 @@
-// The success test of a landing at t_f (SPEC section 7):
+// The success test of a landing at t_f (docs/method.md, "Success at t_f"):
 //   Va(t_f) <= c1 Va_r,   z(t_f) in the net opening,   |x(t_f)| <= xdot(t_f) dt.
 #ifndef PERCHLAND_REQUIREMENTS_H_
 #define PERCHLAND_REQUIREMENTS_H_

@@ -1,6 +1,6 @@
 // Closed loop: the plant (the same dynamics, steady wind plus Dryden gusts, RK4 with
 // substeps, zero-order-hold input) flown by the NMPC from t0 to t_f, and Monte Carlo studies
-// of it (SPEC sections 5-7).
+// of it (docs/method.md, "NMPC tracking", "Gusts", "Success at t_f").
 #ifndef PERCHLAND_SIMULATION_H_
 #define PERCHLAND_SIMULATION_H_
 

@@ -1,6 +1,6 @@
-// The tracking margin against gust intensity: the gusty Monte Carlo of SPEC section 6-7 run
-// at several driving-noise levels, with the gust clip as given or lifted. The paper has one
-// level (std 0.5, clip 0.2 m/s); the curve tells how far from the edge that level is.
+// The tracking margin against gust intensity: the gusty Monte Carlo of docs/method.md, "Gusts",
+// "Success at t_f" run at several driving-noise levels, with the gust clip as given or lifted. The
+// paper has one level (std 0.5, clip 0.2 m/s); the curve tells how far from the edge that level is.
 #ifndef PERCHLAND_TURBULENCE_STUDY_H_
 #define PERCHLAND_TURBULENCE_STUDY_H_
 

@@ -1,5 +1,5 @@
 // Functors the NMPC tracker adds to those of the generation OCP (ocp/functors.h): the
-// error-state cost of SPEC section 5 and the line-of-sight corridors of X_MPC.
+// error-state cost of docs/method.md, "NMPC tracking" and the line-of-sight corridors of X_MPC.
 #ifndef PERCHLAND_OCP_TRACKING_FUNCTORS_H_
 #define PERCHLAND_OCP_TRACKING_FUNCTORS_H_
 
@@ -31,11 +31,12 @@ class WeightedError {
   const double* reference_;
 };
 
-// The two line-of-sight corridors of X_MPC (SPEC section 5), three rows g <= 0:
+// The two line-of-sight corridors of X_MPC (docs/method.md, "NMPC tracking"), three rows g <= 0:
 //   z_floor + z_slope x - z   (x < 0; z_floor - z once x >= 0)
 //   z - z_ceiling
 //   Va - (va_max + va_slope x) (x < 0; Va - va_max once x >= 0)
-// Each is piecewise in x; the branch is the one of the current x (SPEC section 9).
+// Each is piecewise in x; the branch is the one of the current x (docs/method.md, "Choices where
+// the paper is silent").
 class LineOfSightCorridor {
  public:
   LineOfSightCorridor(const NmpcSpec& spec, const Wind& wind) : s_(spec), wind_(wind) {}

@@ -1,6 +1,6 @@
-// Internal to the NMPC: sequential quadratic programming on the tracking OCP of SPEC
-// section 5, built on the generation functors (ShootingDefect, StateConstraints,
-// InputConstraints) and LineOfSightCorridor, differentiated by ceres::Jet.
+// Internal to the NMPC: sequential quadratic programming on the tracking OCP of
+// docs/method.md, "NMPC tracking", built on the generation functors (ShootingDefect,
+// StateConstraints, InputConstraints) and LineOfSightCorridor, differentiated by ceres::Jet.
 //
 //   min  sum_{j=1..N} |x_j - xr_j|^2_{Q_j} + sum_{j=0..N-1} |u_j - ur_j|^2_{Qu}
 //   s.t. x_{j+1} - F(x_j, u_j) = 0,  g_X(x_j) <= 0 (j = 1..N),  g_U(u_j) <= 0,  x_0 fixed.
