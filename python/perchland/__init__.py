@@ -1,0 +1,113 @@
+"""perchland: deep-stall perch landing of a fixed-wing UAV, from Python.
+
+Generate the optimal landing (an interior point on the multiple-shooting OCP) and track it
+with the NMPC under Dryden gusts, as the C++ library and its apps do::
+
+    import perchland
+    aircraft = perchland.load_aircraft()          # the bundled Aerosonde
+    scenario = perchland.load_scenario()          # the bundled nominal landing
+    landing = perchland.generate(aircraft, scenario)
+    print(landing.objective, landing.states.shape)  # 936.63, (246, 6)
+    run = perchland.track(aircraft, scenario, landing, seed=1)
+    summary, runs = perchland.monte_carlo(aircraft, scenario, landing, runs=100)
+
+Units are SI, z points down, angles are radians. Bad input raises ValueError with the
+library's message. The solves release the GIL, so threads can run several at once.
+"""
+import json as _json
+
+from ._perchland import (  # noqa: F401  (the public names)
+    Aircraft,
+    GenerationOptions,
+    GenerationResult,
+    Gusts,
+    InputError,
+    Interval,
+    Scenario,
+    TrackResult,
+    Trajectory,
+    default_data_dir,
+    load_aircraft,
+    load_scenario,
+)
+from . import _perchland
+
+__all__ = [
+    "Aircraft", "GenerationOptions", "GenerationResult", "Gusts", "InputError", "Interval",
+    "Scenario", "TrackResult", "Trajectory", "default_data_dir", "generate", "load_aircraft",
+    "load_scenario", "monte_carlo", "track",
+]
+
+_OPTION_NAMES = (
+    "thrust_weight_homotopy", "also_solve_directly", "threads", "horizon_continuation",
+    "feasibility_tolerance", "max_seconds", "log_progress", "max_iterations", "tolerance",
+)
+
+
+def _trajectory(value, scenario, what):
+    """A Trajectory from a result, a Trajectory, or a (states, inputs) pair on scenario.dt."""
+    if isinstance(value, GenerationResult):
+        return value.trajectory
+    if isinstance(value, Trajectory):
+        return value
+    try:
+        states, inputs = value
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{what} must be a GenerationResult, a Trajectory or a (states, inputs) pair")
+    tf_index = int(round(scenario.tf / scenario.dt))
+    return Trajectory(states, inputs, scenario.dt, tf_index)
+
+
+def generate(aircraft, scenario, initial_guess=None, **options):
+    """Solves the landing OCP of `scenario` and returns a GenerationResult.
+
+    initial_guess: a previous GenerationResult, a Trajectory, or a (states, inputs) pair of
+    arrays of shapes (N+1, 6) and (N, 2) on the scenario's grid (other grids of the same
+    horizon are resampled). Without it the linear guess of docs/method.md is used.
+    options: fields of GenerationOptions, e.g. max_seconds=60, threads=1, log_progress=True,
+    thrust_weight_homotopy=1 (no homotopy), max_iterations, tolerance.
+    The result is never an exception for an infeasible scenario: check `feasible`,
+    `status` and `reason`. Invalid input (a bad scenario, an unknown or bad option) raises
+    ValueError.
+    """
+    o = GenerationOptions()
+    o.log_progress = False
+    for name, value in options.items():
+        if name not in _OPTION_NAMES:
+            raise ValueError(f"generate: unknown option '{name}' (known: "
+                             f"{', '.join(_OPTION_NAMES)})")
+        setattr(o, name, value)
+    if initial_guess is not None:
+        o.set_initial_guess(_trajectory(initial_guess, scenario, "initial_guess"))
+    return _perchland._generate(aircraft, scenario, o)
+
+
+def track(aircraft, scenario, reference, seed=1, gusts=True):
+    """Flies `reference` (a GenerationResult or Trajectory) with the NMPC in the plant.
+
+    One closed loop from t0 to t_f with the Dryden gusts of `seed` (the run perch_track
+    --seed=SEED --runs=1 flies). Returns a TrackResult: t, states (K, 6), inputs (K, 2),
+    reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met and
+    requirements (the success test at t_f).
+    """
+    if seed < 0:
+        raise ValueError("seed must not be negative")
+    return _perchland._track(aircraft, scenario, _trajectory(reference, scenario, "reference"),
+                             int(seed), bool(gusts))
+
+
+def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True):
+    """The gusty Monte Carlo: runs seeded seed, seed + 1, ... on `threads` (0: all cores).
+
+    Returns (summary, per_run): summary is the dict perch_track writes as summary.json
+    (runs, tracked, met_requirements, final x/z/Va statistics, NMPC step times, settings;
+    its "reference" is "python"); per_run holds numpy arrays by run index: seed, tracked,
+    met, x, z, airspeed (at t_f) and max_position_error.
+    """
+    if seed < 0:
+        raise ValueError("seed must not be negative")
+    text, per_run = _perchland._monte_carlo(
+        aircraft, scenario, _trajectory(reference, scenario, "reference"), int(runs), int(seed),
+        int(threads), bool(gusts))
+    return _json.loads(text), per_run

@@ -1,0 +1,437 @@
+// The perchland Python module (pybind11): the C++ API as a notebook user expects it. The
+// solves release the GIL; bad input raises ValueError with the library's message. The thin
+// Python layer in python/perchland/__init__.py adds keyword options and defaults.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "perchland/generation/generation.h"
+#include "perchland/io/simulation_io.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/tracking/simulation.h"
+
+namespace py = pybind11;
+
+namespace perchland {
+namespace {
+
+std::string DefaultDataFile(const std::string& relative) {
+  const std::string source = std::string(PERCHLAND_SOURCE_DATA_DIR) + "/" + relative;
+  if (std::filesystem::exists(source)) return source;
+  return std::string(PERCHLAND_INSTALL_DATA_DIR) + "/" + relative;
+}
+
+// A (rows, cols) float64 array that owns a copy of a row-major Eigen matrix.
+template <typename Matrix>
+py::array_t<double> ToArray(const Matrix& m) {
+  py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  auto v = a.mutable_unchecked<2>();
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) v(i, j) = m(i, j);
+  return a;
+}
+
+py::array_t<double> Times(const Trajectory& t) {
+  py::array_t<double> a(t.states.rows());
+  auto v = a.mutable_unchecked<1>();
+  for (Eigen::Index k = 0; k < t.states.rows(); ++k) v(k) = t.Time(static_cast<int>(k));
+  return a;
+}
+
+// A trajectory from (N+1, 6) states and (N, 2) inputs on a grid of `dt`.
+Trajectory TrajectoryFromArrays(py::array_t<double, py::array::c_style | py::array::forcecast> x,
+                                py::array_t<double, py::array::c_style | py::array::forcecast> u,
+                                double dt, int tf_index) {
+  if (x.ndim() != 2 || x.shape(1) != kStateSize)
+    throw std::invalid_argument("states must have shape (N + 1, 6)");
+  if (u.ndim() != 2 || u.shape(1) != kInputSize)
+    throw std::invalid_argument("inputs must have shape (N, 2)");
+  if (x.shape(0) != u.shape(0) + 1 || u.shape(0) < 1)
+    throw std::invalid_argument("states need one row more than inputs (N + 1 and N, N >= 1)");
+  if (!(dt > 0.0)) throw std::invalid_argument("dt must be positive");
+  Trajectory t;
+  t.dt = dt;
+  t.tf_index = tf_index;
+  t.states.resize(x.shape(0), kStateSize);
+  t.inputs.resize(u.shape(0), kInputSize);
+  auto xv = x.unchecked<2>();
+  auto uv = u.unchecked<2>();
+  for (py::ssize_t i = 0; i < x.shape(0); ++i)
+    for (int j = 0; j < kStateSize; ++j) t.states(i, j) = xv(i, j);
+  for (py::ssize_t i = 0; i < u.shape(0); ++i)
+    for (int j = 0; j < kInputSize; ++j) t.inputs(i, j) = uv(i, j);
+  if (!t.states.allFinite() || !t.inputs.allFinite())
+    throw std::invalid_argument("states and inputs must be finite");
+  return t;
+}
+
+void CheckScenario(const Scenario& s) {
+  const std::vector<std::string> problems = ValidateScenario(s);
+  if (problems.empty()) return;
+  std::string msg = "invalid scenario: " + problems.front();
+  for (size_t i = 1; i < problems.size(); ++i) msg += "; " + problems[i];
+  throw std::invalid_argument(msg);
+}
+
+py::dict PhasesDict(const LandingPhases& p) {
+  py::dict d;
+  d["critical_alpha"] = p.critical_alpha;
+  d["stall_entry_time"] = p.stall_entry_time;
+  d["deep_stall_start"] = p.deep_stall_start;
+  d["deep_stall_end"] = p.deep_stall_end;
+  d["deep_stall_alpha"] = p.deep_stall_alpha;
+  d["deep_stall_airspeed"] = p.deep_stall_airspeed;
+  d["stall_exit_time"] = p.stall_exit_time;
+  return d;
+}
+
+py::dict RequirementsDict(const RequirementsResult& r) {
+  py::dict d;
+  d["met"] = r.met;
+  d["airspeed_ok"] = r.airspeed_ok;
+  d["height_ok"] = r.height_ok;
+  d["position_ok"] = r.position_ok;
+  d["x"] = r.x;
+  d["z"] = r.z;
+  d["airspeed"] = r.airspeed;
+  d["xdot"] = r.xdot;
+  d["failed"] = r.failed;
+  return d;
+}
+
+// One closed loop as arrays.
+struct TrackResult {
+  SimulationLog log;
+};
+
+py::array_t<double> Column(const SimulationLog& log, double (*get)(const SimulationStep&)) {
+  py::array_t<double> a(static_cast<py::ssize_t>(log.steps.size()));
+  auto v = a.mutable_unchecked<1>();
+  for (size_t i = 0; i < log.steps.size(); ++i) v(i) = get(log.steps[i]);
+  return a;
+}
+
+template <int Cols, typename Get>
+py::array_t<double> Rows(const SimulationLog& log, Get get) {
+  py::array_t<double> a({static_cast<py::ssize_t>(log.steps.size()), py::ssize_t{Cols}});
+  auto v = a.mutable_unchecked<2>();
+  for (size_t i = 0; i < log.steps.size(); ++i) {
+    const auto row = get(log.steps[i]);
+    for (int j = 0; j < Cols; ++j) v(i, j) = row[j];
+  }
+  return a;
+}
+
+MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads, bool gusts) {
+  MonteCarloOptions mo;
+  mo.runs = runs;
+  mo.seed = seed;
+  mo.threads = threads;
+  mo.simulation.gusts = gusts;
+  mo.keep_logs = false;
+  std::string error;
+  if (!mo.Validate(&error)) throw std::invalid_argument(error);
+  return mo;
+}
+
+void BindData(py::module_& m) {
+  py::class_<AircraftParams>(m, "Aircraft", "Aircraft parameters of the longitudinal model (SI).")
+      .def_readwrite("name", &AircraftParams::name)
+      .def_readwrite("mass", &AircraftParams::mass, "m [kg]")
+      .def_readwrite("Jy", &AircraftParams::Jy, "pitch inertia [kg m^2]")
+      .def_readwrite("S", &AircraftParams::S, "wing area [m^2]")
+      .def_readwrite("c", &AircraftParams::c, "mean chord [m]")
+      .def_readwrite("rho", &AircraftParams::rho, "air density [kg/m^3]")
+      .def("__repr__",
+           [](const AircraftParams& a) { return "<perchland.Aircraft " + a.name + ">"; });
+
+  py::class_<Interval>(m, "Interval", "A closed interval [lo, hi].")
+      .def_readwrite("lo", &Interval::lo)
+      .def_readwrite("hi", &Interval::hi)
+      .def("__iter__", [](const Interval& i) { return py::iter(py::make_tuple(i.lo, i.hi)); })
+      .def("__repr__", [](const Interval& i) {
+        std::ostringstream os;
+        os << "Interval(" << i.lo << ", " << i.hi << ")";
+        return os.str();
+      });
+
+  py::class_<GustSpec>(m, "Gusts", "Bounded Dryden gusts of the plant.")
+      .def_readwrite("sigma_u", &GustSpec::sigma_u, "[m/s]")
+      .def_readwrite("sigma_w", &GustSpec::sigma_w, "[m/s]")
+      .def_readwrite("L_u", &GustSpec::L_u, "[m]")
+      .def_readwrite("L_w", &GustSpec::L_w, "[m]")
+      .def_readwrite("airspeed", &GustSpec::airspeed, "V of the filters [m/s]")
+      .def_readwrite("noise_std", &GustSpec::noise_std)
+      .def_readwrite("clip", &GustSpec::clip, "|gust| <= clip [m/s]");
+
+  py::class_<Scenario>(m, "Scenario",
+                       "A landing scenario: start, net, timing, wind, constraint sets, NMPC "
+                       "weights, gusts, success test. SI units, z down.")
+      .def_readwrite("name", &Scenario::name)
+      .def_readwrite("x0", &Scenario::x0, "start x [m]")
+      .def_readwrite("z0", &Scenario::z0, "start z [m] (z down)")
+      .def_readwrite("airspeed0", &Scenario::airspeed0, "trimmed start airspeed [m/s]")
+      .def_readwrite("net_x", &Scenario::net_x, "net plane x [m]")
+      .def_readwrite("net_z", &Scenario::net_z, "net opening in z [m]")
+      .def_readwrite("tf", &Scenario::tf, "time at the net [s]")
+      .def_readwrite("Tp", &Scenario::Tp, "prediction horizon past t_f [s]")
+      .def_readwrite("dt", &Scenario::dt, "shooting step [s]")
+      .def_readwrite("wind_us", &Scenario::wind_us, "steady inertial wind, + tailwind [m/s]")
+      .def_readwrite("wind_ws", &Scenario::wind_ws, "steady vertical wind [m/s]")
+      .def_readwrite("headwind_stretch", &Scenario::headwind_stretch,
+                     "s of t_f per m/s of headwind")
+      .def_readwrite("gusts", &Scenario::gusts)
+      .def(
+          "with_wind",
+          [](const Scenario& s, double us, bool stretch) { return WithSteadyWind(s, us, stretch); },
+          py::arg("wind_us"), py::arg("stretch_for_headwind") = true,
+          "A copy with the steady wind u_s [m/s]; a headwind stretches t_f unless told not to.")
+      .def("validate", &ValidateScenario, "One message per problem (empty when fine).")
+      .def("__repr__", [](const Scenario& s) {
+        std::ostringstream os;
+        os << "<perchland.Scenario " << s.name << ": start (" << s.x0 << ", " << s.z0 << ") m, t_f "
+           << s.tf << " s, wind " << s.wind_us << " m/s>";
+        return os.str();
+      });
+
+  py::class_<Trajectory>(m, "Trajectory", "States x_0..x_N and inputs u_0..u_{N-1} on a grid.")
+      .def(py::init(&TrajectoryFromArrays), py::arg("states"), py::arg("inputs"), py::arg("dt"),
+           py::arg("tf_index"))
+      .def_readonly("dt", &Trajectory::dt)
+      .def_readonly("tf_index", &Trajectory::tf_index)
+      .def_property_readonly("t", &Times)
+      .def_property_readonly(
+          "states", [](const Trajectory& t) { return ToArray(t.states); },
+          "(N+1, 6): x, z, u, w, theta, omega_y")
+      .def_property_readonly(
+          "inputs", [](const Trajectory& t) { return ToArray(t.inputs); },
+          "(N, 2): delta_e [rad], delta_t");
+}
+
+void BindGeneration(py::module_& m) {
+  py::class_<GenerationResult>(m, "GenerationResult", "A landing and how it was found.")
+      .def_property_readonly("feasible", &GenerationResult::Feasible,
+                             "verified by re-integration within the feasibility tolerance")
+      .def_property_readonly(
+          "status", [](const GenerationResult& r) { return GenerationStatusName(r.status); })
+      .def_readonly("reason", &GenerationResult::reason)
+      .def_readonly("objective", &GenerationResult::objective)
+      .def_readonly("solve_seconds", &GenerationResult::solve_seconds)
+      .def_readonly("time_limit_reached", &GenerationResult::time_limit_reached)
+      .def_readonly("trajectory", &GenerationResult::trajectory)
+      .def_property_readonly("t", [](const GenerationResult& r) { return Times(r.trajectory); })
+      .def_property_readonly("states",
+                             [](const GenerationResult& r) { return ToArray(r.trajectory.states); })
+      .def_property_readonly("inputs",
+                             [](const GenerationResult& r) { return ToArray(r.trajectory.inputs); })
+      .def_property_readonly("phases",
+                             [](const GenerationResult& r) { return PhasesDict(r.phases); })
+      .def_property_readonly("verification",
+                             [](const GenerationResult& r) {
+                               py::dict d;
+                               d["max_defect"] = r.verification.max_defect;
+                               d["max_violation"] = r.verification.max_violation;
+                               d["worst_constraint"] = r.verification.worst_constraint;
+                               d["max_reintegration_error"] =
+                                   r.verification.max_reintegration_error;
+                               return d;
+                             })
+      .def_property_readonly("iterations",
+                             [](const GenerationResult& r) {
+                               int n = 0;
+                               for (const StageReport& s : r.stages) n += s.iterations;
+                               return n;
+                             })
+      .def("report", &GenerationResult::FullReport, "The full report (every stage, the checks).")
+      .def("brief_report", &GenerationResult::BriefReport)
+      .def("__repr__", &GenerationResult::BriefReport);
+
+  py::class_<GenerationOptions>(m, "GenerationOptions")
+      .def(py::init<>())
+      .def_readwrite("thrust_weight_homotopy", &GenerationOptions::thrust_weight_homotopy)
+      .def_readwrite("also_solve_directly", &GenerationOptions::also_solve_directly)
+      .def_readwrite("threads", &GenerationOptions::threads)
+      .def_readwrite("horizon_continuation", &GenerationOptions::horizon_continuation)
+      .def_readwrite("feasibility_tolerance", &GenerationOptions::feasibility_tolerance)
+      .def_readwrite("max_seconds", &GenerationOptions::max_seconds)
+      .def_readwrite("log_progress", &GenerationOptions::log_progress)
+      .def_property(
+          "max_iterations", [](const GenerationOptions& o) { return o.solver.max_iterations; },
+          [](GenerationOptions& o, int v) { o.solver.max_iterations = v; })
+      .def_property(
+          "tolerance", [](const GenerationOptions& o) { return o.solver.tolerance; },
+          [](GenerationOptions& o, double v) { o.solver.tolerance = v; })
+      .def("set_initial_guess",
+           [](GenerationOptions& o, const Trajectory& t) { o.initial_guess = t; })
+      .def("validate", [](const GenerationOptions& o) {
+        std::string error;
+        return o.Validate(&error) ? std::string() : error;
+      });
+
+  m.def(
+      "_generate",
+      [](const AircraftParams& a, const Scenario& s, const GenerationOptions& o) {
+        CheckScenario(s);
+        std::string error;
+        if (!o.Validate(&error)) throw std::invalid_argument(error);
+        py::gil_scoped_release release;
+        return GenerateLanding(a, s, o);
+      },
+      py::arg("aircraft"), py::arg("scenario"), py::arg("options"));
+}
+
+void BindTracking(py::module_& m) {
+  py::class_<TrackResult>(m, "TrackResult", "One closed loop, t0 to t_f, as arrays.")
+      .def_property_readonly("seed", [](const TrackResult& r) { return r.log.seed; })
+      .def_property_readonly("tracked", [](const TrackResult& r) { return r.log.tracked; })
+      .def_property_readonly("reason", [](const TrackResult& r) { return r.log.reason; })
+      .def_property_readonly("met", [](const TrackResult& r) { return r.log.requirements.met; })
+      .def_property_readonly(
+          "requirements", [](const TrackResult& r) { return RequirementsDict(r.log.requirements); })
+      .def_property_readonly("t",
+                             [](const TrackResult& r) {
+                               return Column(r.log, [](const SimulationStep& s) { return s.t; });
+                             })
+      .def_property_readonly("states",
+                             [](const TrackResult& r) {
+                               return Rows<kStateSize>(
+                                   r.log, [](const SimulationStep& s) { return s.state; });
+                             })
+      .def_property_readonly("inputs",
+                             [](const TrackResult& r) {
+                               return Rows<kInputSize>(
+                                   r.log, [](const SimulationStep& s) { return s.input; });
+                             })
+      .def_property_readonly("reference_states",
+                             [](const TrackResult& r) {
+                               return Rows<kStateSize>(r.log, [](const SimulationStep& s) {
+                                 return s.reference_state;
+                               });
+                             })
+      .def_property_readonly("gusts",
+                             [](const TrackResult& r) {
+                               return Rows<2>(r.log, [](const SimulationStep& s) {
+                                 return std::array<double, 2>{s.gust_u, s.gust_w};
+                               });
+                             })
+      .def_property_readonly("airspeed",
+                             [](const TrackResult& r) {
+                               return Column(r.log,
+                                             [](const SimulationStep& s) { return s.airspeed; });
+                             })
+      .def_property_readonly("alpha",
+                             [](const TrackResult& r) {
+                               return Column(r.log,
+                                             [](const SimulationStep& s) { return s.alpha; });
+                             })
+      .def_property_readonly("solve_seconds",
+                             [](const TrackResult& r) {
+                               return Column(
+                                   r.log, [](const SimulationStep& s) { return s.solve_seconds; });
+                             })
+      .def(
+          "write_csv",
+          [](const TrackResult& r, const std::string& path) { WriteSimulationCsv(path, r.log); },
+          "The CSV perch_track writes for a run.")
+      .def("__repr__", [](const TrackResult& r) {
+        std::ostringstream os;
+        os << "<perchland.TrackResult seed " << r.log.seed << ": "
+           << (r.log.tracked
+                   ? (r.log.requirements.met ? "met" : "missed: " + r.log.requirements.failed)
+                   : "not tracked: " + r.log.reason)
+           << ">";
+        return os.str();
+      });
+
+  m.def(
+      "_track",
+      [](const AircraftParams& a, const Scenario& s, const Trajectory& reference,
+         std::uint64_t seed, bool gusts) {
+        CheckScenario(s);
+        // The Monte Carlo's settings for its one run, so that track() equals run `seed` of a
+        // study (ignore_time_budget: the result does not depend on the machine's load).
+        MonteCarloOptions mo = MonteCarloOptionsOf(1, seed, 1, gusts);
+        mo.keep_logs = true;
+        py::gil_scoped_release release;
+        MonteCarloSummary sum = RunMonteCarlo(a, s, reference, mo);
+        return TrackResult{std::move(sum.logs.at(0))};
+      },
+      py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("seed"),
+      py::arg("gusts"));
+
+  m.def(
+      "_monte_carlo",
+      [](const AircraftParams& a, const Scenario& s, const Trajectory& reference, int runs,
+         std::uint64_t seed, int threads, bool gusts) {
+        CheckScenario(s);
+        const MonteCarloOptions mo = MonteCarloOptionsOf(runs, seed, threads, gusts);
+        MonteCarloSummary sum;
+        {
+          py::gil_scoped_release release;
+          sum = RunMonteCarlo(a, s, reference, mo);
+        }
+        py::dict per_run;
+        const size_t n = sum.records.size();
+        py::array_t<std::uint64_t> seeds(n);
+        py::array_t<bool> tracked(n), met(n);
+        py::array_t<double> x(n), z(n), va(n), max_err(n);
+        for (size_t i = 0; i < n; ++i) {
+          const RunRecord& r = sum.records[i];
+          seeds.mutable_at(i) = r.seed;
+          tracked.mutable_at(i) = r.tracked;
+          met.mutable_at(i) = r.requirements.met;
+          x.mutable_at(i) = r.requirements.x;
+          z.mutable_at(i) = r.requirements.z;
+          va.mutable_at(i) = r.requirements.airspeed;
+          max_err.mutable_at(i) = r.max_position_error;
+        }
+        per_run["seed"] = seeds;
+        per_run["tracked"] = tracked;
+        per_run["met"] = met;
+        per_run["x"] = x;
+        per_run["z"] = z;
+        per_run["airspeed"] = va;
+        per_run["max_position_error"] = max_err;
+        return py::make_tuple(MonteCarloSummaryJson(sum, s, "python"), per_run);
+      },
+      py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("runs"),
+      py::arg("seed"), py::arg("threads"), py::arg("gusts"));
+}
+
+}  // namespace
+}  // namespace perchland
+
+PYBIND11_MODULE(_perchland, m) {
+  using namespace perchland;  // NOLINT
+  m.doc() = "perchland: deep-stall perch landing of a fixed-wing UAV (C++ core).";
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  BindData(m);
+  BindGeneration(m);
+  BindTracking(m);
+  m.def(
+      "load_aircraft",
+      [](std::optional<std::string> path) {
+        return LoadAircraft(path ? *path : DefaultDataFile("aircraft/aerosonde.yaml"));
+      },
+      py::arg("path") = py::none(),
+      "Reads an aircraft YAML (default: the bundled Aerosonde). Raises ValueError on bad data.");
+  m.def(
+      "load_scenario",
+      [](std::optional<std::string> path) {
+        return LoadScenario(path ? *path : DefaultDataFile("scenarios/nominal.yaml"));
+      },
+      py::arg("path") = py::none(),
+      "Reads a scenario YAML (default: the bundled nominal one). Raises ValueError on bad data.");
+  m.def("default_data_dir", []() {
+    return std::filesystem::path(DefaultDataFile("scenarios/nominal.yaml"))
+        .parent_path()
+        .parent_path()
+        .string();
+  });
+}
