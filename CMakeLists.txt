@@ -30,6 +30,10 @@ find_package(gflags REQUIRED)
 
 include(GNUInstallDirs)
 
+if(PERCHLAND_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(lib)
 if(PERCHLAND_BUILD_APPS)
   add_subdirectory(apps)
@@ -38,7 +42,6 @@ if(PERCHLAND_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 if(PERCHLAND_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(PERCHLAND_BUILD_BENCH)

@@ -385,7 +385,7 @@ void BindTracking(py::module_& m) {
           const RunRecord& r = sum.records[i];
           seeds.mutable_at(i) = r.seed;
           tracked.mutable_at(i) = r.tracked;
-          met.mutable_at(i) = r.requirements.met;
+          met.mutable_at(i) = r.tracked && r.requirements.met;
           x.mutable_at(i) = r.requirements.x;
           z.mutable_at(i) = r.requirements.z;
           va.mutable_at(i) = r.requirements.airspeed;

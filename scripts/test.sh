@@ -3,7 +3,8 @@
 #   scripts/test.sh              Release build in ${BUILD_DIR:-build}
 #   scripts/test.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build (-O1,
 #                                Eigen's asserts on) in ${SANITIZE_BUILD_DIR:-build-sanitize};
-#                                skips the tests too slow under them (the long continuations,
+#                                no Python module (ASan would have to be preloaded into the
+#                                interpreter); skips the tests too slow under them (the long continuations,
 #                                the larger Monte Carlos, the figure and install checks)
 # Further arguments go to ctest.
 set -euo pipefail
@@ -13,7 +14,7 @@ if [ "${1:-}" = --sanitize ]; then
   build=${SANITIZE_BUILD_DIR:-$root/build-sanitize}
   bash "$root/scripts/deps.sh"
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
-    -DPERCHLAND_SANITIZE=ON -DPERCHLAND_BUILD_BENCH=OFF >/dev/null
+    -DPERCHLAND_SANITIZE=ON -DPERCHLAND_BUILD_BENCH=OFF -DPERCHLAND_BUILD_PYTHON=OFF >/dev/null
   cmake --build "$build" -j"${JOBS:-2}"
   cd "$build"
   # Slow under the sanitizers (a minute or more each; the code they run is run by the

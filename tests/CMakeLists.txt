@@ -24,6 +24,8 @@ add_test(NAME install_consumer
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer
+    "-DPYTHON=$<$<BOOL:${PERCHLAND_BUILD_PYTHON}>:${Python3_EXECUTABLE}>"
+    -DPYTHON_DIR=${PERCHLAND_PYTHON_INSTALL_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)
 

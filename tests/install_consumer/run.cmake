@@ -30,3 +30,16 @@ message(STATUS "${out}")
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the consumer failed")
 endif()
+# The Python package, when built: importable from the prefix alone.
+if(PYTHON)
+  set(site ${WORK_DIR}/prefix/${PYTHON_DIR})
+  execute_process(
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${site} ${PYTHON} -c
+            "import perchland; assert perchland.__file__.startswith('${site}'), perchland.__file__; s = perchland.load_scenario(); print('python:', perchland.__file__, s)"
+    WORKING_DIRECTORY ${WORK_DIR}
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message(STATUS "${out}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the installed Python package does not import: ${err}")
+  endif()
+endif()

@@ -1,0 +1,179 @@
+"""The Python module against the C++ apps on the nominal case, plus shapes and error paths.
+
+Run by ctest (python_module) with PYTHONPATH at the build tree's python/ and the app
+binaries in PERCH_GENERATE and PERCH_TRACK.
+"""
+import csv
+import json
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import perchland
+
+STATE_COLUMNS = ["x", "z", "u", "w", "theta", "omega_y"]
+
+
+@pytest.fixture(scope="module")
+def aircraft():
+    return perchland.load_aircraft()
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return perchland.load_scenario()
+
+
+@pytest.fixture(scope="module")
+def landing(aircraft, scenario):
+    return perchland.generate(aircraft, scenario)
+
+
+@pytest.fixture(scope="module")
+def app_landing(tmp_path_factory):
+    """perch_generate's reference.csv and summary.json on the bundled nominal scenario."""
+    out = tmp_path_factory.mktemp("generate")
+    subprocess.run([os.environ["PERCH_GENERATE"], f"--out_dir={out}", "--minloglevel=2"],
+                   check=True)
+    with open(out / "reference.csv") as f:
+        rows = list(csv.DictReader(f))
+    states = np.array([[float(r[c]) for c in STATE_COLUMNS] for r in rows])
+    with open(out / "summary.json") as f:
+        summary = json.load(f)
+    return out / "reference.csv", states, summary
+
+
+def read_run_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return np.array([[float(r[c]) for c in STATE_COLUMNS] for r in rows])
+
+
+def test_generation_equals_the_app(landing, app_landing):
+    _, states, summary = app_landing
+    assert landing.feasible and landing.status == "converged"
+    assert landing.objective == pytest.approx(summary["objective"], rel=1e-12, abs=0)
+    assert np.max(np.abs(landing.states - states)) <= 1e-12
+
+
+def test_arrays_have_the_documented_shapes_and_dtypes(landing, scenario):
+    n = int(round((scenario.tf + scenario.Tp) / scenario.dt))
+    assert landing.states.shape == (n + 1, 6) and landing.states.dtype == np.float64
+    assert landing.inputs.shape == (n, 2) and landing.inputs.dtype == np.float64
+    assert landing.t.shape == (n + 1,)
+    assert landing.t[1] == pytest.approx(scenario.dt)
+    assert landing.trajectory.tf_index == int(round(scenario.tf / scenario.dt))
+    assert set(landing.phases) >= {"stall_entry_time", "deep_stall_start", "stall_exit_time"}
+    assert "verification (re-integrated inputs)" in landing.report()
+    assert landing.verification["max_defect"] < 1e-6
+
+
+def test_track_equals_the_app_run(aircraft, scenario, landing, app_landing, tmp_path):
+    reference_csv, _, _ = app_landing
+    subprocess.run([os.environ["PERCH_TRACK"], f"--reference={reference_csv}", "--runs=1",
+                    "--seed=3", f"--out_dir={tmp_path}", "--minloglevel=2"], check=True)
+    app_states = read_run_csv(tmp_path / "run_000.csv")
+    run = perchland.track(aircraft, scenario, landing, seed=3)
+    assert run.seed == 3 and run.tracked
+    assert run.states.shape == app_states.shape
+    assert np.max(np.abs(run.states - app_states)) <= 1e-12
+    assert run.inputs.shape == (run.states.shape[0], 2)
+    assert run.gusts.shape == (run.states.shape[0], 2)
+    assert set(run.requirements) >= {"met", "x", "z", "airspeed", "failed"}
+
+
+def test_monte_carlo_equals_the_app_summary(aircraft, scenario, landing, app_landing, tmp_path):
+    reference_csv, _, _ = app_landing
+    subprocess.run([os.environ["PERCH_TRACK"], f"--reference={reference_csv}", "--runs=4",
+                    "--seed=5", "--threads=2", f"--out_dir={tmp_path}", "--minloglevel=2"],
+                   check=True)
+    with open(tmp_path / "summary.json") as f:
+        app = json.load(f)
+    summary, per_run = perchland.monte_carlo(aircraft, scenario, landing, runs=4, seed=5,
+                                             threads=1)
+    for key in ("runs", "tracked", "met_requirements", "final", "steps", "nmpc", "scenario"):
+        assert summary[key] == app[key], key
+    assert len(summary["per_run"]) == 4
+    for mine, theirs in zip(summary["per_run"], app["per_run"]):
+        for key in ("seed", "tracked", "met_requirements", "x", "z", "Va", "max_position_error"):
+            assert mine[key] == theirs[key], key
+    assert list(per_run["seed"]) == [5, 6, 7, 8]
+    assert per_run["met"].dtype == np.bool_ and per_run["x"].dtype == np.float64
+    assert int(per_run["met"].sum()) == summary["met_requirements"]
+
+
+def test_initial_guess_from_a_result_or_arrays(aircraft, scenario, landing):
+    moved = perchland.load_scenario()
+    moved.x0 = scenario.x0 + 5.0
+    from_result = perchland.generate(aircraft, moved, initial_guess=landing, threads=1)
+    from_arrays = perchland.generate(aircraft, moved,
+                                     initial_guess=(landing.states, landing.inputs), threads=1)
+    assert from_result.feasible and from_arrays.feasible
+    assert from_result.objective == from_arrays.objective
+
+
+def test_with_wind_stretches_the_horizon_for_a_headwind(scenario):
+    windy = scenario.with_wind(-1.0)
+    assert windy.wind_us == -1.0
+    assert windy.tf == pytest.approx(scenario.tf + scenario.headwind_stretch)
+    assert scenario.with_wind(-1.0, stretch_for_headwind=False).tf == scenario.tf
+    assert scenario.wind_us == 0.0  # a copy
+
+
+def test_bad_files_raise_value_error_naming_them(tmp_path):
+    with pytest.raises(ValueError, match="missing.yaml"):
+        perchland.load_scenario(str(tmp_path / "missing.yaml"))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("start: {x: -280, z: [oops\n")
+    with pytest.raises(ValueError, match="bad.yaml"):
+        perchland.load_scenario(str(bad))
+    with pytest.raises(perchland.InputError):
+        perchland.load_aircraft(str(bad))
+
+
+def test_bad_input_raises_value_error_with_the_library_message(aircraft, scenario, landing):
+    broken = perchland.load_scenario()
+    broken.x0 = float("nan")
+    with pytest.raises(ValueError, match="start.x: non-finite value"):
+        perchland.generate(aircraft, broken)
+    with pytest.raises(ValueError, match="GenerationOptions::max_seconds"):
+        perchland.generate(aircraft, scenario, max_seconds=-1.0)
+    with pytest.raises(ValueError, match="unknown option 'max_second'"):
+        perchland.generate(aircraft, scenario, max_second=1.0)
+    with pytest.raises(ValueError, match=r"shape \(N \+ 1, 6\)"):
+        perchland.generate(aircraft, scenario, initial_guess=(np.zeros((3, 5)), np.zeros((2, 2))))
+    with pytest.raises(ValueError, match="GenerationResult, a Trajectory"):
+        perchland.track(aircraft, scenario, 42)
+    with pytest.raises(ValueError, match="seed"):
+        perchland.track(aircraft, scenario, landing, seed=-1)
+    with pytest.raises(ValueError, match="runs"):
+        perchland.monte_carlo(aircraft, scenario, landing, runs=0)
+
+
+def test_an_unreachable_net_is_a_status_not_an_exception(aircraft):
+    far = perchland.load_scenario()
+    far.x0 = -2000.0
+    r = perchland.generate(aircraft, far)
+    assert not r.feasible and r.status == "infeasible"
+    assert "net unreachable" in r.reason
+
+
+def test_the_gil_is_released_during_a_solve(aircraft, scenario):
+    ticks = 0
+    done = threading.Event()
+
+    def solve():
+        perchland.generate(aircraft, scenario, threads=1)
+        done.set()
+
+    worker = threading.Thread(target=solve)
+    worker.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.005)
+    worker.join()
+    assert ticks > 20  # the main thread ran while the solve did (about 1 s)
