@@ -4,6 +4,7 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <cstdio>
 #include <csignal>
 #include <filesystem>
 
@@ -27,6 +28,21 @@ AircraftParams LoadAircraftOrDefault(const std::string& path) {
 
 Scenario LoadScenarioOrDefault(const std::string& path) {
   return LoadScenario(path.empty() ? DefaultDataFile("scenarios/nominal.yaml") : path);
+}
+
+void ParseShard(const std::string& flag, int runs, int* index, int* count) {
+  *index = 0;
+  *count = 1;
+  if (flag.empty()) return;
+  int i = -1, n = -1;
+  char extra = 0;
+  if (std::sscanf(flag.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 0 || i >= n)
+    throw InputError("--shard: expected i/n with 0 <= i < n (e.g. 0/4), not '" + flag + "'");
+  if (n > runs)
+    throw InputError("--shard: " + std::to_string(n) + " shards for " + std::to_string(runs) +
+                     " runs (at most one shard per run)");
+  *index = i;
+  *count = n;
 }
 
 void RequireFinite(const char* name, double value) {

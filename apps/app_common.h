@@ -23,6 +23,10 @@ Scenario LoadScenarioOrDefault(const std::string& path);
 // Throws InputError when the flag `name` holds a non-finite value.
 void RequireFinite(const char* name, double value);
 
+// --shard: "" is the whole study (0 of 1); "i/n" is shard i (0-based) of n, n <= runs.
+// Throws InputError naming the flag otherwise.
+void ParseShard(const std::string& flag, int runs, int* index, int* count);
+
 // True when the flag was set on the command line.
 bool FlagSet(const char* name);
 

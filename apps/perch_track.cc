@@ -12,9 +12,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "app_common.h"
 #include "perchland/generation/generation.h"
+#include "perchland/io/monte_carlo_study.h"
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
@@ -45,6 +47,9 @@ DEFINE_double(nmpc_penalty, 0.0, "penalty: rho (0: the library default, 1e5)");
 DEFINE_bool(resume, false,
             "keep the complete runs of an earlier study in --out_dir with the same settings "
             "(run_NNN.json and run_NNN.csv), compute only the missing ones");
+DEFINE_string(shard, "",
+              "i/n: run only shard i (0-based) of n of the --runs runs (contiguous blocks by run "
+              "index; seeds as in the whole study); perch_merge joins the shard directories");
 DEFINE_bool(realtime, false,
             "enforce the time budget (results then depend on the machine's load); by default "
             "steps are bounded by iteration counts only, so a seed always gives the same run");
@@ -56,6 +61,7 @@ int main(int argc, char** argv) {
   Scenario scenario;
   Trajectory reference;
   std::string source;
+  int shard_index = 0, shard_count = 1;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
     scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
@@ -76,6 +82,7 @@ int main(int argc, char** argv) {
     if (FLAGS_kkt_tolerance < 0) throw InputError("--kkt_tolerance: must not be negative");
     app::RequireFinite("nmpc_penalty", FLAGS_nmpc_penalty);
     if (FLAGS_nmpc_penalty < 0) throw InputError("--nmpc_penalty: must not be negative");
+    app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     app::MakeDirectories(FLAGS_out_dir);
     reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, scenario, &source);
@@ -99,45 +106,28 @@ int main(int argc, char** argv) {
   if (FLAGS_nmpc_iterations > 0) mo.simulation.nmpc.max_inner_iterations = FLAGS_nmpc_iterations;
   if (FLAGS_nmpc_penalty > 0) mo.simulation.nmpc.penalty = FLAGS_nmpc_penalty;
   mo.ignore_time_budget = !FLAGS_realtime;
-  const std::string fingerprint = MonteCarloFingerprint(mo, scenario, reference);
-  auto run_path = [](int i, const char* ext) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "/run_%03d.%s", i, ext);
-    return FLAGS_out_dir + name;
-  };
-  int resumed = 0;
-  if (FLAGS_resume) {
-    mo.done.resize(FLAGS_runs);
-    for (int i = 0; i < FLAGS_runs; ++i) {
-      mo.done[i] = ReadRunRecord(run_path(i, "json"), fingerprint, run_path(i, "csv"));
-      resumed += mo.done[i].has_value();
-    }
-    LOG(INFO) << "resume: " << resumed << " of " << FLAGS_runs << " runs already complete";
-  }
-  // A summary from an earlier study must not pass for this one until it is rewritten.
-  std::filesystem::remove(FLAGS_out_dir + "/summary.json");
-  app::ProgressLine progress(FLAGS_runs, "runs", resumed);
-  std::string write_error;
+  mo.shard_index = shard_index;
+  mo.shard_count = shard_count;
+  const RunRange range = ShardRange(FLAGS_runs, shard_index, shard_count);
+  const int shard_runs = range.end - range.first;
+  std::optional<app::ProgressLine> progress;  // started once the resumed runs are known
   std::uint64_t last_seed = 0;  // on_run and progress are called one after the other, locked
-  mo.keep_logs = false;
-  mo.on_run = [&](int i, const SimulationLog& log) {
-    try {
-      WriteSimulationCsv(run_path(i, "csv"), log);
-      WriteRunRecord(run_path(i, "json"), RecordOf(log), fingerprint);
-    } catch (const std::exception& e) {
-      if (write_error.empty()) write_error = e.what();
-    }
-    last_seed = log.seed;
-  };
+  mo.on_run = [&](int, const SimulationLog& log) { last_seed = log.seed; };
   mo.progress = [&](int done, int) {
-    if (FLAGS_runs > 1) progress.Update(done, "seed " + std::to_string(last_seed) + " done");
+    if (shard_runs > 1) progress->Update(done, "seed " + std::to_string(last_seed) + " done");
   };
   mo.stop = app::StopOnInterrupt();
-  const MonteCarloSummary sum = RunMonteCarlo(aircraft, scenario, reference, mo);
+  MonteCarloStudyOptions study;
+  study.out_dir = FLAGS_out_dir;
+  study.reference_source = source;
+  study.resume = FLAGS_resume;
+  study.on_start = [&](int resumed, int runs) {
+    if (FLAGS_resume) LOG(INFO) << "resume: " << resumed << " of " << runs << " runs already complete";
+    progress.emplace(runs, "runs", resumed);
+  };
+  MonteCarloSummary sum;
   try {
-    if (!write_error.empty()) throw std::runtime_error(write_error);
-    WriteTextFileAtomically(FLAGS_out_dir + "/summary.json",
-                            MonteCarloSummaryJson(sum, scenario, source));
+    sum = RunMonteCarloStudy(aircraft, scenario, reference, mo, study).summary;
   } catch (const std::exception& e) {
     std::cerr << "perch_track: " << e.what() << "\n";
     return 2;

@@ -26,6 +26,7 @@ add_library(perchland
   io/trajectory_csv.cc
   io/summary_json.cc
   io/simulation_io.cc
+  io/monte_carlo_study.cc
   io/study_io.cc
 )
 add_library(perchland::perchland ALIAS perchland)

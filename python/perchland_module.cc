@@ -12,7 +12,9 @@
 #include <string>
 
 #include "perchland/generation/generation.h"
+#include "perchland/io/monte_carlo_study.h"
 #include "perchland/io/simulation_io.h"
+#include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/tracking/simulation.h"
 
@@ -364,6 +366,44 @@ void BindTracking(py::module_& m) {
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("seed"),
       py::arg("gusts"));
+
+  m.def(
+      "read_reference",
+      [](const std::string& path, const Scenario& s) {
+        Trajectory t = ReadTrajectoryCsv(path, s.tf);
+        CheckReferenceFitsScenario(path, t, s);
+        return t;
+      },
+      py::arg("path"), py::arg("scenario"),
+      "Reads a reference.csv of perch_generate and checks that it fits the scenario.");
+
+  m.def(
+      "_monte_carlo_study",
+      [](const AircraftParams& a, const Scenario& s, const Trajectory& reference, int runs,
+         std::uint64_t seed, int threads, bool gusts, int shard_index, int shard_count,
+         const std::string& out_dir, const std::string& source) {
+        CheckScenario(s);
+        MonteCarloOptions mo = MonteCarloOptionsOf(runs, seed, threads, gusts);
+        mo.shard_index = shard_index;
+        mo.shard_count = shard_count;
+        MonteCarloStudyOptions study;
+        study.out_dir = out_dir;
+        study.reference_source = source;
+        py::gil_scoped_release release;
+        return RunMonteCarloStudy(a, s, reference, mo, study).summary_path;
+      },
+      py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("runs"),
+      py::arg("seed"), py::arg("threads"), py::arg("gusts"), py::arg("shard_index"),
+      py::arg("shard_count"), py::arg("out_dir"), py::arg("reference_source"));
+
+  m.def(
+      "_merge_shards",
+      [](const std::vector<std::string>& dirs, const std::string& out_dir) {
+        py::gil_scoped_release release;
+        MergeMonteCarloShards(dirs, out_dir);
+        return out_dir + "/summary.json";
+      },
+      py::arg("shard_dirs"), py::arg("out_dir"));
 
   m.def(
       "_monte_carlo",

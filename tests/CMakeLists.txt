@@ -65,6 +65,16 @@ if(PERCHLAND_BUILD_APPS)
   set_tests_properties(app_resume PROPERTIES TIMEOUT 600)
 endif()
 
+# Sharded studies (GNU Parallel, Dask through the Python module, the Slurm scripts) merge to
+# the single-process study; the merge's error paths.
+if(PERCHLAND_BUILD_APPS AND PERCHLAND_BUILD_PYTHON)
+  add_test(NAME app_shard
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_shard_test.sh
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> $<TARGET_FILE:perch_merge>
+            ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/python)
+  set_tests_properties(app_shard PROPERTIES TIMEOUT 900)
+endif()
+
 # The figure tool on a fixture made by the apps.
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME plot_tool

@@ -1,5 +1,7 @@
 #include "perchland/io/simulation_io.h"
 
+#include "perchland/io/internal/monte_carlo_json.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -41,8 +43,9 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   WriteTextFileAtomically(path, out.str());
 }
 
-std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
-                                  const std::string& reference_source) {
+namespace internal {
+
+nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
   nlohmann::json j;
   j["runs"] = m.runs;
   j["runs_done"] = m.records.size();
@@ -62,8 +65,36 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
   j["fallback_steps"] = m.fallback_steps;
   j["not_converged_steps"] = m.not_converged_steps;
   j["softened_steps"] = m.softened_steps;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const RunRecord& l : m.records) {
+    runs.push_back({{"seed", l.seed},
+                    {"tracked", l.tracked},
+                    {"met_requirements", l.tracked && l.requirements.met},
+                    {"failed", l.requirements.failed},
+                    {"x", l.requirements.x},
+                    {"z", l.requirements.z},
+                    {"Va", l.requirements.airspeed},
+                    {"max_position_error", l.max_position_error},
+                    {"final_position_error", l.final_position_error},
+                    {"not_converged_steps", l.not_converged_steps}});
+  }
+  j["per_run"] = runs;
+  return j;
+}
+
+}  // namespace internal
+
+std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
+                                  const std::string& reference_source) {
+  nlohmann::json j = internal::MonteCarloStatisticsJson(m);
   j["seconds"] = m.seconds;
   j["reference"] = reference_source;
+  if (m.shard_count > 1) {
+    j["shard"] = {{"index", m.shard_index},
+                  {"count", m.shard_count},
+                  {"first_run", m.first_run},
+                  {"total_runs", m.total_runs}};
+  }
   const NmpcOptions& n = m.nmpc;
   const bool sqp = n.method == NmpcMethod::kSqp;
   j["nmpc"] = {{"method", sqp ? "sqp" : "penalty_lm"},
@@ -86,20 +117,6 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                     {"va_slope", s.nmpc.corridor_va_slope},
                     {"success_airspeed", s.success.airspeed_fraction * s.airspeed0},
                     {"net_z", {s.net_z.lo, s.net_z.hi}}};
-  nlohmann::json runs = nlohmann::json::array();
-  for (const RunRecord& l : m.records) {
-    runs.push_back({{"seed", l.seed},
-                    {"tracked", l.tracked},
-                    {"met_requirements", l.tracked && l.requirements.met},
-                    {"failed", l.requirements.failed},
-                    {"x", l.requirements.x},
-                    {"z", l.requirements.z},
-                    {"Va", l.requirements.airspeed},
-                    {"max_position_error", l.max_position_error},
-                    {"final_position_error", l.final_position_error},
-                    {"not_converged_steps", l.not_converged_steps}});
-  }
-  j["per_run"] = runs;
   return j.dump(2) + "\n";
 }
 

@@ -36,6 +36,10 @@ bool MonteCarloOptions::Validate(std::string* error) const {
       .AtLeast("threads", threads, 0)
       .That(done.empty() || static_cast<int>(done.size()) == runs, "done",
             "must be empty or hold one entry per run")
+      .AtLeast("shard_count", shard_count, 1)
+      .That(shard_count <= runs, "shard_count", "must not exceed runs")
+      .That(shard_index >= 0 && shard_index < shard_count, "shard_index",
+            "must be in [0, shard_count)")
       .Nested(simulation_ok, "MonteCarloOptions::simulation: " + simulation_error)
       .Done(error);
 }
@@ -168,6 +172,14 @@ RunRecord RecordOf(const SimulationLog& log) {
   return r;
 }
 
+RunRange ShardRange(int runs, int index, int count) {
+  CHECK(count >= 1 && index >= 0 && index < count) << "shard " << index << "/" << count;
+  const auto at = [&](int i) {
+    return static_cast<int>(static_cast<std::int64_t>(runs) * i / count);
+  };
+  return RunRange{at(index), at(index + 1)};
+}
+
 MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
   MonteCarloSummary sum;
   sum.runs = runs;
@@ -205,17 +217,19 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
   const auto start = std::chrono::steady_clock::now();
   std::string invalid;
   if (!o.Validate(&invalid)) throw std::invalid_argument(invalid);
+  const RunRange range = ShardRange(o.runs, o.shard_index, o.shard_count);
+  const int shard_runs = range.end - range.first;
   std::vector<SimulationLog> logs(o.runs);
   std::vector<std::optional<RunRecord>> records(o.runs);
   std::vector<int> todo;
-  for (int i = 0; i < o.runs; ++i) {
+  for (int i = range.first; i < range.end; ++i) {
     if (i < static_cast<int>(o.done.size()) && o.done[i]) {
       records[i] = o.done[i];
     } else {
       todo.push_back(i);
     }
   }
-  std::atomic<int> done{o.runs - static_cast<int>(todo.size())};
+  std::atomic<int> done{shard_runs - static_cast<int>(todo.size())};
   std::mutex progress_mutex;
   internal::ParallelFor(
       static_cast<int>(todo.size()), o.threads,
@@ -229,17 +243,24 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
         const int d = ++done;
         std::lock_guard<std::mutex> lock(progress_mutex);
         if (o.on_run) o.on_run(i, logs[i]);
-        if (o.progress) o.progress(d, o.runs);
+        if (o.progress) o.progress(d, shard_runs);
       },
       o.stop);
 
   std::vector<RunRecord> finished;
   for (std::optional<RunRecord>& r : records)
     if (r) finished.push_back(std::move(*r));
-  MonteCarloSummary sum = SummarizeRuns(std::move(finished), o.runs);
+  MonteCarloSummary sum = SummarizeRuns(std::move(finished), shard_runs);
+  sum.shard_index = o.shard_index;
+  sum.shard_count = o.shard_count;
+  sum.first_run = range.first;
+  sum.total_runs = o.runs;
   sum.nmpc = o.simulation.nmpc;
   if (o.ignore_time_budget) sum.nmpc.time_budget = std::numeric_limits<double>::infinity();
-  if (o.keep_logs) sum.logs = std::move(logs);
+  if (o.keep_logs) {
+    sum.logs.assign(std::make_move_iterator(logs.begin() + range.first),
+                    std::make_move_iterator(logs.begin() + range.end));
+  }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return sum;
 }

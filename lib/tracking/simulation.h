@@ -101,11 +101,23 @@ struct MonteCarloOptions {
   std::vector<std::optional<RunRecord>> done;
   // Set (e.g. by a SIGINT handler) to stop starting runs; those in flight finish.
   const std::atomic<bool>* stop = nullptr;
+  // Shard shard_index of shard_count: only the runs of ShardRange(runs, ...) are run. Run i
+  // keeps its seed (seed + i) and index whatever the sharding, so the shards of a study are
+  // independent and their records together are those of the unsharded study.
+  int shard_index = 0;
+  int shard_count = 1;
 
   // True when every field (simulation's too) is usable; else *error names each bad field.
   // RunMonteCarlo throws std::invalid_argument with that message.
   bool Validate(std::string* error = nullptr) const;
 };
+
+// The run indices [first, end) of shard `index` of `count` over `runs` runs: contiguous
+// blocks whose sizes differ by at most one.
+struct RunRange {
+  int first = 0, end = 0;
+};
+RunRange ShardRange(int runs, int index, int count);
 
 struct Statistic {
   double mean = 0.0, stddev = 0.0;
@@ -122,13 +134,16 @@ struct MonteCarloSummary {
   double seconds = 0.0;
   NmpcOptions nmpc;                 // as the runs used it (time_budget infinite if ignored)
   bool partial = false;             // stopped before every run was done
+  // A shard's summary: runs and records are its own; the study has total_runs runs.
+  int shard_index = 0, shard_count = 1, first_run = 0, total_runs = 0;
   std::vector<RunRecord> records;   // by run index: every run done (all of them unless partial)
-  std::vector<SimulationLog> logs;  // by run index, when keep_logs (the runs run now)
+  std::vector<SimulationLog> logs;  // by run index - first_run, when keep_logs (runs run now)
   std::string BriefReport() const;
 };
 
-// Results do not depend on the thread count: each run is seeded and independent (and, with
-// ignore_time_budget, independent of the clock).
+// Results do not depend on the thread count or the sharding: each run is seeded and
+// independent (and, with ignore_time_budget, independent of the clock). With shards, the
+// summary covers the shard's runs (MergeMonteCarloShards, io/monte_carlo_study.h, joins them).
 MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
                                 const Trajectory& reference, const MonteCarloOptions& options);
 

@@ -15,6 +15,7 @@ Units are SI, z points down, angles are radians. Bad input raises ValueError wit
 library's message. The solves release the GIL, so threads can run several at once.
 """
 import json as _json
+import os as _os
 
 from ._perchland import (  # noqa: F401  (the public names)
     Aircraft,
@@ -29,13 +30,14 @@ from ._perchland import (  # noqa: F401  (the public names)
     default_data_dir,
     load_aircraft,
     load_scenario,
+    read_reference,
 )
 from . import _perchland
 
 __all__ = [
     "Aircraft", "GenerationOptions", "GenerationResult", "Gusts", "InputError", "Interval",
     "Scenario", "TrackResult", "Trajectory", "default_data_dir", "generate", "load_aircraft",
-    "load_scenario", "monte_carlo", "track",
+    "load_scenario", "merge_shards", "monte_carlo", "read_reference", "track",
 ]
 
 _OPTION_NAMES = (
@@ -45,7 +47,10 @@ _OPTION_NAMES = (
 
 
 def _trajectory(value, scenario, what):
-    """A Trajectory from a result, a Trajectory, or a (states, inputs) pair on scenario.dt."""
+    """A Trajectory from a result, a Trajectory, a reference.csv path, or a (states, inputs)
+    pair on scenario.dt."""
+    if isinstance(value, (str, _os.PathLike)):
+        return read_reference(_os.fspath(value), scenario)
     if isinstance(value, GenerationResult):
         return value.trajectory
     if isinstance(value, Trajectory):
@@ -97,17 +102,42 @@ def track(aircraft, scenario, reference, seed=1, gusts=True):
                              int(seed), bool(gusts))
 
 
-def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True):
+def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True,
+                shard=None, out_dir=None):
     """The gusty Monte Carlo: runs seeded seed, seed + 1, ... on `threads` (0: all cores).
 
+    reference: a GenerationResult, a Trajectory, or the path of a reference.csv.
     Returns (summary, per_run): summary is the dict perch_track writes as summary.json
-    (runs, tracked, met_requirements, final x/z/Va statistics, NMPC step times, settings;
-    its "reference" is "python"); per_run holds numpy arrays by run index: seed, tracked,
-    met, x, z, airspeed (at t_f) and max_position_error.
+    (runs, tracked, met_requirements, final x/z/Va statistics, NMPC step times, settings);
+    per_run holds numpy arrays by run index: seed, tracked, met, x, z, airspeed (at t_f)
+    and max_position_error.
+
+    With out_dir the study is written there as perch_track writes it (run_NNN.csv,
+    run_NNN.json, summary.json) and (summary, None) is returned. shard=(i, n) runs only shard
+    i of n (contiguous blocks of run indices, seeds as in the whole study), as perch_track
+    --shard=i/n does; merge_shards joins the shard directories.
     """
     if seed < 0:
         raise ValueError("seed must not be negative")
-    text, per_run = _perchland._monte_carlo(
-        aircraft, scenario, _trajectory(reference, scenario, "reference"), int(runs), int(seed),
-        int(threads), bool(gusts))
+    shard_index, shard_count = (0, 1) if shard is None else shard
+    source = _os.fspath(reference) if isinstance(reference, (str, _os.PathLike)) else "python"
+    trajectory = _trajectory(reference, scenario, "reference")
+    if out_dir is not None:
+        path = _perchland._monte_carlo_study(
+            aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
+            int(shard_index), int(shard_count), _os.fspath(out_dir), source)
+        with open(path) as f:
+            return _json.load(f), None
+    if shard is not None:
+        raise ValueError("shard needs out_dir: shards are joined from their directories")
+    text, per_run = _perchland._monte_carlo(aircraft, scenario, trajectory, int(runs),
+                                            int(seed), int(threads), bool(gusts))
     return _json.loads(text), per_run
+
+
+def merge_shards(shard_dirs, out_dir):
+    """Joins shard directories (monte_carlo(..., shard=(i, n), out_dir=...) or perch_track
+    --shard) into out_dir as perch_merge does; returns the merged summary dict."""
+    path = _perchland._merge_shards([_os.fspath(d) for d in shard_dirs], _os.fspath(out_dir))
+    with open(path) as f:
+        return _json.load(f)
