@@ -4,8 +4,8 @@
 #include <glog/logging.h>
 
 #include <cmath>
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 
 #include "perchland/generation/generation.h"

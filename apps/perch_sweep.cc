@@ -52,9 +52,45 @@ DEFINE_double(case_seconds, 0.0,
               "wall-clock limit per case [s] (wind and start studies): a case that has not "
               "converged by then keeps its best feasible landing, or none (0: no limit)");
 DEFINE_string(out_dir, "out/sweep", "output directory");
+DEFINE_string(shard, "",
+              "i/n: only shard i (0-based) of n: start study, a block of the grid's cases; "
+              "turbulence study, a block of each level's runs (the wind study's cases chain "
+              "and cannot be sharded); join the shards with --merge_from");
+DEFINE_string(merge_from, "",
+              "comma-separated shard directories of this study (same flags but --shard): "
+              "their records are copied to --out_dir, which then gets the files and summary "
+              "of the unsharded study, nothing solved or run again");
 
 namespace perchland {
 namespace {
+
+std::vector<std::string> MergeSources() {
+  std::vector<std::string> dirs;
+  std::stringstream in(FLAGS_merge_from);
+  for (std::string d; std::getline(in, d, ',');)
+    if (!d.empty()) dirs.push_back(d);
+  return dirs;
+}
+
+// Copies every file of `sub` in each shard directory into out_dir/sub (the records of the
+// shards; the union is the whole study's). Throws InputError naming a missing directory.
+void CopyShardRecords(const std::vector<std::string>& dirs, const std::string& sub) {
+  namespace fs = std::filesystem;
+  app::MakeDirectories(FLAGS_out_dir + "/" + sub);
+  for (const std::string& d : dirs) {
+    const fs::path from = fs::path(d) / sub;
+    if (!fs::is_directory(from))
+      throw InputError("--merge_from: " + from.string() + ": no such directory");
+    for (const fs::directory_entry& e : fs::directory_iterator(from)) {
+      if (!e.is_regular_file()) continue;
+      const fs::path to = fs::path(FLAGS_out_dir) / sub / e.path().filename();
+      std::error_code ec;
+      if (fs::exists(to) && fs::equivalent(e.path(), to, ec)) continue;
+      fs::copy_file(e.path(), to, fs::copy_options::overwrite_existing, ec);
+      if (ec) throw InputError(to.string() + ": cannot copy: " + ec.message());
+    }
+  }
+}
 
 // The turbulence study: the Monte Carlo of perch_track at each level of
 // DefaultTurbulenceLevels, on the given or the generated nominal reference.
@@ -63,11 +99,15 @@ int RunTurbulence() {
   Scenario scenario;
   Trajectory reference;
   std::string source;
+  int shard_index = 0, shard_count = 1;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
     scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
     if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
+    app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
+    if (shard_count > 1 && !FLAGS_merge_from.empty())
+      throw InputError("--merge_from: joins shards into an unsharded study; drop --shard");
     app::MakeDirectories(FLAGS_out_dir);
     reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, scenario, &source);
   } catch (const std::exception& e) {
@@ -78,6 +118,10 @@ int RunTurbulence() {
   mo.runs = FLAGS_runs;
   mo.seed = FLAGS_seed;
   mo.threads = FLAGS_threads;
+  mo.shard_index = shard_index;
+  mo.shard_count = shard_count;
+  const RunRange range = ShardRange(FLAGS_runs, shard_index, shard_count);
+  const bool merging = !FLAGS_merge_from.empty();
   const std::vector<TurbulenceLevel> levels = DefaultTurbulenceLevels(scenario.gusts);
   // Each run's record goes to levels/<level>/run_NNN.json as it finishes; --resume keeps them.
   mo.stop = app::StopOnInterrupt();
@@ -93,16 +137,21 @@ int RunTurbulence() {
   std::vector<std::string> fingerprints(levels.size());
   try {
     for (size_t l = 0; l < levels.size(); ++l) {
+      const std::string sub = "levels/" + std::to_string(l);
+      if (merging) CopyShardRecords(MergeSources(), sub);
       app::MakeDirectories(level_dir(static_cast<int>(l)));
       Scenario s = scenario;
       s.gusts.noise_std = levels[l].noise_std;
       s.gusts.clip = levels[l].clip;
       fingerprints[l] = MonteCarloFingerprint(mo, s, reference);
-      if (!FLAGS_resume) continue;
+      if (!FLAGS_resume && !merging) continue;
       done[l].resize(FLAGS_runs);
-      for (int i = 0; i < FLAGS_runs; ++i) {
+      for (int i = range.first; i < range.end; ++i) {
         done[l][i] = ReadRunRecord(run_path(static_cast<int>(l), i), fingerprints[l]);
         resumed += done[l][i].has_value();
+        if (merging && !done[l][i])
+          throw InputError("--merge_from: level " + std::to_string(l) + " run " +
+                           std::to_string(i) + " is in none of the shards (or of another study)");
       }
     }
     std::filesystem::remove(FLAGS_out_dir + "/summary.json");
@@ -110,7 +159,8 @@ int RunTurbulence() {
     std::cerr << "perch_sweep: " << e.what() << "\n";
     return 2;
   }
-  app::ProgressLine line(FLAGS_runs * static_cast<int>(levels.size()), "runs", resumed);
+  app::ProgressLine line((range.end - range.first) * static_cast<int>(levels.size()), "runs",
+                         resumed);
   int current_level = 0;
   const auto results = RunTurbulenceStudy(
       aircraft, scenario, reference, levels, mo,
@@ -182,6 +232,11 @@ int RunTurbulence() {
     j["interval"] = "Wilson score, 95 %";
     j["partial"] = partial;
     j["levels"] = list;
+    if (shard_count > 1)
+      j["shard"] = {{"index", shard_index},
+                    {"count", shard_count},
+                    {"first_run", range.first},
+                    {"end_run", range.end}};
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
@@ -207,6 +262,8 @@ int main(int argc, char** argv) {
   if (FLAGS_study == "turbulence") return RunTurbulence();
   AircraftParams aircraft;
   std::vector<StudyCase> cases;
+  int total_cases = 0, shard_index = 0, shard_count = 1;
+  RunRange shard_range;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
     const Scenario base = app::LoadScenarioOrDefault(FLAGS_scenario);
@@ -229,6 +286,19 @@ int main(int argc, char** argv) {
       throw InputError("--study: expected wind, start or turbulence, got '" + FLAGS_study + "'");
     }
     for (const StudyCase& c : cases) ThrowIfProblems(c.label, ValidateScenario(c.scenario));
+    total_cases = static_cast<int>(cases.size());
+    app::ParseShard(FLAGS_shard, total_cases, &shard_index, &shard_count);
+    if (shard_count > 1 && FLAGS_study == "wind")
+      throw InputError(
+          "--shard: the wind study's cases continue from one another; shard the "
+          "start or the turbulence study");
+    if (shard_count > 1 && !FLAGS_merge_from.empty())
+      throw InputError("--merge_from: joins shards into an unsharded study; drop --shard");
+    if (!FLAGS_merge_from.empty() && FLAGS_study == "wind")
+      throw InputError("--merge_from: the wind study is not sharded");
+    shard_range = ShardRange(total_cases, shard_index, shard_count);
+    cases =
+        std::vector<StudyCase>(cases.begin() + shard_range.first, cases.begin() + shard_range.end);
     app::MakeDirectories(FLAGS_out_dir + "/cases");
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
@@ -271,12 +341,20 @@ int main(int argc, char** argv) {
       if (write_error.empty()) write_error = e.what();
     }
   };
-  if (FLAGS_resume)
+  const bool merging = !FLAGS_merge_from.empty();
+  if (FLAGS_resume || merging)
     hooks.recall = [&](const std::string& key) {
       return ReadStudyCaseResult(key_path(key), fingerprint(key));
     };
   hooks.stop = app::StopOnInterrupt();
   try {
+    if (merging) {
+      CopyShardRecords(MergeSources(), "solves");
+      for (const StudyCase& c : cases)
+        if (!ReadStudyCaseResult(key_path(c.label), fingerprint(c.label)))
+          throw InputError("--merge_from: case " + c.label +
+                           " is in none of the shards (or of another study)");
+    }
     app::MakeDirectories(FLAGS_out_dir + "/solves");
     std::filesystem::remove(FLAGS_out_dir + "/summary.json");
   } catch (const std::exception& e) {
@@ -337,6 +415,12 @@ int main(int argc, char** argv) {
     j["feasible"] = feasible;
     j["infeasible"] = infeasible;
     j["solve_seconds_total"] = seconds;
+    if (shard_count > 1)
+      j["shard"] = {{"index", shard_index},
+                    {"count", shard_count},
+                    {"first_case", shard_range.first},
+                    {"end_case", shard_range.end},
+                    {"cases_total", total_cases}};
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";

@@ -122,7 +122,8 @@ int main(int argc, char** argv) {
   study.reference_source = source;
   study.resume = FLAGS_resume;
   study.on_start = [&](int resumed, int runs) {
-    if (FLAGS_resume) LOG(INFO) << "resume: " << resumed << " of " << runs << " runs already complete";
+    if (FLAGS_resume)
+      LOG(INFO) << "resume: " << resumed << " of " << runs << " runs already complete";
     progress.emplace(runs, "runs", resumed);
   };
   MonteCarloSummary sum;

@@ -71,7 +71,7 @@ if(PERCHLAND_BUILD_APPS AND PERCHLAND_BUILD_PYTHON)
   add_test(NAME app_shard
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_shard_test.sh
             $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> $<TARGET_FILE:perch_merge>
-            ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/python)
+            ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/python $<TARGET_FILE:perch_sweep>)
   set_tests_properties(app_shard PROPERTIES TIMEOUT 900)
 endif()
 

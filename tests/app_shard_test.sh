@@ -4,9 +4,11 @@
 # through the Python module on a Dask LocalCluster of 2 worker processes; the Slurm scripts
 # run with a stand-in sbatch that runs the array tasks and then the merge locally. Then the
 # merge's error paths.
-#   app_shard_test.sh PERCH_GENERATE PERCH_TRACK PERCH_MERGE SOURCE_DIR PYTHONPATH
+# perch_sweep's start-grid and turbulence studies in shards, joined by --merge_from, equal
+# the unsharded ones too.
+#   app_shard_test.sh PERCH_GENERATE PERCH_TRACK PERCH_MERGE SOURCE_DIR PYTHONPATH PERCH_SWEEP
 set -uo pipefail
-generate=$1 track=$2 merge=$3 root=$4 pypath=$5
+generate=$1 track=$2 merge=$3 root=$4 pypath=$5 sweep=$6
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 py=/usr/bin/python3
@@ -95,6 +97,51 @@ out=$("$track" --reference="$ref" --runs=4 --shard=4/4 --out_dir="$tmp/x" 2>&1)
 [ $? -eq 2 ] && grep -q -- "--shard" <<<"$out" && ok || bad "track: bad --shard accepted: $out"
 out=$("$track" --reference="$ref" --runs=2 --shard=0/3 --out_dir="$tmp/x" 2>&1)
 [ $? -eq 2 ] && grep -q "3 shards for 2 runs" <<<"$out" && ok || bad "track: too many shards: $out"
+
+# perch_sweep: a 9-case start grid in 3 shards, the turbulence study (4 runs a level) in 2.
+same_sweep() {
+  "$py" - "$1" "$2" "$3" <<'PY'
+import csv, json, sys
+a, b, table = sys.argv[1:4]
+drop = {"solve_ms", "seconds", "solve_seconds_total"}
+def clean(x):
+    if isinstance(x, dict):
+        return {k: clean(v) for k, v in x.items() if k not in drop}
+    if isinstance(x, list):
+        return [clean(v) for v in x]
+    return x
+sa, sb = (clean(json.load(open(f"{d}/summary.json"))) for d in (a, b))
+ta, tb = ([{k: v for k, v in r.items() if not k.startswith("solve_")}
+           for r in csv.DictReader(open(f"{d}/{table}"))] for d in (a, b))
+if sa != sb or ta != tb:
+    print("differs:", [k for k in sa if sa[k] != sb.get(k)], len(ta), len(tb))
+    sys.exit(1)
+PY
+}
+grid=(--study=start --spacing=10 --minloglevel=2)
+"$sweep" "${grid[@]}" --out_dir="$tmp/grid" 2>/dev/null || bad "sweep: start grid failed"
+for i in 0 1 2; do
+  "$sweep" "${grid[@]}" --shard=$i/3 --threads=1 --out_dir="$tmp/grid_$i" 2>/dev/null ||
+    bad "sweep: start shard $i failed"
+done
+out=$("$merge" --out_dir="$tmp/m6" "$tmp/grid_0" 2>&1)
+[ $? -eq 2 ] && grep -q "perch_sweep --merge_from" <<<"$out" && ok || bad "merge: sweep shard: $out"
+out=$("$sweep" "${grid[@]}" --merge_from="$tmp/grid_0,$tmp/grid_2" --out_dir="$tmp/grid_m1" 2>&1)
+[ $? -eq 2 ] && grep -q "is in none of the shards" <<<"$out" && ok || bad "sweep: missing shard: $out"
+"$sweep" "${grid[@]}" --merge_from="$tmp/grid_2,$tmp/grid_0,$tmp/grid_1" \
+  --out_dir="$tmp/grid_merged" 2>/dev/null && ok || bad "sweep: start merge failed"
+same_sweep "$tmp/grid" "$tmp/grid_merged" study.csv && ok || bad "sweep: merged start grid differs"
+turb=(--study=turbulence --runs=4 --reference="$ref" --minloglevel=2)
+"$sweep" "${turb[@]}" --out_dir="$tmp/turb" 2>/dev/null || bad "sweep: turbulence failed"
+for i in 0 1; do
+  "$sweep" "${turb[@]}" --shard=$i/2 --threads=1 --out_dir="$tmp/turb_$i" 2>/dev/null ||
+    bad "sweep: turbulence shard $i failed"
+done
+"$sweep" "${turb[@]}" --merge_from="$tmp/turb_0,$tmp/turb_1" --out_dir="$tmp/turb_merged" \
+  2>/dev/null && ok || bad "sweep: turbulence merge failed"
+same_sweep "$tmp/turb" "$tmp/turb_merged" levels.csv && ok || bad "sweep: merged turbulence differs"
+out=$("$sweep" --study=wind --shard=0/2 --out_dir="$tmp/w" 2>&1)
+[ $? -eq 2 ] && grep -q "continue from one another" <<<"$out" && ok || bad "sweep: wind shard: $out"
 
 awk -v a="$t0" -v b="$t1" -v c="$t2" -v d="$t3" 'BEGIN {
   printf "single process %.1f s, GNU Parallel (4 shards, 2 jobs) %.1f s, Dask %.1f s\n", b - a, c - b, d - c }'

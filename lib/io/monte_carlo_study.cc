@@ -81,6 +81,8 @@ Shard ReadShard(const std::string& dir) {
   if (!in) Fail(path, "missing (is this a finished shard of perch_track --shard?)");
   try {
     s.summary = nlohmann::json::parse(in);
+    if (s.summary.contains("study"))
+      Fail(path, "a perch_sweep study: join its shards with perch_sweep --merge_from");
     if (!s.summary.contains("shard")) Fail(path, "not a shard's summary (no \"shard\" block)");
     const nlohmann::json& b = s.summary.at("shard");
     s.index = b.at("index").get<int>();
@@ -151,8 +153,8 @@ MonteCarloSummary MergeMonteCarloShards(const std::vector<std::string>& shard_di
   double seconds = 0.0;
   for (const Shard* s : by_index) {
     for (int i = s->first_run; i < s->first_run + s->runs; ++i) {
-      std::optional<RunRecord> r = ReadRunRecord(RunFilePath(s->dir, i, "json"), fingerprint,
-                                                 RunFilePath(s->dir, i, "csv"));
+      std::optional<RunRecord> r =
+          ReadRunRecord(RunFilePath(s->dir, i, "json"), fingerprint, RunFilePath(s->dir, i, "csv"));
       if (!r) Fail(RunFilePath(s->dir, i, "json"), "missing, truncated or of another study");
       records.push_back(std::move(*r));
       CopyRunFiles(s->dir, out_dir, i);

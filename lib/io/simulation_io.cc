@@ -1,7 +1,5 @@
 #include "perchland/io/simulation_io.h"
 
-#include "perchland/io/internal/monte_carlo_json.h"
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -9,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "perchland/io/internal/monte_carlo_json.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/yaml_loader.h"
 

@@ -27,12 +27,19 @@ std::vector<TurbulenceLevelResult> RunTurbulenceStudy(
   std::vector<TurbulenceLevelResult> results;
   options.keep_logs = false;
   options.simulation.gusts = true;
-  const int total = options.runs * static_cast<int>(levels.size());
+  // A shard runs its block of each level's runs (RunMonteCarlo checks the shard fields).
+  const bool shard_ok = options.shard_count >= 1 && options.shard_index >= 0 &&
+                        options.shard_index < options.shard_count;
+  const RunRange range = shard_ok
+                             ? ShardRange(options.runs, options.shard_index, options.shard_count)
+                             : RunRange{0, options.runs};
+  const int per_level = range.end - range.first;
+  const int total = per_level * static_cast<int>(levels.size());
   for (size_t i = 0; i < levels.size(); ++i) {
     Scenario s = scenario;
     s.gusts.noise_std = levels[i].noise_std;
     s.gusts.clip = levels[i].clip;
-    const int before = options.runs * static_cast<int>(i);
+    const int before = per_level * static_cast<int>(i);
     if (progress)
       options.progress = [&progress, before, total](int done, int) {
         progress(before + done, total);
@@ -42,7 +49,7 @@ std::vector<TurbulenceLevelResult> RunTurbulenceStudy(
     MonteCarloOptions level_options = options;
     if (configure_level) configure_level(static_cast<int>(i), s, &level_options);
     if (options.stop && options.stop->load()) {
-      r.summary = SummarizeRuns({}, options.runs);
+      r.summary = SummarizeRuns({}, per_level);
       results.push_back(std::move(r));
       continue;
     }
