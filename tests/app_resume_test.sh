@@ -8,6 +8,7 @@ set -u
 generate=$1
 track=$2
 sweep=$3
+root=$(cd "$(dirname "$0")/.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -40,25 +41,8 @@ interrupt() {
   return $?
 }
 
-# Same summaries but the wall-clock fields (and the output paths).
-same() {
-  "$py" - "$1" "$2" <<'PY'
-import json, sys
-drop = {"solve_ms", "seconds", "solve_seconds_total"}
-def clean(x):
-    if isinstance(x, dict):
-        return {k: clean(v) for k, v in x.items() if k not in drop}
-    if isinstance(x, list):
-        return [clean(v) for v in x]
-    return x
-a, b = (clean(json.load(open(p))) for p in sys.argv[1:3])
-if a != b:
-    for k in sorted(set(a) | set(b)):
-        if a.get(k) != b.get(k):
-            print("differs:", k, str(a.get(k))[:200], "|", str(b.get(k))[:200])
-    sys.exit(1)
-PY
-}
+# Same summaries but the wall-clock fields.
+same() { "$py" "$root/tests/same_study.py" --summary "$1" "$2"; }
 
 "$track" "${common[@]}" --threads=2 --out_dir="$tmp/full" >/dev/null 2>&1 || bad "uninterrupted run"
 

@@ -99,25 +99,7 @@ out=$("$track" --reference="$ref" --runs=2 --shard=0/3 --out_dir="$tmp/x" 2>&1)
 [ $? -eq 2 ] && grep -q "3 shards for 2 runs" <<<"$out" && ok || bad "track: too many shards: $out"
 
 # perch_sweep: a 9-case start grid in 3 shards, the turbulence study (4 runs a level) in 2.
-same_sweep() {
-  "$py" - "$1" "$2" "$3" <<'PY'
-import csv, json, sys
-a, b, table = sys.argv[1:4]
-drop = {"solve_ms", "seconds", "solve_seconds_total"}
-def clean(x):
-    if isinstance(x, dict):
-        return {k: clean(v) for k, v in x.items() if k not in drop}
-    if isinstance(x, list):
-        return [clean(v) for v in x]
-    return x
-sa, sb = (clean(json.load(open(f"{d}/summary.json"))) for d in (a, b))
-ta, tb = ([{k: v for k, v in r.items() if not k.startswith("solve_")}
-           for r in csv.DictReader(open(f"{d}/{table}"))] for d in (a, b))
-if sa != sb or ta != tb:
-    print("differs:", [k for k in sa if sa[k] != sb.get(k)], len(ta), len(tb))
-    sys.exit(1)
-PY
-}
+same_sweep() { "$py" "$root/tests/same_study.py" --sweep "$@"; }
 grid=(--study=start --spacing=10 --minloglevel=2)
 "$sweep" "${grid[@]}" --out_dir="$tmp/grid" 2>/dev/null || bad "sweep: start grid failed"
 for i in 0 1 2; do
