@@ -201,6 +201,11 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   EXPECT_LE(ReintegratedViolation(s, r.trajectory, &gap), 1e-6);
   EXPECT_LE(gap, 1e-6);
   EXPECT_EQ(r.trajectory.tf_index, 440);
+  // The continuation's stage counts the iterations of every solve it made (17 solves, 30054
+  // iterations measured), not only the last one's (911).
+  ASSERT_EQ(r.stages.back().stage, GenerationStage::kHorizonContinuation);
+  EXPECT_GT(r.stages.back().iterations, 10000) << r.FullReport();
+  EXPECT_NE(r.stages.back().message.find("17 solves"), std::string::npos) << r.FullReport();
 }
 
 TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {

@@ -276,7 +276,10 @@ class HorizonContinuation {
   const TrimResult& trim_;
   const double dt_, us_, tf_base_;
   GenerationOptions inner_;
+  // Every solve: counts and totals (the stage reports them all, not only the last).
+  void Count(const GenerationResult& r);
   int solves_ = 0;
+  StageReport totals_;
   std::ostringstream path_;
   GenerationResult r_;   // the last solve
   Trajectory previous_;  // the last feasible landing (the next step's guess)
@@ -287,13 +290,22 @@ bool HorizonContinuation::SolveFresh(const Scenario& s, GenerationOptions o) {
   o.initial_guess.reset();
   o.warm_start_multipliers.reset();
   r_ = GenerateLanding(aircraft_, s, o);
-  ++solves_;
+  Count(r_);
   return r_.Feasible();
+}
+
+void HorizonContinuation::Count(const GenerationResult& r) {
+  ++solves_;
+  for (const StageReport& st : r.stages) {
+    totals_.iterations += st.iterations;
+    totals_.exact_iterations += st.exact_iterations;
+    totals_.inertia_corrections += st.inertia_corrections;
+  }
 }
 
 void HorizonContinuation::Step(const Scenario& next, const char* leg) {
   r_ = SolveFromGuess(aircraft_, next, previous_, trim_, inner_);
-  ++solves_;
+  Count(r_);
   if (options_.log_progress)
     LOG(INFO) << leg << " continuation: u_s = " << next.wind_us << " m/s, t_f = " << next.tf
               << " s: " << GenerationStatusName(r_.status) << ", J = " << r_.objective;
@@ -341,7 +353,7 @@ bool HorizonContinuation::Start(double* wind, bool* from_half_wind) {
   }
   // Over t_f at the scenario's wind.
   r_ = GenerateLanding(aircraft_, With(us_, tf_base_), inner_);
-  ++solves_;
+  Count(r_);
   previous_ = r_.trajectory;  // a guess even when this first solve failed
   double tf = tf_base_;
   // The halved step is kept (max_step 0): a step grown back after a halving failed again.
@@ -366,7 +378,8 @@ bool HorizonContinuation::Start(double* wind, bool* from_half_wind) {
 }
 
 // A failed wind step tried again as an L: the new wind w at the old t_f, then t_f out to the
-// stretched one. On failure previous_ is as before and r_ is marked infeasible.
+// stretched one. True when the L reached (w, stretched t_f); on failure previous_ is as
+// before (r_ keeps the last solve, with its own status).
 bool HorizonContinuation::TryLShapedStep(double wind, double w) {
   double tf = StretchedTf(wind);
   Step(With(w, tf), "wind (L)");
@@ -379,7 +392,6 @@ bool HorizonContinuation::TryLShapedStep(double wind, double w) {
     return true;
   }
   previous_ = before;
-  r_.status = GenerationStatus::kInfeasible;  // the L's last t_f step failed
   return false;
 }
 
@@ -391,8 +403,9 @@ bool HorizonContinuation::ContinueInWind(double* wind, bool from_half_wind) {
     if (Clock::now() >= options_.solver.deadline) return false;
     const double w = *wind > us_ ? std::max(us_, *wind - step) : std::min(us_, *wind + step);
     Step(With(w, StretchedTf(w)), "wind");
-    if (!r_.Feasible() && options_.l_shaped_wind_steps) TryLShapedStep(*wind, w);
-    if (!r_.Feasible()) {
+    bool reached = r_.Feasible();
+    if (!reached && options_.l_shaped_wind_steps) reached = TryLShapedStep(*wind, w);
+    if (!reached) {
       step = 0.5 * std::min(step, std::abs(w - *wind));  // a smaller step than the failed one
       if (step < options_.min_wind_continuation_step) return false;
       continue;
@@ -423,7 +436,9 @@ void HorizonContinuation::Run(GenerationResult* res) {
   std::ostringstream msg;
   msg << solves_ << " solves: " << path_.str();
   stage.message = msg.str();
-  for (const StageReport& st : r_.stages) stage.iterations += st.iterations;
+  stage.iterations = totals_.iterations;
+  stage.exact_iterations = totals_.exact_iterations;
+  stage.inertia_corrections = totals_.inertia_corrections;
   std::vector<StageReport> stages = res->stages;
   stages.push_back(stage);
   if (stage.converged) {
