@@ -64,6 +64,23 @@ DEFINE_string(merge_from, "",
 namespace perchland {
 namespace {
 
+// The flags this study was started with (those set on the command line and defined in this
+// file), but the ones a shard or a merge sets itself: what perch_merge passes back to
+// perch_sweep --merge_from to join the shards.
+nlohmann::json StudyFlags() {
+  nlohmann::json flags = nlohmann::json::array();
+  std::vector<gflags::CommandLineFlagInfo> all;
+  gflags::GetAllFlags(&all);
+  for (const gflags::CommandLineFlagInfo& f : all) {
+    if (f.is_default || f.filename.find("perch_sweep") == std::string::npos) continue;
+    if (f.name == "shard" || f.name == "out_dir" || f.name == "resume" || f.name == "threads" ||
+        f.name == "merge_from")
+      continue;
+    flags.push_back("--" + f.name + "=" + f.current_value);
+  }
+  return flags;
+}
+
 std::vector<std::string> MergeSources() {
   std::vector<std::string> dirs;
   std::stringstream in(FLAGS_merge_from);
@@ -236,7 +253,8 @@ int RunTurbulence() {
       j["shard"] = {{"index", shard_index},
                     {"count", shard_count},
                     {"first_run", range.first},
-                    {"end_run", range.end}};
+                    {"end_run", range.end},
+                    {"flags", StudyFlags()}};
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
@@ -420,7 +438,8 @@ int main(int argc, char** argv) {
                     {"count", shard_count},
                     {"first_case", shard_range.first},
                     {"end_case", shard_range.end},
-                    {"cases_total", total_cases}};
+                    {"cases_total", total_cases},
+                    {"flags", StudyFlags()}};
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";

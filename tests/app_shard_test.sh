@@ -4,8 +4,8 @@
 # through the Python module on a Dask LocalCluster of 2 worker processes; the Slurm scripts
 # run with a stand-in sbatch that runs the array tasks and then the merge locally. Then the
 # merge's error paths.
-# perch_sweep's start-grid and turbulence studies in shards, joined by --merge_from, equal
-# the unsharded ones too.
+# perch_sweep's start-grid and turbulence studies in shards, joined by perch_sweep
+# --merge_from and by perch_merge, equal the unsharded ones too.
 #   app_shard_test.sh PERCH_GENERATE PERCH_TRACK PERCH_MERGE SOURCE_DIR PYTHONPATH PERCH_SWEEP
 set -uo pipefail
 generate=$1 track=$2 merge=$3 root=$4 pypath=$5 sweep=$6
@@ -106,8 +106,9 @@ for i in 0 1 2; do
   "$sweep" "${grid[@]}" --shard=$i/3 --threads=1 --out_dir="$tmp/grid_$i" 2>/dev/null ||
     bad "sweep: start shard $i failed"
 done
-out=$("$merge" --out_dir="$tmp/m6" "$tmp/grid_0" 2>&1)
-[ $? -eq 2 ] && grep -q "perch_sweep --merge_from" <<<"$out" && ok || bad "merge: sweep shard: $out"
+"$merge" --out_dir="$tmp/grid_pm" "$tmp"/grid_{1,0,2} --minloglevel=2 2>/dev/null &&
+  ok || bad "merge: perch_merge of the start-grid shards failed"
+same_sweep "$tmp/grid" "$tmp/grid_pm" study.csv && ok || bad "merge: perch_merge start grid differs"
 out=$("$sweep" "${grid[@]}" --merge_from="$tmp/grid_0,$tmp/grid_2" --out_dir="$tmp/grid_m1" 2>&1)
 [ $? -eq 2 ] && grep -q "is in none of the shards" <<<"$out" && ok || bad "sweep: missing shard: $out"
 "$sweep" "${grid[@]}" --merge_from="$tmp/grid_2,$tmp/grid_0,$tmp/grid_1" \
@@ -122,6 +123,12 @@ done
 "$sweep" "${turb[@]}" --merge_from="$tmp/turb_0,$tmp/turb_1" --out_dir="$tmp/turb_merged" \
   2>/dev/null && ok || bad "sweep: turbulence merge failed"
 same_sweep "$tmp/turb" "$tmp/turb_merged" levels.csv && ok || bad "sweep: merged turbulence differs"
+"$merge" --out_dir="$tmp/turb_pm" "$tmp"/turb_{1,0} --minloglevel=2 2>/dev/null &&
+  ok || bad "merge: perch_merge of the turbulence shards failed"
+same_sweep "$tmp/turb" "$tmp/turb_pm" levels.csv && ok || bad "merge: perch_merge turbulence differs"
+out=$("$merge" --out_dir="$tmp/m6" "$tmp/grid_0" "$tmp/turb_1" 2>&1)
+[ $? -eq 2 ] && grep -q "not a shard of the same perch_sweep study" <<<"$out" && ok ||
+  bad "merge: mixed sweep shards: $out"
 out=$("$sweep" --study=wind --shard=0/2 --out_dir="$tmp/w" 2>&1)
 [ $? -eq 2 ] && grep -q "continue from one another" <<<"$out" && ok || bad "sweep: wind shard: $out"
 

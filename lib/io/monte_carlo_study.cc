@@ -82,7 +82,9 @@ Shard ReadShard(const std::string& dir) {
   try {
     s.summary = nlohmann::json::parse(in);
     if (s.summary.contains("study"))
-      Fail(path, "a perch_sweep study: join its shards with perch_sweep --merge_from");
+      Fail(path,
+           "a perch_sweep study, not perch_track's (perch_merge joins those by running "
+           "perch_sweep --merge_from)");
     if (!s.summary.contains("shard")) Fail(path, "not a shard's summary (no \"shard\" block)");
     const nlohmann::json& b = s.summary.at("shard");
     s.index = b.at("index").get<int>();
