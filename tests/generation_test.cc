@@ -32,9 +32,9 @@ const GenerationResult& NominalResult() {
 }
 
 // The test's own check, sharing nothing with the solver or verification.cc: integrate the
-// returned inputs from the trimmed start with RK4 and test every bound of docs/method.md, "Generation OCP", on
-// every node. Returns the largest violation; *max_gap gets the largest distance between the
-// returned and the re-integrated states.
+// returned inputs from the trimmed start with RK4 and test every bound of docs/method.md,
+// "Generation OCP", on every node. Returns the largest violation; *max_gap gets the largest
+// distance between the returned and the re-integrated states.
 double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap) {
   const AircraftParams p = Aerosonde();
   const Wind wind = s.SteadyWind();
@@ -209,8 +209,9 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
 }
 
 TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
-  // The direction of docs/method.md, "Choices where the paper is silent": -0.25 m/s (t_f = 26.5 s) from the landing at -0.5 m/s
-  // (t_f = 29 s), by the wind continuation alone (no cold start after it).
+  // The direction of docs/method.md, "Choices where the paper is silent": -0.25 m/s (t_f = 26.5 s)
+  // from the landing at -0.5 m/s (t_f = 29 s), by the wind continuation alone (no cold start after
+  // it).
   GenerationOptions o;
   o.log_progress = false;
   const GenerationResult stronger =

@@ -122,7 +122,7 @@ const char* GenerationStageName(GenerationStage stage);
 
 struct StageReport {
   GenerationStage stage = GenerationStage::kColdStart;
-  int iterations = 0;  // interior-point iterations (kHorizonContinuation: of all its solves)
+  int iterations = 0;        // interior-point iterations (kHorizonContinuation: of all its solves)
   int exact_iterations = 0;  // of which with the exact Hessian
   int inertia_corrections = 0;
   double seconds = 0.0;

@@ -132,8 +132,8 @@ struct MonteCarloSummary {
   int steps = 0, over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0,
       softened_steps = 0;
   double seconds = 0.0;
-  NmpcOptions nmpc;                 // as the runs used it (time_budget infinite if ignored)
-  bool partial = false;             // stopped before every run was done
+  NmpcOptions nmpc;      // as the runs used it (time_budget infinite if ignored)
+  bool partial = false;  // stopped before every run was done
   // A shard's summary: runs and records are its own; the study has total_runs runs.
   int shard_index = 0, shard_count = 1, first_run = 0, total_runs = 0;
   std::vector<RunRecord> records;   // by run index: every run done (all of them unless partial)
