@@ -66,8 +66,8 @@ void BM_GenerateWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_GenerateWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// Cost against horizon length: the direct solve (no homotopy) with dt = 0.1 / 0.05 / 0.025 s,
-// N = 245 / 490 / 980 arcs over the same 24.5 s.
+// Cost against horizon length: the direct solve (no homotopy) of the nominal landing on
+// N = 245 / 490 / 735 / 980 arcs over the same 24.5 s (dt = 0.1 / 0.05 / 0.0333 / 0.025 s).
 void BM_GenerateHorizon(benchmark::State& state) {
   Scenario s = Nominal();
   s.dt = 0.1 * 245.0 / static_cast<double>(state.range(0));
@@ -86,7 +86,39 @@ void BM_GenerateHorizon(benchmark::State& state) {
 BENCHMARK(BM_GenerateHorizon)
     ->Arg(245)
     ->Arg(490)
+    ->Arg(735)
     ->Arg(980)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// Cost of one interior-point iteration against N on the wind cases' own grids (dt = 0.1 s):
+// u_s = 0 / -2 / -4 / -6 m/s have N = 245 / 445 / 645 / 845 arcs (t_f = 24 - 10 u_s). The
+// first 40 iterations from the linear guess, with the exact Hessian (range(1) = 1) or
+// Gauss-Newton steps (0); the per-iteration time is the solve's own (trim and the
+// re-integration check excluded), backtracking included.
+void BM_IterationCost(benchmark::State& state) {
+  const double us = -static_cast<double>(state.range(0));
+  const Scenario s = WithSteadyWind(Nominal(), us);
+  GenerationOptions o = Quiet();
+  o.thrust_weight_homotopy = 1.0;
+  o.horizon_continuation = false;
+  o.cold_start_after_continuation = false;
+  o.solver.max_iterations = 40;
+  o.solver.exact_hessian_after_error = state.range(1) == 1 ? 0.0 : -1.0;
+  double seconds = 0.0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const GenerationResult r = GenerateLanding(Aircraft(), s, o);
+    iterations = r.stages.back().iterations;
+    seconds = r.stages.back().seconds;
+  }
+  const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
+  state.counters["arcs"] = BuildLandingTranscription(Aircraft(), s, trim).num_arcs;
+  state.counters["ms_per_iteration"] = 1e3 * seconds / std::max(1, iterations);
+  state.SetLabel(state.range(1) == 1 ? "exact Hessian" : "Gauss-Newton");
+}
+BENCHMARK(BM_IterationCost)
+    ->ArgsProduct({{0, 2, 4, 6}, {1, 0}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

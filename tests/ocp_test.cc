@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
+#include "perchland/ocp/internal/hessian_jet.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
 #include "perchland/ocp/internal/second_order.h"
 #include "perchland/ocp/transcription.h"
@@ -91,6 +93,65 @@ TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
       const double fd = (ws(zpp) - ws(zpm) - ws(zmp) + ws(zmm)) / (4 * h * h);
       EXPECT_NEAR(H(a, b), fd, 1e-4 * (1 + std::abs(fd))) << a << "," << b;
     }
+  }
+}
+
+// HessianJet against closed forms: f(a, b) = atan2(b, a) sqrt(a b) / (1 + exp(a)) sin(b) + cos(a) /
+// b.
+TEST(HessianJet, MatchesSecondDifferencesOfAClosedForm) {
+  using H = internal::HessianJet<2>;
+  auto f = [](const auto& a, const auto& b) {
+    using std::atan2, std::cos, std::exp, std::sin, std::sqrt;
+    return atan2(b, a) * sqrt(a * b) / (1.0 + exp(a)) * sin(b) + cos(a) / b - 2.0 * a;
+  };
+  for (const auto& [a, b] : {std::pair{0.7, 1.3}, std::pair{-0.4, -2.1}, std::pair{2.5, 0.2}}) {
+    const H r = f(H(a, 0), H(b, 1));
+    EXPECT_DOUBLE_EQ(r.a, f(a, b));
+    // Central differences, error ~1e-9 (gradient) and ~1e-7 (Hessian) relative.
+    const double e = 1e-5, e2 = 1e-4;
+    auto near = [](double exact, double fd, double tol) {
+      EXPECT_NEAR(exact, fd, tol * (1 + std::abs(fd)));
+    };
+    near(r.v[0], (f(a + e, b) - f(a - e, b)) / (2 * e), 1e-8);
+    near(r.v[1], (f(a, b + e) - f(a, b - e)) / (2 * e), 1e-8);
+    near(r.Hessian(0, 0), (f(a + e2, b) - 2 * f(a, b) + f(a - e2, b)) / (e2 * e2), 1e-6);
+    near(r.Hessian(1, 1), (f(a, b + e2) - 2 * f(a, b) + f(a, b - e2)) / (e2 * e2), 1e-6);
+    const double cross =
+        (f(a + e2, b + e2) - f(a + e2, b - e2) - f(a - e2, b + e2) + f(a - e2, b - e2)) /
+        (4 * e2 * e2);
+    near(r.Hessian(0, 1), cross, 1e-6);
+    EXPECT_EQ(r.Hessian(0, 1), r.Hessian(1, 0));
+  }
+}
+
+// The exact arc curvature (one HessianJet pass over the six non-position entries) against
+// central differences of exact Jacobians over all eight: this also checks that the step is
+// invariant under a shift of the position, which the exact path relies on.
+TEST(SecondOrder, ExactArcCurvatureMatchesDifferencesOfJacobians) {
+  const ShootingTranscription ocp = SmallOcp();
+  const ShootingDefect& d = *ocp.defect;
+  auto f = [&d](const auto* z, auto* out) {
+    const auto next = d.Propagate(z, z + kStateSize);
+    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
+  };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ud(-1, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    double z[8] = {-50 + 40 * ud(rng), -40 + 30 * ud(rng), 14 + 8 * ud(rng), 9 * ud(rng),
+                   0.6 + ud(rng),      0.2 * ud(rng),      0.5 * ud(rng),    0.5 + 0.4 * ud(rng)};
+    double w[6];
+    for (double& wi : w) wi = 2 * ud(rng);
+    double v_fd[6], v_ex[6];
+    Eigen::Matrix<double, 6, 8> J_fd, J_ex;
+    Eigen::Matrix<double, 8, 8> H_fd, H_ex;
+    EvaluateSecondOrder<8, 6>(f, z, 6, w, v_fd, &J_fd, &H_fd);
+    internal::EvaluateArcSecondOrder(d, z, w, v_ex, &J_ex, &H_ex);
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(v_ex[i], v_fd[i], 1e-12 * (1 + std::abs(v_fd[i])));
+    EXPECT_LT((J_ex - J_fd).cwiseAbs().maxCoeff(), 1e-12 * (1 + J_fd.cwiseAbs().maxCoeff()));
+    EXPECT_LT((H_ex - H_fd).cwiseAbs().maxCoeff(), 1e-6 * (1 + H_fd.cwiseAbs().maxCoeff()))
+        << "trial " << trial << "\n"
+        << H_ex - H_fd;
+    EXPECT_EQ((H_ex - H_ex.transpose()).cwiseAbs().maxCoeff(), 0.0);
   }
 }
 

@@ -155,6 +155,10 @@ constexpr double kPenaltyShare = 0.9;
 constexpr double kPenaltyGrowth = 1.5;
 constexpr double kBacktrackFactor = 0.5;
 constexpr int kForcedStepHalvings = 10;  // a rejected line search still moves alpha_p / 2^10
+// Second-order corrections per rejected full step, continued while each one reduces the
+// violation by this factor (IPOPT's max_soc and kappa_soc).
+constexpr int kMaxSecondOrderCorrections = 4;
+constexpr double kSecondOrderCorrectionContraction = 0.99;
 
 // One solve: the state of the iteration and its phases, in the order Solve() runs them.
 class InteriorPointSolver {
@@ -185,7 +189,13 @@ class InteriorPointSolver {
   void UpdateBarrier();
   void AssembleKkt();
   bool FactorizeWithInertiaCorrection();
+  void BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
+                          Eigen::VectorXd* rhs) const;
   void ComputeDirection();
+  void SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg);
+  void FractionToBoundary(double ftb);
+  bool TrySecondOrderCorrections(double ftb, double phi0, double decrease, double violation,
+                                 Trajectory* trial, Eigen::VectorXd* s_trial);
   void LineSearchAndStep();
   void LogIteration() const;
 
@@ -360,12 +370,18 @@ void InteriorPointSolver::AssembleKkt() {
     trip_.emplace_back(idx, idx, sigma_[i]);
   }
   base_size_ = trip_.size();
+  BuildRightHandSide(pc_.c, rg_, &rhs_);
+}
 
-  rhs_.setZero();
-  rhs_.head(np_) = -rd_;
-  const Eigen::VectorXd v = m_.mu - tau_ * s_.cwiseInverse() - sigma_.cwiseProduct(rg_);
-  AddGTranspose(v, rhs_.data());
-  rhs_.tail(nl_) = -pc_.c;
+// The right-hand side of the reduced KKT system for constraint residuals c (defects) and
+// rg (g + s): the Newton step's (pc_.c, rg_) or a second-order correction's.
+void InteriorPointSolver::BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
+                                             Eigen::VectorXd* rhs) const {
+  rhs->setZero(np_ + nl_);
+  rhs->head(np_) = -rd_;
+  const Eigen::VectorXd v = m_.mu - tau_ * s_.cwiseInverse() - sigma_.cwiseProduct(rg);
+  AddGTranspose(v, rhs->data());
+  rhs->tail(nl_) = -c;
 }
 
 // LDL^T of the KKT matrix with dw raised until it has exactly np positive pivots (IPOPT's
@@ -406,18 +422,20 @@ bool InteriorPointSolver::FactorizeWithInertiaCorrection() {
 }
 
 // The primal-dual direction from the factorised system: dp, dl, then ds and dmu.
-void InteriorPointSolver::ComputeDirection() {
-  const Eigen::VectorXd sol = ldlt_.solve(rhs_);
+void InteriorPointSolver::ComputeDirection() { SolveDirection(rhs_, rg_); }
+
+void InteriorPointSolver::SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg) {
+  const Eigen::VectorXd sol = ldlt_.solve(rhs);
   dp_ = sol.head(np_);
   dl_ = sol.tail(nl_);
   ApplyG(dp_, &gdp_);
-  ds_ = -rg_ - gdp_;
+  ds_ = -rg - gdp_;
   dmu_ = (tau_ * s_.cwiseInverse() - m_.mu) - sigma_.cwiseProduct(ds_);
 }
 
-// Fraction to the boundary, backtracking on the l1 merit, and the step of (p, s, lambda, mu).
-void InteriorPointSolver::LineSearchAndStep() {
-  const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
+// The largest steps in (0, 1] that keep s and mu a fraction ftb off zero, and the slack row
+// that blocks the primal one.
+void InteriorPointSolver::FractionToBoundary(double ftb) {
   alpha_p_ = 1.0;
   alpha_d_ = 1.0;
   blocking_ = -1;
@@ -428,6 +446,54 @@ void InteriorPointSolver::LineSearchAndStep() {
     }
     if (dmu_[i] < 0) alpha_d_ = std::min(alpha_d_, -ftb * m_.mu[i] / dmu_[i]);
   }
+}
+
+// Second-order corrections (Waechter & Biegler 2006, section 2.4): when the full step is
+// rejected, re-solve with the constraint residuals accumulated at the trial points, which
+// bends the step back onto the curved constraints (the Maratos effect: near a solution a
+// full Newton step raises the l1 violation by its second-order term, and the merit rejects
+// it however good it is). Takes the first corrected step the merit accepts (Armijo against
+// the original step's model); false when none is.
+bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, double decrease,
+                                                    double violation, Trajectory* trial,
+                                                    Eigen::VectorXd* s_trial) {
+  Eigen::VectorXd c_soc = alpha_p_ * pc_.c + ocp_.Defects(*trial);
+  Eigen::VectorXd rg_soc = alpha_p_ * rg_ + ocp_.Inequalities(*trial) + *s_trial;
+  const double alpha_first = alpha_p_;
+  const Eigen::VectorXd dp0 = dp_, dl0 = dl_, ds0 = ds_, dmu0 = dmu_;
+  Eigen::VectorXd rhs;
+  for (int p = 0; p < kMaxSecondOrderCorrections; ++p) {
+    BuildRightHandSide(c_soc, rg_soc, &rhs);
+    SolveDirection(rhs, rg_soc);
+    FractionToBoundary(ftb);
+    *trial = t_;
+    AddStep(lay_, dp_, alpha_p_, trial);
+    *s_trial = s_ + alpha_p_ * ds_;
+    const Merit mt = EvaluateMerit(ocp_, *trial, *s_trial, tau_);
+    if (!std::isfinite(mt.barrier) || !std::isfinite(mt.violation)) break;
+    if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_first * decrease) {
+      alpha_ = alpha_p_;
+      ++sum_.second_order_corrections;
+      return true;
+    }
+    if (mt.violation > kSecondOrderCorrectionContraction * violation) break;
+    violation = mt.violation;
+    c_soc = alpha_p_ * c_soc + ocp_.Defects(*trial);
+    rg_soc = alpha_p_ * rg_soc + ocp_.Inequalities(*trial) + *s_trial;
+  }
+  // Back to the Newton step for the backtracking.
+  dp_ = dp0;
+  dl_ = dl0;
+  ds_ = ds0;
+  dmu_ = dmu0;
+  FractionToBoundary(ftb);
+  return false;
+}
+
+// Fraction to the boundary, backtracking on the l1 merit, and the step of (p, s, lambda, mu).
+void InteriorPointSolver::LineSearchAndStep() {
+  const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
+  FractionToBoundary(ftb);
 
   Eigen::VectorXd grad_f(np_);
   ObjectiveGradient(ocp_, lay_, t_, grad_f.data());
@@ -453,6 +519,12 @@ void InteriorPointSolver::LineSearchAndStep() {
     Merit mt;
     if (!try_step(alpha_, &mt)) continue;
     if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_ * std::min(slope, 0.0)) {
+      accepted_ = true;
+      break;
+    }
+    if (b == 0 && o_.second_order_corrections &&
+        TrySecondOrderCorrections(ftb, phi0, std::min(slope, 0.0), mt.violation, &trial,
+                                  &s_trial)) {
       accepted_ = true;
       break;
     }

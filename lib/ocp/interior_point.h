@@ -53,6 +53,9 @@ struct InteriorPointOptions {
   double constraint_regularization = 1e-9;  // dc
   double armijo = 1e-4;
   int max_backtracks = 40;
+  // Second-order corrections of a rejected full step (IPOPT's, up to 4): without them the
+  // l1 merit can reject every full step near a solution (the Maratos effect).
+  bool second_order_corrections = true;
   // Hessian of the Lagrangian: < 0 Gauss-Newton throughout (cost curvature and barrier
   // only: the reduced KKT matrix is then convex); 0 exact throughout; > 0 Gauss-Newton
   // until the primal infeasibility falls below this value, exact afterwards.
@@ -73,9 +76,10 @@ struct InteriorPointSummary {
   bool converged = false;
   std::string message;
   int iterations = 0;
-  int inertia_corrections = 0;  // factorisations repeated with a larger dw
-  int exact_iterations = 0;     // iterations with the exact Hessian (the rest Gauss-Newton)
-  int rejected_steps = 0;       // line searches that found no acceptable point
+  int inertia_corrections = 0;       // factorisations repeated with a larger dw
+  int exact_iterations = 0;          // iterations with the exact Hessian (the rest Gauss-Newton)
+  int rejected_steps = 0;            // line searches that found no acceptable point
+  int second_order_corrections = 0;  // steps accepted after a second-order correction
   double tau = 0.0;
   double kkt_error = 0.0;
   double objective = 0.0;  // J

@@ -3,11 +3,42 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <type_traits>
 
 #include "perchland/ocp/internal/second_order.h"
 
 namespace perchland {
 namespace internal {
+
+// The RK4 step is invariant under a shift of the position (uniform air, steady wind):
+// F(x + a e_x + b e_z, u) = F(x, u) + a e_x + b e_z. So the position columns of dF are unit
+// vectors, and all curvature lies on the other kArcCurved entries of the arc (u, w, theta,
+// omega_y, delta_e, delta_t), which one HessianJet pass over those six gives exactly.
+constexpr int kArcCurved = kArc - 2;
+
+void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
+                            double* value, ArcJacobian* jacobian, ArcHessian* hessian) {
+  static_assert(kX == 0 && kZ == 1, "the position leads the state");
+  auto propagate_curved = [&d, z](const auto* y, auto* out) {
+    using T = std::decay_t<decltype(y[0])>;
+    T arc[kArc];
+    arc[kX] = T(z[kX]);
+    arc[kZ] = T(z[kZ]);
+    for (int j = 0; j < kArcCurved; ++j) arc[2 + j] = y[j];
+    const auto next = d.Propagate(arc, arc + kStateSize);
+    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
+  };
+  Eigen::Matrix<double, kStateSize, kArcCurved> jc;
+  Eigen::Matrix<double, kArcCurved, kArcCurved> hc;
+  EvaluateSecondOrderExact<kArcCurved, kStateSize>(propagate_curved, z + 2, kStateSize, weights,
+                                                   value, &jc, &hc);
+  jacobian->setZero();
+  (*jacobian)(kX, kX) = 1.0;
+  (*jacobian)(kZ, kZ) = 1.0;
+  jacobian->rightCols<kArcCurved>() = jc;
+  hessian->setZero();
+  hessian->bottomRightCorner<kArcCurved, kArcCurved>() = hc;
+}
 
 void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                     const Multipliers& m, bool second_order, Pieces* pc) {
@@ -31,7 +62,7 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
     if (second_order) {
       double w[kStateSize];
       for (int i = 0; i < kStateSize; ++i) w[i] = -m.lambda[kStateSize * k + i];
-      EvaluateSecondOrder<kArc, kStateSize>(propagate, z, kStateSize, w, f, &pc->A[k], &pc->HA[k]);
+      EvaluateArcSecondOrder(d, z, w, f, &pc->A[k], &pc->HA[k]);
     } else {
       EvaluateFirstOrder<kArc, kStateSize>(propagate, z, kStateSize, f, &pc->A[k]);
     }
@@ -45,9 +76,9 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
     const int off = ocp.NodeRowOffset(k);
     auto eval = [&fn](const auto* x, auto* out) { (*fn)(x, out); };
     if (second_order) {
-      EvaluateSecondOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
-                                                    m.mu.data() + off, pc->g.data() + off,
-                                                    &pc->G[k], &pc->HG[k]);
+      EvaluateSecondOrderExact<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
+                                                         m.mu.data() + off, pc->g.data() + off,
+                                                         &pc->G[k], &pc->HG[k]);
     } else {
       EvaluateFirstOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
                                                    pc->g.data() + off, &pc->G[k]);

@@ -57,6 +57,10 @@ struct Pieces {
   Eigen::VectorXd c, g;
 };
 
+// Value F(x_k, u_k), Jacobian dF and the weighted curvature sum_i w_i d2F_i of one arc, exact.
+void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
+                            double* value, ArcJacobian* jacobian, ArcHessian* hessian);
+
 void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                     const Multipliers& m, bool second_order, Pieces* pc);
 

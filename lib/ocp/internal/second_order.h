@@ -1,9 +1,10 @@
 // Value, Jacobian and the weighted Hessian sum_i w_i d2f_i/dz2 of a templated function
-// f: R^N -> R^M. The Jacobian is exact (ceres::Jet forward mode); the Hessian is the central
-// difference of exact Jacobians, symmetrised. The KKT Newton refinement needs the
-// constraint curvature that Gauss-Newton drops; this gets it from the same templated
-// functors Ceres differentiates. (Nested Jets, Jet<Jet<double, N>, N>, would give it exactly
-// but do not mix with the double constants of the templated model.)
+// f: R^N -> R^M. EvaluateFirstOrder: the Jacobian by ceres::Jet forward mode.
+// EvaluateSecondOrderExact: all three exactly in one HessianJet pass (the interior point's
+// exact-Hessian steps). EvaluateSecondOrder: the Hessian as differences of exact Jacobians
+// (central, or forward for the NMPC's SQP, which needs the curvature only roughly and the
+// time more). The interior point needs the constraint curvature that Gauss-Newton drops;
+// these get it from the same templated functors Ceres differentiates.
 #ifndef PERCHLAND_OCP_SECOND_ORDER_H_
 #define PERCHLAND_OCP_SECOND_ORDER_H_
 
@@ -12,6 +13,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+
+#include "perchland/ocp/internal/hessian_jet.h"
 
 namespace perchland {
 
@@ -68,6 +71,29 @@ void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weigh
     }
   }
   *hessian = 0.5 * (*hessian + hessian->transpose()).eval();
+}
+
+// The same outputs, exact, by one pass of second-order forward mode (HessianJet): the value,
+// the first m rows of `jacobian` and `hessian` = sum_i w_i d2f_i/dz2.
+template <int N, int MaxM, typename F>
+void EvaluateSecondOrderExact(const F& f, const double* z, int m, const double* weights,
+                              double* value, Eigen::Matrix<double, MaxM, N>* jacobian,
+                              Eigen::Matrix<double, N, N>* hessian) {
+  using H = internal::HessianJet<N>;
+  H zh[N];
+  for (int j = 0; j < N; ++j) zh[j] = H(z[j], j);
+  H out[MaxM];
+  f(zh, out);
+  double packed[H::kPacked] = {};
+  for (int i = 0; i < m; ++i) {
+    value[i] = out[i].a;
+    for (int j = 0; j < N; ++j) (*jacobian)(i, j) = out[i].v[j];
+    if (weights[i] != 0.0)
+      for (int k = 0; k < H::kPacked; ++k) packed[k] += weights[i] * out[i].h[k];
+  }
+  int k = 0;
+  for (int r = 0; r < N; ++r)
+    for (int c = r; c < N; ++c, ++k) (*hessian)(r, c) = (*hessian)(c, r) = packed[k];
 }
 
 }  // namespace perchland
