@@ -13,6 +13,7 @@ add_library(perchland
   ocp/interior_point.cc
   generation/verification.cc
   generation/phases.cc
+  generation/continuation.cc
   generation/generation.cc
   tracking/dense_qp.cc
   tracking/tracking_sqp.cc

@@ -15,6 +15,7 @@ perchland_test(model_test model_test.cc)
 perchland_test(trim_test trim_test.cc)
 perchland_test(yaml_loader_test yaml_loader_test.cc)
 perchland_test(generation_test generation_test.cc)
+perchland_test(continuation_test continuation_test.cc)
 perchland_test(ocp_test ocp_test.cc)
 perchland_test(tracking_test tracking_test.cc)
 

@@ -217,9 +217,9 @@ TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
   const GenerationResult stronger =
       GenerateLanding(Aerosonde(), WithSteadyWind(Nominal(), -0.5), o);
   ASSERT_TRUE(stronger.Feasible()) << stronger.FullReport();
-  o.continuation_start = GenerationOptions::ContinuationStart{stronger.trajectory, -0.5};
-  o.cold_start_after_continuation = false;
   const Scenario s = WithSteadyWind(Nominal(), -0.25);
+  o.continuation_plan = PlanFromLanding(s, stronger.trajectory, -0.5);
+  o.cold_start_after_continuation = false;
   const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
   ASSERT_TRUE(r.Feasible()) << r.FullReport();
   ASSERT_FALSE(r.stages.empty());
@@ -402,16 +402,19 @@ TEST(GenerationOptions, ValidateNamesTheBadField) {
   GenerationOptions o;
   std::string error;
   EXPECT_TRUE(o.Validate(&error)) << error;
-  o.continuation_step = 0.0;  // would never move t_f
+  o.continuation_plan = PlanFromLanding(WithSteadyWind(Nominal(), -1.0), Trajectory(), -2.0);
+  o.continuation_plan->paths[0].legs[0].rule.min_step = 0.0;  // would never end a failing leg
   o.solver.kappa_tau = 1.5;
   EXPECT_FALSE(o.Validate(&error));
-  EXPECT_NE(error.find("GenerationOptions::continuation_step"), std::string::npos) << error;
+  EXPECT_NE(error.find("GenerationOptions::continuation_plan: ContinuationPlan: path 0, leg 0"),
+            std::string::npos)
+      << error;
   EXPECT_NE(error.find("GenerationOptions::solver: InteriorPointOptions::kappa_tau"),
             std::string::npos)
       << error;
   const GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
   EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
-  EXPECT_NE(r.reason.find("continuation_step"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("min_step"), std::string::npos) << r.reason;
 }
 
 }  // namespace

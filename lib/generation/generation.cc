@@ -15,25 +15,15 @@
 namespace perchland {
 
 bool GenerationOptions::Validate(std::string* error) const {
-  std::string solver_error;
+  std::string solver_error, plan_error;
   const bool solver_ok = solver.Validate(&solver_error);  // before its message is read
+  const bool plan_ok = !continuation_plan || continuation_plan->Validate(&plan_error);
   return internal::OptionChecks("GenerationOptions")
       .Nested(solver_ok, "GenerationOptions::solver: " + solver_error)
+      .Nested(plan_ok, "GenerationOptions::continuation_plan: " + plan_error)
       .AtLeast("thrust_weight_homotopy", thrust_weight_homotopy, 1.0)
       .Above("homotopy_tolerance", homotopy_tolerance, 0.0)
       .AtLeast("threads", threads, 0)
-      .Above("continuation_step", continuation_step, 0.0)
-      .Above("min_continuation_step", min_continuation_step, 0.0)
-      .That(min_continuation_step <= continuation_step, "min_continuation_step",
-            "must not exceed continuation_step")
-      .AtLeast("continuation_max_iterations", continuation_max_iterations, 1)
-      .That(continuation_anchor_wind < 0 && std::isfinite(continuation_anchor_wind),
-            "continuation_anchor_wind", "must be a (finite) headwind, below 0")
-      .Above("wind_continuation_step", wind_continuation_step, 0.0)
-      .Above("min_wind_continuation_step", min_wind_continuation_step, 0.0)
-      .That(min_wind_continuation_step <= wind_continuation_step, "min_wind_continuation_step",
-            "must not exceed wind_continuation_step")
-      .Above("max_continuation_step", max_continuation_step, 0.0)
       .Above("feasibility_tolerance", feasibility_tolerance, 0.0)
       .Above("max_seconds", max_seconds, 0.0, /*allow_infinity=*/true)
       .Done(error);
@@ -200,260 +190,51 @@ StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
   return r;
 }
 
-// Whether the scenario is reached by a wind continuation from options.continuation_start:
-// from a weaker headwind up to the anchor (the study's chain towards stronger winds), or from
-// any stronger headwind (the direction of docs/method.md, "Choices where the paper is silent", the
-// study's chain back).
-bool ContinuesFromGivenLanding(const Scenario& scenario, const GenerationOptions& options) {
-  if (!options.continuation_start || !(scenario.wind_us < 0.0)) return false;
-  const double from = options.continuation_start->wind_us;
-  return (from > scenario.wind_us && from <= options.continuation_anchor_wind + 1e-9) ||
-         from < scenario.wind_us - 1e-9;
-}
-
-// docs/method.md, "Choices where the paper is silent": headwind landings (t_f stretched by
-// headwind_stretch * |u_s|) do not converge from the linear guess. Two continuations, each solve
-// started from the previous landing stretched in time, a failed step retried with half the step:
-//   over t_f at fixed wind, from the unstretched t_f, for winds down to
-//   continuation_anchor_wind; if that fails, from half the wind (solved from the guess) over
-//   the wind;
-//   over the wind with t_f stretched along, from the anchor's landing (or from
-//   options.continuation_start: a weaker headwind going stronger, or any stronger one going
-//   weaker), a failed step tried again as an L (wind at the old t_f, then over t_f).
-class HorizonContinuation {
- public:
-  HorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
-                      const GenerationOptions& options, const TrimResult& trim)
-      : aircraft_(aircraft),
-        scenario_(scenario),
-        options_(options),
-        trim_(trim),
-        dt_(scenario.dt),
-        us_(scenario.wind_us),
-        tf_base_(scenario.tf + scenario.headwind_stretch * std::min(0.0, scenario.wind_us)) {
-    inner_ = options;
-    inner_.horizon_continuation = false;
-    inner_.continuation_start.reset();
-    inner_.thrust_weight_homotopy = 1.0;  // the direct solve: each step is a small change
-    inner_.solver.max_iterations =
-        std::max(inner_.solver.max_iterations, options.continuation_max_iterations);
-    inner_.initial_guess.reset();
-    inner_.warm_start_multipliers.reset();
-  }
-
-  // Whether the scenario's t_f was stretched for a headwind (else there is nothing to do).
-  bool Applies() const {
-    return us_ < 0.0 && tf_base_ < scenario_.tf - 0.5 * dt_ && tf_base_ >= 2 * dt_;
-  }
-
-  // Runs the continuations and appends their stage to res->stages; a landing at the
-  // scenario's wind and t_f replaces *res, else the reason is extended.
-  void Run(GenerationResult* res);
-
- private:
-  Scenario With(double wind, double tf) const {
-    Scenario s = scenario_;
-    s.wind_us = wind;
-    s.tf = dt_ * std::round(tf / dt_);
-    return s;
-  }
-  double StretchedTf(double wind) const {
-    return dt_ * std::round((tf_base_ - scenario_.headwind_stretch * wind) / dt_);
-  }
-  // A full GenerateLanding of another scenario (the anchor, half the wind) with `options`.
-  bool SolveFresh(const Scenario& s, GenerationOptions o);
-  // One continuation step: `next` from previous_ stretched onto its grid, into r_.
-  void Step(const Scenario& next, const char* leg);
-  bool ContinueInTf(double wind, double* tf, double target, double step, double max_step);
-  // The landing the wind continuation starts from, into previous_ and *wind.
-  bool Start(double* wind, bool* from_half_wind);
-  bool ContinueInWind(double* wind, bool from_half_wind);
-  bool TryLShapedStep(double wind, double w);
-
-  const AircraftParams& aircraft_;
-  const Scenario& scenario_;
-  const GenerationOptions& options_;
-  const TrimResult& trim_;
-  const double dt_, us_, tf_base_;
-  GenerationOptions inner_;
-  // Every solve: counts and totals (the stage reports them all, not only the last).
-  void Count(const GenerationResult& r);
-  int solves_ = 0;
-  StageReport totals_;
-  std::ostringstream path_;
-  GenerationResult r_;   // the last solve
-  Trajectory previous_;  // the last feasible landing (the next step's guess)
-};
-
-bool HorizonContinuation::SolveFresh(const Scenario& s, GenerationOptions o) {
-  o.continuation_start.reset();
-  o.initial_guess.reset();
-  o.warm_start_multipliers.reset();
-  r_ = GenerateLanding(aircraft_, s, o);
-  Count(r_);
-  return r_.Feasible();
-}
-
-void HorizonContinuation::Count(const GenerationResult& r) {
-  ++solves_;
-  for (const StageReport& st : r.stages) {
-    totals_.iterations += st.iterations;
-    totals_.exact_iterations += st.exact_iterations;
-    totals_.inertia_corrections += st.inertia_corrections;
-  }
-}
-
-void HorizonContinuation::Step(const Scenario& next, const char* leg) {
-  r_ = SolveFromGuess(aircraft_, next, previous_, trim_, inner_);
-  Count(r_);
-  if (options_.log_progress)
-    LOG(INFO) << leg << " continuation: u_s = " << next.wind_us << " m/s, t_f = " << next.tf
-              << " s: " << GenerationStatusName(r_.status) << ", J = " << r_.objective;
-}
-
-// t_f from *tf to `target` at `wind`, from previous_, in steps starting at `step` (halved on
-// failure down to min_continuation_step; when max_step > 0, doubled after a success up to
-// it). Leaves the last landing in r_ and previous_, the t_f reached in *tf.
-bool HorizonContinuation::ContinueInTf(double wind, double* tf, double target, double step,
-                                       double max_step) {
-  while (std::abs(*tf - target) > 0.5 * dt_) {
-    if (Clock::now() >= options_.solver.deadline) return false;
-    const double next_tf =
-        target > *tf ? std::min(target, *tf + step) : std::max(target, *tf - step);
-    const Scenario next = With(wind, next_tf);
-    Step(next, "horizon");
-    if (!r_.Feasible()) {
-      step = 0.5 * std::min(step, std::abs(next.tf - *tf));  // a smaller step than the failed one
-      if (step < options_.min_continuation_step) return false;
-      continue;
-    }
-    previous_ = r_.trajectory;
-    *tf = next.tf;
-    if (max_step > 0) step = std::min(2 * step, max_step);
-  }
-  return true;
-}
-
-bool HorizonContinuation::Start(double* wind, bool* from_half_wind) {
-  *from_half_wind = false;
-  if (ContinuesFromGivenLanding(scenario_, options_)) {
-    previous_ = options_.continuation_start->trajectory;
-    *wind = options_.continuation_start->wind_us;
-    path_ << "from the given landing at u_s = " << *wind;
-    return true;
-  }
-  if (us_ < options_.continuation_anchor_wind) {
-    // The anchor, solved (with its own t_f continuation) by a nested GenerateLanding.
-    *wind = options_.continuation_anchor_wind;
-    const bool ok =
-        SolveFresh(With(*wind, tf_base_ - scenario_.headwind_stretch * *wind), options_);
-    previous_ = r_.trajectory;
-    path_ << "anchor u_s = " << *wind << " " << (ok ? "solved" : "failed");
-    return ok;
-  }
-  // Over t_f at the scenario's wind.
-  r_ = GenerateLanding(aircraft_, With(us_, tf_base_), inner_);
-  Count(r_);
-  previous_ = r_.trajectory;  // a guess even when this first solve failed
-  double tf = tf_base_;
-  // The halved step is kept (max_step 0): a step grown back after a halving failed again.
-  const bool ok = previous_.states.rows() > 0 &&
-                  ContinueInTf(us_, &tf, scenario_.tf, options_.continuation_step, 0.0) &&
-                  r_.Feasible();
-  path_ << "t_f from " << tf_base_ << " s to " << tf << " s";
-  *wind = us_;
-  if (ok || !options_.half_wind_restart) return ok;
-  // Then from half the wind, solved from the linear guess (both paths, no continuation).
-  GenerationOptions half = options_;
-  half.horizon_continuation = false;
-  const double w = 0.5 * us_;
-  const bool half_ok = SolveFresh(With(w, tf_base_ - scenario_.headwind_stretch * w), half);
-  path_ << "; u_s = " << w << " from the guess " << (half_ok ? "solved" : "failed");
-  if (half_ok) {
-    previous_ = r_.trajectory;
-    *wind = w;
-    *from_half_wind = true;
-  }
-  return half_ok;
-}
-
-// A failed wind step tried again as an L: the new wind w at the old t_f, then t_f out to the
-// stretched one. True when the L reached (w, stretched t_f); on failure previous_ is as
-// before (r_ keeps the last solve, with its own status).
-bool HorizonContinuation::TryLShapedStep(double wind, double w) {
-  double tf = StretchedTf(wind);
-  Step(With(w, tf), "wind (L)");
-  if (!r_.Feasible()) return false;
-  const Trajectory before = previous_;
-  previous_ = r_.trajectory;
-  if (ContinueInTf(w, &tf, StretchedTf(w), 0.5 * options_.continuation_step,
-                   options_.max_continuation_step)) {
-    path_ << ", L at " << w << " m/s";
-    return true;
-  }
-  previous_ = before;
-  return false;
-}
-
-// Over the wind, t_f stretched along, to the scenario's wind; a failed step (and its L) halves
-// the step down to min_wind_continuation_step. From half the wind: in four steps.
-bool HorizonContinuation::ContinueInWind(double* wind, bool from_half_wind) {
-  double step = from_half_wind ? 0.25 * std::abs(us_ - *wind) : options_.wind_continuation_step;
-  while (std::abs(*wind - us_) > 1e-9) {
-    if (Clock::now() >= options_.solver.deadline) return false;
-    const double w = *wind > us_ ? std::max(us_, *wind - step) : std::min(us_, *wind + step);
-    Step(With(w, StretchedTf(w)), "wind");
-    bool reached = r_.Feasible();
-    if (!reached && options_.l_shaped_wind_steps) reached = TryLShapedStep(*wind, w);
-    if (!reached) {
-      step = 0.5 * std::min(step, std::abs(w - *wind));  // a smaller step than the failed one
-      if (step < options_.min_wind_continuation_step) return false;
-      continue;
-    }
-    previous_ = r_.trajectory;
-    *wind = w;
-  }
-  return true;
-}
-
-void HorizonContinuation::Run(GenerationResult* res) {
-  const auto start = Clock::now();
-  double wind = us_;
-  bool from_half_wind = false;
-  bool ok = Start(&wind, &from_half_wind);
-  ok = ok && ContinueInWind(&wind, from_half_wind);
-  if (us_ < options_.continuation_anchor_wind || options_.continuation_start || from_half_wind)
-    path_ << ", wind to " << wind << " m/s";
-  StageReport stage;
-  stage.stage = GenerationStage::kHorizonContinuation;
-  stage.seconds = Seconds(start);
-  stage.objective = r_.objective;
-  stage.max_defect = r_.verification.max_defect;
-  stage.max_violation = r_.verification.max_violation;
-  stage.converged = ok && r_.Feasible() &&
-                    std::abs(r_.trajectory.tf_index * dt_ - scenario_.tf) < 0.5 * dt_ &&
-                    std::abs(wind - us_) < 1e-9;
+// Runs `plan` with this pipeline's solves (continuation.h): a step from the previous landing
+// is the direct solve from it stretched onto the step's grid (each step is a small change),
+// with the plan's iteration budget; a path's start is the cold start from the linear guess,
+// or (kDirectSolve) the direct solve from it with that budget. Appends the stage to res->stages; a
+// landing at the scenario's wind and t_f replaces *res, else the reason is extended.
+void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
+             const GenerationOptions& options, const ContinuationPlan& plan,
+             GenerationResult* res) {
+  GenerationOptions cold = options;
+  cold.horizon_continuation = false;  // one level: the plan's solves run no plans
+  cold.continuation_plan.reset();
+  cold.initial_guess.reset();
+  cold.warm_start_multipliers.reset();
+  GenerationOptions step = cold;
+  step.thrust_weight_homotopy = 1.0;
+  step.solver.max_iterations = std::max(step.solver.max_iterations, plan.max_iterations_per_solve);
+  auto solve = [&](const ContinuationPoint& p, const Trajectory* guess,
+                   ContinuationStartKind start) {
+    Scenario s = scenario;
+    s.wind_us = p.wind_us;
+    s.tf = s.dt * std::round(p.tf / s.dt);
+    if (guess) return SolveFromGuess(aircraft, s, *guess, res->trim, step);
+    return GenerateLanding(aircraft, s, start == ContinuationStartKind::kDirectSolve ? step : cold);
+  };
+  const ContinuationOutcome out =
+      RunContinuationPlan(plan, solve, options.solver.deadline, options.log_progress);
+  StageReport stage = out.totals;
+  stage.objective = out.last.objective;
+  stage.max_defect = out.last.verification.max_defect;
+  stage.max_violation = out.last.verification.max_violation;
+  stage.converged =
+      out.reached && out.last.Feasible() &&
+      std::abs(out.last.trajectory.tf_index * scenario.dt - scenario.tf) < 0.5 * scenario.dt;
   std::ostringstream msg;
-  msg << solves_ << " solves: " << path_.str();
+  msg << out.solves << " solves: " << out.path;
   stage.message = msg.str();
-  stage.iterations = totals_.iterations;
-  stage.exact_iterations = totals_.exact_iterations;
-  stage.inertia_corrections = totals_.inertia_corrections;
   std::vector<StageReport> stages = res->stages;
   stages.push_back(stage);
   if (stage.converged) {
-    *res = r_;
-    res->found_by = stage.stage;
+    *res = out.last;
+    res->found_by = GenerationStage::kHorizonContinuation;
   } else {
     res->reason += "; continuation: " + stage.message;
   }
   res->stages = stages;
-}
-
-void RunHorizonContinuation(const AircraftParams& aircraft, const Scenario& scenario,
-                            const GenerationOptions& options, GenerationResult* res) {
-  HorizonContinuation c(aircraft, scenario, options, res->trim);
-  if (c.Applies()) c.Run(res);
 }
 
 }  // namespace
@@ -629,13 +410,10 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   if (RejectBeforeSolving(aircraft, scenario, &res)) return done();
   const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
 
-  // A study's next-stronger headwind: straight to the wind continuation from the given
-  // landing (the direct solves fail there).
-  const bool continue_first =
-      options.horizon_continuation && ContinuesFromGivenLanding(scenario, options);
+  // A given plan (e.g. a study's next headwind from the previous landing) runs first.
   std::string continuation_reason;  // why that failed, kept for the final reason
-  if (continue_first) {
-    RunHorizonContinuation(aircraft, scenario, options, &res);
+  if (options.continuation_plan) {
+    RunPlan(aircraft, scenario, options, *options.continuation_plan, &res);
     if (res.Feasible()) return done();
     if (!options.cold_start_after_continuation) {
       res.status = GenerationStatus::kInfeasible;
@@ -657,8 +435,10 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
                                : LinearInitialGuess(ocp, scenario, res.trim);
   SolveCold(aircraft, scenario, options, ocp, guess, &res);
   if (res.Feasible()) return done();
-  if (options.horizon_continuation && !continue_first)
-    RunHorizonContinuation(aircraft, scenario, options, &res);
+  if (options.horizon_continuation) {
+    const ContinuationPlan plan = DefaultHeadwindPlan(scenario);
+    if (!plan.paths.empty()) RunPlan(aircraft, scenario, options, plan, &res);
+  }
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
   return done();

@@ -20,8 +20,8 @@
 #include <optional>
 #include <string>
 
-#include "perchland/generation/phases.h"
-#include "perchland/generation/verification.h"
+#include "perchland/generation/continuation.h"
+#include "perchland/generation/result.h"
 #include "perchland/model/aircraft_params.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
@@ -54,38 +54,13 @@ struct GenerationOptions {
   // two cores or more, 1 = one after the other (e.g. inside a study that already runs cases
   // in parallel). The result is the same either way.
   int threads = 0;
-  // When nothing converged and the scenario's t_f was stretched for a headwind: continue
-  // from the unstretched t_f in steps of continuation_step [s] (halved on failure down to
-  // min_continuation_step), each solve started from the previous landing stretched in time.
+  // When nothing converged from the start and the scenario's t_f was stretched for a
+  // headwind: run DefaultHeadwindPlan (continuation.h).
   bool horizon_continuation = true;
-  double continuation_step = 2.0;
-  double min_continuation_step = 0.2;
-  // Interior-point iterations per continuation solve (at least solver.max_iterations).
-  int continuation_max_iterations = 6000;
-  // Headwinds stronger than this are reached by a continuation over the wind (t_f stretched
-  // along) from this wind's landing, in steps of wind_continuation_step [m/s], halved on
-  // failure down to min_wind_continuation_step [m/s].
-  double continuation_anchor_wind = -2.0;
-  double wind_continuation_step = 0.5;
-  double min_wind_continuation_step = 0.125;
-  // A wind step that fails with t_f stretched along is tried again as an L: the new wind at
-  // the previous t_f, then over t_f (steps from continuation_step / 2, doubled after each
-  // success up to max_continuation_step [s]).
-  bool l_shaped_wind_steps = true;
-  // For headwinds weaker than the anchor whose t_f continuation fails: solve half the wind
-  // from the linear guess and continue over the wind from there, in four steps.
-  bool half_wind_restart = true;
-  double max_continuation_step = 8.0;
-  // A landing of the same scenario at another headwind to start the wind continuation from:
-  // a weaker one (e.g. the previous case of a wind study going stronger), used instead of the
-  // anchor for winds stronger than the anchor; or a stronger one, for any headwind (the
-  // direction the method prescribes; the wind study's chain back).
-  struct ContinuationStart {
-    Trajectory trajectory;
-    double wind_us = 0.0;
-  };
-  std::optional<ContinuationStart> continuation_start;
-  // When that continuation fails: also solve from the linear guess (and with the anchor).
+  // A plan to run before the cold start (e.g. PlanFromLanding: from a landing at another
+  // wind). When it reaches the scenario, its landing is returned; else the pipeline goes on
+  // with the cold start (unless cold_start_after_continuation is false) and the default plan.
+  std::optional<ContinuationPlan> continuation_plan;
   bool cold_start_after_continuation = true;
   double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
   // Wall-clock limit of the whole call [s] (continuations included). When it is reached the
@@ -98,62 +73,6 @@ struct GenerationOptions {
   // True when every field (the solver's too) is usable; else *error names each bad field.
   // GenerateLanding returns kInvalidInput with that message.
   bool Validate(std::string* error = nullptr) const;
-};
-
-enum class GenerationStatus {
-  kConverged,     // feasible to feasibility_tolerance and KKT-converged
-  kFeasible,      // feasible, but the solver did not meet its optimality tolerance
-  kInfeasible,    // no point within feasibility_tolerance found
-  kInvalidInput,  // the scenario or options cannot be solved as given (no trim, ...)
-};
-const char* GenerationStatusName(GenerationStatus s);
-
-// The stages of GenerateLanding (and the study's chain back), in the order they can run.
-enum class GenerationStage {
-  kWarmStart,            // from the given guess and multipliers
-  kThrustHomotopy,       // the heavier-thrust-weight solve
-  kHomotopyWarmStart,    // the true problem from the homotopy's solution
-  kColdStart,            // the direct solve from the guess
-  kHorizonContinuation,  // the t_f / wind continuations for headwinds
-  kChainBack,            // RunWindStudy's chain back from a stronger headwind
-};
-// "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
-const char* GenerationStageName(GenerationStage stage);
-
-struct StageReport {
-  GenerationStage stage = GenerationStage::kColdStart;
-  int iterations = 0;        // interior-point iterations (kHorizonContinuation: of all its solves)
-  int exact_iterations = 0;  // of which with the exact Hessian
-  int inertia_corrections = 0;
-  double seconds = 0.0;
-  double objective = 0.0;
-  double max_defect = 0.0;
-  double max_violation = 0.0;
-  bool converged = false;
-  std::string message;
-};
-
-struct GenerationResult {
-  GenerationStatus status = GenerationStatus::kInvalidInput;
-  std::string reason;  // why the status is not kConverged (empty when it is)
-  Trajectory trajectory;
-  Multipliers multipliers;
-  TrimResult trim;
-  double objective = 0.0;           // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
-  VerificationReport verification;  // independent re-integration check
-  double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
-  double kkt_error = 0.0;           // the solver's scaled KKT error at the end
-  std::vector<StageReport> stages;
-  GenerationStage found_by = GenerationStage::kColdStart;  // the stage whose landing this is
-  double solve_seconds = 0.0;
-  bool time_limit_reached = false;  // GenerationOptions::max_seconds stopped the search
-  LandingPhases phases;
-
-  bool Feasible() const {
-    return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
-  }
-  std::string BriefReport() const;
-  std::string FullReport() const;
 };
 
 // The transcription of the landing OCP on the scenario's grid (or a grid with arc length

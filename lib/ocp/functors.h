@@ -1,6 +1,6 @@
 // Autodiff functors of the multiple-shooting transcription (docs/method.md). Each one is a
 // templated function of its parameter blocks, usable as a Ceres AutoDiffCostFunction, by
-// the penalty wrappers (tracking/internal/penalty.h), by the first- and second-order evaluations of
+// the penalty wrappers (ocp/internal/penalty.h), by the first- and second-order evaluations of
 // the interior point (ocp/internal/second_order.h) and by the NMPC tracker's SQP.
 #ifndef PERCHLAND_OCP_FUNCTORS_H_
 #define PERCHLAND_OCP_FUNCTORS_H_

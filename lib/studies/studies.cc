@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "perchland/internal/parallel_for.h"
@@ -156,12 +157,19 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
   std::thread chain([&]() {
     GenerationOptions o = options;
     int strongest = -1;  // position in `headwinds` of the strongest feasible one
+    std::optional<Trajectory> last_landing;  // the previous feasible headwind landing
+    double last_wind = 0.0;
     for (size_t h = 0; h < headwinds.size(); ++h) {
       const int i = headwinds[h];
+      // Past the default plan's anchor a case continues from the previous landing (the cold
+      // starts and the anchor's own continuation fail there).
+      o.continuation_plan.reset();
+      if (last_landing && last_wind <= kContinuationAnchorWind + 1e-9)
+        o.continuation_plan = PlanFromLanding(cases[i].scenario, *last_landing, last_wind);
       results[i] = SolveOrRecall(aircraft, cases[i], o, cases[i].label + "/out", hooks);
       if (results[i].Feasible()) {
-        o.continuation_start =
-            GenerationOptions::ContinuationStart{results[i].trajectory, cases[i].scenario.wind_us};
+        last_landing = results[i].trajectory;
+        last_wind = cases[i].scenario.wind_us;
         strongest = static_cast<int>(h);
       }
       report(1);
@@ -174,10 +182,11 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     if (strongest <= 0) return;
     GenerationOptions back = options;
     back.cold_start_after_continuation = false;
-    back.continuation_start = GenerationOptions::ContinuationStart{
-        results[headwinds[strongest]].trajectory, cases[headwinds[strongest]].scenario.wind_us};
+    Trajectory back_landing = results[headwinds[strongest]].trajectory;
+    double back_wind = cases[headwinds[strongest]].scenario.wind_us;
     for (int h = strongest - 1; h >= 0; --h) {
       const int i = headwinds[h];
+      back.continuation_plan = PlanFromLanding(cases[i].scenario, back_landing, back_wind);
       StudyCaseResult b = SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
       StudyCaseResult& r = results[i];
       if (NotRun(b)) {
@@ -186,8 +195,8 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
         continue;
       }
       if (b.Feasible()) {
-        back.continuation_start =
-            GenerationOptions::ContinuationStart{b.trajectory, cases[i].scenario.wind_us};
+        back_landing = b.trajectory;
+        back_wind = cases[i].scenario.wind_us;
         b.found_by = GenerationStage::kChainBack;
       }
       const double seconds = r.solve_seconds + b.solve_seconds;

@@ -68,7 +68,7 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 
 // The wind study: calm and tailwind cases in parallel; headwind cases one after the other
 // from the weakest, each stronger one continued from the previous feasible landing once
-// past GenerationOptions::continuation_anchor_wind. With `chain_back`, then back from the
+// past kContinuationAnchorWind (PlanFromLanding). With `chain_back`, then back from the
 // strongest feasible headwind to the weakest, each continued from the previous landing of
 // that chain (the direction of docs/method.md, "Choices where the paper is silent"); a case keeps
 // the lower of its landings, and its solve_seconds and iterations count both chains.

@@ -11,7 +11,7 @@
 #include "perchland/internal/option_checks.h"
 #include "perchland/model/dynamics.h"
 #include "perchland/ocp/functors.h"
-#include "perchland/tracking/internal/penalty.h"
+#include "perchland/ocp/internal/penalty.h"
 #include "perchland/tracking/internal/tracking_functors.h"
 #include "perchland/tracking/internal/tracking_sqp.h"
 

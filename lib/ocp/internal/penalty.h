@@ -1,6 +1,7 @@
-// Augmented-Lagrangian residual wrappers around the constraint functors (ocp/functors.h).
-// They hold the multipliers and the penalty by pointer: the outer loop of the augmented
-// Lagrangian (and the NMPC, step by step) changes them in place.
+// Penalty residual wrappers around the constraint functors (ocp/functors.h), for Ceres.
+// They hold the multipliers and the penalty by pointer, so that an outer loop (the NMPC
+// step by step) changes them in place; with zero multipliers and rho = 1 they are the
+// plain residuals c and max(0, g) (the infeasibility of ocp/feasibility.h).
 #ifndef PERCHLAND_OCP_PENALTY_H_
 #define PERCHLAND_OCP_PENALTY_H_
 

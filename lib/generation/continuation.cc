@@ -1,0 +1,336 @@
+#include "perchland/generation/continuation.h"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace perchland {
+
+const char* ContinuationQuantityName(ContinuationQuantity q) {
+  switch (q) {
+    case ContinuationQuantity::kFinalTime:
+      return "t_f";
+    case ContinuationQuantity::kWind:
+      return "u_s";
+  }
+  return "?";
+}
+
+namespace {
+
+// The point a leg reaches from `at` (its start) when its quantity is `value`.
+ContinuationPoint Along(const ContinuationLeg& leg, const ContinuationPoint& at, double value) {
+  ContinuationPoint p = at;
+  if (leg.quantity == ContinuationQuantity::kFinalTime) {
+    p.tf = value;
+  } else {
+    p.wind_us = value;
+    p.tf = at.tf + leg.tf_per_wind * (value - at.wind_us);
+  }
+  return p;
+}
+
+double ValueOf(ContinuationQuantity q, const ContinuationPoint& p) {
+  return q == ContinuationQuantity::kFinalTime ? p.tf : p.wind_us;
+}
+
+std::string RuleText(const ContinuationStepRule& r) {
+  std::ostringstream os;
+  os << "step " << r.step;
+  if (r.max_step > r.step) os << " up to " << r.max_step;
+  return os.str();
+}
+
+bool RuleValid(const ContinuationStepRule& r) {
+  return std::isfinite(r.step) && r.min_step > 0.0 && r.min_step <= r.step &&
+         std::isfinite(r.max_step);
+}
+
+}  // namespace
+
+ContinuationPoint ContinuationPath::End() const {
+  ContinuationPoint p = start;
+  for (const ContinuationLeg& leg : legs) p = Along(leg, p, leg.to);
+  return p;
+}
+
+std::string ContinuationPath::Describe() const {
+  std::ostringstream os;
+  os << (start_kind == ContinuationStartKind::kGivenLanding
+             ? "from the given landing"
+             : (start_kind == ContinuationStartKind::kDirectSolve ? "from the direct solve"
+                                                                  : "from the guess"))
+     << " at u_s = " << start.wind_us << ", t_f = " << start.tf;
+  for (const ContinuationLeg& leg : legs) {
+    os << "; " << ContinuationQuantityName(leg.quantity) << " to " << leg.to << " ("
+       << RuleText(leg.rule);
+    if (leg.quantity == ContinuationQuantity::kWind && leg.tf_per_wind != 0.0)
+      os << ", t_f " << leg.tf_per_wind << " s per m/s";
+    if (leg.l_retry) os << ", L retries";
+    os << ")";
+  }
+  return os.str();
+}
+
+std::string ContinuationPlan::Describe() const {
+  std::ostringstream os;
+  for (size_t i = 0; i < paths.size(); ++i) os << (i ? " | else " : "") << paths[i].Describe();
+  return os.str();
+}
+
+bool ContinuationPlan::Validate(std::string* error) const {
+  std::ostringstream os;
+  if (max_iterations_per_solve < 1) os << "max_iterations_per_solve must be >= 1";
+  for (size_t i = 0; i < paths.size() && os.tellp() == 0; ++i) {
+    ContinuationPoint at = paths[i].start;
+    if ((paths[i].start_kind == ContinuationStartKind::kGivenLanding) !=
+        paths[i].start_landing.has_value()) {
+      os << "path " << i << ": a start_landing goes with (and only with) kGivenLanding";
+      break;
+    }
+    for (size_t j = 0; j < paths[i].legs.size(); ++j) {
+      const ContinuationLeg& leg = paths[i].legs[j];
+      const double from = ValueOf(leg.quantity, at);
+      if (std::abs(leg.from - from) > 1e-9) {
+        os << "path " << i << ", leg " << j << ": starts at "
+           << ContinuationQuantityName(leg.quantity) << " = " << leg.from << " but the path is at "
+           << from;
+        break;
+      }
+      if (!std::isfinite(leg.to) || !RuleValid(leg.rule) ||
+          (leg.l_retry && !RuleValid(*leg.l_retry))) {
+        os << "path " << i << ", leg " << j << ": a step rule needs 0 < min_step <= step";
+        break;
+      }
+      at = Along(leg, at, leg.to);
+    }
+    if (os.tellp() == 0 && i > 0) {
+      const ContinuationPoint a = paths[0].End(), b = paths[i].End();
+      if (std::abs(a.wind_us - b.wind_us) > 1e-9 || std::abs(a.tf - b.tf) > 1e-9)
+        os << "path " << i << " ends elsewhere than path 0";
+    }
+  }
+  if (error) *error = "ContinuationPlan: " + os.str();
+  return os.tellp() == 0;
+}
+
+namespace {
+
+// The state of one RunContinuationPlan.
+class PlanRunner {
+ public:
+  PlanRunner(const ContinuationPlan& plan, const ContinuationSolve& solve,
+             std::chrono::steady_clock::time_point deadline, bool log)
+      : plan_(plan), solve_(solve), deadline_(deadline), log_(log) {}
+
+  ContinuationOutcome Run() {
+    for (size_t i = 0; i < plan_.paths.size() && !out_.reached; ++i) {
+      if (i > 0) path_ << "; else ";
+      out_.reached = RunPath(plan_.paths[i]);
+    }
+    out_.path = path_.str();
+    return std::move(out_);
+  }
+
+ private:
+  bool TimeLeft() const { return std::chrono::steady_clock::now() < deadline_; }
+
+  // One step at `p` from landing_ (or a start from the guess); true when feasible, landing_
+  // then updated.
+  bool Solve(const ContinuationPoint& p, const ContinuationStartKind* start, const char* what) {
+    out_.last = start ? solve_(p, nullptr, *start)
+                      : solve_(p, &landing_, ContinuationStartKind::kGivenLanding);
+    ++out_.solves;
+    for (const StageReport& st : out_.last.stages) {
+      out_.totals.iterations += st.iterations;
+      out_.totals.exact_iterations += st.exact_iterations;
+      out_.totals.inertia_corrections += st.inertia_corrections;
+    }
+    const bool ok = out_.last.Feasible();
+    if (log_)
+      LOG(INFO) << what << " continuation: u_s = " << p.wind_us << " m/s, t_f = " << p.tf
+                << " s: " << GenerationStatusName(out_.last.status)
+                << ", J = " << out_.last.objective;
+    if (ok) landing_ = out_.last.trajectory;
+    return ok;
+  }
+
+  bool RunPath(const ContinuationPath& path) {
+    at_ = path.start;
+    if (path.start_kind == ContinuationStartKind::kGivenLanding) {
+      landing_ = *path.start_landing;
+      path_ << "from the given landing at u_s = " << at_.wind_us;
+    } else {
+      if (!TimeLeft()) return false;
+      const bool ok = Solve(at_, &path.start_kind, "start");
+      path_ << "u_s = " << at_.wind_us << ", t_f = " << at_.tf << " from the guess "
+            << (ok ? "solved" : "failed");
+      if (path.start_kind == ContinuationStartKind::kDirectSolve) {
+        if (out_.last.trajectory.states.rows() == 0) return false;
+        landing_ = out_.last.trajectory;  // the guess of the first step, even unconverged
+      } else if (!ok) {
+        return false;
+      }
+    }
+    for (const ContinuationLeg& leg : path.legs) {
+      const bool ok = RunLeg(leg, leg.rule, Along(leg, at_, leg.to), leg.l_retry.has_value());
+      path_ << ", " << ContinuationQuantityName(leg.quantity) << " to "
+            << ValueOf(leg.quantity, at_);
+      if (!ok) {
+        path_ << " (stopped)";
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Moves at_ to `target` along the leg's quantity by `rule`; with `l_retry` a failed wind step
+  // is tried again as an L (leg.l_retry) before it is halved.
+  bool RunLeg(const ContinuationLeg& leg, const ContinuationStepRule& rule,
+              const ContinuationPoint& target, bool l_retry) {
+    const ContinuationQuantity q = leg.quantity;
+    const double goal = ValueOf(q, target);
+    double step = rule.step;
+    while (std::abs(ValueOf(q, at_) - goal) > 1e-9) {
+      if (!TimeLeft()) return false;
+      const double now = ValueOf(q, at_);
+      const double value = goal > now ? std::min(goal, now + step) : std::max(goal, now - step);
+      const ContinuationPoint next = q == ContinuationQuantity::kWind
+                                         ? Along(leg, at_, value)
+                                         : ContinuationPoint{at_.wind_us, value};
+      bool reached = Solve(next, nullptr, ContinuationQuantityName(q));
+      if (!reached && l_retry) reached = TryLShapedStep(leg, next);
+      if (!reached) {
+        step = 0.5 * std::min(step, std::abs(value - now));  // shorter than the failed step
+        if (step < rule.min_step) return false;
+        continue;
+      }
+      at_ = next;
+      if (rule.max_step > rule.step) step = std::min(2 * step, rule.max_step);
+    }
+    return true;
+  }
+
+  // The wind of `next` at the current t_f, then t_f over to next.tf. On failure at_ and
+  // landing_ are as before.
+  bool TryLShapedStep(const ContinuationLeg& leg, const ContinuationPoint& next) {
+    const ContinuationPoint corner{next.wind_us, at_.tf};
+    const ContinuationPoint before = at_;
+    const Trajectory landing_before = landing_;
+    if (!Solve(corner, nullptr, "wind (L)")) return false;
+    at_ = corner;
+    ContinuationLeg tf_leg;
+    tf_leg.quantity = ContinuationQuantity::kFinalTime;
+    if (RunLeg(tf_leg, *leg.l_retry, next, false)) {
+      path_ << ", L at " << next.wind_us << " m/s";
+      return true;
+    }
+    at_ = before;
+    landing_ = landing_before;
+    return false;
+  }
+
+  const ContinuationPlan& plan_;
+  const ContinuationSolve& solve_;
+  const std::chrono::steady_clock::time_point deadline_;
+  const bool log_;
+  ContinuationOutcome out_;
+  ContinuationPoint at_;
+  Trajectory landing_;  // the last feasible landing, the next solve's guess
+  std::ostringstream path_;
+};
+
+}  // namespace
+
+ContinuationOutcome RunContinuationPlan(const ContinuationPlan& plan,
+                                        const ContinuationSolve& solve,
+                                        std::chrono::steady_clock::time_point deadline,
+                                        bool log_progress) {
+  std::string error;
+  CHECK(plan.Validate(&error)) << error;
+  const auto start = std::chrono::steady_clock::now();
+  ContinuationOutcome out = PlanRunner(plan, solve, deadline, log_progress).Run();
+  out.totals.stage = GenerationStage::kHorizonContinuation;
+  out.totals.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+// The default plan's numbers (docs/method.md, "Continuation").
+namespace {
+constexpr double kTfStep = 2.0;     // [s] t_f leg at the wind
+constexpr double kMinTfStep = 0.2;  // [s]
+constexpr double kWindStep = 0.5;   // [m/s] wind leg past the anchor
+constexpr double kMinWindStep = 0.125;
+constexpr double kMaxLTfStep = 8.0;  // [s] the t_f part of an L starts at kTfStep / 2
+
+// The unstretched t_f of a scenario, and t_f stretched to another wind, on the grid.
+double TfAt(const Scenario& s, double tf_calm, double wind) {
+  return s.dt * std::round((tf_calm - s.headwind_stretch * std::min(0.0, wind)) / s.dt);
+}
+
+ContinuationLeg WindLeg(const Scenario& s, double from, double to, double step) {
+  ContinuationLeg leg;
+  leg.quantity = ContinuationQuantity::kWind;
+  leg.from = from;
+  leg.to = to;
+  leg.rule = {step, std::min(step, kMinWindStep), 0.0};
+  leg.tf_per_wind = -s.headwind_stretch;
+  leg.l_retry = ContinuationStepRule{0.5 * kTfStep, kMinTfStep, kMaxLTfStep};
+  return leg;
+}
+
+// The paths that reach `wind` (down to the anchor) with its stretched t_f: over t_f at the
+// wind from the unstretched t_f; else half the wind from the guess, then over the wind in
+// four steps.
+std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double wind) {
+  ContinuationPath over_tf;
+  over_tf.start = {wind, TfAt(s, tf_calm, 0.0)};
+  over_tf.start_kind = ContinuationStartKind::kDirectSolve;
+  ContinuationLeg tf_leg;
+  tf_leg.quantity = ContinuationQuantity::kFinalTime;
+  tf_leg.from = over_tf.start.tf;
+  tf_leg.to = TfAt(s, tf_calm, wind);
+  tf_leg.rule = {kTfStep, kMinTfStep, 0.0};
+  over_tf.legs.push_back(tf_leg);
+  ContinuationPath from_half;
+  from_half.start = {0.5 * wind, TfAt(s, tf_calm, 0.5 * wind)};
+  from_half.legs.push_back(WindLeg(s, 0.5 * wind, wind, 0.25 * std::abs(0.5 * wind)));
+  return {over_tf, from_half};
+}
+}  // namespace
+
+ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario) {
+  ContinuationPlan plan;
+  const double us = scenario.wind_us;
+  const double tf_calm = scenario.tf + scenario.headwind_stretch * std::min(0.0, us);
+  const bool stretched =
+      us < 0.0 && tf_calm < scenario.tf - 0.5 * scenario.dt && tf_calm >= 2 * scenario.dt;
+  if (!stretched) return plan;
+  if (us >= kContinuationAnchorWind) {
+    plan.paths = PathsTo(scenario, tf_calm, us);
+    return plan;
+  }
+  for (ContinuationPath p : PathsTo(scenario, tf_calm, kContinuationAnchorWind)) {
+    p.legs.push_back(WindLeg(scenario, kContinuationAnchorWind, us, kWindStep));
+    plan.paths.push_back(std::move(p));
+  }
+  return plan;
+}
+
+ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
+                                 double from_wind_us) {
+  const double tf_calm = scenario.tf + scenario.headwind_stretch * std::min(0.0, scenario.wind_us);
+  ContinuationPath p;
+  p.start = {from_wind_us, TfAt(scenario, tf_calm, from_wind_us)};
+  p.start_kind = ContinuationStartKind::kGivenLanding;
+  p.start_landing = landing;
+  p.legs.push_back(WindLeg(scenario, from_wind_us, scenario.wind_us, kWindStep));
+  ContinuationPlan plan;
+  plan.paths.push_back(std::move(p));
+  return plan;
+}
+
+}  // namespace perchland

@@ -1,0 +1,129 @@
+// Continuation for landings that do not converge from the linear guess (docs/method.md,
+// "Continuation"): the landing is reached from one that does converge through a sequence of
+// neighbouring problems, each solve started from the previous landing stretched onto the next
+// grid (TimeStretchedGuess). A ContinuationPlan says which problems, as data: paths tried in
+// order, each a start and an ordered list of legs, each leg one quantity (t_f or the wind)
+// moved from one value to another by a step rule. RunContinuationPlan runs a plan with any
+// solve function; GenerateLanding runs DefaultHeadwindPlan (or GenerationOptions::
+// continuation_plan) with its own solves, and the wind study builds its chains with
+// PlanFromLanding.
+#ifndef PERCHLAND_GENERATION_CONTINUATION_H_
+#define PERCHLAND_GENERATION_CONTINUATION_H_
+
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perchland/generation/result.h"
+#include "perchland/problem/scenario.h"
+#include "perchland/problem/trajectory.h"
+
+namespace perchland {
+
+enum class ContinuationQuantity {
+  kFinalTime,  // t_f [s] at a fixed wind
+  kWind,       // the steady wind u_s [m/s]; t_f follows it by ContinuationLeg::tf_per_wind
+};
+const char* ContinuationQuantityName(ContinuationQuantity q);  // "t_f", "u_s"
+
+// A problem of the continuation: the landing scenario at this wind and time at the net.
+struct ContinuationPoint {
+  double wind_us = 0.0;  // [m/s], positive = tailwind
+  double tf = 0.0;       // [s]
+};
+
+// How a leg moves: a first step; after a failed solve a step half as long as the failed one,
+// down to min_step (a shorter one fails the leg); after a success the step doubles up to
+// max_step when max_step > step (else it stays).
+struct ContinuationStepRule {
+  double step = 1.0;
+  double min_step = 0.1;
+  double max_step = 0.0;
+};
+
+struct ContinuationLeg {
+  ContinuationQuantity quantity = ContinuationQuantity::kFinalTime;
+  double from = 0.0;  // where the leg starts (the previous leg's `to`, or the path's start)
+  double to = 0.0;
+  ContinuationStepRule rule;
+  // kWind: t_f moves with the wind, t_f = t_f(from) + tf_per_wind * (u_s - from) [s per m/s]
+  // (-headwind_stretch for the stretched horizon of docs/method.md); 0 keeps t_f.
+  double tf_per_wind = 0.0;
+  // kWind: a failed step is tried again as an L before it is halved: the new wind at the old
+  // t_f, then t_f over to the new wind's by this rule.
+  std::optional<ContinuationStepRule> l_retry;
+};
+
+// How a path starts.
+enum class ContinuationStartKind {
+  kGivenLanding,  // ContinuationPath::start_landing, a landing at `start` (no solve)
+  kColdStart,     // GenerateLanding's cold start from the linear guess; must be feasible
+  // The direct solve from the linear guess with the plan's iteration budget; its last iterate,
+  // feasible or not, is the first step's guess (the unstretched t_f of a headwind is often
+  // not solved to feasibility, but lands near enough for the t_f leg).
+  kDirectSolve,
+};
+
+// A start and its legs.
+struct ContinuationPath {
+  ContinuationPoint start;
+  ContinuationStartKind start_kind = ContinuationStartKind::kColdStart;
+  std::optional<Trajectory> start_landing;  // kGivenLanding
+  std::vector<ContinuationLeg> legs;
+  ContinuationPoint End() const;  // where the legs lead
+  std::string Describe() const;   // "from the guess at u_s = -2, t_f = 24: t_f to 44 (step 2); ..."
+};
+
+struct ContinuationPlan {
+  std::vector<ContinuationPath> paths;  // tried in order; the first that reaches its end wins
+  int max_iterations_per_solve = 6000;  // interior-point iterations of each solve
+  std::string Describe() const;
+  // True when every path chains (each leg starts where the previous one or the start ends),
+  // every step rule can move (0 < min_step <= step) and the paths end at one point; else
+  // *error names the first problem.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+// The default plan for a headwind scenario whose t_f was stretched (docs/method.md,
+// "Continuation"); an empty plan when the scenario has no stretched t_f. For winds down to
+// kContinuationAnchorWind: t_f from the unstretched value at the scenario's wind, then, as a
+// second path, half the wind from the guess and over the wind in four steps. Stronger: the
+// anchor's t_f path (or its half-wind path), then over the wind with t_f stretched along,
+// failed steps retried as an L.
+constexpr double kContinuationAnchorWind = -2.0;  // [m/s]
+ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
+
+// One path from a given landing of the scenario at another wind `from` (its t_f stretched as
+// the scenario's is) over the wind to the scenario's, with t_f stretched along and L retries:
+// the wind study's chains.
+ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
+                                 double from_wind_us);
+
+// What RunContinuationPlan did.
+struct ContinuationOutcome {
+  bool reached = false;   // a feasible landing at the plan's end point
+  GenerationResult last;  // the last solve (the landing at the end when reached)
+  int solves = 0;
+  StageReport totals;  // iterations, exact iterations, inertia corrections of every solve
+  std::string path;    // what was run, for the stage message
+};
+
+// One solve of the continuation: the problem at `point`, from `guess` stretched onto its grid
+// (a step), or, when guess is null, a path's start from the linear guess solved as `start`
+// says (kColdStart or kDirectSolve). Returns the solve's result; `Feasible()` decides.
+using ContinuationSolve = std::function<GenerationResult(
+    const ContinuationPoint& point, const Trajectory* guess, ContinuationStartKind start)>;
+
+// Runs the plan: each path's start, then its legs, every solve from the previous feasible
+// landing; a path that fails a leg gives way to the next path. Stops before a solve once
+// `deadline` has passed. Precondition: plan.Validate().
+ContinuationOutcome RunContinuationPlan(
+    const ContinuationPlan& plan, const ContinuationSolve& solve,
+    std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max(),
+    bool log_progress = false);
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_GENERATION_CONTINUATION_H_

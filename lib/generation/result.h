@@ -1,0 +1,77 @@
+// What GenerateLanding returns: the status read off the independent check, the landing, and a
+// report per stage of the pipeline (generation.h).
+#ifndef PERCHLAND_GENERATION_RESULT_H_
+#define PERCHLAND_GENERATION_RESULT_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perchland/generation/phases.h"
+#include "perchland/generation/verification.h"
+#include "perchland/model/trim.h"
+#include "perchland/ocp/multipliers.h"
+#include "perchland/problem/trajectory.h"
+
+namespace perchland {
+
+enum class GenerationStatus {
+  kConverged,     // feasible to feasibility_tolerance and KKT-converged
+  kFeasible,      // feasible, but the solver did not meet its optimality tolerance
+  kInfeasible,    // no point within feasibility_tolerance found
+  kInvalidInput,  // the scenario or options cannot be solved as given (no trim, ...)
+};
+const char* GenerationStatusName(GenerationStatus s);
+
+// The stages of GenerateLanding and the study's chain back (values stored in study files:
+// new ones go last).
+enum class GenerationStage {
+  kWarmStart,            // from the given guess and multipliers
+  kThrustHomotopy,       // the heavier-thrust-weight solve
+  kHomotopyWarmStart,    // the true problem from the homotopy's solution
+  kColdStart,            // the direct solve from the guess
+  kHorizonContinuation,  // a continuation plan (continuation.h): t_f / wind for headwinds
+  kChainBack,            // RunWindStudy's chain back from a stronger headwind
+};
+// "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
+const char* GenerationStageName(GenerationStage stage);
+
+struct StageReport {
+  GenerationStage stage = GenerationStage::kColdStart;
+  int iterations = 0;        // interior-point iterations (kHorizonContinuation: of all its solves)
+  int exact_iterations = 0;  // of which with the exact Hessian
+  int inertia_corrections = 0;
+  double seconds = 0.0;
+  double objective = 0.0;
+  double max_defect = 0.0;
+  double max_violation = 0.0;
+  bool converged = false;
+  std::string message;
+};
+
+struct GenerationResult {
+  GenerationStatus status = GenerationStatus::kInvalidInput;
+  std::string reason;  // why the status is not kConverged (empty when it is)
+  Trajectory trajectory;
+  Multipliers multipliers;
+  TrimResult trim;
+  double objective = 0.0;           // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
+  VerificationReport verification;  // independent re-integration check
+  double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
+  double kkt_error = 0.0;           // the solver's scaled KKT error at the end
+  std::vector<StageReport> stages;
+  GenerationStage found_by = GenerationStage::kColdStart;  // the stage whose landing this is
+  double solve_seconds = 0.0;
+  bool time_limit_reached = false;  // GenerationOptions::max_seconds stopped the search
+  LandingPhases phases;
+
+  bool Feasible() const {
+    return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
+  }
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_GENERATION_RESULT_H_

@@ -1,0 +1,240 @@
+// The continuation plan driver on a toy problem with a known basin: find x with
+// atan(x - p) = 0, p = a u_s + b t_f, by at most 20 Newton steps from the previous solution.
+// Newton on atan converges from |x0 - p| < 1.39 and diverges beyond, so a continuation step
+// succeeds exactly when it moves p by less than that: the driver's step rules, L retries,
+// fallback paths and totals can be checked against a count done by hand.
+#include "perchland/generation/continuation.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+namespace perchland {
+namespace {
+
+struct ToyProblem {
+  double a = 1.0, b = 0.0;
+  bool starts_stop_short = false;
+  std::vector<ContinuationPoint> calls;  // every solve, in order
+
+  double P(const ContinuationPoint& at) const { return a * at.wind_us + b * at.tf; }
+
+  GenerationResult operator()(const ContinuationPoint& at, const Trajectory* guess,
+                              ContinuationStartKind = ContinuationStartKind::kColdStart) {
+    calls.push_back(at);
+    if (!guess && starts_stop_short) {
+      // A start that stops short: infeasible, 0.5 from the solution.
+      GenerationResult res;
+      res.status = GenerationStatus::kInfeasible;
+      res.trajectory.states = StateMatrix::Zero(1, kStateSize);
+      res.trajectory.states(0, 0) = P(at) + 0.5;
+      return res;
+    }
+    double x = guess ? guess->states(0, 0) : P(at);  // "the guess" solves the start exactly
+    int it = 0;
+    bool converged = false;
+    for (; it < 20 && std::isfinite(x); ++it) {
+      const double r = std::atan(x - P(at));
+      if (std::abs(r) < 1e-12) {
+        converged = true;
+        break;
+      }
+      x -= r * (1 + (x - P(at)) * (x - P(at)));  // r / (d/dx atan)
+    }
+    GenerationResult res;
+    res.status = converged ? GenerationStatus::kConverged : GenerationStatus::kInfeasible;
+    res.trajectory.states = StateMatrix::Zero(1, kStateSize);
+    res.trajectory.states(0, 0) = x;
+    res.objective = x;
+    StageReport st;
+    st.iterations = it;
+    res.stages.push_back(st);
+    return res;
+  }
+};
+
+ContinuationSolve Solver(ToyProblem* toy) {
+  return [toy](const ContinuationPoint& at, const Trajectory* guess, ContinuationStartKind k) {
+    return (*toy)(at, guess, k);
+  };
+}
+
+ContinuationLeg Leg(ContinuationQuantity q, double from, double to, double step, double min_step,
+                    double max_step = 0.0) {
+  ContinuationLeg leg;
+  leg.quantity = q;
+  leg.from = from;
+  leg.to = to;
+  leg.rule = {step, min_step, max_step};
+  return leg;
+}
+
+TEST(ContinuationPlan, SmallStepsAllSucceedAndEveryIterationCounts) {
+  ToyProblem toy;
+  toy.b = 0.1;  // p moves 0.2 per 2 s of t_f
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 24.0};
+  path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 44.0, 2.0, 0.2));
+  plan.paths.push_back(path);
+  ASSERT_TRUE(plan.Validate());
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  EXPECT_TRUE(out.reached);
+  ASSERT_EQ(out.solves, 11);  // the start and ten steps of 2 s
+  EXPECT_EQ(toy.calls.back().tf, 44.0);
+  EXPECT_NEAR(out.last.objective, toy.P({-2.0, 44.0}), 1e-12);
+  int iterations = 0;
+  // Re-run the same solves by hand and add up their iterations.
+  ToyProblem again = toy;
+  again.calls.clear();
+  Trajectory landing;
+  for (size_t i = 0; i < toy.calls.size(); ++i) {
+    const GenerationResult r = again(toy.calls[i], i == 0 ? nullptr : &landing);
+    landing = r.trajectory;
+    iterations += r.stages[0].iterations;
+  }
+  EXPECT_GT(iterations, 10);
+  EXPECT_EQ(out.totals.iterations, iterations);
+  EXPECT_EQ(out.totals.stage, GenerationStage::kHorizonContinuation);
+}
+
+TEST(ContinuationPlan, AFailedStepIsHalvedAndAGrownStepDoubles) {
+  ToyProblem toy;  // p = u_s
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {0.0, 10.0};
+  // 3 fails (|dp| > 1.39), 1.5 fails, 0.75 succeeds and doubles to 1.5 (fails), 0.75
+  // succeeds, 1.5 fails, 0.75 succeeds, and the last 0.75 reaches -3.
+  path.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -3.0, 3.0, 0.5, 6.0));
+  plan.paths.push_back(path);
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  EXPECT_TRUE(out.reached);
+  std::vector<double> winds;
+  for (const ContinuationPoint& at : toy.calls) winds.push_back(at.wind_us);
+  const std::vector<double> expected = {0.0, -3.0, -1.5, -0.75, -2.25, -1.5, -3.0, -2.25, -3.0};
+  EXPECT_EQ(winds, expected);
+  EXPECT_EQ(toy.calls.back().tf, 10.0);  // tf_per_wind 0 keeps t_f
+}
+
+TEST(ContinuationPlan, AFailedPathGivesWayToTheNextAndMinStepEndsALeg) {
+  ToyProblem toy;
+  ContinuationPlan plan;
+  ContinuationPath far;  // needs a step of 2 and may not go below 1.5: fails
+  far.start = {0.0, 10.0};
+  far.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -2.0, 2.0, 1.5));
+  ContinuationPath near;  // from -1.5, steps of 0.5
+  near.start = {-1.5, 10.0};
+  near.legs.push_back(Leg(ContinuationQuantity::kWind, -1.5, -2.0, 0.5, 0.1));
+  plan.paths = {far, near};
+  ASSERT_TRUE(plan.Validate());
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  EXPECT_TRUE(out.reached);
+  ASSERT_EQ(toy.calls.size(), 4u);  // far: start, -2 (fails: next step 1 < 1.5); near: start, -2
+  EXPECT_EQ(toy.calls[1].wind_us, -2.0);
+  EXPECT_EQ(toy.calls[2].wind_us, -1.5);
+  EXPECT_NE(out.path.find("(stopped); else"), std::string::npos) << out.path;
+}
+
+TEST(ContinuationPlan, AnLShapedRetryReachesWhatTheDiagonalStepMisses) {
+  // p = -u_s + t_f / 10 and t_f = t_f(from) - 10 (u_s - from): the diagonal step of -1 m/s
+  // moves p by 2 (fails); the L moves it by 1 (the wind at the old t_f), then back by 0.5 per
+  // 5 s of t_f.
+  ToyProblem toy;
+  toy.a = -1.0;
+  toy.b = 0.1;
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 44.0};
+  ContinuationLeg wind = Leg(ContinuationQuantity::kWind, -2.0, -3.0, 1.0, 0.9);
+  wind.tf_per_wind = -10.0;
+  wind.l_retry = ContinuationStepRule{5.0, 1.0, 0.0};
+  path.legs.push_back(wind);
+  plan.paths.push_back(path);
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  EXPECT_TRUE(out.reached) << out.path;
+  ASSERT_EQ(toy.calls.size(), 5u);  // start, diagonal (fails), L corner, t_f 49, t_f 54
+  EXPECT_EQ(toy.calls[1].wind_us, -3.0);
+  EXPECT_EQ(toy.calls[1].tf, 54.0);
+  EXPECT_EQ(toy.calls[2].tf, 44.0);
+  EXPECT_EQ(toy.calls[3].tf, 49.0);
+  EXPECT_EQ(toy.calls[4].tf, 54.0);
+  EXPECT_NE(out.path.find("L at -3 m/s"), std::string::npos) << out.path;
+  EXPECT_NEAR(out.last.objective, toy.P({-3.0, 54.0}), 1e-12);
+}
+
+TEST(ContinuationPlan, AnUnconvergedDirectStartStillGuidesTheFirstStep) {
+  ToyProblem toy;
+  toy.starts_stop_short = true;
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {0.0, 10.0};
+  path.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -0.5, 0.5, 0.1));
+  plan.paths.push_back(path);
+  EXPECT_FALSE(RunContinuationPlan(plan, Solver(&toy)).reached);  // a cold start must converge
+  plan.paths[0].start_kind = ContinuationStartKind::kDirectSolve;
+  toy.calls.clear();
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  EXPECT_TRUE(out.reached) << out.path;
+  EXPECT_EQ(out.solves, 2);
+}
+
+TEST(ContinuationPlan, StopsAtTheDeadlineBeforeAnySolve) {
+  ToyProblem toy;
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {0.0, 10.0};
+  path.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -1.0, 0.5, 0.1));
+  plan.paths.push_back(path);
+  const auto past = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy), past);
+  EXPECT_FALSE(out.reached);
+  EXPECT_EQ(out.solves, 0);
+  EXPECT_TRUE(toy.calls.empty());
+}
+
+TEST(ContinuationPlan, ValidateNamesALegThatDoesNotChain) {
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 24.0};
+  path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 44.0, 2.0, 0.2));
+  path.legs.push_back(Leg(ContinuationQuantity::kWind, -1.0, -3.0, 0.5, 0.1));  // at -2
+  plan.paths.push_back(path);
+  std::string error;
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("path 0, leg 1: starts at u_s = -1 but the path is at -2"),
+            std::string::npos)
+      << error;
+}
+
+// The default plans, as data: what a -1 and a -6 m/s scenario get.
+TEST(ContinuationPlan, DefaultHeadwindPlans) {
+  Scenario s;
+  s.tf = 24.0;
+  s.dt = 0.1;
+  EXPECT_TRUE(DefaultHeadwindPlan(s).paths.empty());  // calm: nothing stretched
+  s.wind_us = -1.0;
+  s.tf = 34.0;
+  const ContinuationPlan weak = DefaultHeadwindPlan(s);
+  ASSERT_EQ(weak.paths.size(), 2u);
+  EXPECT_TRUE(weak.Validate());
+  EXPECT_EQ(weak.paths[0].Describe(),
+            "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
+  EXPECT_EQ(weak.paths[1].Describe(),
+            "from the guess at u_s = -0.5, t_f = 29; u_s to -1 (step 0.125, t_f -10 s per m/s, "
+            "L retries)");
+  s.wind_us = -6.0;
+  s.tf = 84.0;
+  const ContinuationPlan strong = DefaultHeadwindPlan(s);
+  ASSERT_EQ(strong.paths.size(), 2u);
+  EXPECT_TRUE(strong.Validate());
+  EXPECT_EQ(strong.paths[0].Describe(),
+            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); u_s to -6 (step 0.5, "
+            "t_f "
+            "-10 s per m/s, L retries)");
+  EXPECT_NEAR(strong.paths[1].End().tf, 84.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace perchland
