@@ -301,6 +301,26 @@ TEST(GenerateLanding, AcceptsAUserGuessOnAnotherGrid) {
   EXPECT_EQ(r.status, GenerationStatus::kConverged) << r.FullReport();
 }
 
+// A tailwind of +1 m/s (the paper: infeasible): the solves end without a feasible landing and
+// the infeasibility, minimised from their last iterate, stops at a positive local minimum:
+// the status says infeasible and the reason says why, not merely "iteration limit".
+TEST(GenerateLanding, TailwindOfOneMetrePerSecondIsLocallyInfeasible) {
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), WithSteadyWind(Nominal(), 1.0), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInfeasible) << r.FullReport();
+  ASSERT_TRUE(r.infeasibility.has_value()) << r.FullReport();
+  EXPECT_TRUE(r.infeasibility->local_minimiser) << r.infeasibility->BriefReport();
+  EXPECT_GT(r.infeasibility->violation, 1e-3);
+  EXPECT_EQ(r.reason.rfind("locally infeasible: converged to a local minimiser of the "
+                           "infeasibility",
+                           0),
+            0u)
+      << r.reason;
+  EXPECT_EQ(r.stages.back().stage, GenerationStage::kFeasibilityRestoration);
+  EXPECT_STREQ(GenerationStageName(r.stages.back().stage), "feasibility_restoration");
+}
+
 TEST(GenerateLanding, UnreachableNetIsAStatusNotAnException) {
   Scenario s = Nominal();
   s.tf = 4.0;  // 280 m in 4 s

@@ -97,6 +97,8 @@ const char* GenerationStageName(GenerationStage stage) {
       return "cold_start";
     case GenerationStage::kHorizonContinuation:
       return "horizon_continuation";
+    case GenerationStage::kFeasibilityRestoration:
+      return "feasibility_restoration";
     case GenerationStage::kChainBack:
       return "chain_back";
   }
@@ -398,6 +400,49 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
   res->stages = std::move(stages);
 }
 
+// Nothing feasible so far: minimise the infeasibility from the last iterate of this
+// scenario's grid (ocp/feasibility.h). A feasible point found there is solved again from it;
+// a local minimiser of the infeasibility is the reason of the kInfeasible status.
+void RestoreFeasibility(const AircraftParams& aircraft, const Scenario& scenario,
+                        const GenerationOptions& options, const ShootingTranscription& ocp,
+                        GenerationResult* res) {
+  const auto start = Clock::now();
+  Trajectory t = res->trajectory.NumArcs() == ocp.num_arcs
+                     ? PrepareGuess(ocp, res->trajectory)
+                     : LinearInitialGuess(ocp, scenario, res->trim);
+  InfeasibilityOptions io;
+  io.feasible_violation = 0.1 * options.feasibility_tolerance;
+  io.max_seconds =
+      std::max(0.0, std::chrono::duration<double>(options.solver.deadline - start).count());
+  const InfeasibilityReport rep = MinimizeInfeasibility(ocp, &t, io);
+  if (options.log_progress) LOG(INFO) << "feasibility_restoration: " << rep.BriefReport();
+  StageReport stage;
+  stage.stage = GenerationStage::kFeasibilityRestoration;
+  stage.iterations = rep.iterations;
+  stage.seconds = Seconds(start);
+  stage.objective = ocp.Objective(t);
+  stage.max_violation = rep.violation;
+  stage.converged = rep.feasible;
+  stage.message = rep.BriefReport();
+  std::vector<StageReport> stages = res->stages;
+  stages.push_back(stage);
+  if (rep.feasible) {
+    GenerationResult again = *res;
+    SolveStage(aircraft, scenario, options, ocp, GenerationStage::kFeasibilityRestoration,
+               std::move(t), Multipliers(), false, &again);
+    stages.push_back(again.stages.back());
+    if (again.Feasible()) {
+      again.stages = stages;
+      *res = std::move(again);
+      return;
+    }
+  }
+  res->infeasibility = rep;
+  res->stages = stages;
+  res->reason =
+      (rep.local_minimiser ? "locally infeasible: " : "") + rep.BriefReport() + "; " + res->reason;
+}
+
 // GenerateLanding with the deadline already in options.solver.deadline: the stages of the
 // header's pipeline, each returning as soon as it has a feasible landing.
 GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
@@ -441,6 +486,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   }
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
+  if (!res.Feasible() && Clock::now() < options.solver.deadline)
+    RestoreFeasibility(aircraft, scenario, options, ocp, &res);
   return done();
 }
 

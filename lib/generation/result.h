@@ -10,6 +10,7 @@
 #include "perchland/generation/phases.h"
 #include "perchland/generation/verification.h"
 #include "perchland/model/trim.h"
+#include "perchland/ocp/feasibility.h"
 #include "perchland/ocp/multipliers.h"
 #include "perchland/problem/trajectory.h"
 
@@ -32,6 +33,9 @@ enum class GenerationStage {
   kColdStart,            // the direct solve from the guess
   kHorizonContinuation,  // a continuation plan (continuation.h): t_f / wind for headwinds
   kChainBack,            // RunWindStudy's chain back from a stronger headwind
+  // Nothing feasible found: the infeasibility minimised from the last iterate
+  // (ocp/feasibility.h); a feasible point found there is solved again from it.
+  kFeasibilityRestoration,
 };
 // "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
 const char* GenerationStageName(GenerationStage stage);
@@ -57,8 +61,12 @@ struct GenerationResult {
   TrimResult trim;
   double objective = 0.0;           // J = sum_{k>=1} dt (w_t delta_t^2 + w_r |u_k - u_{k-1}|^2)
   VerificationReport verification;  // independent re-integration check
-  double stationarity = 0.0;        // ||grad_p L||_inf at the returned multipliers
-  double kkt_error = 0.0;           // the solver's scaled KKT error at the end
+  // When nothing feasible was found: the infeasibility minimised from the last iterate. A
+  // local minimiser with positive violation (infeasibility.local_minimiser) is the reason
+  // the status gives.
+  std::optional<InfeasibilityReport> infeasibility;
+  double stationarity = 0.0;  // ||grad_p L||_inf at the returned multipliers
+  double kkt_error = 0.0;     // the solver's scaled KKT error at the end
   std::vector<StageReport> stages;
   GenerationStage found_by = GenerationStage::kColdStart;  // the stage whose landing this is
   double solve_seconds = 0.0;

@@ -139,6 +139,7 @@ class StateConstraints {
 
   int Size() const { return static_cast<int>(bounds_.size()); }
   const std::vector<Bound>& bounds() const { return bounds_; }
+  const Wind& wind() const { return wind_; }
 
  private:
   std::vector<Bound> bounds_;
