@@ -10,8 +10,13 @@
 //      there are two cores); keep the lower landing.
 //      Each solve is the primal-dual interior point of ocp/interior_point.h (Gauss-Newton
 //      steps until the infeasibility is below 1e-3, exact-Hessian steps to KKT error 1e-10);
-//   3. independent check: re-integrate the returned inputs and test every bound
-//      (verification.h); the status is read off that check, not off the solver.
+//   3. for a headwind with t_f stretched, when 2 found nothing feasible: the continuation
+//      plan (continuation.h; a given GenerationOptions::continuation_plan runs before 1-2);
+//   4. when still nothing is feasible: the infeasibility minimised from the last iterate
+//      (ocp/feasibility.h): solved again from a feasible point found there, or reported as
+//      local infeasibility (GenerationResult::infeasibility);
+//   5. independent check of every landing: re-integrate the returned inputs and test every
+//      bound (verification.h); the status is read off that check, not off the solver.
 // Why an interior point and not a penalty loop over Ceres LM: see ocp/interior_point.h.
 #ifndef PERCHLAND_GENERATION_H_
 #define PERCHLAND_GENERATION_H_

@@ -42,7 +42,9 @@ const char* GenerationStageName(GenerationStage stage);
 
 struct StageReport {
   GenerationStage stage = GenerationStage::kColdStart;
-  int iterations = 0;        // interior-point iterations (kHorizonContinuation: of all its solves)
+  // Interior-point iterations (kHorizonContinuation: of all its solves; for
+  // kFeasibilityRestoration the Levenberg-Marquardt iterations of the minimisation).
+  int iterations = 0;
   int exact_iterations = 0;  // of which with the exact Hessian
   int inertia_corrections = 0;
   double seconds = 0.0;

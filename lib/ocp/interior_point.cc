@@ -227,8 +227,8 @@ class InteriorPointSolver {
   bool accepted_ = false;
 
   std::vector<Triplet> trip_;
-  size_t base_size_ = 0;  // triplets before the regularisation
   Eigen::SparseMatrix<double> k_;
+  std::vector<int> diagonal_;  // position in k_'s values of (i, i), i < np
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
   bool analyzed_ = false;
 };
@@ -369,7 +369,6 @@ void InteriorPointSolver::AssembleKkt() {
     InputRowGradient(ocp_, lay_, i, &idx, &sg);
     trip_.emplace_back(idx, idx, sigma_[i]);
   }
-  base_size_ = trip_.size();
   BuildRightHandSide(pc_.c, rg_, &rhs_);
 }
 
@@ -388,11 +387,23 @@ void InteriorPointSolver::BuildRightHandSide(const Eigen::VectorXd& c, const Eig
 // inertia correction); false when no dw up to kMaxRegularization gives that inertia.
 bool InteriorPointSolver::FactorizeWithInertiaCorrection() {
   dw_ = 0.0;
+  // The matrix once; each attempt only sets dw on the diagonal of p (every p index has a
+  // diagonal entry: the node and input-cost blocks), the pattern staying the same.
+  k_.setFromTriplets(trip_.begin(), trip_.end());
+  if (diagonal_.empty()) {
+    diagonal_.resize(np_);
+    for (int i = 0; i < np_; ++i) {
+      const int* rows = k_.innerIndexPtr();
+      const int begin = k_.outerIndexPtr()[i], end = k_.outerIndexPtr()[i + 1];
+      const int* at = std::lower_bound(rows + begin, rows + end, i);
+      CHECK(at != rows + end && *at == i) << "KKT matrix without a diagonal entry at " << i;
+      diagonal_[i] = static_cast<int>(at - rows);
+    }
+  }
+  Eigen::VectorXd base_diagonal(np_);
+  for (int i = 0; i < np_; ++i) base_diagonal[i] = k_.valuePtr()[diagonal_[i]];
   for (int attempt = 0; attempt < kMaxInertiaAttempts; ++attempt) {
-    trip_.resize(base_size_);
-    if (dw_ > 0)
-      for (int i = 0; i < np_; ++i) trip_.emplace_back(i, i, dw_);
-    k_.setFromTriplets(trip_.begin(), trip_.end());
+    for (int i = 0; i < np_; ++i) k_.valuePtr()[diagonal_[i]] = base_diagonal[i] + dw_;
     const auto t_fact = Clock::now();
     if (!analyzed_) {
       ldlt_.analyzePattern(k_);

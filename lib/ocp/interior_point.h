@@ -12,13 +12,15 @@
 //   [ W + G^T S^-1 M G + dw I    C^T   ] [dp]   [ -grad L + G^T (mu - tau/s - S^-1 M (g+s)) ]
 //   [ C                         -dc I  ] [dl] = [ -c                                       ]
 // with W the exact Hessian of the Lagrangian (the defect curvature lambda^T d2F that
-// Gauss-Newton drops, ocp/internal/second_order.h), factorised by a sparse LDL^T. The regularised
+// Gauss-Newton drops, by second-order forward-mode AD: ocp/internal/hessian_jet.h),
+// factorised by a sparse LDL^T. The regularised
 // matrix is quasi-definite when W + G^T S^-1 M G + dw I > 0, so the LDL^T exists for any
 // ordering and its pivot signs give the inertia: dw grows until there are exactly np
 // positive pivots (inertia correction), which makes every step a descent direction.
 // Steps keep s, mu > 0 (fraction to the boundary) and are accepted by backtracking on the
 // l1 merit phi + nu theta (barrier objective phi = f - tau sum ln s, infeasibility
-// theta = |c|_1 + |g + s|_1, nu raised until the step is a descent direction).
+// theta = |c|_1 + |g + s|_1, nu raised until the step is a descent direction); a rejected
+// full step first gets up to four second-order corrections (IPOPT's).
 // tau decreases monotonically (Fiacco-McCormick) once the barrier problem is solved to
 // kappa_eps * tau.
 //
