@@ -233,6 +233,21 @@ TEST(GenerateLanding, ContinuesFromAStrongerHeadwind) {
   EXPECT_LE(gap, 1e-6);
 }
 
+// A plan that leads elsewhere than the scenario is not run, and the reason says so.
+TEST(GenerateLanding, RefusesAContinuationPlanThatEndsElsewhere) {
+  GenerationOptions o;
+  o.log_progress = false;
+  o.horizon_continuation = false;
+  o.continuation_plan = DefaultHeadwindPlan(WithSteadyWind(Nominal(), -1.0));
+  o.cold_start_after_continuation = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInfeasible);
+  EXPECT_NE(r.reason.find("continuation plan not run: it ends at u_s = -1, t_f = 34, not at the "
+                          "scenario's u_s = 0, t_f = 24"),
+            std::string::npos)
+      << r.reason;
+}
+
 TEST(WindStudy, KeepsTheLowerOfTheTwoChains) {
   // Headwinds -0.25 and -0.5: out from the weaker one, then back from -0.5. Whichever chain
   // wins, a case is feasible, no higher than its own cold solve, and counts both chains' work.

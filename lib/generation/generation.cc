@@ -200,6 +200,15 @@ StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
 void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
              const GenerationOptions& options, const ContinuationPlan& plan,
              GenerationResult* res) {
+  const ContinuationPoint end = plan.paths.empty() ? ContinuationPoint() : plan.paths[0].End();
+  if (plan.paths.empty() || std::abs(end.wind_us - scenario.wind_us) > 1e-9 ||
+      std::abs(end.tf - scenario.tf) > 0.5 * scenario.dt) {
+    std::ostringstream os;
+    os << "; continuation plan not run: it ends at u_s = " << end.wind_us << ", t_f = " << end.tf
+       << ", not at the scenario's u_s = " << scenario.wind_us << ", t_f = " << scenario.tf;
+    res->reason += os.str();
+    return;
+  }
   GenerationOptions cold = options;
   cold.horizon_continuation = false;  // one level: the plan's solves run no plans
   cold.continuation_plan.reset();
