@@ -28,6 +28,13 @@ GenerationOptions Quiet() {
   return o;
 }
 
+// The direct solve's stage (a failed one is followed by the feasibility restoration).
+StageReport ColdStartStage(const GenerationResult& r) {
+  for (const StageReport& st : r.stages)
+    if (st.stage == GenerationStage::kColdStart) return st;
+  return StageReport();
+}
+
 void BM_GenerateNominalCold(benchmark::State& state) {
   int iterations = 0;
   double objective = 0.0;
@@ -77,7 +84,7 @@ void BM_GenerateHorizon(benchmark::State& state) {
   for (auto _ : state) {
     const GenerationResult r = GenerateLanding(Aircraft(), s, o);
     if (!r.Feasible()) state.SkipWithError(r.reason.c_str());
-    iterations = r.stages.back().iterations;
+    iterations = ColdStartStage(r).iterations;
   }
   state.counters["ip_iterations"] = iterations;
   state.counters["ms_per_iteration"] =
@@ -109,8 +116,8 @@ void BM_IterationCost(benchmark::State& state) {
   int iterations = 0;
   for (auto _ : state) {
     const GenerationResult r = GenerateLanding(Aircraft(), s, o);
-    iterations = r.stages.back().iterations;
-    seconds = r.stages.back().seconds;
+    iterations = ColdStartStage(r).iterations;
+    seconds = ColdStartStage(r).seconds;
   }
   const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
   state.counters["arcs"] = BuildLandingTranscription(Aircraft(), s, trim).num_arcs;
