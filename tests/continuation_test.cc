@@ -230,9 +230,8 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   ASSERT_EQ(strong.paths.size(), 2u);
   EXPECT_TRUE(strong.Validate());
   EXPECT_EQ(strong.paths[0].Describe(),
-            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); u_s to -6 (step 0.5, "
-            "t_f "
-            "-10 s per m/s, L retries)");
+            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); "
+            "u_s to -6 (step 0.5, t_f -10 s per m/s, L retries)");
   EXPECT_NEAR(strong.paths[1].End().tf, 84.0, 1e-9);
 }
 

@@ -55,13 +55,18 @@ TEST(ShootingTranscription, SimulatedTrajectoryHasNoDefects) {
   EXPECT_NE(ocp.DescribeInequality(80).find("arc 1"), std::string::npos);
 }
 
-TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
-  const ShootingTranscription ocp = SmallOcp();
-  const ShootingDefect& d = *ocp.defect;
-  auto f = [&d](const auto* z, auto* out) {
+// F(x_k, u_k) of one arc as a function of the arc vector z = (x_k, u_k).
+auto ArcStep(const ShootingDefect& d) {
+  return [&d](const auto* z, auto* out) {
     const auto next = d.Propagate(z, z + kStateSize);
     for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
   };
+}
+
+TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
+  const ShootingTranscription ocp = SmallOcp();
+  const ShootingDefect& d = *ocp.defect;
+  const auto f = ArcStep(d);
   double z[8] = {-50, -40, 14, 9, 0.6, 0.2, -0.3, 0.4};
   const double w[6] = {0.3, -1.2, 2.0, 0.5, -0.7, 1.1};
   double v[6];
@@ -130,10 +135,7 @@ TEST(HessianJet, MatchesSecondDifferencesOfAClosedForm) {
 TEST(SecondOrder, ExactArcCurvatureMatchesDifferencesOfJacobians) {
   const ShootingTranscription ocp = SmallOcp();
   const ShootingDefect& d = *ocp.defect;
-  auto f = [&d](const auto* z, auto* out) {
-    const auto next = d.Propagate(z, z + kStateSize);
-    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
-  };
+  const auto f = ArcStep(d);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ud(-1, 1);
   for (int trial = 0; trial < 5; ++trial) {

@@ -41,15 +41,19 @@ double HalfObjective(const ShootingTranscription& ocp, const Trajectory& t) {
 }
 
 struct Merit {
-  double barrier;    // f - tau sum ln s
-  double violation;  // |c|_1 + |g + s|_1
+  double barrier;     // f - tau sum ln s
+  double violation;   // |c|_1 + |g + s|_1
+  Eigen::VectorXd c;  // the defects and g at the point (a second-order correction's
+  Eigen::VectorXd g;  // residuals)
 };
 
 Merit EvaluateMerit(const ShootingTranscription& ocp, const Trajectory& t, const Eigen::VectorXd& s,
                     double tau) {
   Merit m;
   m.barrier = HalfObjective(ocp, t) - tau * s.array().log().sum();
-  m.violation = ocp.Defects(t).lpNorm<1>() + (ocp.Inequalities(t) + s).lpNorm<1>();
+  m.c = ocp.Defects(t);
+  m.g = ocp.Inequalities(t);
+  m.violation = m.c.lpNorm<1>() + (m.g + s).lpNorm<1>();
   return m;
 }
 
@@ -194,7 +198,7 @@ class InteriorPointSolver {
   void ComputeDirection();
   void SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg);
   void FractionToBoundary(double ftb);
-  bool TrySecondOrderCorrections(double ftb, double phi0, double decrease, double violation,
+  bool TrySecondOrderCorrections(double ftb, double phi0, double decrease, const Merit& first,
                                  Trajectory* trial, Eigen::VectorXd* s_trial);
   void LineSearchAndStep();
   void LogIteration() const;
@@ -466,10 +470,11 @@ void InteriorPointSolver::FractionToBoundary(double ftb) {
 // it however good it is). Takes the first corrected step the merit accepts (Armijo against
 // the original step's model); false when none is.
 bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, double decrease,
-                                                    double violation, Trajectory* trial,
+                                                    const Merit& first, Trajectory* trial,
                                                     Eigen::VectorXd* s_trial) {
-  Eigen::VectorXd c_soc = alpha_p_ * pc_.c + ocp_.Defects(*trial);
-  Eigen::VectorXd rg_soc = alpha_p_ * rg_ + ocp_.Inequalities(*trial) + *s_trial;
+  Eigen::VectorXd c_soc = alpha_p_ * pc_.c + first.c;
+  Eigen::VectorXd rg_soc = alpha_p_ * rg_ + first.g + *s_trial;
+  double violation = first.violation;
   const double alpha_first = alpha_p_;
   const Eigen::VectorXd dp0 = dp_, dl0 = dl_, ds0 = ds_, dmu0 = dmu_;
   Eigen::VectorXd rhs;
@@ -489,8 +494,8 @@ bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, dou
     }
     if (mt.violation > kSecondOrderCorrectionContraction * violation) break;
     violation = mt.violation;
-    c_soc = alpha_p_ * c_soc + ocp_.Defects(*trial);
-    rg_soc = alpha_p_ * rg_soc + ocp_.Inequalities(*trial) + *s_trial;
+    c_soc = alpha_p_ * c_soc + mt.c;
+    rg_soc = alpha_p_ * rg_soc + mt.g + *s_trial;
   }
   // Back to the Newton step for the backtracking.
   dp_ = dp0;
@@ -534,8 +539,7 @@ void InteriorPointSolver::LineSearchAndStep() {
       break;
     }
     if (b == 0 && o_.second_order_corrections &&
-        TrySecondOrderCorrections(ftb, phi0, std::min(slope, 0.0), mt.violation, &trial,
-                                  &s_trial)) {
+        TrySecondOrderCorrections(ftb, phi0, std::min(slope, 0.0), mt, &trial, &s_trial)) {
       accepted_ = true;
       break;
     }
