@@ -79,7 +79,7 @@ void BM_GenerateHorizon(benchmark::State& state) {
   Scenario s = Nominal();
   s.dt = 0.1 * 245.0 / static_cast<double>(state.range(0));
   GenerationOptions o = Quiet();
-  o.thrust_weight_homotopy = 1.0;
+  o.cold_start_paths = {ColdStartPath()};  // the direct solve alone
   int iterations = 0;
   for (auto _ : state) {
     const GenerationResult r = GenerateLanding(Aircraft(), s, o);
@@ -107,7 +107,7 @@ void BM_IterationCost(benchmark::State& state) {
   const double us = -static_cast<double>(state.range(0));
   const Scenario s = WithSteadyWind(Nominal(), us);
   GenerationOptions o = Quiet();
-  o.thrust_weight_homotopy = 1.0;
+  o.cold_start_paths = {ColdStartPath()};  // the direct solve alone
   o.horizon_continuation = false;
   o.cold_start_after_continuation = false;
   o.solver.max_iterations = 40;

@@ -10,6 +10,7 @@ add_library(perchland
   problem/scenario.cc
   ocp/transcription.cc
   ocp/kkt_pieces.cc
+  ocp/riccati.cc
   ocp/feasibility.cc
   ocp/interior_point.cc
   generation/verification.cc

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -254,10 +255,29 @@ void BindGeneration(py::module_& m) {
       .def("brief_report", &GenerationResult::BriefReport)
       .def("__repr__", &GenerationResult::BriefReport);
 
+  py::class_<ColdStartPath>(m, "ColdStartPath",
+                            "One cold-start path: thrust_weight_factor 1 is the direct solve, > 1 "
+                            "a thrust-weight homotopy; exact_hessian_after_error (None: the "
+                            "solver's) and max_iterations (0: the solver's).")
+      .def(py::init([](double factor, std::optional<double> exact, int max_iterations) {
+             return ColdStartPath{factor, exact, max_iterations};
+           }),
+           py::arg("thrust_weight_factor") = 1.0, py::arg("exact_hessian_after_error") = py::none(),
+           py::arg("max_iterations") = 0)
+      .def_readwrite("thrust_weight_factor", &ColdStartPath::thrust_weight_factor)
+      .def_readwrite("exact_hessian_after_error", &ColdStartPath::exact_hessian_after_error)
+      .def_readwrite("max_iterations", &ColdStartPath::max_iterations)
+      .def("__repr__", [](const ColdStartPath& p) {
+        return "ColdStartPath(thrust_weight_factor=" + std::to_string(p.thrust_weight_factor) +
+               ", exact_hessian_after_error=" +
+               (p.exact_hessian_after_error ? std::to_string(*p.exact_hessian_after_error)
+                                            : std::string("None")) +
+               ", max_iterations=" + std::to_string(p.max_iterations) + ")";
+      });
+
   py::class_<GenerationOptions>(m, "GenerationOptions")
       .def(py::init<>())
-      .def_readwrite("thrust_weight_homotopy", &GenerationOptions::thrust_weight_homotopy)
-      .def_readwrite("also_solve_directly", &GenerationOptions::also_solve_directly)
+      .def_readwrite("cold_start_paths", &GenerationOptions::cold_start_paths)
       .def_readwrite("threads", &GenerationOptions::threads)
       .def_readwrite("horizon_continuation", &GenerationOptions::horizon_continuation)
       .def_readwrite("feasibility_tolerance", &GenerationOptions::feasibility_tolerance)

@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
@@ -90,10 +92,10 @@ TEST(GenerateLanding, NominalIsFeasibleByIndependentReintegration) {
 TEST(GenerateLanding, NominalObjectiveAtTheBestKnownOptimum) {
   const GenerationResult& r = NominalResult();
   EXPECT_NEAR(r.objective, kReferenceObjective, 0.1 * kReferenceObjective);
-  // Issue 4: at most 997 (within 0.5 % of 992.07); the thrust-weight homotopy reaches the
-  // verified local optimum 936.63 .
-  EXPECT_LE(r.objective, 997.0);
-  EXPECT_NEAR(r.objective, 936.63, 0.01);
+  // Issue 4: at most 997 (within 0.5 % of 992.07); issue 12: at most 910, the lowest optimum
+  // known (908.61, reached by the x5.5 thrust-weight homotopy).
+  EXPECT_LE(r.objective, 910.0);
+  EXPECT_NEAR(r.objective, 908.61, 0.01);
   // The reported objective is the sum of docs/method.md, recomputed here from the inputs.
   const Scenario s = Nominal();
   double j = 0.0;
@@ -135,8 +137,8 @@ TEST(GenerateLanding, RestartWithTighterToleranceDoesNotLowerTheObjective) {
   EXPECT_GE(again.objective, r.objective * (1 - 1e-6));
 }
 
-// The homotopy and the direct solve run on two threads when there are two cores: the
-// landing and the stage list must be the same as one after the other.
+// The cold-start paths run on two threads when there are two cores: the landing and the
+// stage list must be the same as one after the other.
 TEST(GenerateLanding, SameLandingOnOneOrTwoThreads) {
   GenerationOptions o;
   o.log_progress = false;
@@ -151,7 +153,37 @@ TEST(GenerateLanding, SameLandingOnOneOrTwoThreads) {
   for (size_t i = 0; i < one.stages.size(); ++i) {
     EXPECT_EQ(one.stages[i].stage, two.stages[i].stage);
     EXPECT_EQ(one.stages[i].iterations, two.stages[i].iterations);
+    EXPECT_EQ(one.stages[i].thrust_weight_factor, two.stages[i].thrust_weight_factor);
   }
+}
+
+// Every default cold-start path leaves its stages in path order, and the landing kept is the
+// lowest converged one among them.
+TEST(GenerateLanding, KeepsTheLowestLandingOfTheColdStartPaths) {
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
+  ASSERT_EQ(r.status, GenerationStatus::kConverged);
+  std::vector<double> factors;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const StageReport& st : r.stages) {
+    if (factors.empty() || factors.back() != st.thrust_weight_factor)
+      factors.push_back(st.thrust_weight_factor);
+    const bool final_stage =
+        st.stage == GenerationStage::kColdStart || st.stage == GenerationStage::kHomotopyWarmStart;
+    if (final_stage && st.converged) lowest = std::min(lowest, st.objective);
+  }
+  std::vector<double> expected;
+  for (const ColdStartPath& p : o.cold_start_paths) expected.push_back(p.thrust_weight_factor);
+  EXPECT_EQ(factors, expected);
+  EXPECT_NEAR(r.objective, lowest, 1e-9 * lowest);
+  // One path only: the direct solve, a higher optimum at this start.
+  o.cold_start_paths = {ColdStartPath()};
+  const GenerationResult direct = GenerateLanding(Aerosonde(), Nominal(), o);
+  ASSERT_EQ(direct.status, GenerationStatus::kConverged);
+  ASSERT_EQ(direct.stages.size(), 1u);
+  EXPECT_EQ(direct.stages[0].stage, GenerationStage::kColdStart);
+  EXPECT_GT(direct.objective, r.objective);
 }
 
 TEST(GenerateLanding, NominalPhasesMatchThePaper) {
@@ -440,7 +472,9 @@ TEST(GenerationOptions, ValidateNamesTheBadField) {
   o.continuation_plan = PlanFromLanding(WithSteadyWind(Nominal(), -1.0), Trajectory(), -2.0);
   o.continuation_plan->paths[0].legs[0].rule.min_step = 0.0;  // would never end a failing leg
   o.solver.kappa_tau = 1.5;
+  o.cold_start_paths.push_back(ColdStartPath{0.5, std::nullopt, 0});
   EXPECT_FALSE(o.Validate(&error));
+  EXPECT_NE(error.find("cold_start_paths"), std::string::npos) << error;
   EXPECT_NE(error.find("GenerationOptions::continuation_plan: ContinuationPlan: path 0, leg 0"),
             std::string::npos)
       << error;

@@ -2,6 +2,7 @@
 // pitch and AoA boxed; the optimum trades thrust against input rates.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
 #include <utility>
@@ -11,6 +12,7 @@
 #include "perchland/ocp/interior_point.h"
 #include "perchland/ocp/internal/hessian_jet.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
+#include "perchland/ocp/internal/riccati.h"
 #include "perchland/ocp/internal/second_order.h"
 #include "perchland/ocp/transcription.h"
 
@@ -212,6 +214,112 @@ TEST(InteriorPoint, SolvesSmallProblemToKktPoint) {
   tight.tolerance = 1e-11;
   const InteriorPointSummary s2 = SolveInteriorPoint(ocp, tight, &t2, &m2, true);
   EXPECT_GE(s2.objective, s.objective * (1 - 1e-6));
+}
+
+// A stage-structured KKT system with random blocks (W of the Riccati pattern, A_k, B_k), built
+// both as stage blocks and as the dense matrix [W J^T; J 0] in the Layout's order.
+struct RandomStageSystem {
+  internal::Layout lay;
+  internal::RiccatiKktSolver riccati;
+  Eigen::MatrixXd kkt;
+  RandomStageSystem(const ShootingTranscription& ocp, double curvature_shift, unsigned seed)
+      : lay(ocp), riccati(lay), kkt(Eigen::MatrixXd::Zero(lay.np + lay.nl, lay.np + lay.nl)) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> nd;
+    auto add = [&](int i, int j, double v) {
+      riccati.AddHessianEntry(std::max(i, j), std::min(i, j), v);
+      kkt(i, j) += v;
+      if (i != j) kkt(j, i) += v;
+    };
+    const int n = lay.n;
+    // Symmetric stage blocks over (x_k, u_k) with eigenvalues shifted by curvature_shift,
+    // and the input-rate coupling between u_k and u_{k-1}.
+    for (int k = 1; k <= n; ++k) {
+      const int size = k < n ? internal::kArc : kStateSize;
+      Eigen::MatrixXd m(size, size);
+      for (int i = 0; i < size; ++i)
+        for (int j = 0; j < size; ++j) m(i, j) = nd(rng);
+      const Eigen::MatrixXd h =
+          0.3 * (m + m.transpose()) + curvature_shift * Eigen::MatrixXd::Identity(size, size);
+      for (int a = 0; a < size; ++a)
+        for (int b = 0; b <= a; ++b) add(lay.Arc(k, a), lay.Arc(k, b), h(a, b));
+      if (k >= 2 && k < n)
+        for (int j = 0; j < kInputSize; ++j) add(lay.U(k) + j, lay.U(k - 1) + j, 0.5 * nd(rng));
+    }
+    for (int k = 0; k < n; ++k) {
+      for (int i = 0; i < kStateSize; ++i) {
+        const int row = lay.L(k) + i;
+        kkt(row, lay.X(k + 1) + i) = kkt(lay.X(k + 1) + i, row) = 1.0;
+        for (int j = 0; j < internal::kArc; ++j) {
+          const double v = (i == j ? 1.0 : 0.0) + 0.2 * nd(rng);
+          if (k >= 1 && j < kStateSize) riccati.blocks().A[k](i, j) = v;
+          if (k >= 1 && j >= kStateSize) riccati.blocks().B[k](i, j - kStateSize) = v;
+          const int col = lay.Arc(k, j);
+          if (col >= 0) kkt(row, col) = kkt(col, row) = -v;
+        }
+      }
+    }
+  }
+  // Positive eigenvalues of the dense KKT matrix: np exactly when W is positive definite on
+  // the null space of J.
+  int PositiveEigenvalues() const {
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(kkt).eigenvalues();
+    return static_cast<int>((ev.array() > 0).count());
+  }
+};
+
+TEST(RiccatiKktSolver, SolvesTheKktSystemAsADenseSolveDoes) {
+  const ShootingTranscription ocp = SmallOcp();
+  RandomStageSystem sys(ocp, 3.0, 7);
+  ASSERT_EQ(sys.PositiveEigenvalues(), sys.lay.np);
+  ASSERT_TRUE(sys.riccati.Factorize(0.0));
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd;
+  Eigen::VectorXd rhs(sys.lay.np + sys.lay.nl);
+  for (int i = 0; i < rhs.size(); ++i) rhs[i] = nd(rng);
+  Eigen::VectorXd x;
+  sys.riccati.Solve(rhs, &x);
+  const Eigen::VectorXd dense = sys.kkt.partialPivLu().solve(rhs);
+  EXPECT_LT((x - dense).cwiseAbs().maxCoeff(), 1e-9 * (1 + dense.cwiseAbs().maxCoeff()));
+  EXPECT_LT((sys.kkt * x - rhs).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(RiccatiKktSolver, ReportsWrongInertiaAndAcceptsTheRegularisedMatrix) {
+  const ShootingTranscription ocp = SmallOcp();
+  // Strongly indefinite stage blocks: W is not positive definite on the null space of J.
+  RandomStageSystem sys(ocp, -2.0, 3);
+  ASSERT_NE(sys.PositiveEigenvalues(), sys.lay.np);
+  EXPECT_FALSE(sys.riccati.Factorize(0.0));
+  // The smallest dw the Riccati accepts gives the dense matrix the right inertia, and a
+  // slightly smaller one does not pass either test.
+  double lo = 0.0, hi = 100.0;
+  ASSERT_TRUE(sys.riccati.Factorize(hi));
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (sys.riccati.Factorize(mid) ? hi : lo) = mid;
+  }
+  auto inertia_ok = [&](double dw) {
+    RandomStageSystem shifted = sys;
+    shifted.kkt.topLeftCorner(sys.lay.np, sys.lay.np).diagonal().array() += dw;
+    return shifted.PositiveEigenvalues() == sys.lay.np;
+  };
+  EXPECT_TRUE(inertia_ok(hi * 1.001));
+  EXPECT_FALSE(inertia_ok(lo * 0.999));
+}
+
+TEST(InteriorPoint, RiccatiAndSparseLdltReachTheSameKktPoint) {
+  const ShootingTranscription ocp = SmallOcp();
+  InteriorPointOptions o;
+  o.log_progress = false;
+  Trajectory t1 = TrimTrajectory(ocp), t2 = t1;
+  Multipliers m1, m2;
+  const InteriorPointSummary s1 = SolveInteriorPoint(ocp, o, &t1, &m1);
+  o.linear_solver = InteriorPointOptions::LinearSolver::kSparseLdlt;
+  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, o, &t2, &m2);
+  ASSERT_TRUE(s1.converged) << s1.BriefReport();
+  ASSERT_TRUE(s2.converged) << s2.BriefReport();
+  EXPECT_NEAR(s1.objective, s2.objective, 1e-7 * s2.objective);
+  EXPECT_LT((t1.inputs - t2.inputs).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 }  // namespace

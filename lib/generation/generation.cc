@@ -2,17 +2,27 @@
 
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <thread>
 
 #include "perchland/internal/option_checks.h"
+#include "perchland/internal/parallel_for.h"
 #include "perchland/model/aircraft_params.h"
 #include "perchland/model/dynamics.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
 
 namespace perchland {
+
+std::vector<ColdStartPath> DefaultColdStartPaths() {
+  // The direct solve with the solver's settings; x3 and x5.5 homotopies, each solve capped
+  // at 500 iterations (they converge in 100-400 where they converge at all); the x5.5 one
+  // switching to the exact Hessian early (1e-1), which is how it reaches the nominal's
+  // lowest known optimum (908.61) in 185 + 56 iterations.
+  return {ColdStartPath{1.0, std::nullopt, 0}, ColdStartPath{3.0, std::nullopt, 500},
+          ColdStartPath{5.5, 1e-1, 500}};
+}
 
 bool GenerationOptions::Validate(std::string* error) const {
   std::string solver_error, plan_error;
@@ -21,7 +31,17 @@ bool GenerationOptions::Validate(std::string* error) const {
   return internal::OptionChecks("GenerationOptions")
       .Nested(solver_ok, "GenerationOptions::solver: " + solver_error)
       .Nested(plan_ok, "GenerationOptions::continuation_plan: " + plan_error)
-      .AtLeast("thrust_weight_homotopy", thrust_weight_homotopy, 1.0)
+      .That(!cold_start_paths.empty(), "cold_start_paths", "must name at least one path")
+      .That(std::all_of(cold_start_paths.begin(), cold_start_paths.end(),
+                        [](const ColdStartPath& p) {
+                          return p.thrust_weight_factor >= 1.0 &&
+                                 std::isfinite(p.thrust_weight_factor) &&
+                                 std::isfinite(p.exact_hessian_after_error.value_or(0.0)) &&
+                                 p.max_iterations >= 0;
+                        }),
+            "cold_start_paths",
+            "each needs a finite thrust_weight_factor >= 1, a finite "
+            "exact_hessian_after_error when set and max_iterations >= 0")
       .Above("homotopy_tolerance", homotopy_tolerance, 0.0)
       .AtLeast("threads", threads, 0)
       .Above("feasibility_tolerance", feasibility_tolerance, 0.0)
@@ -215,7 +235,7 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
   cold.initial_guess.reset();
   cold.warm_start_multipliers.reset();
   GenerationOptions step = cold;
-  step.thrust_weight_homotopy = 1.0;
+  step.cold_start_paths = {ColdStartPath()};  // the direct solve with the step's solver
   step.solver.max_iterations = std::max(step.solver.max_iterations, plan.max_iterations_per_solve);
   auto solve = [&](const ContinuationPoint& p, const Trajectory* guess,
                    ContinuationStartKind start) {
@@ -349,10 +369,11 @@ Trajectory PrepareGuess(const ShootingTranscription& ocp, const Trajectory& gues
 // The thrust-weight homotopy into *res: the heavier problem to homotopy_tolerance from
 // `guess`, then the true problem warm-started from it (the stage kHomotopyWarmStart).
 void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenario,
-                         const GenerationOptions& options, const ShootingTranscription& ocp,
-                         const Trajectory& guess, GenerationResult* res) {
+                         const GenerationOptions& options, double factor,
+                         const ShootingTranscription& ocp, const Trajectory& guess,
+                         GenerationResult* res) {
   Scenario heavy = scenario;
-  heavy.generation.thrust_weight *= options.thrust_weight_homotopy;
+  heavy.generation.thrust_weight *= factor;
   const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res->trim);
   InteriorPointOptions so = StageSolverOptions(options);
   // Only the basin matters here: the warm start does the accuracy.
@@ -361,52 +382,73 @@ void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenari
   Trajectory t = guess;
   Multipliers m;
   const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
-  if (options.log_progress) LOG(INFO) << "thrust_homotopy: " << hs.BriefReport();
+  if (options.log_progress) LOG(INFO) << "thrust_homotopy x" << factor << ": " << hs.BriefReport();
   StageReport r = StageOf(GenerationStage::kThrustHomotopy, hs);
   r.objective = ocp.Objective(t);  // the true J, not the heavier one solved
   res->stages.push_back(r);
   if (hs.converged)
     SolveStage(aircraft, scenario, options, ocp, GenerationStage::kHomotopyWarmStart, std::move(t),
                std::move(m), true, res);
-  if (res->status != GenerationStatus::kConverged && options.log_progress)
-    LOG(INFO) << "thrust homotopy failed (" << res->reason << "); direct";
 }
 
-// The cold start from `guess`: the thrust homotopy and the direct solve (independent: on two
-// threads when there are two cores, each on its own copy of the transcription), merged in a
-// fixed order so that the outcome does not depend on the threads. The homotopy's landing is
-// kept unless the direct one converged lower: over the start grid each path finds the lower
-// optimum about as often as the other.
+// The cold start from `guess`: every path of options.cold_start_paths on its own result
+// (independent: on up to options.threads threads, each on its own copy of the
+// transcription), merged in path order so that the outcome does not depend on the threads:
+// the lowest converged landing, else the lowest feasible one, else the nearest to feasible.
 void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
                const GenerationOptions& options, const ShootingTranscription& ocp,
                const Trajectory& guess, GenerationResult* res) {
-  const bool homotopy_on = options.thrust_weight_homotopy > 1.0;
-  const bool parallel =
-      homotopy_on && options.also_solve_directly &&
-      (options.threads >= 2 || (options.threads == 0 && std::thread::hardware_concurrency() >= 2));
-  GenerationResult direct = *res;
-  direct.stages.clear();
-  auto solve_direct = [&](const ShootingTranscription& direct_ocp) {
-    SolveStage(aircraft, scenario, options, direct_ocp, GenerationStage::kColdStart, guess,
-               Multipliers(), false, &direct);
+  const std::vector<ColdStartPath>& paths = options.cold_start_paths;
+  const int n = static_cast<int>(paths.size());
+  std::vector<GenerationResult> out(n, *res);
+  std::vector<char> solved(n, 0);  // the path got to a solve of the true problem
+  // Started last path first: the homotopies (listed after the direct solve) take longer.
+  internal::ParallelFor(n, options.threads, [&](int started) {
+    const int i = n - 1 - started;
+    const ColdStartPath& path = paths[i];
+    GenerationOptions po = options;
+    if (path.exact_hessian_after_error)
+      po.solver.exact_hessian_after_error = *path.exact_hessian_after_error;
+    if (path.max_iterations > 0) po.solver.max_iterations = path.max_iterations;
+    const ShootingTranscription path_ocp = ocp;
+    out[i].stages.clear();
+    if (path.thrust_weight_factor > 1.0) {
+      SolveThrustHomotopy(aircraft, scenario, po, path.thrust_weight_factor, path_ocp, guess,
+                          &out[i]);
+    } else {
+      SolveStage(aircraft, scenario, po, path_ocp, GenerationStage::kColdStart, guess,
+                 Multipliers(), false, &out[i]);
+    }
+    for (StageReport& st : out[i].stages) st.thrust_weight_factor = path.thrust_weight_factor;
+    const GenerationStage last =
+        out[i].stages.empty() ? GenerationStage::kThrustHomotopy : out[i].stages.back().stage;
+    solved[i] = last != GenerationStage::kThrustHomotopy;
+  });
+  int best = 0;
+  auto rank_of = [&](int i) {
+    const GenerationResult& r = out[i];
+    if (!solved[i]) return 3;
+    return r.status == GenerationStatus::kConverged ? 0 : r.Feasible() ? 1 : 2;
   };
-  std::thread direct_thread;
-  if (parallel) direct_thread = std::thread([&, direct_ocp = ocp]() { solve_direct(direct_ocp); });
-  if (homotopy_on) {
-    SolveThrustHomotopy(aircraft, scenario, options, ocp, guess, res);
-    if (res->status == GenerationStatus::kConverged && !options.also_solve_directly) return;
+  // Nothing feasible: the last iterate nearest to feasibility (the feasibility restoration
+  // starts from it).
+  auto infeasibility = [](const GenerationResult& r) {
+    return std::max(r.verification.max_defect, r.verification.max_violation);
+  };
+  for (int i = 1; i < n; ++i) {
+    const int ri = rank_of(i), rb = rank_of(best);
+    if (ri < rb || (ri == rb && ri < 2 && out[i].objective < out[best].objective) ||
+        (ri == rb && ri == 2 && infeasibility(out[i]) < infeasibility(out[best])))
+      best = i;
   }
-  if (parallel)
-    direct_thread.join();
-  else
-    solve_direct(ocp);
   std::vector<StageReport> stages = res->stages;
-  stages.insert(stages.end(), direct.stages.begin(), direct.stages.end());
-  const bool homotopy_converged = res->status == GenerationStatus::kConverged;
-  if (!homotopy_converged ||
-      (direct.status == GenerationStatus::kConverged && direct.objective < res->objective))
-    *res = std::move(direct);
+  for (const GenerationResult& r : out)
+    stages.insert(stages.end(), r.stages.begin(), r.stages.end());
+  *res = std::move(out[best]);
   res->stages = std::move(stages);
+  if (options.log_progress && n > 1)
+    LOG(INFO) << "cold start: path " << best + 1 << " of " << n << " kept (thrust weight x"
+              << paths[best].thrust_weight_factor << ", J = " << res->objective << ")";
 }
 
 // Nothing feasible so far: minimise the infeasibility from the last iterate of this
@@ -549,8 +591,9 @@ std::string GenerationResult::FullReport() const {
   os << "  trim: alpha " << trim.alpha * 180 / M_PI << " deg, delta_e " << trim.delta_e * 180 / M_PI
      << " deg, delta_t " << trim.delta_t << "\n";
   for (const StageReport& s : stages) {
-    os << "  stage " << GenerationStageName(s.stage) << ": "
-       << (s.converged ? "converged" : "not converged")
+    os << "  stage " << GenerationStageName(s.stage);
+    if (s.thrust_weight_factor != 1.0) os << " (thrust weight x" << s.thrust_weight_factor << ")";
+    os << ": " << (s.converged ? "converged" : "not converged")
        << (s.message.empty() ? "" : " (" + s.message + ")") << ", " << s.iterations
        << " interior-point iterations (" << s.exact_iterations << " exact Hessian, "
        << s.inertia_corrections << " inertia corrections)";

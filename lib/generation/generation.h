@@ -5,11 +5,12 @@
 // Pipeline:
 //   1. start: the linear guess (docs/method.md, "Generation OCP"), a user guess, or a previous
 //      solution with its multipliers (warm start: tried first, falls back to 2-3);
-//   2. thrust-weight homotopy: solve with 3x the thrust weight, then the true problem
-//      warm-started from it; and the direct solve from the start (on a second thread when
-//      there are two cores); keep the lower landing.
+//   2. the cold-start paths (GenerationOptions::cold_start_paths): the direct solve and
+//      thrust-weight homotopies from the start, on as many threads as there are cores; keep
+//      the lowest converged landing.
 //      Each solve is the primal-dual interior point of ocp/interior_point.h (Gauss-Newton
-//      steps until the infeasibility is below 1e-3, exact-Hessian steps to KKT error 1e-10);
+//      steps until the infeasibility is below the path's switch, exact-Hessian steps to KKT
+//      error 1e-9; the Newton systems by a Riccati recursion);
 //   3. for a headwind with t_f stretched, when 2 found nothing feasible: the continuation
 //      plan (continuation.h; a given GenerationOptions::continuation_plan runs before 1-2);
 //   4. when still nothing is feasible: the infeasibility minimised from the last iterate
@@ -24,6 +25,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "perchland/generation/continuation.h"
 #include "perchland/generation/result.h"
@@ -37,6 +39,24 @@
 
 namespace perchland {
 
+// One way to solve the landing OCP from the start. thrust_weight_factor 1: the direct solve
+// (stage kColdStart). > 1: a thrust-weight homotopy: the OCP with its thrust weight times this
+// factor, solved to GenerationOptions::homotopy_tolerance (kThrustHomotopy), then the true
+// problem warm-started from that solution (kHomotopyWarmStart): a heavier thrust cost
+// favours other basins (the homotopy reaches lower optima of the nominal landing than the
+// direct solve at many starts, not at all).
+struct ColdStartPath {
+  double thrust_weight_factor = 1.0;
+  // Replaces InteriorPointOptions::exact_hessian_after_error on this path when set.
+  std::optional<double> exact_hessian_after_error;
+  // Caps each of the path's solves when > 0 (else the solver's max_iterations): a path that
+  // has not converged by then is given up, another path may have.
+  int max_iterations = 0;
+};
+
+// The default cold-start paths (docs/method.md, "Cold start"); measured on the start grid.
+std::vector<ColdStartPath> DefaultColdStartPaths();
+
 struct GenerationOptions {
   // Where to start. Empty: the linear guess of docs/method.md, "Generation OCP". A user guess
   // (another planner's trajectory; on another grid of the same horizon it is resampled) replaces
@@ -47,17 +67,14 @@ struct GenerationOptions {
   std::optional<Multipliers> warm_start_multipliers;
 
   InteriorPointOptions solver;
-  // > 1: first solve with thrust_weight times this factor from the start above, then the
-  // true problem warm-started from that solution (a homotopy that reaches a lower optimum
-  // of the nominal landing than the direct solve; README, "Known limits"). 1 disables it.
-  double thrust_weight_homotopy = 3.0;
-  double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of that first solve
-  // Also solve directly from the start and keep the lower of the two converged landings
-  // (over the start grid neither path is always lower).
-  bool also_solve_directly = true;
-  // Threads for the two paths above, which are independent: 0 = two when the machine has
-  // two cores or more, 1 = one after the other (e.g. inside a study that already runs cases
-  // in parallel). The result is the same either way.
+  // The cold start: each path solves from the start above on its own (on up to `threads`
+  // threads); the lowest converged landing is kept (ties: the earlier path). Over the start
+  // grid no single path finds the lowest optimum at every start (README, "Known limits").
+  std::vector<ColdStartPath> cold_start_paths = DefaultColdStartPaths();
+  double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of a homotopy's first solve
+  // Threads for the cold-start paths, which are independent: 0 = one per core, 1 = one after
+  // the other (e.g. inside a study that already runs cases in parallel). The result is the
+  // same either way.
   int threads = 0;
   // When nothing converged from the start and the scenario's t_f was stretched for a
   // headwind: run DefaultHeadwindPlan (continuation.h).

@@ -53,6 +53,9 @@ struct StageReport {
   double max_violation = 0.0;
   bool converged = false;
   std::string message;
+  // The cold-start path's thrust-weight factor (ColdStartPath; 1 for the direct solve and
+  // for the stages outside the cold start).
+  double thrust_weight_factor = 1.0;
 };
 
 struct GenerationResult {

@@ -44,7 +44,8 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                       {"seconds", st.seconds},
                       {"objective", Num(st.objective)},
                       {"max_defect", Num(st.max_defect)},
-                      {"max_violation", Num(st.max_violation)}});
+                      {"max_violation", Num(st.max_violation)},
+                      {"thrust_weight_factor", st.thrust_weight_factor}});
   }
   j["iterations"] = {{"total", total},
                      {"gauss_newton", total - exact},

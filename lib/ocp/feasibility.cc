@@ -44,6 +44,21 @@ double Violation(const ShootingTranscription& ocp, const Trajectory& t, std::str
   return std::max(vc, vg);
 }
 
+// Ends the minimisation when |grad theta|_inf <= stationarity |r|_2 (theta = |r|^2 / 2).
+class StationarityCallback : public ceres::IterationCallback {
+ public:
+  explicit StationarityCallback(double stationarity) : stationarity_(stationarity) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    // Only after an accepted step: a rejected one reports no new gradient.
+    const bool stationary = s.step_is_successful && s.iteration > 0 && s.cost > 0.0 &&
+                            s.gradient_max_norm <= stationarity_ * std::sqrt(2.0 * s.cost);
+    return stationary ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double stationarity_;
+};
+
 }  // namespace
 
 InfeasibilityReport MinimizeInfeasibility(const ShootingTranscription& ocp, Trajectory* t,
@@ -99,6 +114,10 @@ InfeasibilityReport MinimizeInfeasibility(const ShootingTranscription& ocp, Traj
   so.max_solver_time_in_seconds = options.max_seconds;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
+  // Stop at the certificate's own test: LM crawls on these hinge residuals long after the
+  // gradient is negligible against the residual, and Ceres' tolerances do not see it.
+  StationarityCallback stationary(options.stationarity);
+  so.callbacks.push_back(&stationary);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 
@@ -115,10 +134,12 @@ InfeasibilityReport MinimizeInfeasibility(const ShootingTranscription& ocp, Traj
   for (double g : gradient) rep.gradient = std::max(rep.gradient, std::abs(g));
   rep.violation = Violation(ocp, *t, &rep.worst);
   rep.feasible = rep.violation <= options.feasible_violation;
-  // Stationary: Levenberg-Marquardt stopped on a tolerance (not the iteration or time limit)
-  // with |J^T r|_inf small against |r|_2, the residual that remains.
-  rep.local_minimiser = !rep.feasible && summary.termination_type == ceres::CONVERGENCE &&
-                        rep.gradient <= options.stationarity * std::sqrt(2.0 * rep.theta);
+  // Stationary: |J^T r|_inf small against |r|_2, the residual that remains, where
+  // Levenberg-Marquardt stopped (on that test, or a tolerance of its own).
+  const bool stopped = summary.termination_type == ceres::CONVERGENCE ||
+                       summary.termination_type == ceres::USER_SUCCESS;
+  rep.local_minimiser =
+      !rep.feasible && stopped && rep.gradient <= options.stationarity * std::sqrt(2.0 * rep.theta);
   return rep;
 }
 

@@ -16,7 +16,7 @@
 namespace perchland {
 
 struct InfeasibilityOptions {
-  int max_iterations = 1000;         // Levenberg-Marquardt iterations
+  int max_iterations = 5000;         // Levenberg-Marquardt iterations
   double stationarity = 1e-4;        // a minimiser: |grad theta|_inf <= this * |r|_2
   double feasible_violation = 1e-6;  // max |c|, max g below this: feasible, not a certificate
   double max_seconds = 30.0;

@@ -92,9 +92,21 @@ T BoundResidual(const Bound& b, const T& v) {
   return b.upper ? v - b.value : T(b.value) - v;
 }
 
-// Evaluates a quantity of a state (and air data in the steady wind).
+// True for the quantities that need the air data of the state (airspeed and AoA).
+inline bool NeedsAirData(Quantity q) { return q == Quantity::kAirspeed || q == Quantity::kAlpha; }
+
+// AoA with the branch cut moved: atan2 jumps at +-180 deg; a trajectory pushed past the perch
+// band (alpha > 180 deg) must see a large positive AoA, not a large negative one, or the
+// bound pulls it the wrong way. Moving the cut to -90 deg keeps alpha continuous over every
+// AoA a landing can reach (the bounds span [-10, 110] deg).
 template <typename T>
-T QuantityOf(Quantity q, const T* x, const Wind& wind) {
+T ContinuousAlpha(const AirData<T>& air) {
+  return air.alpha < T(-M_PI / 2) ? air.alpha + T(2 * M_PI) : air.alpha;
+}
+
+// A quantity of a state, `air` being its air data (read for airspeed and AoA only).
+template <typename T>
+T QuantityOf(Quantity q, const T* x, const AirData<T>& air) {
   switch (q) {
     case Quantity::kX:
       return x[kX];
@@ -108,17 +120,11 @@ T QuantityOf(Quantity q, const T* x, const Wind& wind) {
       return x[kTheta];
     case Quantity::kOmegaY:
       return x[kOmegaY];
+    case Quantity::kAirspeed:
+      return air.Va;
     default:
-      break;
+      return ContinuousAlpha(air);
   }
-  const Eigen::Map<const StateT<T>> s(x);
-  const AirData<T> air = ComputeAirData<T>(s, wind);
-  if (q == Quantity::kAirspeed) return air.Va;
-  // atan2 jumps at +-180 deg; a trajectory pushed past the perch band (alpha > 180 deg)
-  // must see a large positive AoA, not a large negative one, or the bound pulls it the wrong
-  // way. Moving the branch cut to -90 deg keeps alpha continuous over every AoA a landing
-  // can reach (the bounds span [-10, 110] deg).
-  return air.alpha < T(-M_PI / 2) ? air.alpha + T(2 * M_PI) : air.alpha;
 }
 
 // State inequalities g(x_k) <= 0 of one node (one phase column of docs/method.md, "Generation OCP",
@@ -126,13 +132,18 @@ T QuantityOf(Quantity q, const T* x, const Wind& wind) {
 class StateConstraints {
  public:
   StateConstraints(std::vector<Bound> bounds, const Wind& wind)
-      : bounds_(std::move(bounds)), wind_(wind) {}
+      : bounds_(std::move(bounds)), wind_(wind) {
+    for (const Bound& b : bounds_) needs_air_data_ = needs_air_data_ || NeedsAirData(b.quantity);
+  }
 
   template <typename T>
   bool operator()(const T* x, T* g) const {
+    // The air data once per node, not once per airspeed or AoA row.
+    AirData<T> air{T(0.0), T(0.0), T(0.0), T(0.0)};
+    if (needs_air_data_) air = ComputeAirData<T>(Eigen::Map<const StateT<T>>(x), wind_);
     for (size_t i = 0; i < bounds_.size(); ++i) {
       const Bound& b = bounds_[i];
-      g[i] = BoundResidual(b, QuantityOf(b.quantity, x, wind_));
+      g[i] = BoundResidual(b, QuantityOf(b.quantity, x, air));
     }
     return true;
   }
@@ -144,6 +155,7 @@ class StateConstraints {
  private:
   std::vector<Bound> bounds_;
   Wind wind_;
+  bool needs_air_data_ = false;
 };
 
 // Input inequalities g(u_k) <= 0 (the box U). Block u_k (2).

@@ -5,10 +5,12 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "perchland/internal/option_checks.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
+#include "perchland/ocp/internal/riccati.h"
 
 namespace perchland {
 
@@ -41,20 +43,17 @@ double HalfObjective(const ShootingTranscription& ocp, const Trajectory& t) {
 }
 
 struct Merit {
-  double barrier;     // f - tau sum ln s
-  double violation;   // |c|_1 + |g + s|_1
-  Eigen::VectorXd c;  // the defects and g at the point (a second-order correction's
-  Eigen::VectorXd g;  // residuals)
+  double barrier = 0.0;    // f - tau sum ln s
+  double violation = 0.0;  // |c|_1 + |g + s|_1
+  Eigen::VectorXd c;       // the defects and g at the point (a second-order correction's
+  Eigen::VectorXd g;       // residuals)
 };
 
-Merit EvaluateMerit(const ShootingTranscription& ocp, const Trajectory& t, const Eigen::VectorXd& s,
-                    double tau) {
-  Merit m;
-  m.barrier = HalfObjective(ocp, t) - tau * s.array().log().sum();
-  m.c = ocp.Defects(t);
-  m.g = ocp.Inequalities(t);
-  m.violation = m.c.lpNorm<1>() + (m.g + s).lpNorm<1>();
-  return m;
+// The merit's two terms from m->c and m->g, at trajectory t with slacks s.
+void FinishMerit(const ShootingTranscription& ocp, const Trajectory& t, const Eigen::VectorXd& s,
+                 double tau, Merit* m) {
+  m->barrier = HalfObjective(ocp, t) - tau * s.array().log().sum();
+  m->violation = m->c.lpNorm<1>() + (m->g + s).lpNorm<1>();
 }
 
 // State index of a quantity that is a state itself, -1 for air data.
@@ -133,7 +132,8 @@ std::string InteriorPointSummary::BriefReport() const {
      << iterations << " iterations (" << inertia_corrections << " inertia corrections), tau " << tau
      << ", KKT error " << kkt_error << ", J = " << objective << ", max defect " << max_defect
      << ", max violation " << max_violation << ", " << seconds << " s (factorisation "
-     << factorization_seconds << " s, evaluation " << evaluation_seconds << " s)";
+     << factorization_seconds << " s, evaluation " << evaluation_seconds << " s, line search "
+     << line_search_seconds << " s over " << trial_points << " trial points)";
   return os.str();
 }
 
@@ -181,7 +181,11 @@ class InteriorPointSolver {
         rd_(np_),
         rhs_(np_ + nl_),
         gdp_(nm_),
-        k_(np_ + nl_, np_ + nl_) {}
+        riccati_(o.linear_solver == InteriorPointOptions::LinearSolver::kRiccati),
+        k_(np_ + nl_, np_ + nl_) {
+    if (riccati_) stages_.emplace(lay_);
+    ObjectiveHessian(ocp_, lay_, &objective_hessian_);
+  }
 
   InteriorPointSummary Solve(bool use_multipliers);
 
@@ -192,16 +196,20 @@ class InteriorPointSolver {
   double KktError(double mu_target) const;
   void UpdateBarrier();
   void AssembleKkt();
+  void AssembleStages();  // the Riccati solver's blocks
   bool FactorizeWithInertiaCorrection();
+  bool FactorizeSparse(double dw, const Eigen::VectorXd& base_diagonal);
   void BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
-                          Eigen::VectorXd* rhs) const;
+                          Eigen::VectorXd* rhs);
   void ComputeDirection();
   void SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg);
   void FractionToBoundary(double ftb);
-  bool TrySecondOrderCorrections(double ftb, double phi0, double decrease, const Merit& first,
-                                 Trajectory* trial, Eigen::VectorXd* s_trial);
+  bool TrySecondOrderCorrections(double ftb, double phi0, double decrease);
   void LineSearchAndStep();
   void LogIteration() const;
+  // The step of length a along (dp, ds) into trial_, s_trial_ and the merit there into
+  // trial_merit_ (counted and timed in the summary); false when the merit is not finite.
+  bool EvaluateTrial(double a);
 
   void ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const;  // G dp
   void AddGTranspose(const Eigen::VectorXd& v, double* out) const;     // out += G^T v
@@ -230,6 +238,17 @@ class InteriorPointSolver {
   int blocking_ = -1;
   bool accepted_ = false;
 
+  // The line search's trial point and the merit there; the iterate's merit; scratch of the
+  // right-hand side and the solution (members: no allocation per iteration).
+  Trajectory trial_;
+  Eigen::VectorXd s_trial_;
+  Merit trial_merit_, merit_;
+  Eigen::VectorXd grad_f_, rhs_slack_, solution_, c_soc_, rg_soc_, rhs_soc_;
+  Eigen::VectorXd dp0_, dl0_, ds0_, dmu0_;
+
+  const bool riccati_;
+  std::vector<Triplet> objective_hessian_;  // constant: the costs are quadratic in the inputs
+  std::optional<RiccatiKktSolver> stages_;
   std::vector<Triplet> trip_;
   Eigen::SparseMatrix<double> k_;
   std::vector<int> diagonal_;  // position in k_'s values of (i, i), i < np
@@ -333,8 +352,12 @@ void InteriorPointSolver::UpdateBarrier() {
 // The reduced KKT matrix (lower triangle) without the regularisation, and its right-hand side.
 void InteriorPointSolver::AssembleKkt() {
   sigma_ = m_.mu.cwiseQuotient(s_);
-  trip_.clear();
-  ObjectiveHessian(ocp_, lay_, &trip_);
+  BuildRightHandSide(pc_.c, rg_, &rhs_);
+  if (riccati_) {
+    AssembleStages();
+    return;
+  }
+  trip_ = objective_hessian_;
   for (int k = 0; k < lay_.n; ++k) {
     for (int a = 0; a < kArc; ++a) {
       const int ia = lay_.Arc(k, a);
@@ -373,17 +396,48 @@ void InteriorPointSolver::AssembleKkt() {
     InputRowGradient(ocp_, lay_, i, &idx, &sg);
     trip_.emplace_back(idx, idx, sigma_[i]);
   }
-  BuildRightHandSide(pc_.c, rg_, &rhs_);
+}
+
+// The same matrix as AssembleKkt's, as stage blocks: W's blocks and the dynamics A_k, B_k.
+void InteriorPointSolver::AssembleStages() {
+  RiccatiKktSolver& st = *stages_;
+  RiccatiKktSolver::Blocks& b = st.blocks();
+  st.ClearHessian();
+  for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
+  // Arc 0 starts at the fixed (x_0, u_0): its curvature and Jacobian have no free column.
+  for (int k = 1; k < lay_.n; ++k) {
+    b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
+    b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
+    b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
+    b.A[k] = pc_.A[k].leftCols<kStateSize>();
+    b.B[k] = pc_.A[k].rightCols<kInputSize>();
+  }
+  for (int k = 1; k <= lay_.n; ++k) {
+    const auto& fn = ocp_.node_constraints[k];
+    b.Hxx[k] += pc_.HG[k];
+    if (!fn) continue;
+    const int off = ocp_.NodeRowOffset(k);
+    const int rows = fn->Size();
+    const auto gk = pc_.G[k].topRows(rows);
+    b.Hxx[k].noalias() += gk.transpose() * sigma_.segment(off, rows).asDiagonal() * gk;
+  }
+  for (int i = 0; i < nm_; ++i) {
+    if (owner_[i] > 0) continue;
+    int idx;
+    double sg;
+    InputRowGradient(ocp_, lay_, i, &idx, &sg);
+    st.AddHessianEntry(idx, idx, sigma_[i]);
+  }
 }
 
 // The right-hand side of the reduced KKT system for constraint residuals c (defects) and
 // rg (g + s): the Newton step's (pc_.c, rg_) or a second-order correction's.
 void InteriorPointSolver::BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
-                                             Eigen::VectorXd* rhs) const {
+                                             Eigen::VectorXd* rhs) {
   rhs->setZero(np_ + nl_);
   rhs->head(np_) = -rd_;
-  const Eigen::VectorXd v = m_.mu - tau_ * s_.cwiseInverse() - sigma_.cwiseProduct(rg);
-  AddGTranspose(v, rhs->data());
+  rhs_slack_ = m_.mu - tau_ * s_.cwiseInverse() - sigma_.cwiseProduct(rg);
+  AddGTranspose(rhs_slack_, rhs->data());
   rhs->tail(nl_) = -c;
 }
 
@@ -391,36 +445,29 @@ void InteriorPointSolver::BuildRightHandSide(const Eigen::VectorXd& c, const Eig
 // inertia correction); false when no dw up to kMaxRegularization gives that inertia.
 bool InteriorPointSolver::FactorizeWithInertiaCorrection() {
   dw_ = 0.0;
-  // The matrix once; each attempt only sets dw on the diagonal of p (every p index has a
-  // diagonal entry: the node and input-cost blocks), the pattern staying the same.
-  k_.setFromTriplets(trip_.begin(), trip_.end());
-  if (diagonal_.empty()) {
-    diagonal_.resize(np_);
-    for (int i = 0; i < np_; ++i) {
-      const int* rows = k_.innerIndexPtr();
-      const int begin = k_.outerIndexPtr()[i], end = k_.outerIndexPtr()[i + 1];
-      const int* at = std::lower_bound(rows + begin, rows + end, i);
-      CHECK(at != rows + end && *at == i) << "KKT matrix without a diagonal entry at " << i;
-      diagonal_[i] = static_cast<int>(at - rows);
+  Eigen::VectorXd base_diagonal;
+  if (!riccati_) {
+    // The matrix once; each attempt only sets dw on the diagonal of p (every p index has a
+    // diagonal entry: the node and input-cost blocks), the pattern staying the same.
+    k_.setFromTriplets(trip_.begin(), trip_.end());
+    if (diagonal_.empty()) {
+      diagonal_.resize(np_);
+      for (int i = 0; i < np_; ++i) {
+        const int* rows = k_.innerIndexPtr();
+        const int begin = k_.outerIndexPtr()[i], end = k_.outerIndexPtr()[i + 1];
+        const int* at = std::lower_bound(rows + begin, rows + end, i);
+        CHECK(at != rows + end && *at == i) << "KKT matrix without a diagonal entry at " << i;
+        diagonal_[i] = static_cast<int>(at - rows);
+      }
     }
+    base_diagonal.resize(np_);
+    for (int i = 0; i < np_; ++i) base_diagonal[i] = k_.valuePtr()[diagonal_[i]];
   }
-  Eigen::VectorXd base_diagonal(np_);
-  for (int i = 0; i < np_; ++i) base_diagonal[i] = k_.valuePtr()[diagonal_[i]];
   for (int attempt = 0; attempt < kMaxInertiaAttempts; ++attempt) {
-    for (int i = 0; i < np_; ++i) k_.valuePtr()[diagonal_[i]] = base_diagonal[i] + dw_;
     const auto t_fact = Clock::now();
-    if (!analyzed_) {
-      ldlt_.analyzePattern(k_);
-      analyzed_ = true;
-    }
-    ldlt_.factorize(k_);
+    const bool ok = riccati_ ? stages_->Factorize(dw_) : FactorizeSparse(dw_, base_diagonal);
     sum_.factorization_seconds += Seconds(t_fact);
-    int positive = 0;
-    if (ldlt_.info() == Eigen::Success) {
-      const Eigen::VectorXd d = ldlt_.vectorD();
-      for (int i = 0; i < np_ + nl_; ++i) positive += d[i] > 0;
-    }
-    if (ldlt_.info() == Eigen::Success && positive == np_) {
+    if (ok) {
       if (dw_ > 0) dw_last_ = dw_;
       return true;
     }
@@ -436,11 +483,32 @@ bool InteriorPointSolver::FactorizeWithInertiaCorrection() {
   return false;
 }
 
+// LDL^T of the KKT matrix with dw on the diagonal of p; true when it has exactly np positive
+// pivots.
+bool InteriorPointSolver::FactorizeSparse(double dw, const Eigen::VectorXd& base_diagonal) {
+  for (int i = 0; i < np_; ++i) k_.valuePtr()[diagonal_[i]] = base_diagonal[i] + dw;
+  if (!analyzed_) {
+    ldlt_.analyzePattern(k_);
+    analyzed_ = true;
+  }
+  ldlt_.factorize(k_);
+  if (ldlt_.info() != Eigen::Success) return false;
+  const Eigen::VectorXd d = ldlt_.vectorD();
+  int positive = 0;
+  for (int i = 0; i < np_ + nl_; ++i) positive += d[i] > 0;
+  return positive == np_;
+}
+
 // The primal-dual direction from the factorised system: dp, dl, then ds and dmu.
 void InteriorPointSolver::ComputeDirection() { SolveDirection(rhs_, rg_); }
 
 void InteriorPointSolver::SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg) {
-  const Eigen::VectorXd sol = ldlt_.solve(rhs);
+  Eigen::VectorXd& sol = solution_;
+  if (riccati_) {
+    stages_->Solve(rhs, &sol);
+  } else {
+    sol = ldlt_.solve(rhs);
+  }
   dp_ = sol.head(np_);
   dl_ = sol.tail(nl_);
   ApplyG(dp_, &gdp_);
@@ -469,24 +537,22 @@ void InteriorPointSolver::FractionToBoundary(double ftb) {
 // full Newton step raises the l1 violation by its second-order term, and the merit rejects
 // it however good it is). Takes the first corrected step the merit accepts (Armijo against
 // the original step's model); false when none is.
-bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, double decrease,
-                                                    const Merit& first, Trajectory* trial,
-                                                    Eigen::VectorXd* s_trial) {
-  Eigen::VectorXd c_soc = alpha_p_ * pc_.c + first.c;
-  Eigen::VectorXd rg_soc = alpha_p_ * rg_ + first.g + *s_trial;
-  double violation = first.violation;
+bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, double decrease) {
+  // trial_merit_ holds the residuals at the rejected full step.
+  c_soc_ = alpha_p_ * pc_.c + trial_merit_.c;
+  rg_soc_ = alpha_p_ * rg_ + trial_merit_.g + s_trial_;
+  double violation = trial_merit_.violation;
   const double alpha_first = alpha_p_;
-  const Eigen::VectorXd dp0 = dp_, dl0 = dl_, ds0 = ds_, dmu0 = dmu_;
-  Eigen::VectorXd rhs;
+  dp0_ = dp_;
+  dl0_ = dl_;
+  ds0_ = ds_;
+  dmu0_ = dmu_;
   for (int p = 0; p < kMaxSecondOrderCorrections; ++p) {
-    BuildRightHandSide(c_soc, rg_soc, &rhs);
-    SolveDirection(rhs, rg_soc);
+    BuildRightHandSide(c_soc_, rg_soc_, &rhs_soc_);
+    SolveDirection(rhs_soc_, rg_soc_);
     FractionToBoundary(ftb);
-    *trial = t_;
-    AddStep(lay_, dp_, alpha_p_, trial);
-    *s_trial = s_ + alpha_p_ * ds_;
-    const Merit mt = EvaluateMerit(ocp_, *trial, *s_trial, tau_);
-    if (!std::isfinite(mt.barrier) || !std::isfinite(mt.violation)) break;
+    if (!EvaluateTrial(alpha_p_)) break;
+    const Merit& mt = trial_merit_;
     if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_first * decrease) {
       alpha_ = alpha_p_;
       ++sum_.second_order_corrections;
@@ -494,14 +560,14 @@ bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, dou
     }
     if (mt.violation > kSecondOrderCorrectionContraction * violation) break;
     violation = mt.violation;
-    c_soc = alpha_p_ * c_soc + mt.c;
-    rg_soc = alpha_p_ * rg_soc + mt.g + *s_trial;
+    c_soc_ = alpha_p_ * c_soc_ + mt.c;
+    rg_soc_ = alpha_p_ * rg_soc_ + mt.g + s_trial_;
   }
   // Back to the Newton step for the backtracking.
-  dp_ = dp0;
-  dl_ = dl0;
-  ds_ = ds0;
-  dmu_ = dmu0;
+  dp_ = dp0_;
+  dl_ = dl0_;
+  ds_ = ds0_;
+  dmu_ = dmu0_;
   FractionToBoundary(ftb);
   return false;
 }
@@ -511,19 +577,14 @@ void InteriorPointSolver::LineSearchAndStep() {
   const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
   FractionToBoundary(ftb);
 
-  Eigen::VectorXd grad_f(np_);
-  ObjectiveGradient(ocp_, lay_, t_, grad_f.data());
-  const Merit m0 = EvaluateMerit(ocp_, t_, s_, tau_);
-  const double dbarrier = grad_f.dot(dp_) - tau_ * ds_.cwiseQuotient(s_).sum();
-  Trajectory trial;
-  Eigen::VectorXd s_trial;
-  auto try_step = [&](double a, Merit* mt) {
-    trial = t_;
-    AddStep(lay_, dp_, a, &trial);
-    s_trial = s_ + a * ds_;
-    *mt = EvaluateMerit(ocp_, trial, s_trial, tau_);
-    return std::isfinite(mt->barrier) && std::isfinite(mt->violation);
-  };
+  grad_f_.resize(np_);
+  ObjectiveGradient(ocp_, lay_, t_, grad_f_.data());
+  // The iterate's own defects and inequalities are the ones Evaluate() computed.
+  merit_.c = pc_.c;
+  merit_.g = pc_.g;
+  FinishMerit(ocp_, t_, s_, tau_, &merit_);
+  const Merit& m0 = merit_;
+  const double dbarrier = grad_f_.dot(dp_) - tau_ * ds_.cwiseQuotient(s_).sum();
   const double nu_needed =
       m0.violation > 1e-14 ? (dbarrier + kPenaltyMargin) / (kPenaltyShare * m0.violation) : 0.0;
   if (nu_ < nu_needed) nu_ = std::max(nu_needed, kPenaltyGrowth * nu_);
@@ -532,14 +593,14 @@ void InteriorPointSolver::LineSearchAndStep() {
   alpha_ = alpha_p_;
   accepted_ = false;
   for (int b = 0; b < o_.max_backtracks; ++b, alpha_ *= kBacktrackFactor) {
-    Merit mt;
-    if (!try_step(alpha_, &mt)) continue;
+    if (!EvaluateTrial(alpha_)) continue;
+    const Merit& mt = trial_merit_;
     if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_ * std::min(slope, 0.0)) {
       accepted_ = true;
       break;
     }
     if (b == 0 && o_.second_order_corrections &&
-        TrySecondOrderCorrections(ftb, phi0, std::min(slope, 0.0), mt, &trial, &s_trial)) {
+        TrySecondOrderCorrections(ftb, phi0, std::min(slope, 0.0))) {
       accepted_ = true;
       break;
     }
@@ -548,17 +609,15 @@ void InteriorPointSolver::LineSearchAndStep() {
     // No acceptable point along the step: take a short one anyway; the next barrier level or
     // regularisation may recover.
     alpha_ = alpha_p_ * std::pow(kBacktrackFactor, kForcedStepHalvings);
-    Merit mt;
-    try_step(alpha_, &mt);
+    EvaluateTrial(alpha_);
     ++sum_.rejected_steps;
   }
-  t_ = trial;
-  s_ = s_trial;
+  t_ = trial_;
+  s_ = s_trial_;
   if (o_.slack_reset) {
     // A constraint satisfied with more margin than its slack claims gets that margin as
     // slack: keeps slacks (and so the barrier's view of the boundary) from collapsing.
-    const Eigen::VectorXd g_new = ocp_.Inequalities(t_);
-    for (int i = 0; i < nm_; ++i) s_[i] = std::max(s_[i], -g_new[i]);
+    for (int i = 0; i < nm_; ++i) s_[i] = std::max(s_[i], -trial_merit_.g[i]);
   }
   m_.lambda += alpha_ * dl_;
   m_.mu += alpha_d_ * dmu_;
@@ -567,6 +626,19 @@ void InteriorPointSolver::LineSearchAndStep() {
     m_.mu[i] = std::max(std::min(m_.mu[i], kMultiplierSafeguard * tau_ / s_[i]),
                         tau_ / (kMultiplierSafeguard * s_[i]));
   }
+}
+
+bool InteriorPointSolver::EvaluateTrial(double a) {
+  const auto t_eval = Clock::now();
+  trial_ = t_;
+  AddStep(lay_, dp_, a, &trial_);
+  s_trial_ = s_ + a * ds_;
+  ocp_.Defects(trial_, &trial_merit_.c);
+  ocp_.Inequalities(trial_, &trial_merit_.g);
+  FinishMerit(ocp_, trial_, s_trial_, tau_, &trial_merit_);
+  ++sum_.trial_points;
+  sum_.line_search_seconds += Seconds(t_eval);
+  return std::isfinite(trial_merit_.barrier) && std::isfinite(trial_merit_.violation);
 }
 
 void InteriorPointSolver::LogIteration() const {

@@ -51,8 +51,12 @@ struct InteriorPointOptions {
   double min_fraction_to_boundary = 0.99;
   double slack_push = 1e-2;  // initial slacks >= this
   double initial_bound_multiplier = 1.0;
-  bool slack_reset = true;                  // s <- max(s, -g) after each step
-  double constraint_regularization = 1e-9;  // dc
+  bool slack_reset = true;  // s <- max(s, -g) after each step
+  // The Newton step's linear system: stage by stage (a Riccati recursion, O(N), the default),
+  // or a sparse LDL^T of the whole reduced KKT matrix (AMD ordering; kept to check the other).
+  enum class LinearSolver { kRiccati, kSparseLdlt };
+  LinearSolver linear_solver = LinearSolver::kRiccati;
+  double constraint_regularization = 1e-9;  // dc of the sparse LDL^T (the Riccati needs none)
   double armijo = 1e-4;
   int max_backtracks = 40;
   // Second-order corrections of a rejected full step (IPOPT's, up to 4): without them the
@@ -82,6 +86,7 @@ struct InteriorPointSummary {
   int exact_iterations = 0;          // iterations with the exact Hessian (the rest Gauss-Newton)
   int rejected_steps = 0;            // line searches that found no acceptable point
   int second_order_corrections = 0;  // steps accepted after a second-order correction
+  int trial_points = 0;              // points the line searches evaluated (defects, bounds)
   double tau = 0.0;
   double kkt_error = 0.0;
   double objective = 0.0;  // J
@@ -89,7 +94,8 @@ struct InteriorPointSummary {
   double max_violation = 0.0;
   double seconds = 0.0;
   double factorization_seconds = 0.0;
-  double evaluation_seconds = 0.0;
+  double evaluation_seconds = 0.0;   // derivatives at the iterates
+  double line_search_seconds = 0.0;  // trial points
   std::string BriefReport() const;
 };
 

@@ -71,24 +71,34 @@ double ShootingTranscription::Objective(const Trajectory& t) const {
 }
 
 Eigen::VectorXd ShootingTranscription::Defects(const Trajectory& t) const {
-  Eigen::VectorXd c(kStateSize * num_arcs);
-  for (int k = 0; k < num_arcs; ++k) {
-    (*defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
-              c.data() + kStateSize * k);
-  }
+  Eigen::VectorXd c;
+  Defects(t, &c);
   return c;
 }
 
+void ShootingTranscription::Defects(const Trajectory& t, Eigen::VectorXd* c) const {
+  c->resize(kStateSize * num_arcs);
+  for (int k = 0; k < num_arcs; ++k) {
+    (*defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
+              c->data() + kStateSize * k);
+  }
+}
+
 Eigen::VectorXd ShootingTranscription::Inequalities(const Trajectory& t) const {
-  Eigen::VectorXd g(NumInequalities());
+  Eigen::VectorXd g;
+  Inequalities(t, &g);
+  return g;
+}
+
+void ShootingTranscription::Inequalities(const Trajectory& t, Eigen::VectorXd* g) const {
+  g->resize(NumInequalities());
   for (int k = 1; k <= num_arcs; ++k) {
     if (node_constraints[k])
-      (*node_constraints[k])(t.states.row(k).data(), g.data() + NodeRowOffset(k));
+      (*node_constraints[k])(t.states.row(k).data(), g->data() + NodeRowOffset(k));
   }
   for (int k = 1; k < num_arcs; ++k) {
-    (*input_constraints)(t.inputs.row(k).data(), g.data() + InputRowOffset(k));
+    (*input_constraints)(t.inputs.row(k).data(), g->data() + InputRowOffset(k));
   }
-  return g;
 }
 
 Trajectory ShootingTranscription::EmptyTrajectory() const {

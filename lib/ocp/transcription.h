@@ -50,10 +50,13 @@ struct ShootingTranscription {
 
   // J of the header comment.
   double Objective(const Trajectory& t) const;
-  // Stacked defects, 6 N (arc-major).
+  // Stacked defects, 6 N (arc-major). The second form writes into *c, reusing its storage
+  // (the solvers' line searches call it at every trial point).
   Eigen::VectorXd Defects(const Trajectory& t) const;
-  // Stacked inequalities g (<= 0 is feasible).
+  void Defects(const Trajectory& t, Eigen::VectorXd* c) const;
+  // Stacked inequalities g (<= 0 is feasible); the second form as above.
   Eigen::VectorXd Inequalities(const Trajectory& t) const;
+  void Inequalities(const Trajectory& t, Eigen::VectorXd* g) const;
 
   // Builds the piecewise-constant-input trajectory of `inputs` by integrating from x0
   // (single shooting), keeping u_0 = u0.

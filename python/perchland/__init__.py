@@ -19,6 +19,7 @@ import os as _os
 
 from ._perchland import (  # noqa: F401  (the public names)
     Aircraft,
+    ColdStartPath,
     GenerationOptions,
     GenerationResult,
     Gusts,
@@ -35,13 +36,13 @@ from ._perchland import (  # noqa: F401  (the public names)
 from . import _perchland
 
 __all__ = [
-    "Aircraft", "GenerationOptions", "GenerationResult", "Gusts", "InputError", "Interval",
+    "Aircraft", "ColdStartPath", "GenerationOptions", "GenerationResult", "Gusts", "InputError", "Interval",
     "Scenario", "TrackResult", "Trajectory", "default_data_dir", "generate", "load_aircraft",
     "load_scenario", "merge_shards", "monte_carlo", "read_reference", "track",
 ]
 
 _OPTION_NAMES = (
-    "thrust_weight_homotopy", "also_solve_directly", "threads", "horizon_continuation",
+    "cold_start_paths", "threads", "horizon_continuation",
     "feasibility_tolerance", "max_seconds", "log_progress", "max_iterations", "tolerance",
 )
 
@@ -71,7 +72,7 @@ def generate(aircraft, scenario, initial_guess=None, **options):
     arrays of shapes (N+1, 6) and (N, 2) on the scenario's grid (other grids of the same
     horizon are resampled). Without it the linear guess of docs/method.md is used.
     options: fields of GenerationOptions, e.g. max_seconds=60, threads=1, log_progress=True,
-    thrust_weight_homotopy=1 (no homotopy), max_iterations, tolerance.
+    cold_start_paths=[ColdStartPath()] (the direct solve alone), max_iterations, tolerance.
     The result is never an exception for an infeasible scenario: check `feasible`,
     `status` and `reason`. Invalid input (a bad scenario, an unknown or bad option) raises
     ValueError.
