@@ -13,6 +13,10 @@ option(PERCHLAND_BUILD_APPS "Build the command-line apps" ON)
 option(PERCHLAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PERCHLAND_BUILD_PYTHON "Build the perchland Python module (pybind11)" ON)
 option(PERCHLAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PERCHLAND_NATIVE_ARCH
+       "Compile for this machine's instruction set (-march=native); OFF for binaries that run elsewhere"
+       ON)
+
 
 if(PERCHLAND_SANITIZE)
   # Everything this project compiles; the Debian libraries (Ceres, glog, yaml-cpp) are not.

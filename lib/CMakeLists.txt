@@ -42,6 +42,15 @@ target_link_libraries(perchland
   PUBLIC Ceres::ceres Eigen3::Eigen glog::glog
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(perchland PRIVATE -Wall -Wextra)
+if(PERCHLAND_NATIVE_ARCH)
+  # The Jet and HessianJet arithmetic of the solvers vectorises over the derivative lanes: with
+  # AVX2 the first-order evaluation is 2.7x and the second-order 1.8x faster (bench/).
+  # AVX-512 left out: GCC 12 warns in its own intrinsics header for every Eigen reduction
+  # (GCC bug 105593), for 30 % more speed.
+  # PUBLIC: Eigen aligns and allocates by the instruction set, so every file that includes
+  # perchland's headers (apps, tests, a consumer through find_package) is compiled the same way.
+  target_compile_options(perchland PUBLIC -march=native -mno-avx512f)
+endif()
 set_target_properties(perchland PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS perchland EXPORT perchlandTargets
