@@ -116,6 +116,15 @@ def test_initial_guess_from_a_result_or_arrays(aircraft, scenario, landing):
     assert from_result.objective == from_arrays.objective
 
 
+def test_cold_start_paths_are_options(aircraft, scenario, landing):
+    direct = perchland.generate(aircraft, scenario, cold_start_paths=[perchland.ColdStartPath()])
+    assert direct.feasible
+    assert direct.objective > landing.objective  # the default paths find a lower optimum
+    with pytest.raises(ValueError, match="cold_start_paths"):
+        perchland.generate(aircraft, scenario,
+                           cold_start_paths=[perchland.ColdStartPath(thrust_weight_factor=0.5)])
+
+
 def test_with_wind_stretches_the_horizon_for_a_headwind(scenario):
     windy = scenario.with_wind(-1.0)
     assert windy.wind_us == -1.0
