@@ -217,22 +217,26 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   s.wind_us = -1.0;
   s.tf = 34.0;
   const ContinuationPlan weak = DefaultHeadwindPlan(s);
-  ASSERT_EQ(weak.paths.size(), 2u);
+  ASSERT_EQ(weak.paths.size(), 3u);
   EXPECT_TRUE(weak.Validate());
   EXPECT_EQ(weak.paths[0].Describe(),
             "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
   EXPECT_EQ(weak.paths[1].Describe(),
             "from the guess at u_s = -0.5, t_f = 29; u_s to -1 (step 0.125, t_f -10 s per m/s, "
             "L retries)");
+  EXPECT_EQ(weak.paths[2].Describe(),
+            "from the guess at u_s = 0, t_f = 24; u_s to -1 (step 0.25, t_f -10 s per m/s, "
+            "L retries)");
   s.wind_us = -6.0;
   s.tf = 84.0;
   const ContinuationPlan strong = DefaultHeadwindPlan(s);
-  ASSERT_EQ(strong.paths.size(), 2u);
+  ASSERT_EQ(strong.paths.size(), 3u);
   EXPECT_TRUE(strong.Validate());
   EXPECT_EQ(strong.paths[0].Describe(),
             "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); "
             "u_s to -6 (step 0.5, t_f -10 s per m/s, L retries)");
   EXPECT_NEAR(strong.paths[1].End().tf, 84.0, 1e-9);
+  EXPECT_NEAR(strong.paths[2].End().tf, 84.0, 1e-9);
 }
 
 }  // namespace

@@ -284,7 +284,7 @@ ContinuationLeg WindLeg(const Scenario& s, double from, double to, double step) 
 
 // The paths that reach `wind` (down to the anchor) with its stretched t_f: over t_f at the
 // wind from the unstretched t_f; else half the wind from the guess, then over the wind in
-// four steps.
+// four steps; else the calm landing over the wind in four steps.
 std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double wind) {
   ContinuationPath over_tf;
   over_tf.start = {wind, TfAt(s, tf_calm, 0.0)};
@@ -298,7 +298,11 @@ std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double 
   ContinuationPath from_half;
   from_half.start = {0.5 * wind, TfAt(s, tf_calm, 0.5 * wind)};
   from_half.legs.push_back(WindLeg(s, 0.5 * wind, wind, 0.25 * std::abs(0.5 * wind)));
-  return {over_tf, from_half};
+  // The calm landing (the cold start's most reliable case) over the whole wind.
+  ContinuationPath from_calm;
+  from_calm.start = {0.0, TfAt(s, tf_calm, 0.0)};
+  from_calm.legs.push_back(WindLeg(s, 0.0, wind, 0.25 * std::abs(wind)));
+  return {over_tf, from_half, from_calm};
 }
 }  // namespace
 

@@ -89,9 +89,9 @@ struct ContinuationPlan {
 // The default plan for a headwind scenario whose t_f was stretched (docs/method.md,
 // "Continuation"); an empty plan when the scenario has no stretched t_f. For winds down to
 // kContinuationAnchorWind: t_f from the unstretched value at the scenario's wind, then, as a
-// second path, half the wind from the guess and over the wind in four steps. Stronger: the
-// anchor's t_f path (or its half-wind path), then over the wind with t_f stretched along,
-// failed steps retried as an L.
+// second path, half the wind from the guess and over the wind in four steps, and as a third
+// the calm landing over the wind in four steps. Stronger: each of the anchor's paths, then
+// over the wind with t_f stretched along, failed steps retried as an L.
 constexpr double kContinuationAnchorWind = -2.0;  // [m/s]
 ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
 
