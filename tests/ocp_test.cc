@@ -299,9 +299,11 @@ TEST(RiccatiKktSolver, ReportsWrongInertiaAndAcceptsTheRegularisedMatrix) {
     (sys.riccati.Factorize(mid) ? hi : lo) = mid;
   }
   auto inertia_ok = [&](double dw) {
-    RandomStageSystem shifted = sys;
-    shifted.kkt.topLeftCorner(sys.lay.np, sys.lay.np).diagonal().array() += dw;
-    return shifted.PositiveEigenvalues() == sys.lay.np;
+    Eigen::MatrixXd shifted = sys.kkt;
+    shifted.topLeftCorner(sys.lay.np, sys.lay.np).diagonal().array() += dw;
+    const Eigen::VectorXd ev =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(shifted).eigenvalues();
+    return (ev.array() > 0).count() == sys.lay.np;
   };
   EXPECT_TRUE(inertia_ok(hi * 1.001));
   EXPECT_FALSE(inertia_ok(lo * 0.999));

@@ -14,7 +14,9 @@ RiccatiKktSolver::RiccatiKktSolver(const Layout& layout) : lay_(layout) {
   blocks_.A.assign(n, StateMatrix::Zero());
   blocks_.B.assign(n, StateInputMatrix::Zero());
   P_.assign(n + 1, StageMatrix::Zero());
-  quu_.resize(n);
+  // Factorised once so that every entry is initialised (Eigen's default LLT is not, and a
+  // copy of the solver would read it).
+  quu_.assign(n, Eigen::LLT<InputMatrix>(InputMatrix::Identity()));
   qux_.assign(n, GainMatrix::Zero());
 }
 
