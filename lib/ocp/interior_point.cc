@@ -197,6 +197,9 @@ class InteriorPointSolver {
   void UpdateBarrier();
   void AssembleKkt();
   void AssembleStages();  // the Riccati solver's blocks
+  NodeHessian NodeBlock(int k) const;
+  template <typename Body>
+  void ForEachInputBarrier(const Body& body) const;
   bool FactorizeWithInertiaCorrection();
   bool FactorizeSparse(double dw, const Eigen::VectorXd& base_diagonal);
   void BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
@@ -378,23 +381,34 @@ void InteriorPointSolver::AssembleKkt() {
     }
   }
   for (int k = 1; k <= lay_.n; ++k) {
-    const auto& fn = ocp_.node_constraints[k];
-    NodeHessian h = NodeHessian::Zero();
-    if (fn) {
-      const int off = ocp_.NodeRowOffset(k);
-      const int rows = fn->Size();
-      const auto gk = pc_.G[k].topRows(rows);
-      h = pc_.HG[k] + gk.transpose() * sigma_.segment(off, rows).asDiagonal() * gk;
-    }
+    const NodeHessian h = NodeBlock(k);
     for (int a = 0; a < kStateSize; ++a)
       for (int b = 0; b <= a; ++b) trip_.emplace_back(lay_.X(k) + a, lay_.X(k) + b, h(a, b));
   }
+  ForEachInputBarrier([this](int idx, double v) { trip_.emplace_back(idx, idx, v); });
+}
+
+// Node k's block of W: the constraint curvature plus the barrier term G' Sigma G.
+NodeHessian InteriorPointSolver::NodeBlock(int k) const {
+  NodeHessian h = pc_.HG[k];
+  const auto& fn = ocp_.node_constraints[k];
+  if (!fn) return h;
+  const int off = ocp_.NodeRowOffset(k);
+  const int rows = fn->Size();
+  const auto gk = pc_.G[k].topRows(rows);
+  h.noalias() += gk.transpose() * sigma_.segment(off, rows).asDiagonal() * gk;
+  return h;
+}
+
+// The input bounds' barrier terms: body(index in p, sigma) for each input bound row.
+template <typename Body>
+void InteriorPointSolver::ForEachInputBarrier(const Body& body) const {
   for (int i = 0; i < nm_; ++i) {
     if (owner_[i] > 0) continue;
     int idx;
     double sg;
     InputRowGradient(ocp_, lay_, i, &idx, &sg);
-    trip_.emplace_back(idx, idx, sigma_[i]);
+    body(idx, sigma_[i]);
   }
 }
 
@@ -412,22 +426,8 @@ void InteriorPointSolver::AssembleStages() {
     b.A[k] = pc_.A[k].leftCols<kStateSize>();
     b.B[k] = pc_.A[k].rightCols<kInputSize>();
   }
-  for (int k = 1; k <= lay_.n; ++k) {
-    const auto& fn = ocp_.node_constraints[k];
-    b.Hxx[k] += pc_.HG[k];
-    if (!fn) continue;
-    const int off = ocp_.NodeRowOffset(k);
-    const int rows = fn->Size();
-    const auto gk = pc_.G[k].topRows(rows);
-    b.Hxx[k].noalias() += gk.transpose() * sigma_.segment(off, rows).asDiagonal() * gk;
-  }
-  for (int i = 0; i < nm_; ++i) {
-    if (owner_[i] > 0) continue;
-    int idx;
-    double sg;
-    InputRowGradient(ocp_, lay_, i, &idx, &sg);
-    st.AddHessianEntry(idx, idx, sigma_[i]);
-  }
+  for (int k = 1; k <= lay_.n; ++k) b.Hxx[k] += NodeBlock(k);
+  ForEachInputBarrier([&st](int idx, double v) { st.AddHessianEntry(idx, idx, v); });
 }
 
 // The right-hand side of the reduced KKT system for constraint residuals c (defects) and
