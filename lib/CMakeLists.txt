@@ -51,6 +51,14 @@ if(PERCHLAND_NATIVE_ARCH)
   # perchland's headers (apps, tests, a consumer through find_package) is compiled the same way.
   target_compile_options(perchland PUBLIC -march=native -mno-avx512f)
 endif()
+# No floating-point contraction (GCC's default in GNU mode fuses a * b + c into one FMA where
+# the inliner happens to bring them together): the iterates then follow the source's
+# arithmetic, so a refactor that keeps the arithmetic keeps the results bit for bit, and a
+# hard case does not move to another local optimum because a function was inlined
+# differently. Measured at N = 845: Gauss-Newton iterations as fast, exact ones 4 % slower.
+# PUBLIC: the templated model and solver code compiled in apps, tests and consumers follows
+# the same rule. Eigen's explicit vector FMAs are not affected.
+target_compile_options(perchland PUBLIC -ffp-contract=off)
 set_target_properties(perchland PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS perchland EXPORT perchlandTargets

@@ -109,7 +109,8 @@ bool ContinuationPlan::Validate(std::string* error) const {
     if (os.tellp() == 0 && i > 0) {
       const ContinuationPoint a = paths[0].End(), b = paths[i].End();
       if (std::abs(a.wind_us - b.wind_us) > 1e-9 || std::abs(a.tf - b.tf) > 1e-9)
-        os << "path " << i << " ends elsewhere than path 0";
+        os << "path " << i << " ends at (u_s = " << b.wind_us << ", t_f = " << b.tf
+           << "), elsewhere than path 0 (u_s = " << a.wind_us << ", t_f = " << a.tf << ")";
     }
   }
   if (error) *error = "ContinuationPlan: " + os.str();
@@ -266,9 +267,11 @@ constexpr double kWindStep = 0.5;   // [m/s] wind leg past the anchor
 constexpr double kMinWindStep = 0.125;
 constexpr double kMaxLTfStep = 8.0;  // [s] the t_f part of an L starts at kTfStep / 2
 
-// The unstretched t_f of a scenario, and t_f stretched to another wind, on the grid.
+// t_f stretched from the unstretched tf_calm to another wind. Not rounded to the grid: each
+// solve rounds its point's t_f (a rounded start plus a wind leg's exact stretch would end a
+// path off the others' end, and which way a tie rounds is up to the last bit).
 double TfAt(const Scenario& s, double tf_calm, double wind) {
-  return s.dt * std::round((tf_calm - s.headwind_stretch * std::min(0.0, wind)) / s.dt);
+  return tf_calm - s.headwind_stretch * std::min(0.0, wind);
 }
 
 ContinuationLeg WindLeg(const Scenario& s, double from, double to, double step) {
