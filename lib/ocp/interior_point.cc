@@ -177,7 +177,7 @@ class InteriorPointSolver {
         np_(lay_.np),
         nl_(lay_.nl),
         nm_(lay_.nm),
-        owner_(InequalityOwners(ocp, lay_)),
+        rows_(InequalityRows(ocp, lay_)),
         rd_(np_),
         rhs_(np_ + nl_),
         gdp_(nm_),
@@ -223,7 +223,7 @@ class InteriorPointSolver {
   Multipliers& m_;
   const Layout lay_;
   const int np_, nl_, nm_;
-  const std::vector<int> owner_;  // node (> 0) or -arc of each inequality row
+  const std::vector<InequalityRow> rows_;  // where each row of g lives in p
   InteriorPointSummary sum_;
 
   Pieces pc_;
@@ -252,6 +252,7 @@ class InteriorPointSolver {
   const bool riccati_;
   std::vector<Triplet> objective_hessian_;  // constant: the costs are quadratic in the inputs
   std::optional<RiccatiKktSolver> stages_;
+  std::optional<RiccatiKktSolver::Blocks> objective_blocks_;  // the objective's part of W
   std::vector<Triplet> trip_;
   Eigen::SparseMatrix<double> k_;
   std::vector<int> diagonal_;  // position in k_'s values of (i, i), i < np
@@ -261,32 +262,24 @@ class InteriorPointSolver {
 
 void InteriorPointSolver::ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const {
   for (int i = 0; i < nm_; ++i) {
-    const int k = owner_[i];
-    if (k > 0) {
-      const int local = i - ocp_.NodeRowOffset(k);
+    const InequalityRow& r = rows_[i];
+    if (r.node > 0) {
       double v = 0.0;
-      for (int j = 0; j < kStateSize; ++j) v += pc_.G[k](local, j) * dp[lay_.X(k) + j];
+      for (int j = 0; j < kStateSize; ++j) v += pc_.G[r.node](r.local, j) * dp[r.p_index + j];
       (*out)[i] = v;
     } else {
-      int idx;
-      double sg;
-      InputRowGradient(ocp_, lay_, i, &idx, &sg);
-      (*out)[i] = sg * dp[idx];
+      (*out)[i] = r.sign * dp[r.p_index];
     }
   }
 }
 
 void InteriorPointSolver::AddGTranspose(const Eigen::VectorXd& v, double* out) const {
   for (int i = 0; i < nm_; ++i) {
-    const int k = owner_[i];
-    if (k > 0) {
-      const int local = i - ocp_.NodeRowOffset(k);
-      for (int j = 0; j < kStateSize; ++j) out[lay_.X(k) + j] += pc_.G[k](local, j) * v[i];
+    const InequalityRow& r = rows_[i];
+    if (r.node > 0) {
+      for (int j = 0; j < kStateSize; ++j) out[r.p_index + j] += pc_.G[r.node](r.local, j) * v[i];
     } else {
-      int idx;
-      double sg;
-      InputRowGradient(ocp_, lay_, i, &idx, &sg);
-      out[idx] += sg * v[i];
+      out[r.p_index] += r.sign * v[i];
     }
   }
 }
@@ -317,14 +310,10 @@ bool InteriorPointSolver::Evaluate() {
   exact_ = o_.exact_hessian_after_error > 0 ? prev_error_ <= o_.exact_hessian_after_error
                                             : o_.exact_hessian_after_error == 0;
   EvaluatePieces(ocp_, lay_, t_, m_, exact_, &pc_);
-  if (exact_) {
-    ++sum_.exact_iterations;
-  } else {
-    // Gauss-Newton: the constraint curvature is dropped; the reduced Hessian is then the
-    // (convex) cost Hessian plus barrier terms.
-    pc_.HA.assign(lay_.n, ArcHessian::Zero());
-    pc_.HG.assign(lay_.n + 1, NodeHessian::Zero());
-  }
+  // Gauss-Newton (!exact_): the constraint curvature pc_.HA, pc_.HG is dropped (not
+  // evaluated, and the assembly leaves it out); the reduced Hessian is then the (convex) cost
+  // Hessian plus barrier terms.
+  if (exact_) ++sum_.exact_iterations;
   Stationarity(ocp_, lay_, t_, m_, pc_, rd_.data());
   sum_.evaluation_seconds += Seconds(t_eval);
   rg_ = pc_.g + s_;
@@ -367,7 +356,8 @@ void InteriorPointSolver::AssembleKkt() {
       if (ia < 0) continue;
       for (int b = 0; b < kArc; ++b) {
         const int ib = lay_.Arc(k, b);
-        if (ib >= 0 && ib <= ia) trip_.emplace_back(ia, ib, pc_.HA[k](a, b));
+        // Gauss-Newton keeps the entry (zero): the pattern stays the analysed one.
+        if (ib >= 0 && ib <= ia) trip_.emplace_back(ia, ib, exact_ ? pc_.HA[k](a, b) : 0.0);
       }
     }
     for (int i = 0; i < kStateSize; ++i) {
@@ -390,13 +380,16 @@ void InteriorPointSolver::AssembleKkt() {
 
 // Node k's block of W: the constraint curvature plus the barrier term G' Sigma G.
 NodeHessian InteriorPointSolver::NodeBlock(int k) const {
-  NodeHessian h = pc_.HG[k];
+  NodeHessian h = exact_ ? pc_.HG[k] : NodeHessian::Zero();
   const auto& fn = ocp_.node_constraints[k];
   if (!fn) return h;
   const int off = ocp_.NodeRowOffset(k);
-  const int rows = fn->Size();
-  const auto gk = pc_.G[k].topRows(rows);
-  h.noalias() += gk.transpose() * sigma_.segment(off, rows).asDiagonal() * gk;
+  // Row by row in fixed size (a dynamic-size product would go through Eigen's GEMM kernels,
+  // which cost more than the arithmetic for these few rows).
+  for (int r = 0; r < fn->Size(); ++r) {
+    const Eigen::Matrix<double, kStateSize, 1> g = pc_.G[k].row(r).transpose();
+    h.noalias() += (sigma_[off + r] * g) * g.transpose();
+  }
   return h;
 }
 
@@ -404,11 +397,7 @@ NodeHessian InteriorPointSolver::NodeBlock(int k) const {
 template <typename Body>
 void InteriorPointSolver::ForEachInputBarrier(const Body& body) const {
   for (int i = 0; i < nm_; ++i) {
-    if (owner_[i] > 0) continue;
-    int idx;
-    double sg;
-    InputRowGradient(ocp_, lay_, i, &idx, &sg);
-    body(idx, sigma_[i]);
+    if (rows_[i].node == 0) body(rows_[i].p_index, sigma_[i]);
   }
 }
 
@@ -416,13 +405,24 @@ void InteriorPointSolver::ForEachInputBarrier(const Body& body) const {
 void InteriorPointSolver::AssembleStages() {
   RiccatiKktSolver& st = *stages_;
   RiccatiKktSolver::Blocks& b = st.blocks();
-  st.ClearHessian();
-  for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
+  // The objective's blocks are constant: built once, copied each iteration.
+  if (!objective_blocks_) {
+    st.ClearHessian();
+    for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
+    objective_blocks_ = b;
+  } else {
+    b.Hxx = objective_blocks_->Hxx;
+    b.Hux = objective_blocks_->Hux;
+    b.Huu = objective_blocks_->Huu;
+    b.Hup = objective_blocks_->Hup;
+  }
   // Arc 0 starts at the fixed (x_0, u_0): its curvature and Jacobian have no free column.
   for (int k = 1; k < lay_.n; ++k) {
-    b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
-    b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
-    b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
+    if (exact_) {
+      b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
+      b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
+      b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
+    }
     b.A[k] = pc_.A[k].leftCols<kStateSize>();
     b.B[k] = pc_.A[k].rightCols<kInputSize>();
   }

@@ -131,15 +131,6 @@ void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Tra
   }
 }
 
-void InputRowGradient(const ShootingTranscription& ocp, const Layout& lay, int row, int* index,
-                      double* sign) {
-  const int per_arc = ocp.input_constraints->Size();
-  const int local = row - ocp.InputRowOffset(1);
-  int j;
-  InputBoundGradient(ocp.input_constraints->bounds()[local % per_arc], &j, sign);
-  *index = lay.U(1 + local / per_arc) + j;
-}
-
 void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                        double* r) {
   std::fill(r, r + lay.np, 0.0);
@@ -172,16 +163,29 @@ void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
   }
 }
 
-std::vector<int> InequalityOwners(const ShootingTranscription& ocp, const Layout& lay) {
-  std::vector<int> owner(lay.nm, 0);
+std::vector<InequalityRow> InequalityRows(const ShootingTranscription& ocp, const Layout& lay) {
+  std::vector<InequalityRow> rows(lay.nm);
   for (int k = 1; k <= lay.n; ++k) {
     if (!ocp.node_constraints[k]) continue;
-    for (int i = 0; i < ocp.node_constraints[k]->Size(); ++i) owner[ocp.NodeRowOffset(k) + i] = k;
+    for (int i = 0; i < ocp.node_constraints[k]->Size(); ++i) {
+      InequalityRow& r = rows[ocp.NodeRowOffset(k) + i];
+      r.node = k;
+      r.local = i;
+      r.p_index = lay.X(k);
+    }
   }
-  const int in_size = ocp.input_constraints ? ocp.input_constraints->Size() : 0;
-  for (int k = 1; k < lay.n; ++k)
-    for (int i = 0; i < in_size; ++i) owner[ocp.InputRowOffset(k) + i] = -k;
-  return owner;
+  if (ocp.input_constraints) {
+    const auto& bounds = ocp.input_constraints->bounds();
+    for (int k = 1; k < lay.n; ++k) {
+      for (size_t i = 0; i < bounds.size(); ++i) {
+        InequalityRow& r = rows[ocp.InputRowOffset(k) + i];
+        int j;
+        InputBoundGradient(bounds[i], &j, &r.sign);
+        r.p_index = lay.U(k) + j;
+      }
+    }
+  }
+  return rows;
 }
 
 void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t) {

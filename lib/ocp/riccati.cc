@@ -2,6 +2,8 @@
 
 #include <glog/logging.h>
 
+#include <cmath>
+
 namespace perchland {
 namespace internal {
 
@@ -14,9 +16,7 @@ RiccatiKktSolver::RiccatiKktSolver(const Layout& layout) : lay_(layout) {
   blocks_.A.assign(n, StateMatrix::Zero());
   blocks_.B.assign(n, StateInputMatrix::Zero());
   P_.assign(n + 1, StageMatrix::Zero());
-  // Factorised once so that every entry is initialised (Eigen's default LLT is not, and a
-  // copy of the solver would read it).
-  quu_.assign(n, Eigen::LLT<InputMatrix>(InputMatrix::Identity()));
+  quu_.assign(n, InputCholesky());
   qux_.assign(n, GainMatrix::Zero());
 }
 
@@ -55,6 +55,16 @@ void RiccatiKktSolver::AddHessianEntry(int i, int j, double value) {
   }
 }
 
+bool RiccatiKktSolver::InputCholesky::Compute(const InputMatrix& a) {
+  if (!(a(0, 0) > 0.0)) return false;
+  l11 = std::sqrt(a(0, 0));
+  l21 = a(1, 0) / l11;
+  const double pivot = a(1, 1) - l21 * l21;
+  if (!(pivot > 0.0)) return false;
+  l22 = std::sqrt(pivot);
+  return true;
+}
+
 bool RiccatiKktSolver::Factorize(double dw) {
   const int n = lay_.n;
   P_[n].setZero();
@@ -74,12 +84,11 @@ bool RiccatiKktSolver::Factorize(double dw) {
     GainMatrix& Qux = qux_[k];
     Qux.leftCols<kStateSize>() = blocks_.Hux[k] + M.transpose() * A;
     Qux.rightCols<kInputSize>() = blocks_.Hup[k];
-    quu_[k].compute(Quu);
-    if (quu_[k].info() != Eigen::Success) return false;
+    if (!quu_[k].Compute(Quu)) return false;
     StageMatrix Pk = StageMatrix::Zero();
     Pk.topLeftCorner<kStateSize, kStateSize>() = blocks_.Hxx[k] + A.transpose() * Pxx * A;
     Pk.topLeftCorner<kStateSize, kStateSize>().diagonal().array() += dw;
-    Pk.noalias() -= Qux.transpose() * quu_[k].solve(Qux);
+    Pk.noalias() -= Qux.transpose() * quu_[k].Solve(Qux);
     P_[k] = 0.5 * (Pk + Pk.transpose());
   }
   return true;
@@ -107,7 +116,7 @@ void RiccatiKktSolver::Solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* soluti
     const StageVector v = P * b + p[k + 1];
     const auto vx = v.head<kStateSize>();
     const InputVector qu = -ru(k) + blocks_.B[k].transpose() * vx + v.tail<kInputSize>();
-    ff[k] = -quu_[k].solve(qu);
+    ff[k] = -quu_[k].Solve(qu);
     StageVector qx = StageVector::Zero();
     qx.head<kStateSize>() = -rx(k) + blocks_.A[k].transpose() * vx;
     p[k] = qx + qux_[k].transpose() * ff[k];
@@ -121,7 +130,7 @@ void RiccatiKktSolver::Solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* soluti
     solution->segment<kStateSize>(lay_.X(k)) = y.head<kStateSize>();
     dl(k - 1) = -(P_[k] * y + p[k]).head<kStateSize>();
     if (k == n) break;
-    const InputVector u = ff[k] - quu_[k].solve(qux_[k] * y);
+    const InputVector u = ff[k] - quu_[k].Solve(InputVector(qux_[k] * y));
     solution->segment<kInputSize>(lay_.U(k)) = u;
     StageVector next;
     next.head<kStateSize>() = blocks_.A[k] * y.head<kStateSize>() + blocks_.B[k] * u + rl(k);

@@ -23,20 +23,9 @@ void ShootingTranscription::Finalize() {
   node_offsets_[num_arcs + 1] = row;  // first input row
 }
 
-void ShootingTranscription::CheckFinalized() const {
-  CHECK_EQ(static_cast<int>(node_offsets_.size()), num_arcs + 2)
-      << "ShootingTranscription::Finalize() not called after the last change";
-}
-
-int ShootingTranscription::NodeRowOffset(int k) const {
-  CheckFinalized();
-  return node_offsets_[k];
-}
-
-int ShootingTranscription::InputRowOffset(int k) const {
-  CheckFinalized();
-  const int per_arc = input_constraints ? input_constraints->Size() : 0;
-  return node_offsets_[num_arcs + 1] + (k - 1) * per_arc;
+void ShootingTranscription::NotFinalized() const {
+  LOG(FATAL) << "ShootingTranscription::Finalize() not called after the last change ("
+             << node_offsets_.size() << " node offsets for " << num_arcs << " arcs)";
 }
 
 int ShootingTranscription::NumInequalities() const { return InputRowOffset(num_arcs); }

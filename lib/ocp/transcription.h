@@ -44,8 +44,15 @@ struct ShootingTranscription {
   // Rows of the stacked inequality vector g: node constraints of nodes 1..N in order,
   // then input constraints of arcs 1..N-1.
   int NumInequalities() const;
-  int NodeRowOffset(int k) const;                 // first row of node k
-  int InputRowOffset(int k) const;                // first row of arc k
+  int NodeRowOffset(int k) const {  // first row of node k
+    CheckFinalized();
+    return node_offsets_[k];
+  }
+  int InputRowOffset(int k) const {  // first row of arc k
+    CheckFinalized();
+    const int per_arc = input_constraints ? input_constraints->Size() : 0;
+    return node_offsets_[num_arcs + 1] + (k - 1) * per_arc;
+  }
   std::string DescribeInequality(int row) const;  // "node 240 (t = 24 s): alpha >= 1.5708"
 
   // J of the header comment.
@@ -67,7 +74,11 @@ struct ShootingTranscription {
 
  private:
   std::vector<int> node_offsets_;  // first row of node k; [N + 1]: first input row
-  void CheckFinalized() const;
+  // Inline: the solvers ask for row offsets in their inner loops.
+  void CheckFinalized() const {
+    if (static_cast<int>(node_offsets_.size()) != num_arcs + 2) NotFinalized();
+  }
+  [[noreturn]] void NotFinalized() const;
 };
 
 }  // namespace perchland

@@ -67,11 +67,6 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
 // d g_row / d u for an input bound row: +-1 on one input.
 void InputBoundGradient(const Bound& b, int* input_index, double* sign);
 
-// For the stacked inequality `row` of an input bound (owner -k): the index in p of the
-// input it bounds and the sign of dg/du (+1 upper, -1 lower).
-void InputRowGradient(const ShootingTranscription& ocp, const Layout& lay, int row, int* index,
-                      double* sign);
-
 // Stationarity grad_p L into r[0..np).
 void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                   const Multipliers& m, const Pieces& pc, double* r);
@@ -84,8 +79,19 @@ void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, cons
 void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
                       std::vector<Triplet>* trip);
 
-// For each inequality row: the node it belongs to (>= 1), or -(arc) for input rows.
-std::vector<int> InequalityOwners(const ShootingTranscription& ocp, const Layout& lay);
+// Where one stacked inequality row's gradient lives in p. A node row (node >= 1) is row
+// `local` of pc.G[node], over the state x_node at p[p_index .. p_index + 6); an input bound
+// row (node == 0) is sign * u at p[p_index] (+1 upper, -1 lower).
+struct InequalityRow {
+  int node = 0;
+  int local = 0;
+  int p_index = 0;
+  double sign = 0.0;
+};
+
+// The map of every row of g, in stacked order (computed once per solve: the solvers' inner
+// loops apply G and G^T through it).
+std::vector<InequalityRow> InequalityRows(const ShootingTranscription& ocp, const Layout& lay);
 
 // ||grad_p L||_inf at (t, m): the first-order optimality measure generation reports.
 double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,

@@ -17,7 +17,6 @@
 #ifndef PERCHLAND_OCP_INTERNAL_RICCATI_H_
 #define PERCHLAND_OCP_INTERNAL_RICCATI_H_
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
@@ -73,12 +72,33 @@ class RiccatiKktSolver {
   using GainMatrix = Eigen::Matrix<double, kInputSize, kY>;
   using InputVector = Eigen::Matrix<double, kInputSize, 1>;
 
+  // Cholesky factor L of a 2 x 2 symmetric input Hessian (lower triangle read), written out:
+  // Eigen's LLT solves through its general triangular kernels, which cost more than the
+  // arithmetic at this size (measured: a tenth of an iteration at N = 845).
+  struct InputCholesky {
+    double l11 = 1.0, l21 = 0.0, l22 = 1.0;
+    // False unless the matrix is positive definite (both pivots > 0).
+    bool Compute(const InputMatrix& a);
+    // a^{-1} b for b with two rows.
+    template <typename Rhs>
+    Rhs Solve(const Rhs& b) const {
+      static_assert(Rhs::RowsAtCompileTime == 2, "two rows: the inputs");
+      Rhs x;
+      x.row(0) = b.row(0) / l11;
+      x.row(1) = (b.row(1) - l21 * x.row(0)) / l22;
+      x.row(1) /= l22;
+      x.row(0) = (x.row(0) - l21 * x.row(1)) / l11;
+      return x;
+    }
+  };
+  static_assert(kInputSize == 2, "InputCholesky is 2 x 2");
+
   const Layout lay_;
   Blocks blocks_;
   // Factorisation, per stage k = 1..N-1 (P also for N): the cost-to-go Hessian P_k, the
   // Cholesky factor of Quu_k and Qux_k.
   std::vector<StageMatrix> P_;
-  std::vector<Eigen::LLT<InputMatrix>> quu_;
+  std::vector<InputCholesky> quu_;
   std::vector<GainMatrix> qux_;
   // Solve's scratch: the cost-to-go gradients p_k and the inputs' feed-forward terms.
   std::vector<StageVector> cost_gradient_;
