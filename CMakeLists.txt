@@ -31,6 +31,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(gflags REQUIRED)
+find_package(Threads REQUIRED)
 
 include(GNUInstallDirs)
 

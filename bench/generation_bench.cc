@@ -6,9 +6,12 @@
 #include <ceres/jet.h>
 #include <glog/logging.h>
 
+#include <string>
+
 #include "perchland/generation/generation.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
+#include "perchland/ocp/interior_point.h"
 
 namespace perchland {
 namespace {
@@ -100,34 +103,37 @@ BENCHMARK(BM_GenerateHorizon)
 
 // Cost of one interior-point iteration against N on the wind cases' own grids (dt = 0.1 s):
 // u_s = 0 / -2 / -4 / -6 m/s have N = 245 / 445 / 645 / 845 arcs (t_f = 24 - 10 u_s). The
-// first 40 iterations from the linear guess, with the exact Hessian (range(1) = 1) or
-// Gauss-Newton steps (0); the per-iteration time is the solve's own (trim and the
-// re-integration check excluded), backtracking included.
+// first 40 iterations of SolveInteriorPoint from the linear guess, with the exact Hessian
+// (range(1) = 1) or Gauss-Newton steps (0), on range(2) threads (the same iterates either
+// way); backtracking included. The time per iteration is the benchmark's own.
 void BM_IterationCost(benchmark::State& state) {
-  const double us = -static_cast<double>(state.range(0));
-  const Scenario s = WithSteadyWind(Nominal(), us);
-  GenerationOptions o = Quiet();
-  o.cold_start_paths = {ColdStartPath()};  // the direct solve alone
-  o.horizon_continuation = false;
-  o.cold_start_after_continuation = false;
-  o.solver.max_iterations = 40;
-  o.solver.exact_hessian_after_error = state.range(1) == 1 ? 0.0 : -1.0;
-  double seconds = 0.0;
-  int iterations = 0;
-  for (auto _ : state) {
-    const GenerationResult r = GenerateLanding(Aircraft(), s, o);
-    iterations = ColdStartStage(r).iterations;
-    seconds = ColdStartStage(r).seconds;
-  }
+  constexpr int kIterations = 40;
+  const Scenario s = WithSteadyWind(Nominal(), -static_cast<double>(state.range(0)));
   const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
-  state.counters["arcs"] = BuildLandingTranscription(Aircraft(), s, trim).num_arcs;
-  state.counters["ms_per_iteration"] = 1e3 * seconds / std::max(1, iterations);
-  state.SetLabel(state.range(1) == 1 ? "exact Hessian" : "Gauss-Newton");
+  const ShootingTranscription ocp = BuildLandingTranscription(Aircraft(), s, trim);
+  const Trajectory guess = LinearInitialGuess(ocp, s, trim);
+  InteriorPointOptions o;
+  o.max_iterations = kIterations;
+  o.exact_hessian_after_error = state.range(1) == 1 ? 0.0 : -1.0;
+  o.log_progress = false;
+  o.threads = static_cast<int>(state.range(2));
+  for (auto _ : state) {
+    Trajectory t = guess;
+    Multipliers m;
+    const InteriorPointSummary sum = SolveInteriorPoint(ocp, o, &t, &m);
+    if (sum.iterations != kIterations) state.SkipWithError("the solve stopped early");
+  }
+  state.counters["arcs"] = ocp.num_arcs;
+  state.counters["ms_per_iteration"] = benchmark::Counter(
+      kIterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.SetLabel(std::string(state.range(1) == 1 ? "exact Hessian" : "Gauss-Newton") + ", " +
+                 std::to_string(state.range(2)) + " thread(s)");
 }
 BENCHMARK(BM_IterationCost)
-    ->ArgsProduct({{0, 2, 4, 6}, {1, 0}})
+    ->ArgsProduct({{0, 2, 4, 6}, {1, 0}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+    ->UseRealTime()
+    ->Iterations(5);
 
 void BM_Rk4StepDouble(benchmark::State& state) {
   State x;

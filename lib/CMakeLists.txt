@@ -4,6 +4,7 @@
 # The build tree sees lib/ as include/perchland (a link), so that every file includes
 # "perchland/<module>/<header>.h" as an installed consumer does.
 add_library(perchland
+  internal/worker_team.cc
   model/dynamics.cc
   model/aircraft_params.cc
   model/trim.cc
@@ -39,7 +40,7 @@ target_include_directories(perchland PUBLIC
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(perchland
-  PUBLIC Ceres::ceres Eigen3::Eigen glog::glog
+  PUBLIC Ceres::ceres Eigen3::Eigen glog::glog Threads::Threads
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(perchland PRIVATE -Wall -Wextra)
 if(PERCHLAND_NATIVE_ARCH)

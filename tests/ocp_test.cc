@@ -3,10 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <thread>
 #include <utility>
+#include <vector>
 
+#include "perchland/internal/worker_team.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
@@ -322,6 +326,48 @@ TEST(InteriorPoint, RiccatiAndSparseLdltReachTheSameKktPoint) {
   ASSERT_TRUE(s2.converged) << s2.BriefReport();
   EXPECT_NEAR(s1.objective, s2.objective, 1e-7 * s2.objective);
   EXPECT_LT((t1.inputs - t2.inputs).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+TEST(WorkerTeam, RunsEveryIndexOnceInChunksInOrder) {
+  for (int threads : {1, 2, 3}) {
+    internal::WorkerTeam team(threads);
+    ASSERT_EQ(team.size(), threads);
+    for (int n : {0, 3, 1000}) {
+      // Many runs: helpers found spinning and found asleep (the second half after a pause
+      // longer than their spin).
+      for (int run = 0; run < 40; ++run) {
+        if (run == 20) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        std::vector<int> count(n, 0);
+        std::vector<std::pair<int, int>> range(team.num_chunks(), {-1, -1});
+        team.Run(n, [&](int chunk, int begin, int end) {
+          range[chunk] = {begin, end};
+          for (int i = begin; i < end; ++i) ++count[i];
+        });
+        for (int i = 0; i < n; ++i) ASSERT_EQ(count[i], 1) << "index " << i << ", n " << n;
+        ASSERT_EQ(range.front().first, 0);
+        ASSERT_EQ(range.back().second, n);
+        for (size_t c = 1; c < range.size(); ++c) ASSERT_EQ(range[c].first, range[c - 1].second);
+      }
+    }
+  }
+}
+
+TEST(InteriorPoint, SameIteratesOnAnyThreadCount) {
+  const ShootingTranscription ocp = SmallOcp();
+  InteriorPointOptions o;
+  o.log_progress = false;
+  Trajectory t1 = TrimTrajectory(ocp), t2 = t1;
+  Multipliers m1, m2;
+  const InteriorPointSummary s1 = SolveInteriorPoint(ocp, o, &t1, &m1);
+  o.threads = 2;
+  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, o, &t2, &m2);
+  ASSERT_TRUE(s1.converged) << s1.BriefReport();
+  EXPECT_EQ(s1.iterations, s2.iterations);
+  EXPECT_EQ(s1.trial_points, s2.trial_points);
+  EXPECT_EQ(s1.objective, s2.objective);  // bit for bit
+  EXPECT_TRUE(t1.states == t2.states);
+  EXPECT_TRUE(t1.inputs == t2.inputs);
+  EXPECT_TRUE(m1.lambda == m2.lambda && m1.mu == m2.mu);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 #include "perchland/internal/option_checks.h"
 #include "perchland/internal/parallel_for.h"
@@ -311,9 +312,22 @@ bool RejectBeforeSolving(const AircraftParams& aircraft, const Scenario& scenari
   return false;
 }
 
-InteriorPointOptions StageSolverOptions(const GenerationOptions& options) {
+int ResolvedThreads(int threads) {
+  return threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+// Below this many arcs a solve's loops stay on one thread: the hand-over per loop costs more
+// than half the loop (bench/, BM_IterationCost: N = 245 Gauss-Newton 0.53 ms on one thread,
+// 0.57 on two; N = 445 1.33 / 1.26).
+constexpr int kMinArcsForThreads = 400;
+
+// A solve's options: its loops over the stages split over GenerationOptions::threads (a cold
+// start running paths side by side has already divided them among its paths).
+InteriorPointOptions StageSolverOptions(const GenerationOptions& options,
+                                        const ShootingTranscription& ocp) {
   InteriorPointOptions so = options.solver;
   so.log_progress = options.log_progress && so.log_progress;
+  so.threads = ocp.num_arcs >= kMinArcsForThreads ? ResolvedThreads(options.threads) : 1;
   return so;
 }
 
@@ -324,7 +338,8 @@ void SolveStage(const AircraftParams& aircraft, const Scenario& scenario,
                 const GenerationOptions& options, const ShootingTranscription& ocp,
                 GenerationStage stage, Trajectory t, Multipliers m, bool warm,
                 GenerationResult* res) {
-  const InteriorPointSummary s = SolveInteriorPoint(ocp, StageSolverOptions(options), &t, &m, warm);
+  const InteriorPointSummary s =
+      SolveInteriorPoint(ocp, StageSolverOptions(options, ocp), &t, &m, warm);
   if (options.log_progress) LOG(INFO) << GenerationStageName(stage) << ": " << s.BriefReport();
   res->stages.push_back(StageOf(stage, s));
   res->found_by = stage;
@@ -375,7 +390,7 @@ void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenari
   Scenario heavy = scenario;
   heavy.generation.thrust_weight *= factor;
   const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res->trim);
-  InteriorPointOptions so = StageSolverOptions(options);
+  InteriorPointOptions so = StageSolverOptions(options, hocp);
   // Only the basin matters here: the warm start does the accuracy.
   so.tolerance = std::max(so.tolerance, options.homotopy_tolerance);
   so.constraint_tolerance = std::max(so.constraint_tolerance, options.homotopy_tolerance);
@@ -402,11 +417,15 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
   const int n = static_cast<int>(paths.size());
   std::vector<GenerationResult> out(n, *res);
   std::vector<char> solved(n, 0);  // the path got to a solve of the true problem
+  // The threads go to the paths first; what is left over splits each path's solves.
+  const int threads = ResolvedThreads(options.threads);
+  const int per_path = std::max(1, threads / std::min(n, threads));
   // Started last path first: the homotopies (listed after the direct solve) take longer.
-  internal::ParallelFor(n, options.threads, [&](int started) {
+  internal::ParallelFor(n, threads, [&](int started) {
     const int i = n - 1 - started;
     const ColdStartPath& path = paths[i];
     GenerationOptions po = options;
+    po.threads = per_path;
     if (path.exact_hessian_after_error)
       po.solver.exact_hessian_after_error = *path.exact_hessian_after_error;
     if (path.max_iterations > 0) po.solver.max_iterations = path.max_iterations;

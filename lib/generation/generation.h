@@ -72,9 +72,11 @@ struct GenerationOptions {
   // grid no single path finds the lowest optimum at every start (README, "Known limits").
   std::vector<ColdStartPath> cold_start_paths = DefaultColdStartPaths();
   double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of a homotopy's first solve
-  // Threads for the cold-start paths, which are independent: 0 = one per core, 1 = one after
-  // the other (e.g. inside a study that already runs cases in parallel). The result is the
-  // same either way.
+  // Threads of the generator: 0 = one per core, 1 = this thread only (e.g. inside a study that
+  // already runs cases in parallel). The cold-start paths, which are independent, run side by
+  // side on them; a solve that runs alone (one cold-start path, a warm start, each step of a
+  // continuation) splits its loops over the stages on them, on grids of 400 arcs or more
+  // (this sets InteriorPointOptions::threads). The result is the same either way.
   int threads = 0;
   // When nothing converged from the start and the scenario's t_f was stretched for a
   // headwind: run DefaultHeadwindPlan (continuation.h).

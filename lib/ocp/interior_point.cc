@@ -30,6 +30,7 @@ bool InteriorPointOptions::Validate(std::string* error) const {
       .AtLeast("constraint_regularization", constraint_regularization, 0.0)
       .Between("armijo", armijo, 0.0, 1.0)
       .AtLeast("max_backtracks", max_backtracks, 1)
+      .AtLeast("threads", threads, 1)
       .That(std::isfinite(exact_hessian_after_error), "exact_hessian_after_error", "must be finite")
       .Done(error);
 }
@@ -184,6 +185,7 @@ class InteriorPointSolver {
         riccati_(o.linear_solver == InteriorPointOptions::LinearSolver::kRiccati),
         k_(np_ + nl_, np_ + nl_) {
     if (riccati_) stages_.emplace(lay_);
+    if (o.threads > 1) team_.emplace(o.threads);
     ObjectiveHessian(ocp_, lay_, &objective_hessian_);
   }
 
@@ -214,6 +216,15 @@ class InteriorPointSolver {
   // trial_merit_ (counted and timed in the summary); false when the merit is not finite.
   bool EvaluateTrial(double a);
 
+  // body(chunk, begin, end) over [0, n) on the team's threads, or on this one.
+  template <typename Body>
+  void ForStages(int n, const Body& body) {
+    if (team_) {
+      team_->Run(n, body);
+    } else {
+      body(0, 0, n);
+    }
+  }
   void ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const;  // G dp
   void AddGTranspose(const Eigen::VectorXd& v, double* out) const;     // out += G^T v
 
@@ -252,6 +263,12 @@ class InteriorPointSolver {
   const bool riccati_;
   std::vector<Triplet> objective_hessian_;  // constant: the costs are quadratic in the inputs
   std::optional<RiccatiKktSolver> stages_;
+  std::optional<WorkerTeam> team_;  // options.threads > 1
+  struct StepLimit {
+    double alpha_p = 1.0, alpha_d = 1.0;
+    int blocking = -1;
+  };
+  std::vector<StepLimit> limits_;                             // FractionToBoundary's, per chunk
   std::optional<RiccatiKktSolver::Blocks> objective_blocks_;  // the objective's part of W
   std::vector<Triplet> trip_;
   Eigen::SparseMatrix<double> k_;
@@ -309,7 +326,7 @@ bool InteriorPointSolver::Evaluate() {
   const auto t_eval = Clock::now();
   exact_ = o_.exact_hessian_after_error > 0 ? prev_error_ <= o_.exact_hessian_after_error
                                             : o_.exact_hessian_after_error == 0;
-  EvaluatePieces(ocp_, lay_, t_, m_, exact_, &pc_);
+  EvaluatePieces(ocp_, lay_, t_, m_, exact_, &pc_, team_ ? &*team_ : nullptr);
   // Gauss-Newton (!exact_): the constraint curvature pc_.HA, pc_.HG is dropped (not
   // evaluated, and the assembly leaves it out); the reduced Hessian is then the (convex) cost
   // Hessian plus barrier terms.
@@ -406,27 +423,37 @@ void InteriorPointSolver::AssembleStages() {
   RiccatiKktSolver& st = *stages_;
   RiccatiKktSolver::Blocks& b = st.blocks();
   // The objective's blocks are constant: built once, copied each iteration.
-  if (!objective_blocks_) {
+  const bool built = !objective_blocks_;
+  if (built) {
     st.ClearHessian();
     for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
     objective_blocks_ = b;
-  } else {
-    b.Hxx = objective_blocks_->Hxx;
-    b.Hux = objective_blocks_->Hux;
-    b.Huu = objective_blocks_->Huu;
-    b.Hup = objective_blocks_->Hup;
   }
-  // Arc 0 starts at the fixed (x_0, u_0): its curvature and Jacobian have no free column.
-  for (int k = 1; k < lay_.n; ++k) {
-    if (exact_) {
-      b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
-      b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
-      b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
+  // Stage k + 1 for k in [begin, end): the objective's blocks, the arc's curvature and
+  // dynamics (arc 0 starts at the fixed (x_0, u_0): no free column), the node block.
+  ForStages(lay_.n, [&](int, int begin, int end) {
+    for (int k = begin + 1; k <= end; ++k) {
+      const bool arc = k < lay_.n;
+      if (!built) {
+        b.Hxx[k] = objective_blocks_->Hxx[k];
+        if (arc) {
+          b.Hux[k] = objective_blocks_->Hux[k];
+          b.Huu[k] = objective_blocks_->Huu[k];
+          b.Hup[k] = objective_blocks_->Hup[k];
+        }
+      }
+      if (arc && exact_) {
+        b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
+        b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
+        b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
+      }
+      if (arc) {
+        b.A[k] = pc_.A[k].leftCols<kStateSize>();
+        b.B[k] = pc_.A[k].rightCols<kInputSize>();
+      }
+      b.Hxx[k] += NodeBlock(k);
     }
-    b.A[k] = pc_.A[k].leftCols<kStateSize>();
-    b.B[k] = pc_.A[k].rightCols<kInputSize>();
-  }
-  for (int k = 1; k <= lay_.n; ++k) b.Hxx[k] += NodeBlock(k);
+  });
   ForEachInputBarrier([&st](int idx, double v) { st.AddHessianEntry(idx, idx, v); });
 }
 
@@ -519,15 +546,28 @@ void InteriorPointSolver::SolveDirection(const Eigen::VectorXd& rhs, const Eigen
 // The largest steps in (0, 1] that keep s and mu a fraction ftb off zero, and the slack row
 // that blocks the primal one.
 void InteriorPointSolver::FractionToBoundary(double ftb) {
+  // Per chunk of rows, then combined in row order: the first row reaching the smallest
+  // step blocks, as in one pass.
+  limits_.assign(team_ ? team_->num_chunks() : 1, StepLimit());
+  ForStages(nm_, [&](int chunk, int begin, int end) {
+    StepLimit& l = limits_[chunk];
+    for (int i = begin; i < end; ++i) {
+      if (ds_[i] < 0 && -ftb * s_[i] / ds_[i] < l.alpha_p) {
+        l.alpha_p = -ftb * s_[i] / ds_[i];
+        l.blocking = i;
+      }
+      if (dmu_[i] < 0) l.alpha_d = std::min(l.alpha_d, -ftb * m_.mu[i] / dmu_[i]);
+    }
+  });
   alpha_p_ = 1.0;
   alpha_d_ = 1.0;
   blocking_ = -1;
-  for (int i = 0; i < nm_; ++i) {
-    if (ds_[i] < 0 && -ftb * s_[i] / ds_[i] < alpha_p_) {
-      alpha_p_ = -ftb * s_[i] / ds_[i];
-      blocking_ = i;
+  for (const StepLimit& l : limits_) {
+    if (l.alpha_p < alpha_p_) {
+      alpha_p_ = l.alpha_p;
+      blocking_ = l.blocking;
     }
-    if (dmu_[i] < 0) alpha_d_ = std::min(alpha_d_, -ftb * m_.mu[i] / dmu_[i]);
+    alpha_d_ = std::min(alpha_d_, l.alpha_d);
   }
 }
 
@@ -633,8 +673,12 @@ bool InteriorPointSolver::EvaluateTrial(double a) {
   trial_ = t_;
   AddStep(lay_, dp_, a, &trial_);
   s_trial_ = s_ + a * ds_;
-  ocp_.Defects(trial_, &trial_merit_.c);
-  ocp_.Inequalities(trial_, &trial_merit_.g);
+  trial_merit_.c.resize(nl_);
+  trial_merit_.g.resize(nm_);
+  ForStages(lay_.n, [this](int, int begin, int end) {
+    ocp_.DefectsOfArcs(trial_, begin, end, trial_merit_.c.data());
+    ocp_.InequalitiesOfStages(trial_, begin, end, trial_merit_.g.data());
+  });
   FinishMerit(ocp_, trial_, s_trial_, tau_, &trial_merit_);
   ++sum_.trial_points;
   sum_.line_search_seconds += Seconds(t_eval);

@@ -70,6 +70,11 @@ struct InteriorPointOptions {
   // converges to the KKT point in a few steps.
   double exact_hessian_after_error = 1e-3;
   bool log_progress = true;
+  // Threads for the loops over the stages inside the solve (the evaluation of the pieces and
+  // of each line-search trial point, the stage blocks, the step to the boundary), kept for the
+  // solve's length (helpers spin between loops). 1: this thread only. The iterates are the
+  // same bit for bit for any count. GenerateLanding sets it from GenerationOptions::threads.
+  int threads = 1;
   // Wall-clock deadline: checked before each iteration; reached, the solve stops with the
   // message "time limit".
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();

@@ -41,11 +41,12 @@ void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const doub
 }
 
 void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
-                    const Multipliers& m, bool second_order, Pieces* pc) {
+                    const Multipliers& m, bool second_order, Pieces* pc, WorkerTeam* team) {
   const int n = ocp.num_arcs;
   pc->A.resize(n);
   pc->c.resize(lay.nl);
   pc->g.resize(lay.nm);
+  pc->G.resize(n + 1);
   if (second_order) {
     pc->HA.resize(n);
     pc->HG.assign(n + 1, NodeHessian::Zero());  // nodes without constraints have none
@@ -55,38 +56,45 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
     const auto next = d.Propagate(z, z + kStateSize);
     for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
   };
-  for (int k = 0; k < n; ++k) {
-    double z[kArc], f[kStateSize];
-    for (int j = 0; j < kStateSize; ++j) z[j] = t.states(k, j);
-    for (int j = 0; j < kInputSize; ++j) z[kStateSize + j] = t.inputs(k, j);
-    if (second_order) {
-      double w[kStateSize];
-      for (int i = 0; i < kStateSize; ++i) w[i] = -m.lambda[kStateSize * k + i];
-      EvaluateArcSecondOrder(d, z, w, f, &pc->A[k], &pc->HA[k]);
-    } else {
-      EvaluateFirstOrder<kArc, kStateSize>(propagate, z, kStateSize, f, &pc->A[k]);
+  // Stages k in [begin, end): arc k, node k + 1 and the input rows of arc k + 1.
+  auto stages = [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      double z[kArc], f[kStateSize];
+      for (int j = 0; j < kStateSize; ++j) z[j] = t.states(k, j);
+      for (int j = 0; j < kInputSize; ++j) z[kStateSize + j] = t.inputs(k, j);
+      if (second_order) {
+        double w[kStateSize];
+        for (int i = 0; i < kStateSize; ++i) w[i] = -m.lambda[kStateSize * k + i];
+        EvaluateArcSecondOrder(d, z, w, f, &pc->A[k], &pc->HA[k]);
+      } else {
+        EvaluateFirstOrder<kArc, kStateSize>(propagate, z, kStateSize, f, &pc->A[k]);
+      }
+      for (int i = 0; i < kStateSize; ++i) pc->c[kStateSize * k + i] = t.states(k + 1, i) - f[i];
     }
-    for (int i = 0; i < kStateSize; ++i) pc->c[kStateSize * k + i] = t.states(k + 1, i) - f[i];
-  }
-  pc->G.resize(n + 1);
-  for (int k = 1; k <= n; ++k) {
-    const auto& fn = ocp.node_constraints[k];
-    if (!fn || fn->Size() == 0) continue;
-    CHECK_LE(fn->Size(), kMaxNodeRows);
-    const int off = ocp.NodeRowOffset(k);
-    auto eval = [&fn](const auto* x, auto* out) { (*fn)(x, out); };
-    if (second_order) {
-      EvaluateSecondOrderExact<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
-                                                         m.mu.data() + off, pc->g.data() + off,
-                                                         &pc->G[k], &pc->HG[k]);
-    } else {
-      EvaluateFirstOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
-                                                   pc->g.data() + off, &pc->G[k]);
+    for (int k = begin + 1; k <= end; ++k) {
+      const auto& fn = ocp.node_constraints[k];
+      if (!fn || fn->Size() == 0) continue;
+      CHECK_LE(fn->Size(), kMaxNodeRows);
+      const int off = ocp.NodeRowOffset(k);
+      auto eval = [&fn](const auto* x, auto* out) { (*fn)(x, out); };
+      if (second_order) {
+        EvaluateSecondOrderExact<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
+                                                           m.mu.data() + off, pc->g.data() + off,
+                                                           &pc->G[k], &pc->HG[k]);
+      } else {
+        EvaluateFirstOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
+                                                     pc->g.data() + off, &pc->G[k]);
+      }
     }
-  }
-  if (ocp.input_constraints) {
-    for (int k = 1; k < n; ++k)
-      (*ocp.input_constraints)(t.inputs.row(k).data(), pc->g.data() + ocp.InputRowOffset(k));
+    if (ocp.input_constraints) {
+      for (int k = begin + 1; k <= std::min(end, n - 1); ++k)
+        (*ocp.input_constraints)(t.inputs.row(k).data(), pc->g.data() + ocp.InputRowOffset(k));
+    }
+  };
+  if (team) {
+    team->Run(n, [&stages](int, int begin, int end) { stages(begin, end); });
+  } else {
+    stages(0, n);
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <sstream>
 
 namespace perchland {
@@ -67,9 +68,14 @@ Eigen::VectorXd ShootingTranscription::Defects(const Trajectory& t) const {
 
 void ShootingTranscription::Defects(const Trajectory& t, Eigen::VectorXd* c) const {
   c->resize(kStateSize * num_arcs);
-  for (int k = 0; k < num_arcs; ++k) {
+  DefectsOfArcs(t, 0, num_arcs, c->data());
+}
+
+void ShootingTranscription::DefectsOfArcs(const Trajectory& t, int begin, int end,
+                                          double* c) const {
+  for (int k = begin; k < end; ++k) {
     (*defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
-              c->data() + kStateSize * k);
+              c + kStateSize * k);
   }
 }
 
@@ -81,12 +87,16 @@ Eigen::VectorXd ShootingTranscription::Inequalities(const Trajectory& t) const {
 
 void ShootingTranscription::Inequalities(const Trajectory& t, Eigen::VectorXd* g) const {
   g->resize(NumInequalities());
-  for (int k = 1; k <= num_arcs; ++k) {
-    if (node_constraints[k])
-      (*node_constraints[k])(t.states.row(k).data(), g->data() + NodeRowOffset(k));
+  InequalitiesOfStages(t, 0, num_arcs, g->data());
+}
+
+void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin, int end,
+                                                 double* g) const {
+  for (int k = begin + 1; k <= end; ++k) {
+    if (node_constraints[k]) (*node_constraints[k])(t.states.row(k).data(), g + NodeRowOffset(k));
   }
-  for (int k = 1; k < num_arcs; ++k) {
-    (*input_constraints)(t.inputs.row(k).data(), g->data() + InputRowOffset(k));
+  for (int k = begin + 1; k <= std::min(end, num_arcs - 1); ++k) {
+    (*input_constraints)(t.inputs.row(k).data(), g + InputRowOffset(k));
   }
 }
 

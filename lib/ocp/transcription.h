@@ -64,6 +64,12 @@ struct ShootingTranscription {
   // Stacked inequalities g (<= 0 is feasible); the second form as above.
   Eigen::VectorXd Inequalities(const Trajectory& t) const;
   void Inequalities(const Trajectory& t, Eigen::VectorXd* g) const;
+  // The residuals of the arcs k in [begin, end) into c (sized 6 N), and the inequalities of
+  // the nodes k + 1 and input rows of the arcs k + 1 for k in [begin, end) into g (sized
+  // NumInequalities()): disjoint chunks of [0, N) fill the vectors independently (the solvers
+  // split them over threads).
+  void DefectsOfArcs(const Trajectory& t, int begin, int end, double* c) const;
+  void InequalitiesOfStages(const Trajectory& t, int begin, int end, double* g) const;
 
   // Builds the piecewise-constant-input trajectory of `inputs` by integrating from x0
   // (single shooting), keeping u_0 = u0.

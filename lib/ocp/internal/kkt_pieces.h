@@ -9,6 +9,7 @@
 #include <chrono>
 #include <vector>
 
+#include "perchland/internal/worker_team.h"
 #include "perchland/ocp/multipliers.h"
 #include "perchland/ocp/transcription.h"
 
@@ -61,8 +62,10 @@ struct Pieces {
 void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
                             double* value, ArcJacobian* jacobian, ArcHessian* hessian);
 
+// The pieces at (t, m); the stages split over `team`'s threads when given.
 void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
-                    const Multipliers& m, bool second_order, Pieces* pc);
+                    const Multipliers& m, bool second_order, Pieces* pc,
+                    WorkerTeam* team = nullptr);
 
 // d g_row / d u for an input bound row: +-1 on one input.
 void InputBoundGradient(const Bound& b, int* input_index, double* sign);

@@ -1,0 +1,93 @@
+#include "perchland/internal/worker_team.h"
+
+#include <chrono>
+
+namespace perchland {
+namespace internal {
+namespace {
+// Helpers wait this long for the next Run, yielding, before they sleep: the serial work between
+// two loops of an iteration is shorter, and a wake-up from sleep costs tens of microseconds on
+// a virtual machine. Yielding (not spinning) keeps a busy machine's other threads running.
+constexpr auto kSpin = std::chrono::microseconds(1000);
+constexpr int kChunkBits = 32;
+}  // namespace
+
+WorkerTeam::WorkerTeam(int threads) {
+  for (int i = 1; i < threads; ++i) helpers_.emplace_back([this] { HelperLoop(); });
+}
+
+WorkerTeam::~WorkerTeam() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    quit_ = true;
+    ++generation_;
+  }
+  wake_.notify_all();
+  for (std::thread& t : helpers_) t.join();
+}
+
+void WorkerTeam::Chunk(int n, int parts, int i, int* begin, int* end) {
+  *begin = static_cast<int>(static_cast<long long>(n) * i / parts);
+  *end = static_cast<int>(static_cast<long long>(n) * (i + 1) / parts);
+}
+
+void WorkerTeam::RunChunks(std::uint64_t generation, const Body* body, int n) {
+  const int chunks = num_chunks();
+  std::uint64_t cur = claim_.load();
+  for (;;) {
+    const int c = static_cast<int>(cur & 0xffffffffu);
+    if ((cur >> kChunkBits) != generation || c >= chunks) return;
+    if (!claim_.compare_exchange_weak(cur, cur + 1)) continue;  // cur reloaded
+    int begin, end;
+    Chunk(n, chunks, c, &begin, &end);
+    (*body)(c, begin, end);
+    done_.fetch_add(1, std::memory_order_release);
+    cur = claim_.load();
+  }
+}
+
+void WorkerTeam::Run(int n, const Body& body) {
+  if (helpers_.empty()) {
+    body(0, 0, n);
+    return;
+  }
+  std::uint64_t generation;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    generation = ++generation_;
+    body_ = &body;
+    n_ = n;
+    done_.store(0);
+    claim_.store(generation << kChunkBits);
+  }
+  wake_.notify_all();
+  RunChunks(generation, &body, n);
+  // Chunks still running on helpers (a helper not yet awake claims none: this thread did them).
+  while (done_.load(std::memory_order_acquire) != num_chunks()) std::this_thread::yield();
+}
+
+void WorkerTeam::HelperLoop() {
+  std::uint64_t seen = 0;
+  for (;;) {
+    const auto since = std::chrono::steady_clock::now();
+    while ((claim_.load(std::memory_order_acquire) >> kChunkBits) == seen &&
+           std::chrono::steady_clock::now() - since < kSpin) {
+      std::this_thread::yield();
+    }
+    const Body* body;
+    int n;
+    std::uint64_t generation;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return generation_ != seen; });
+      if (quit_) return;
+      generation = seen = generation_;
+      body = body_;
+      n = n_;
+    }
+    RunChunks(generation, body, n);  // body is read only after a chunk is claimed
+  }
+}
+
+}  // namespace internal
+}  // namespace perchland

@@ -1,0 +1,61 @@
+// Internal: a fixed team of threads kept for the length of one solve, for the loops over arcs
+// and nodes that run several times per iteration (starting threads per loop costs more than
+// the loop: measured 3.3 -> 3.8 ms per iteration at N = 845 with std::thread per loop).
+#ifndef PERCHLAND_SRC_WORKER_TEAM_H_
+#define PERCHLAND_SRC_WORKER_TEAM_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace perchland {
+namespace internal {
+
+class WorkerTeam {
+ public:
+  // This thread plus threads - 1 helpers (threads >= 1; 1: Run calls body on this thread).
+  explicit WorkerTeam(int threads);
+  ~WorkerTeam();
+  WorkerTeam(const WorkerTeam&) = delete;
+  WorkerTeam& operator=(const WorkerTeam&) = delete;
+
+  int size() const { return static_cast<int>(helpers_.size()) + 1; }
+  // Chunks a Run splits [0, n) into: a few per thread, handed out as threads come free, so
+  // that stages of unequal cost (nodes with more constraint rows) balance.
+  int num_chunks() const { return helpers_.empty() ? 1 : kChunksPerThread * size(); }
+
+  // Calls body(chunk, begin, end) for the num_chunks() contiguous chunks [begin, end) of
+  // [0, n), chunk c the c-th in order, on this thread and the helpers; returns when all are
+  // done. body must be safe to run concurrently on disjoint chunks. Not reentrant.
+  using Body = std::function<void(int chunk, int begin, int end)>;
+  void Run(int n, const Body& body);
+
+ private:
+  static constexpr int kChunksPerThread = 4;
+  void HelperLoop();
+  // Runs chunks of the Run `generation` until none is left; a helper that comes late (the Run
+  // finished, or the next one started) claims none.
+  void RunChunks(std::uint64_t generation, const Body* body, int n);
+  static void Chunk(int n, int parts, int i, int* begin, int* end);
+
+  std::vector<std::thread> helpers_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  // (generation << 32) | next chunk: a chunk is claimed by a compare-and-swap that also checks
+  // the generation, so no claim reaches a finished Run's body.
+  std::atomic<std::uint64_t> claim_{0};
+  std::atomic<int> done_{0};      // chunks finished in this Run
+  std::uint64_t generation_ = 0;  // guarded by mutex_ (with body_, n_, quit_)
+  const Body* body_ = nullptr;
+  int n_ = 0;
+  bool quit_ = false;
+};
+
+}  // namespace internal
+}  // namespace perchland
+
+#endif  // PERCHLAND_SRC_WORKER_TEAM_H_
