@@ -51,7 +51,7 @@ void BM_GenerateNominalCold(benchmark::State& state) {
   state.counters["ip_iterations"] = iterations;
   state.counters["objective"] = objective;
 }
-BENCHMARK(BM_GenerateNominalCold)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_GenerateNominalCold)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 // Start moved 5 m, or the wind changed by 0.5 m/s: re-solve from the nominal solution.
 void BM_GenerateWarm(benchmark::State& state) {
@@ -74,7 +74,12 @@ void BM_GenerateWarm(benchmark::State& state) {
   state.counters["ip_iterations"] = iterations;
   state.SetLabel(state.range(0) == 0 ? "x0 + 5 m" : "wind -0.5 m/s");
 }
-BENCHMARK(BM_GenerateWarm)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_GenerateWarm)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 // Cost against horizon length: the direct solve (no homotopy) of the nominal landing on
 // N = 245 / 490 / 735 / 980 arcs over the same 24.5 s (dt = 0.1 / 0.05 / 0.0333 / 0.025 s).
@@ -99,6 +104,7 @@ BENCHMARK(BM_GenerateHorizon)
     ->Arg(735)
     ->Arg(980)
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
     ->Iterations(1);
 
 // Cost of one interior-point iteration against N on the wind cases' own grids (dt = 0.1 s):

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -326,6 +327,33 @@ TEST(InteriorPoint, RiccatiAndSparseLdltReachTheSameKktPoint) {
   ASSERT_TRUE(s2.converged) << s2.BriefReport();
   EXPECT_NEAR(s1.objective, s2.objective, 1e-7 * s2.objective);
   EXPECT_LT((t1.inputs - t2.inputs).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+TEST(InteriorPoint, StopsAtTheAcceptableLevelWhenTheToleranceIsOutOfReach) {
+  // A KKT tolerance below rounding is never met; the acceptable level (1e-5, 15 iterations
+  // in a row) is, and the solve stops there, feasible, instead of at the iteration limit.
+  const ShootingTranscription ocp = SmallOcp();
+  InteriorPointOptions o;
+  o.log_progress = false;
+  o.tolerance = 1e-30;
+  o.max_iterations = 400;
+  Trajectory t = TrimTrajectory(ocp);
+  Multipliers m;
+  const InteriorPointSummary s = SolveInteriorPoint(ocp, o, &t, &m);
+  EXPECT_FALSE(s.converged);
+  EXPECT_TRUE(s.acceptable) << s.BriefReport();
+  EXPECT_LT(s.iterations, o.max_iterations);
+  EXPECT_LE(s.kkt_error, o.acceptable_tolerance);
+  EXPECT_LE(s.max_defect, o.constraint_tolerance);
+  EXPECT_NE(s.message.find("acceptable level"), std::string::npos) << s.message;
+  // Turned off: the solve runs to the limit.
+  o.acceptable_iterations = 0;
+  Trajectory t2 = TrimTrajectory(ocp);
+  Multipliers m2;
+  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, o, &t2, &m2);
+  EXPECT_FALSE(s2.acceptable);
+  EXPECT_EQ(s2.iterations, o.max_iterations);
+  EXPECT_EQ(s2.message, "iteration limit");
 }
 
 TEST(WorkerTeam, RunsEveryIndexOnceInChunksInOrder) {

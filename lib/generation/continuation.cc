@@ -144,16 +144,19 @@ class PlanRunner {
     out_.last = start ? solve_(p, nullptr, *start)
                       : solve_(p, &landing_, ContinuationStartKind::kGivenLanding);
     ++out_.solves;
+    int iterations = 0;
     for (const StageReport& st : out_.last.stages) {
-      out_.totals.iterations += st.iterations;
+      iterations += st.iterations;
       out_.totals.exact_iterations += st.exact_iterations;
       out_.totals.inertia_corrections += st.inertia_corrections;
     }
+    out_.totals.iterations += iterations;
     const bool ok = out_.last.Feasible();
     if (log_)
       LOG(INFO) << what << " continuation: u_s = " << p.wind_us << " m/s, t_f = " << p.tf
                 << " s: " << GenerationStatusName(out_.last.status)
-                << ", J = " << out_.last.objective;
+                << ", J = " << out_.last.objective << ", " << iterations << " iterations, "
+                << out_.last.solve_seconds << " s";
     if (ok) landing_ = out_.last.trajectory;
     return ok;
   }
@@ -176,7 +179,7 @@ class PlanRunner {
       }
     }
     for (const ContinuationLeg& leg : path.legs) {
-      const bool ok = RunLeg(leg, leg.rule, Along(leg, at_, leg.to), leg.l_retry.has_value());
+      const bool ok = RunLeg(leg, leg.rule, Along(leg, at_, leg.to));
       path_ << ", " << ContinuationQuantityName(leg.quantity) << " to "
             << ValueOf(leg.quantity, at_);
       if (!ok) {
@@ -187,10 +190,10 @@ class PlanRunner {
     return true;
   }
 
-  // Moves at_ to `target` along the leg's quantity by `rule`; with `l_retry` a failed wind step
-  // is tried again as an L (leg.l_retry) before it is halved.
+  // Moves at_ to `target` along the leg's quantity by `rule`; when the leg has an l_retry rule
+  // a failed wind step is tried again as an L (its t_f part by that rule) before it is halved.
   bool RunLeg(const ContinuationLeg& leg, const ContinuationStepRule& rule,
-              const ContinuationPoint& target, bool l_retry) {
+              const ContinuationPoint& target) {
     const ContinuationQuantity q = leg.quantity;
     const double goal = ValueOf(q, target);
     double step = rule.step;
@@ -202,7 +205,7 @@ class PlanRunner {
                                          ? Along(leg, at_, value)
                                          : ContinuationPoint{at_.wind_us, value};
       bool reached = Solve(next, nullptr, ContinuationQuantityName(q));
-      if (!reached && l_retry) reached = TryLShapedStep(leg, next);
+      if (!reached && leg.l_retry) reached = TryLShapedStep(leg, next);
       if (!reached) {
         step = 0.5 * std::min(step, std::abs(value - now));  // shorter than the failed step
         if (step < rule.min_step) return false;
@@ -222,9 +225,9 @@ class PlanRunner {
     const Trajectory landing_before = landing_;
     if (!Solve(corner, nullptr, "wind (L)")) return false;
     at_ = corner;
-    ContinuationLeg tf_leg;
+    ContinuationLeg tf_leg;  // no l_retry of its own: no L inside an L
     tf_leg.quantity = ContinuationQuantity::kFinalTime;
-    if (RunLeg(tf_leg, *leg.l_retry, next, false)) {
+    if (RunLeg(tf_leg, *leg.l_retry, next)) {
       path_ << ", L at " << next.wind_us << " m/s";
       return true;
     }

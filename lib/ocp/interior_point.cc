@@ -31,6 +31,8 @@ bool InteriorPointOptions::Validate(std::string* error) const {
       .Between("armijo", armijo, 0.0, 1.0)
       .AtLeast("max_backtracks", max_backtracks, 1)
       .AtLeast("threads", threads, 1)
+      .Above("acceptable_tolerance", acceptable_tolerance, 0.0)
+      .AtLeast("acceptable_iterations", acceptable_iterations, 0)
       .That(std::isfinite(exact_hessian_after_error), "exact_hessian_after_error", "must be finite")
       .Done(error);
 }
@@ -700,6 +702,7 @@ void InteriorPointSolver::LogIteration() const {
 InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
   const auto start = Clock::now();
   Initialize(use_multipliers);
+  int acceptable_run = 0;  // iterations in a row at the acceptable level
   for (sum_.iterations = 0; sum_.iterations < o_.max_iterations; ++sum_.iterations) {
     if (Clock::now() >= o_.deadline) {
       sum_.message = "time limit";
@@ -711,6 +714,17 @@ InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
     }
     if (sum_.kkt_error <= o_.tolerance && primal_ <= o_.constraint_tolerance) {
       sum_.converged = true;
+      break;
+    }
+    acceptable_run = sum_.kkt_error <= o_.acceptable_tolerance && primal_ <= o_.constraint_tolerance
+                         ? acceptable_run + 1
+                         : 0;
+    if (o_.acceptable_iterations > 0 && acceptable_run >= o_.acceptable_iterations) {
+      sum_.acceptable = true;
+      std::ostringstream os;
+      os << "acceptable level: KKT error <= " << o_.acceptable_tolerance << " for "
+         << acceptable_run << " iterations";
+      sum_.message = os.str();
       break;
     }
     UpdateBarrier();

@@ -43,6 +43,14 @@ struct InteriorPointOptions {
   int max_iterations = 1500;
   double tolerance = 1e-9;              // KKT error (scaled as in IPOPT) at tau = 0
   double constraint_tolerance = 1e-10;  // max |c|, |g + s| at the end
+  // IPOPT's acceptable termination: the solve also stops (not converged, `acceptable` set)
+  // when the KKT error has stayed at or below acceptable_tolerance, with the constraints
+  // within constraint_tolerance, for acceptable_iterations iterations in a row; 0 turns it
+  // off. Such a point is feasible and as good a landing (or continuation seed) as the
+  // converged one a few iterations away, which the solve sometimes never reaches (the error
+  // stalls near 1e-6 for thousands of iterations).
+  double acceptable_tolerance = 1e-5;
+  int acceptable_iterations = 15;
   double initial_tau = 0.1;
   double warm_start_tau = 1e-2;  // barrier parameter of a warm start
   double kappa_eps = 10.0;       // barrier problem solved when error <= kappa_eps * tau
@@ -85,6 +93,7 @@ struct InteriorPointOptions {
 
 struct InteriorPointSummary {
   bool converged = false;
+  bool acceptable = false;  // stopped by the acceptable termination (converged is false)
   std::string message;
   int iterations = 0;
   int inertia_corrections = 0;       // factorisations repeated with a larger dw
