@@ -314,32 +314,44 @@ TEST(RiccatiKktSolver, ReportsWrongInertiaAndAcceptsTheRegularisedMatrix) {
   EXPECT_FALSE(inertia_ok(lo * 0.999));
 }
 
-TEST(InteriorPoint, RiccatiAndSparseLdltReachTheSameKktPoint) {
-  const ShootingTranscription ocp = SmallOcp();
+// One solve of the small OCP from the trim trajectory.
+struct SmallSolve {
+  Trajectory t;
+  Multipliers m;
+  InteriorPointSummary s;
+};
+SmallSolve SolveSmallOcp(const ShootingTranscription& ocp, const InteriorPointOptions& o) {
+  SmallSolve r{TrimTrajectory(ocp), Multipliers(), InteriorPointSummary()};
+  r.s = SolveInteriorPoint(ocp, o, &r.t, &r.m);
+  return r;
+}
+
+InteriorPointOptions QuietSolver() {
   InteriorPointOptions o;
   o.log_progress = false;
-  Trajectory t1 = TrimTrajectory(ocp), t2 = t1;
-  Multipliers m1, m2;
-  const InteriorPointSummary s1 = SolveInteriorPoint(ocp, o, &t1, &m1);
+  return o;
+}
+
+TEST(InteriorPoint, RiccatiAndSparseLdltReachTheSameKktPoint) {
+  const ShootingTranscription ocp = SmallOcp();
+  InteriorPointOptions o = QuietSolver();
+  const SmallSolve a = SolveSmallOcp(ocp, o);
   o.linear_solver = InteriorPointOptions::LinearSolver::kSparseLdlt;
-  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, o, &t2, &m2);
-  ASSERT_TRUE(s1.converged) << s1.BriefReport();
-  ASSERT_TRUE(s2.converged) << s2.BriefReport();
-  EXPECT_NEAR(s1.objective, s2.objective, 1e-7 * s2.objective);
-  EXPECT_LT((t1.inputs - t2.inputs).cwiseAbs().maxCoeff(), 1e-5);
+  const SmallSolve b = SolveSmallOcp(ocp, o);
+  ASSERT_TRUE(a.s.converged) << a.s.BriefReport();
+  ASSERT_TRUE(b.s.converged) << b.s.BriefReport();
+  EXPECT_NEAR(a.s.objective, b.s.objective, 1e-7 * b.s.objective);
+  EXPECT_LT((a.t.inputs - b.t.inputs).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 TEST(InteriorPoint, StopsAtTheAcceptableLevelWhenTheToleranceIsOutOfReach) {
   // A KKT tolerance below rounding is never met; the acceptable level (1e-5, 15 iterations
   // in a row) is, and the solve stops there, feasible, instead of at the iteration limit.
   const ShootingTranscription ocp = SmallOcp();
-  InteriorPointOptions o;
-  o.log_progress = false;
+  InteriorPointOptions o = QuietSolver();
   o.tolerance = 1e-30;
   o.max_iterations = 400;
-  Trajectory t = TrimTrajectory(ocp);
-  Multipliers m;
-  const InteriorPointSummary s = SolveInteriorPoint(ocp, o, &t, &m);
+  const InteriorPointSummary s = SolveSmallOcp(ocp, o).s;
   EXPECT_FALSE(s.converged);
   EXPECT_TRUE(s.acceptable) << s.BriefReport();
   EXPECT_LT(s.iterations, o.max_iterations);
@@ -348,9 +360,7 @@ TEST(InteriorPoint, StopsAtTheAcceptableLevelWhenTheToleranceIsOutOfReach) {
   EXPECT_NE(s.message.find("acceptable level"), std::string::npos) << s.message;
   // Turned off: the solve runs to the limit.
   o.acceptable_iterations = 0;
-  Trajectory t2 = TrimTrajectory(ocp);
-  Multipliers m2;
-  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, o, &t2, &m2);
+  const InteriorPointSummary s2 = SolveSmallOcp(ocp, o).s;
   EXPECT_FALSE(s2.acceptable);
   EXPECT_EQ(s2.iterations, o.max_iterations);
   EXPECT_EQ(s2.message, "iteration limit");
@@ -382,20 +392,17 @@ TEST(WorkerTeam, RunsEveryIndexOnceInChunksInOrder) {
 
 TEST(InteriorPoint, SameIteratesOnAnyThreadCount) {
   const ShootingTranscription ocp = SmallOcp();
-  InteriorPointOptions o;
-  o.log_progress = false;
-  Trajectory t1 = TrimTrajectory(ocp), t2 = t1;
-  Multipliers m1, m2;
-  const InteriorPointSummary s1 = SolveInteriorPoint(ocp, o, &t1, &m1);
+  InteriorPointOptions o = QuietSolver();
+  const SmallSolve a = SolveSmallOcp(ocp, o);
   o.threads = 2;
-  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, o, &t2, &m2);
-  ASSERT_TRUE(s1.converged) << s1.BriefReport();
-  EXPECT_EQ(s1.iterations, s2.iterations);
-  EXPECT_EQ(s1.trial_points, s2.trial_points);
-  EXPECT_EQ(s1.objective, s2.objective);  // bit for bit
-  EXPECT_TRUE(t1.states == t2.states);
-  EXPECT_TRUE(t1.inputs == t2.inputs);
-  EXPECT_TRUE(m1.lambda == m2.lambda && m1.mu == m2.mu);
+  const SmallSolve b = SolveSmallOcp(ocp, o);
+  ASSERT_TRUE(a.s.converged) << a.s.BriefReport();
+  EXPECT_EQ(a.s.iterations, b.s.iterations);
+  EXPECT_EQ(a.s.trial_points, b.s.trial_points);
+  EXPECT_EQ(a.s.objective, b.s.objective);  // bit for bit
+  EXPECT_TRUE(a.t.states == b.t.states);
+  EXPECT_TRUE(a.t.inputs == b.t.inputs);
+  EXPECT_TRUE(a.m.lambda == b.m.lambda && a.m.mu == b.m.mu);
 }
 
 }  // namespace
