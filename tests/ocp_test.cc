@@ -366,6 +366,33 @@ TEST(InteriorPoint, StopsAtTheAcceptableLevelWhenTheToleranceIsOutOfReach) {
   EXPECT_EQ(s2.message, "iteration limit");
 }
 
+TEST(InteriorPoint, StallsWhenTheBarrierHasNotDecreasedWithinTheBudget) {
+  // A first barrier problem that is never solved (kappa_eps so small that no error meets
+  // kappa_eps tau): the solve stops after the budget, at the initial tau, reported stalled.
+  const ShootingTranscription ocp = SmallOcp();
+  InteriorPointOptions o = QuietSolver();
+  o.kappa_eps = 1e-30;
+  o.stall_iterations = 5;
+  const InteriorPointSummary s = SolveSmallOcp(ocp, o).s;
+  EXPECT_TRUE(s.stalled);
+  EXPECT_FALSE(s.converged);
+  EXPECT_EQ(s.iterations, 5);
+  EXPECT_EQ(s.tau, o.initial_tau);
+  EXPECT_EQ(s.message.rfind("stalled: tau 0.1 for 5 iterations", 0), 0u) << s.message;
+  // A budget the solve lowers tau within changes nothing.
+  o = QuietSolver();
+  const InteriorPointSummary free_run = SolveSmallOcp(ocp, o).s;
+  ASSERT_TRUE(free_run.converged) << free_run.BriefReport();
+  o.stall_iterations = free_run.iterations;
+  const InteriorPointSummary s2 = SolveSmallOcp(ocp, o).s;
+  EXPECT_FALSE(s2.stalled);
+  EXPECT_TRUE(s2.converged);
+  EXPECT_EQ(s2.iterations, free_run.iterations);
+  EXPECT_EQ(s2.objective, free_run.objective);
+  o.stall_iterations = -1;
+  EXPECT_FALSE(o.Validate());
+}
+
 TEST(WorkerTeam, RunsEveryIndexOnceInChunksInOrder) {
   for (int threads : {1, 2, 3}) {
     internal::WorkerTeam team(threads);

@@ -51,6 +51,12 @@ struct InteriorPointOptions {
   // stalls near 1e-6 for thousands of iterations).
   double acceptable_tolerance = 1e-5;
   int acceptable_iterations = 15;
+  // Stops (not converged, `stalled` set) when the barrier parameter has not decreased for
+  // this many iterations in a row: the barrier problem is not being solved, which on this OCP
+  // means the iterates are not getting feasible or the steps have shrunk to nothing (failed
+  // continuation steps sit at one tau for any budget, while steps that succeed have waited up
+  // to ~3000 iterations: README, "Measurements"). 0 turns it off.
+  int stall_iterations = 0;
   double initial_tau = 0.1;
   double warm_start_tau = 1e-2;  // barrier parameter of a warm start
   double kappa_eps = 10.0;       // barrier problem solved when error <= kappa_eps * tau
@@ -80,7 +86,7 @@ struct InteriorPointOptions {
   bool log_progress = true;
   // Threads for the loops over the stages inside the solve (the evaluation of the pieces and
   // of each line-search trial point, the stage blocks, the step to the boundary), kept for the
-  // solve's length (helpers spin between loops). 1: this thread only. The iterates are the
+  // solve's length (helpers wait between loops). 1: this thread only. The iterates are the
   // same bit for bit for any count. GenerateLanding sets it from GenerationOptions::threads.
   int threads = 1;
   // Wall-clock deadline: checked before each iteration; reached, the solve stops with the
@@ -94,6 +100,7 @@ struct InteriorPointOptions {
 struct InteriorPointSummary {
   bool converged = false;
   bool acceptable = false;  // stopped by the acceptable termination (converged is false)
+  bool stalled = false;     // stopped by stall_iterations
   std::string message;
   int iterations = 0;
   int inertia_corrections = 0;       // factorisations repeated with a larger dw
