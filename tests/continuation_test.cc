@@ -17,6 +17,9 @@ namespace {
 struct ToyProblem {
   double a = 1.0, b = 0.0;
   bool starts_stop_short = false;
+  // J = x + memory * (the strongest headwind on the way here), carried in the landing: a
+  // path-dependent objective for the end excursion.
+  double memory = 0.0;
   std::vector<ContinuationPoint> calls;  // every solve, in order
 
   double P(const ContinuationPoint& at) const { return a * at.wind_us + b * at.tf; }
@@ -47,7 +50,9 @@ struct ToyProblem {
     res.status = converged ? GenerationStatus::kConverged : GenerationStatus::kInfeasible;
     res.trajectory.states = StateMatrix::Zero(1, kStateSize);
     res.trajectory.states(0, 0) = x;
-    res.objective = x;
+    const double strongest = std::min(at.wind_us, guess ? guess->states(0, 1) : at.wind_us);
+    res.trajectory.states(0, 1) = strongest;
+    res.objective = x + memory * strongest;
     StageReport st;
     st.iterations = it;
     res.stages.push_back(st);
@@ -206,6 +211,37 @@ TEST(ContinuationPlan, ValidateNamesALegThatDoesNotChain) {
   EXPECT_NE(error.find("path 0, leg 1: starts at u_s = -1 but the path is at -2"),
             std::string::npos)
       << error;
+  plan.paths.clear();
+  plan.stall_iterations_per_step = -1;
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("stall_iterations_per_step must be >= 0"), std::string::npos) << error;
+}
+
+TEST(ContinuationPlan, EndExcursionKeepsTheLowerLandingAtTheEnd) {
+  for (double memory : {1.0, -1.0}) {
+    ToyProblem toy;
+    toy.b = 0.1;
+    toy.memory = memory;  // 1: the way back from the stronger wind lowers J; -1: raises it
+    ContinuationPlan plan;
+    ContinuationPath path;
+    path.start = {-2.0, 24.0};
+    path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 26.0, 2.0, 0.2));
+    plan.paths.push_back(path);
+    plan.end_excursion_wind = 0.5;
+    ASSERT_TRUE(plan.Validate());
+    const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+    ASSERT_TRUE(out.reached);
+    ASSERT_EQ(toy.calls.size(), 4u);  // start, t_f step, out and back
+    EXPECT_DOUBLE_EQ(toy.calls[2].wind_us, -2.5);
+    EXPECT_DOUBLE_EQ(toy.calls[2].tf, 26.0);
+    EXPECT_DOUBLE_EQ(toy.calls[3].wind_us, -2.0);
+    EXPECT_DOUBLE_EQ(toy.calls[3].tf, 26.0);
+    const double x = -2.0 + 0.1 * 26.0;
+    EXPECT_NEAR(out.last.objective, memory > 0 ? x - 2.5 : x - 2.0 * memory, 1e-9);
+    EXPECT_NE(out.path.find(memory > 0 ? "excursion to -2.5 kept" : "excursion to -2.5 not kept"),
+              std::string::npos)
+        << out.path;
+  }
 }
 
 // The default plans, as data: what a -1 and a -6 m/s scenario get.
@@ -217,24 +253,37 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   s.wind_us = -1.0;
   s.tf = 34.0;
   const ContinuationPlan weak = DefaultHeadwindPlan(s);
-  ASSERT_EQ(weak.paths.size(), 3u);
+  ASSERT_EQ(weak.paths.size(), 4u);
   EXPECT_TRUE(weak.Validate());
   EXPECT_EQ(weak.paths[0].Describe(),
             "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
   EXPECT_EQ(weak.paths[1].Describe(),
+            "from the direct solve at u_s = -2, t_f = 24; t_f to 34 (step 2); u_s to -1 "
+            "(step 0.5)");
+  EXPECT_EQ(weak.paths[2].Describe(),
             "from the guess at u_s = -0.5, t_f = 29; u_s to -1 (step 0.125, t_f -10 s per m/s, "
             "L retries)");
-  EXPECT_EQ(weak.paths[2].Describe(),
+  EXPECT_EQ(weak.paths[3].Describe(),
             "from the guess at u_s = 0, t_f = 24; u_s to -1 (step 0.25, t_f -10 s per m/s, "
             "L retries)");
+  s.wind_us = -2.0;
+  s.tf = 44.0;
+  EXPECT_EQ(DefaultHeadwindPlan(s).paths.size(), 3u);  // at the anchor
   s.wind_us = -6.0;
   s.tf = 84.0;
   const ContinuationPlan strong = DefaultHeadwindPlan(s);
   ASSERT_EQ(strong.paths.size(), 3u);
   EXPECT_TRUE(strong.Validate());
+  // L steps: each 0.5 m/s of wind at a fixed t_f, then t_f over to the new wind's.
   EXPECT_EQ(strong.paths[0].Describe(),
             "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); "
-            "u_s to -6 (step 0.5, t_f -10 s per m/s, L retries)");
+            "u_s to -2.5 (step 0.5); t_f to 49 (step 1 up to 8); u_s to -3 (step 0.5); "
+            "t_f to 54 (step 1 up to 8); u_s to -3.5 (step 0.5); t_f to 59 (step 1 up to 8); "
+            "u_s to -4 (step 0.5); t_f to 64 (step 1 up to 8); u_s to -4.5 (step 0.5); "
+            "t_f to 69 (step 1 up to 8); u_s to -5 (step 0.5); t_f to 74 (step 1 up to 8); "
+            "u_s to -5.5 (step 0.5); t_f to 79 (step 1 up to 8); u_s to -6 (step 0.5); "
+            "t_f to 84 (step 1 up to 8)");
+  EXPECT_EQ(strong.end_excursion_wind, 0.5);
   EXPECT_NEAR(strong.paths[1].End().tf, 84.0, 1e-9);
   EXPECT_NEAR(strong.paths[2].End().tf, 84.0, 1e-9);
 }

@@ -222,7 +222,7 @@ INSTANTIATE_TEST_SUITE_P(PaperGrid, OtherStarts,
 
 TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   // u_s = -2 m/s, t_f = 24 + 10 * 2 = 44 s (docs/method.md): reached by the horizon
-  // continuation (measured ~2 min here).
+  // continuation from the guess alone (measured 60-80 s here).
   const Scenario s = WithSteadyWind(Nominal(), -2.0);
   ASSERT_DOUBLE_EQ(s.tf, 44.0);
   GenerationOptions o;
@@ -233,6 +233,9 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   EXPECT_LE(ReintegratedViolation(s, r.trajectory, &gap), 1e-6);
   EXPECT_LE(gap, 1e-6);
   EXPECT_EQ(r.trajectory.tf_index, 440);
+  // Within 1 % of the best known optimum (2884.6; the t_f leg alone ends at 3252.31, the
+  // end excursion to -2.5 m/s and back at 2907.14).
+  EXPECT_LE(r.objective, 1.01 * 2884.6) << r.FullReport();
   // The continuation's stage counts the iterations of every solve it made (17-18 solves,
   // 30054-32148 iterations measured), not only the last one's (about 900).
   ASSERT_EQ(r.stages.back().stage, GenerationStage::kHorizonContinuation);

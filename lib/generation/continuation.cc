@@ -77,12 +77,17 @@ std::string ContinuationPath::Describe() const {
 std::string ContinuationPlan::Describe() const {
   std::ostringstream os;
   for (size_t i = 0; i < paths.size(); ++i) os << (i ? " | else " : "") << paths[i].Describe();
+  if (end_excursion_wind > 0.0)
+    os << " | at the end, " << end_excursion_wind << " m/s stronger and back";
   return os.str();
 }
 
 bool ContinuationPlan::Validate(std::string* error) const {
   std::ostringstream os;
   if (max_iterations_per_solve < 1) os << "max_iterations_per_solve must be >= 1";
+  if (stall_iterations_per_step < 0) os << "stall_iterations_per_step must be >= 0";
+  if (!(end_excursion_wind >= 0.0) || !std::isfinite(end_excursion_wind))
+    os << "end_excursion_wind must be finite and >= 0";
   for (size_t i = 0; i < paths.size() && os.tellp() == 0; ++i) {
     ContinuationPoint at = paths[i].start;
     if ((paths[i].start_kind == ContinuationStartKind::kGivenLanding) !=
@@ -131,6 +136,7 @@ class PlanRunner {
       if (i > 0) path_ << "; else ";
       out_.reached = RunPath(plan_.paths[i]);
     }
+    if (out_.reached && plan_.end_excursion_wind > 0.0) EndExcursion();
     out_.path = path_.str();
     return std::move(out_);
   }
@@ -217,6 +223,23 @@ class PlanRunner {
     return true;
   }
 
+  // From the end (at_, landing_, out_.last): the stronger headwind at the same t_f, then back;
+  // keeps whichever landing at the end is lower.
+  void EndExcursion() {
+    const ContinuationPoint end = at_;
+    GenerationResult reached = out_.last;
+    const ContinuationPoint out{end.wind_us - plan_.end_excursion_wind, end.tf};
+    const bool lower = TimeLeft() && Solve(out, nullptr, "excursion") && TimeLeft() &&
+                       Solve(end, nullptr, "excursion back") &&
+                       out_.last.objective < reached.objective;
+    path_ << ", excursion to " << out.wind_us << (lower ? " kept" : " not kept");
+    if (!lower) {
+      out_.last = std::move(reached);
+      landing_ = out_.last.trajectory;
+    }
+    at_ = end;
+  }
+
   // The wind of `next` at the current t_f, then t_f over to next.tf. On failure at_ and
   // landing_ are as before.
   bool TryLShapedStep(const ContinuationLeg& leg, const ContinuationPoint& next) {
@@ -268,7 +291,8 @@ constexpr double kTfStep = 2.0;     // [s] t_f leg at the wind
 constexpr double kMinTfStep = 0.2;  // [s]
 constexpr double kWindStep = 0.5;   // [m/s] wind leg past the anchor
 constexpr double kMinWindStep = 0.125;
-constexpr double kMaxLTfStep = 8.0;  // [s] the t_f part of an L starts at kTfStep / 2
+constexpr double kMaxLTfStep = 8.0;       // [s] the t_f part of an L starts at kTfStep / 2
+constexpr double kMinLWindStep = 0.0625;  // [m/s] the wind part of an L step
 
 // t_f stretched from the unstretched tf_calm to another wind. Not rounded to the grid: each
 // solve rounds its point's t_f (a rounded start plus a wind leg's exact stretch would end a
@@ -286,6 +310,30 @@ ContinuationLeg WindLeg(const Scenario& s, double from, double to, double step) 
   leg.tf_per_wind = -s.headwind_stretch;
   leg.l_retry = ContinuationStepRule{0.5 * kTfStep, kMinTfStep, kMaxLTfStep};
   return leg;
+}
+
+// Legs from `from` to the stronger headwind `to` as L steps: each wind step (rule_step
+// m/s) at a fixed t_f, then t_f over to the new wind's stretched value. A stronger headwind at
+// the same t_f lowers J, a longer t_f raises it; moving one at a time keeps the path in the
+// lower basins that the diagonal step (both at once) leaves (README, "Measurements").
+void AppendLSteps(const Scenario& s, double tf_calm, double from, double to, double wind_step,
+                  ContinuationPath* path) {
+  for (double w = from; w > to + 1e-9;) {
+    const double next = std::max(to, w - wind_step);
+    ContinuationLeg wind;
+    wind.quantity = ContinuationQuantity::kWind;
+    wind.from = w;
+    wind.to = next;
+    wind.rule = {w - next, kMinLWindStep, 0.0};
+    path->legs.push_back(wind);
+    ContinuationLeg tf;
+    tf.quantity = ContinuationQuantity::kFinalTime;
+    tf.from = TfAt(s, tf_calm, w);
+    tf.to = TfAt(s, tf_calm, next);
+    tf.rule = {0.5 * kTfStep, kMinTfStep, kMaxLTfStep};
+    path->legs.push_back(tf);
+    w = next;
+  }
 }
 
 // The paths that reach `wind` (down to the anchor) with its stretched t_f: over t_f at the
@@ -308,7 +356,19 @@ std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double 
   ContinuationPath from_calm;
   from_calm.start = {0.0, TfAt(s, tf_calm, 0.0)};
   from_calm.legs.push_back(WindLeg(s, 0.0, wind, 0.25 * std::abs(wind)));
-  return {over_tf, from_half, from_calm};
+  if (wind <= kContinuationAnchorWind) return {over_tf, from_half, from_calm};
+  // Weaker than the anchor, second: the anchor's t_f leg to this wind's t_f, then the wind
+  // back to this one at that t_f (at -1 m/s the t_f leg at the wind stops near 31 s, and the
+  // paths from half the wind and from the calm landing fail too).
+  ContinuationPath from_anchor = over_tf;
+  from_anchor.start.wind_us = kContinuationAnchorWind;
+  ContinuationLeg back;
+  back.quantity = ContinuationQuantity::kWind;
+  back.from = kContinuationAnchorWind;
+  back.to = wind;
+  back.rule = {kWindStep, kMinLWindStep, 0.0};
+  from_anchor.legs.push_back(back);
+  return {over_tf, from_anchor, from_half, from_calm};
 }
 }  // namespace
 
@@ -319,12 +379,13 @@ ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario) {
   const bool stretched =
       us < 0.0 && tf_calm < scenario.tf - 0.5 * scenario.dt && tf_calm >= 2 * scenario.dt;
   if (!stretched) return plan;
+  plan.end_excursion_wind = kWindStep;
   if (us >= kContinuationAnchorWind) {
     plan.paths = PathsTo(scenario, tf_calm, us);
     return plan;
   }
   for (ContinuationPath p : PathsTo(scenario, tf_calm, kContinuationAnchorWind)) {
-    p.legs.push_back(WindLeg(scenario, kContinuationAnchorWind, us, kWindStep));
+    AppendLSteps(scenario, tf_calm, kContinuationAnchorWind, us, kWindStep, &p);
     plan.paths.push_back(std::move(p));
   }
   return plan;
@@ -337,8 +398,14 @@ ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& lan
   p.start = {from_wind_us, TfAt(scenario, tf_calm, from_wind_us)};
   p.start_kind = ContinuationStartKind::kGivenLanding;
   p.start_landing = landing;
-  p.legs.push_back(WindLeg(scenario, from_wind_us, scenario.wind_us, kWindStep));
   ContinuationPlan plan;
+  if (scenario.wind_us < from_wind_us) {
+    // Into a stronger headwind: as the default plan past its anchor.
+    AppendLSteps(scenario, tf_calm, from_wind_us, scenario.wind_us, kWindStep, &p);
+    plan.end_excursion_wind = kWindStep;
+  } else {
+    p.legs.push_back(WindLeg(scenario, from_wind_us, scenario.wind_us, kWindStep));
+  }
   plan.paths.push_back(std::move(p));
   return plan;
 }

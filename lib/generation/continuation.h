@@ -79,6 +79,16 @@ struct ContinuationPath {
 struct ContinuationPlan {
   std::vector<ContinuationPath> paths;  // tried in order; the first that reaches its end wins
   int max_iterations_per_solve = 6000;  // interior-point iterations of each solve
+  // A step's solve gives up once the barrier parameter has not decreased for this many
+  // iterations in a row (InteriorPointOptions::stall_iterations; 0: never): a failed step is
+  // known early and retried shorter. Not applied to a kDirectSolve start, whose last iterate
+  // is the first step's guess.
+  int stall_iterations_per_step = 4000;
+  // When > 0: once a path reaches its end, one step to a headwind this much stronger [m/s] at
+  // the same t_f and one back; the lower of the two landings at the end is kept. A stronger
+  // headwind at a fixed t_f lowers J, and the way back often keeps a lower basin than the
+  // path reached (README, "Measurements").
+  double end_excursion_wind = 0.0;
   std::string Describe() const;
   // True when every path chains (each leg starts where the previous one or the start ends),
   // every step rule can move (0 < min_step <= step) and the paths end at one point; else
@@ -87,17 +97,20 @@ struct ContinuationPlan {
 };
 
 // The default plan for a headwind scenario whose t_f was stretched (docs/method.md,
-// "Continuation"); an empty plan when the scenario has no stretched t_f. For winds down to
-// kContinuationAnchorWind: t_f from the unstretched value at the scenario's wind, then, as a
-// second path, half the wind from the guess and over the wind in four steps, and as a third
-// the calm landing over the wind in four steps. Stronger: each of the anchor's paths, then
-// over the wind with t_f stretched along, failed steps retried as an L.
+// "Continuation"); an empty plan when the scenario has no stretched t_f. Winds weaker than
+// kContinuationAnchorWind: t_f from the unstretched value at the scenario's wind; else the
+// same from the anchor wind, then the wind back to this one at the final t_f; else half the
+// wind from the guess and over the wind in four steps; else the calm landing over the wind in
+// four steps. At the anchor: the same without the second path.
+// Stronger: each of the anchor's paths, then L steps of 0.5 m/s: the wind at a fixed t_f,
+// then t_f over to the new wind's.
 constexpr double kContinuationAnchorWind = -2.0;  // [m/s]
 ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
 
 // One path from a given landing of the scenario at another wind `from` (its t_f stretched as
-// the scenario's is) over the wind to the scenario's, with t_f stretched along and L retries:
-// the wind study's chains.
+// the scenario's is) to the scenario's wind: into a stronger headwind by the default plan's
+// L steps and end excursion, into a weaker one over the wind with t_f stretched along and L
+// retries. The wind study's chains.
 ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
                                  double from_wind_us);
 

@@ -187,15 +187,11 @@ Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& 
 
 namespace {
 
-// Solves `target` from `guess` (stretched onto its grid) with the direct solve only.
-GenerationResult SolveFromGuess(const AircraftParams& aircraft, const Scenario& target,
-                                const Trajectory& guess, const TrimResult& trim,
-                                const GenerationOptions& inner) {
-  const ShootingTranscription ocp = BuildLandingTranscription(aircraft, target, trim);
-  GenerationOptions o = inner;
-  o.initial_guess = TimeStretchedGuess(guess, ocp);
-  return GenerateLanding(aircraft, target, o);
-}
+// GenerateLanding's pipeline with the deadline already in options.solver.deadline; without the
+// final feasibility restoration when restore_feasibility is false.
+GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
+                                       const GenerationOptions& options, Clock::time_point start,
+                                       bool restore_feasibility = true);
 
 // The stage report of one interior-point solve.
 StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
@@ -235,16 +231,27 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
   cold.continuation_plan.reset();
   cold.initial_guess.reset();
   cold.warm_start_multipliers.reset();
-  GenerationOptions step = cold;
-  step.cold_start_paths = {ColdStartPath()};  // the direct solve with the step's solver
-  step.solver.max_iterations = std::max(step.solver.max_iterations, plan.max_iterations_per_solve);
+  GenerationOptions direct = cold;
+  direct.cold_start_paths = {ColdStartPath()};  // the direct solve with the plan's budget
+  direct.solver.max_iterations =
+      std::max(direct.solver.max_iterations, plan.max_iterations_per_solve);
+  GenerationOptions step = direct;
+  step.solver.stall_iterations = plan.stall_iterations_per_step;
   auto solve = [&](const ContinuationPoint& p, const Trajectory* guess,
                    ContinuationStartKind start) {
     Scenario s = scenario;
     s.wind_us = p.wind_us;
     s.tf = s.dt * std::round(p.tf / s.dt);
-    if (guess) return SolveFromGuess(aircraft, s, *guess, res->trim, step);
-    return GenerateLanding(aircraft, s, start == ContinuationStartKind::kDirectSolve ? step : cold);
+    if (start == ContinuationStartKind::kColdStart) return GenerateLanding(aircraft, s, cold);
+    // A step (from the previous landing stretched onto its grid) or the direct start: one
+    // direct solve and no feasibility restoration, whose certificate a failed step does not
+    // need (it is retried shorter; the pipeline certifies the scenario once, at its end).
+    GenerationOptions o = guess ? step : direct;
+    if (guess) {
+      o.initial_guess =
+          TimeStretchedGuess(*guess, BuildLandingTranscription(aircraft, s, res->trim));
+    }
+    return GenerateLandingWithin(aircraft, s, o, Clock::now(), false);
   };
   const ContinuationOutcome out =
       RunContinuationPlan(plan, solve, options.solver.deadline, options.log_progress);
@@ -513,10 +520,10 @@ void RestoreFeasibility(const AircraftParams& aircraft, const Scenario& scenario
       (rep.local_minimiser ? "locally infeasible: " : "") + rep.BriefReport() + "; " + res->reason;
 }
 
-// GenerateLanding with the deadline already in options.solver.deadline: the stages of the
-// header's pipeline, each returning as soon as it has a feasible landing.
+// The stages of the header's pipeline, each returning as soon as it has a feasible landing.
 GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
-                                       const GenerationOptions& options, Clock::time_point start) {
+                                       const GenerationOptions& options, Clock::time_point start,
+                                       bool restore_feasibility) {
   GenerationResult res;
   auto done = [&]() {
     res.solve_seconds = Seconds(start);
@@ -556,7 +563,7 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   }
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
-  if (!res.Feasible() && Clock::now() < options.solver.deadline)
+  if (restore_feasibility && !res.Feasible() && Clock::now() < options.solver.deadline)
     RestoreFeasibility(aircraft, scenario, options, ocp, &res);
   return done();
 }
