@@ -258,8 +258,9 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   EXPECT_EQ(weak.paths[0].Describe(),
             "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
   EXPECT_EQ(weak.paths[1].Describe(),
-            "from the direct solve at u_s = -2, t_f = 24; t_f to 34 (step 2); u_s to -1 "
-            "(step 0.5)");
+            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); u_s to -2.5 "
+            "(step 0.5); u_s to -2 (step 0.5); u_s to -1 (step 0.5, t_f -10 s per m/s, "
+            "L retries)");
   EXPECT_EQ(weak.paths[2].Describe(),
             "from the guess at u_s = -0.5, t_f = 29; u_s to -1 (step 0.125, t_f -10 s per m/s, "
             "L retries)");

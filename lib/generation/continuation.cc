@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace perchland {
 
@@ -357,17 +358,26 @@ std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double 
   from_calm.start = {0.0, TfAt(s, tf_calm, 0.0)};
   from_calm.legs.push_back(WindLeg(s, 0.0, wind, 0.25 * std::abs(wind)));
   if (wind <= kContinuationAnchorWind) return {over_tf, from_half, from_calm};
-  // Weaker than the anchor, second: the anchor's t_f leg to this wind's t_f, then the wind
-  // back to this one at that t_f (at -1 m/s the t_f leg at the wind stops near 31 s, and the
-  // paths from half the wind and from the calm landing fail too).
-  ContinuationPath from_anchor = over_tf;
-  from_anchor.start.wind_us = kContinuationAnchorWind;
-  ContinuationLeg back;
-  back.quantity = ContinuationQuantity::kWind;
-  back.from = kContinuationAnchorWind;
-  back.to = wind;
-  back.rule = {kWindStep, kMinLWindStep, 0.0};
+  // Weaker than the anchor, second: the anchor's own landing (its t_f leg, then 0.5 m/s
+  // stronger at that t_f and back), then over the wind to this one with t_f following: from
+  // the stronger side, as the wind study's chain back (at -1 m/s the t_f leg at the wind
+  // stops near 31 s, and the paths from half the wind and from the calm landing fail too).
+  ContinuationPath from_anchor;
+  from_anchor.start = {kContinuationAnchorWind, TfAt(s, tf_calm, 0.0)};
+  from_anchor.start_kind = ContinuationStartKind::kDirectSolve;
+  ContinuationLeg anchor_tf = tf_leg;
+  anchor_tf.to = TfAt(s, tf_calm, kContinuationAnchorWind);
+  from_anchor.legs.push_back(anchor_tf);
+  ContinuationLeg out;
+  out.quantity = ContinuationQuantity::kWind;
+  out.from = kContinuationAnchorWind;
+  out.to = kContinuationAnchorWind - kWindStep;
+  out.rule = {kWindStep, kMinLWindStep, 0.0};
+  ContinuationLeg back = out;
+  std::swap(back.from, back.to);
+  from_anchor.legs.push_back(out);
   from_anchor.legs.push_back(back);
+  from_anchor.legs.push_back(WindLeg(s, kContinuationAnchorWind, wind, kWindStep));
   return {over_tf, from_anchor, from_half, from_calm};
 }
 }  // namespace

@@ -99,7 +99,8 @@ struct ContinuationPlan {
 // The default plan for a headwind scenario whose t_f was stretched (docs/method.md,
 // "Continuation"); an empty plan when the scenario has no stretched t_f. Winds weaker than
 // kContinuationAnchorWind: t_f from the unstretched value at the scenario's wind; else the
-// same from the anchor wind, then the wind back to this one at the final t_f; else half the
+// anchor's landing (its t_f leg, 0.5 m/s stronger and back), then over the wind to this one
+// with t_f following; else half the
 // wind from the guess and over the wind in four steps; else the calm landing over the wind in
 // four steps. At the anchor: the same without the second path.
 // Stronger: each of the anchor's paths, then L steps of 0.5 m/s: the wind at a fixed t_f,
