@@ -139,9 +139,21 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::function<void(int, int)>& progress,
                                           bool chain_back, const StudyHooks& hooks) {
   const int total = static_cast<int>(cases.size());
-  std::vector<int> others, headwinds;
-  for (int i = 0; i < total; ++i) (cases[i].scenario.wind_us < 0 ? headwinds : others).push_back(i);
+  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  std::vector<int> headwinds;  // weakest first
+  for (int i = 0; i < total; ++i)
+    if (cases[i].scenario.wind_us < 0) headwinds.push_back(i);
   std::sort(headwinds.begin(), headwinds.end(),
+            [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
+  // The chain: the headwinds from the default plan's anchor on, each past the first continued
+  // from the previous feasible landing. Every other case (calm, tailwinds, headwinds weaker
+  // than the anchor) is solved from the guess alone, beside the chain.
+  std::vector<int> chained, independent;
+  for (int i = 0; i < total; ++i) {
+    const double us = cases[i].scenario.wind_us;
+    (us <= kContinuationAnchorWind + 1e-9 ? chained : independent).push_back(i);
+  }
+  std::sort(chained.begin(), chained.end(),
             [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
   std::vector<StudyCaseResult> results(total);
   // Progress counts the chain back as cases too (at most one per headwind but the strongest).
@@ -153,70 +165,72 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     done += n;
     if (progress) progress(done, total + back_cases);
   };
-  // Headwinds on one thread (a chain), the rest on the others.
+  auto out_key = [&](int i) {
+    return cases[i].scenario.wind_us < 0 ? cases[i].label + "/out" : cases[i].label;
+  };
   std::thread chain([&]() {
     GenerationOptions o = options;
-    int strongest = -1;  // position in `headwinds` of the strongest feasible one
-    std::optional<Trajectory> last_landing;  // the previous feasible headwind landing
+    std::optional<Trajectory> last_landing;  // the previous feasible landing of the chain
     double last_wind = 0.0;
-    for (size_t h = 0; h < headwinds.size(); ++h) {
-      const int i = headwinds[h];
-      // Past the default plan's anchor a case continues from the previous landing (the cold
-      // starts and the anchor's own continuation fail there).
+    for (int i : chained) {
       o.continuation_plan.reset();
-      if (last_landing && last_wind <= kContinuationAnchorWind + 1e-9)
+      if (last_landing)
         o.continuation_plan = PlanFromLanding(cases[i].scenario, *last_landing, last_wind);
-      results[i] = SolveOrRecall(aircraft, cases[i], o, cases[i].label + "/out", hooks);
+      results[i] = SolveOrRecall(aircraft, cases[i], o, out_key(i), hooks);
       if (results[i].Feasible()) {
         last_landing = results[i].trajectory;
         last_wind = cases[i].scenario.wind_us;
-        strongest = static_cast<int>(h);
       }
-      report(1);
-    }
-    if (!chain_back) return;
-    // Back from the strongest feasible headwind, each weaker case continued from the previous
-    // landing of this chain (the direction of docs/method.md, "Choices where the paper is silent").
-    // A case keeps the lower landing.
-    if (back_cases > std::max(0, strongest)) report(back_cases - std::max(0, strongest));
-    if (strongest <= 0) return;
-    GenerationOptions back = options;
-    back.cold_start_after_continuation = false;
-    Trajectory back_landing = results[headwinds[strongest]].trajectory;
-    double back_wind = cases[headwinds[strongest]].scenario.wind_us;
-    for (int h = strongest - 1; h >= 0; --h) {
-      const int i = headwinds[h];
-      back.continuation_plan = PlanFromLanding(cases[i].scenario, back_landing, back_wind);
-      StudyCaseResult b = SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
-      StudyCaseResult& r = results[i];
-      if (NotRun(b)) {
-        r = b;  // the case is not complete without its chain back
-        report(1);
-        continue;
-      }
-      if (b.Feasible()) {
-        back_landing = b.trajectory;
-        back_wind = cases[i].scenario.wind_us;
-        b.found_by = GenerationStage::kChainBack;
-      }
-      const double seconds = r.solve_seconds + b.solve_seconds;
-      const int iterations = r.iterations + b.iterations;
-      if (b.Feasible() && (!r.Feasible() || b.objective < r.objective)) {
-        r = std::move(b);
-      } else if (!r.Feasible()) {
-        r.reason += "; chain back: " + b.reason;
-      }
-      r.solve_seconds = seconds;
-      r.iterations = iterations;
       report(1);
     }
   });
-  std::vector<StudyCase> rest;
-  for (int i : others) rest.push_back(cases[i]);
-  const std::vector<StudyCaseResult> r = RunStudy(
-      aircraft, rest, options, std::max(1, threads - 1), [&](int, int) { report(1); }, hooks);
-  for (size_t j = 0; j < others.size(); ++j) results[others[j]] = r[j];
+  GenerationOptions per_case = options;
+  per_case.threads = 1;  // the chain has the other core
+  internal::ParallelFor(static_cast<int>(independent.size()), std::max(1, threads - 1), [&](int j) {
+    const int i = independent[j];
+    results[i] = SolveOrRecall(aircraft, cases[i], per_case, out_key(i), hooks);
+    report(1);
+  });
   chain.join();
+  if (!chain_back) return results;
+  // Back from the strongest feasible headwind, each weaker case continued from the previous
+  // landing of this chain (the direction of docs/method.md, "Choices where the paper is
+  // silent"). A case keeps the lower landing.
+  int strongest = -1;  // position in `headwinds` of the strongest feasible one
+  for (size_t h = 0; h < headwinds.size(); ++h)
+    if (results[headwinds[h]].Feasible()) strongest = static_cast<int>(h);
+  if (back_cases > std::max(0, strongest)) report(back_cases - std::max(0, strongest));
+  if (strongest <= 0) return results;
+  GenerationOptions back = options;
+  back.cold_start_after_continuation = false;
+  Trajectory back_landing = results[headwinds[strongest]].trajectory;
+  double back_wind = cases[headwinds[strongest]].scenario.wind_us;
+  for (int h = strongest - 1; h >= 0; --h) {
+    const int i = headwinds[h];
+    back.continuation_plan = PlanFromLanding(cases[i].scenario, back_landing, back_wind);
+    StudyCaseResult b = SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
+    StudyCaseResult& r = results[i];
+    if (NotRun(b)) {
+      r = b;  // the case is not complete without its chain back
+      report(1);
+      continue;
+    }
+    if (b.Feasible()) {
+      back_landing = b.trajectory;
+      back_wind = cases[i].scenario.wind_us;
+      b.found_by = GenerationStage::kChainBack;
+    }
+    const double seconds = r.solve_seconds + b.solve_seconds;
+    const int iterations = r.iterations + b.iterations;
+    if (b.Feasible() && (!r.Feasible() || b.objective < r.objective)) {
+      r = std::move(b);
+    } else if (!r.Feasible()) {
+      r.reason += "; chain back: " + b.reason;
+    }
+    r.solve_seconds = seconds;
+    r.iterations = iterations;
+    report(1);
+  }
   return results;
 }
 
