@@ -87,7 +87,7 @@ struct ContinuationPlan {
   // When > 0: once a path reaches its end, one step to a headwind this much stronger [m/s] at
   // the same t_f and one back; the lower of the two landings at the end is kept. A stronger
   // headwind at a fixed t_f lowers J, and the way back often keeps a lower basin than the
-  // path reached (README, "Measurements").
+  // path reached (README, "Known limits").
   double end_excursion_wind = 0.0;
   std::string Describe() const;
   // True when every path chains (each leg starts where the previous one or the start ends),

@@ -55,7 +55,7 @@ struct InteriorPointOptions {
   // this many iterations in a row: the barrier problem is not being solved, which on this OCP
   // means the iterates are not getting feasible or the steps have shrunk to nothing (failed
   // continuation steps sit at one tau for any budget, while steps that succeed have waited up
-  // to ~3000 iterations: README, "Measurements"). 0 turns it off.
+  // to ~3000 iterations: README, "Known limits"). 0 turns it off.
   int stall_iterations = 0;
   double initial_tau = 0.1;
   double warm_start_tau = 1e-2;  // barrier parameter of a warm start
