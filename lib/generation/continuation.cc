@@ -313,7 +313,7 @@ ContinuationLeg WindLeg(const Scenario& s, double from, double to, double step) 
   return leg;
 }
 
-// Legs from `from` to the stronger headwind `to` as L steps: each wind step (rule_step
+// Legs from `from` to the stronger headwind `to` as L steps: each wind step (wind_step
 // m/s) at a fixed t_f, then t_f over to the new wind's stretched value. A stronger headwind at
 // the same t_f lowers J, a longer t_f raises it; moving one at a time keeps the path in the
 // lower basins that the diagonal step (both at once) leaves (README, "Known limits").
