@@ -149,12 +149,10 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
   // from the previous feasible landing. Every other case (calm, tailwinds, headwinds weaker
   // than the anchor) is solved from the guess alone, beside the chain.
   std::vector<int> chained, independent;
-  for (int i = 0; i < total; ++i) {
-    const double us = cases[i].scenario.wind_us;
-    (us <= kContinuationAnchorWind + 1e-9 ? chained : independent).push_back(i);
-  }
-  std::sort(chained.begin(), chained.end(),
-            [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
+  for (int i : headwinds)
+    if (cases[i].scenario.wind_us <= kContinuationAnchorWind + 1e-9) chained.push_back(i);
+  for (int i = 0; i < total; ++i)
+    if (cases[i].scenario.wind_us > kContinuationAnchorWind + 1e-9) independent.push_back(i);
   std::vector<StudyCaseResult> results(total);
   // Progress counts the chain back as cases too (at most one per headwind but the strongest).
   const int back_cases = chain_back ? std::max(0, static_cast<int>(headwinds.size()) - 1) : 0;
