@@ -554,7 +554,7 @@ void InteriorPointSolver::FractionToBoundary(double ftb) {
   limits_.assign(team_ ? team_->num_chunks() : 1, StepLimit());
   ForStages(nm_, [&](int chunk, int begin, int end) {
     // A local copy, stored once: the chunks' entries share cache lines, and a store per row
-    // bounced them between the cores (measured 0.13 ms per iteration at N = 845).
+    // bounced them between the cores (perf: most of this loop's time was that store).
     StepLimit l;
     for (int i = begin; i < end; ++i) {
       if (ds_[i] < 0 && -ftb * s_[i] / ds_[i] < l.alpha_p) {
