@@ -215,6 +215,11 @@ TEST(ContinuationPlan, ValidateNamesALegThatDoesNotChain) {
   plan.stall_iterations_per_step = -1;
   EXPECT_FALSE(plan.Validate(&error));
   EXPECT_NE(error.find("stall_iterations_per_step must be >= 0"), std::string::npos) << error;
+  plan.stall_iterations_per_step = 0;
+  plan.exact_hessian_after_error_per_step = std::nan("");
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("exact_hessian_after_error_per_step must be finite"), std::string::npos)
+      << error;
 }
 
 TEST(ContinuationPlan, EndExcursionKeepsTheLowerLandingAtTheEnd) {

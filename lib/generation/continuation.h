@@ -78,12 +78,17 @@ struct ContinuationPath {
 
 struct ContinuationPlan {
   std::vector<ContinuationPath> paths;  // tried in order; the first that reaches its end wins
-  int max_iterations_per_solve = 6000;  // interior-point iterations of each solve
+  int max_iterations_per_solve = 2000;  // interior-point iterations of each solve
   // A step's solve gives up once the barrier parameter has not decreased for this many
   // iterations in a row (InteriorPointOptions::stall_iterations; 0: never): a failed step is
   // known early and retried shorter. Not applied to a kDirectSolve start, whose last iterate
   // is the first step's guess.
-  int stall_iterations_per_step = 4000;
+  int stall_iterations_per_step = 1500;
+  // InteriorPointOptions::exact_hessian_after_error of each step. A step starts at a
+  // neighbour's landing, where the exact Hessian from an infeasibility of 0.1 on converges in
+  // far fewer iterations than Gauss-Newton to 1e-3 (the start from the linear guess needs the
+  // latter; README, "Known limits").
+  double exact_hessian_after_error_per_step = 0.1;
   // When > 0: once a path reaches its end, one step to a headwind this much stronger [m/s] at
   // the same t_f and one back; the lower of the two landings at the end is kept. A stronger
   // headwind at a fixed t_f lowers J, and the way back often keeps a lower basin than the

@@ -237,6 +237,7 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
       std::max(direct.solver.max_iterations, plan.max_iterations_per_solve);
   GenerationOptions step = direct;
   step.solver.stall_iterations = plan.stall_iterations_per_step;
+  step.solver.exact_hessian_after_error = plan.exact_hessian_after_error_per_step;
   auto solve = [&](const ContinuationPoint& p, const Trajectory* guess,
                    ContinuationStartKind start) {
     Scenario s = scenario;
