@@ -249,6 +249,75 @@ TEST(ContinuationPlan, EndExcursionKeepsTheLowerLandingAtTheEnd) {
   }
 }
 
+TEST(ContinuationPlan, EndRoundTripKeepsTheLowerLandingAtTheEnd) {
+  for (double memory : {1.0, -1.0}) {
+    ToyProblem toy;
+    toy.b = 0.1;
+    toy.memory = memory;  // 1: coming back from the stronger wind lowers J; -1: raises it
+    ContinuationPlan plan;
+    ContinuationPath path;
+    path.start = {-2.0, 24.0};
+    path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 26.0, 2.0, 0.2));
+    plan.paths.push_back(path);
+    plan.end_round_trip = {Leg(ContinuationQuantity::kWind, -2.0, -3.0, 1.0, 0.5),
+                           Leg(ContinuationQuantity::kFinalTime, 26.0, 30.0, 4.0, 0.5),
+                           Leg(ContinuationQuantity::kWind, -3.0, -2.0, 1.0, 0.5)};
+    plan.end_round_trip.back().tf_per_wind = -4.0;  // back with t_f following
+    ASSERT_TRUE(plan.Validate());
+    const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+    ASSERT_TRUE(out.reached);
+    ASSERT_EQ(toy.calls.size(), 5u);  // start, t_f step, the three legs
+    EXPECT_DOUBLE_EQ(toy.calls[2].wind_us, -3.0);
+    EXPECT_DOUBLE_EQ(toy.calls[2].tf, 26.0);
+    EXPECT_DOUBLE_EQ(toy.calls[3].tf, 30.0);
+    EXPECT_DOUBLE_EQ(toy.calls[4].wind_us, -2.0);
+    EXPECT_DOUBLE_EQ(toy.calls[4].tf, 26.0);
+    const double x = -2.0 + 0.1 * 26.0;
+    // Kept: J remembers the -3 m/s on the way; not kept: the landing before the trip.
+    EXPECT_NEAR(out.last.objective, memory > 0 ? x - 3.0 : x - 2.0 * memory, 1e-9);
+    EXPECT_NE(out.path.find(memory > 0 ? "round trip kept" : "round trip not kept"),
+              std::string::npos)
+        << out.path;
+  }
+}
+
+TEST(ContinuationPlan, FailedRoundTripKeepsTheLandingBefore) {
+  ToyProblem toy;
+  toy.b = 0.1;
+  toy.memory = 1.0;
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 24.0};
+  plan.paths.push_back(path);
+  // 2 m/s moves p = u_s + 0.1 t_f by 2, beyond the toy's basin (1.39): the leg fails.
+  plan.end_round_trip = {Leg(ContinuationQuantity::kWind, -2.0, -4.0, 2.0, 2.0),
+                         Leg(ContinuationQuantity::kWind, -4.0, -2.0, 2.0, 2.0)};
+  ASSERT_TRUE(plan.Validate());
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  ASSERT_TRUE(out.reached);
+  EXPECT_EQ(toy.calls.size(), 2u);
+  EXPECT_NEAR(out.last.objective, -2.0 + 2.4 - 2.0, 1e-9);
+  EXPECT_NE(out.path.find("round trip failed"), std::string::npos) << out.path;
+}
+
+TEST(ContinuationPlan, ValidateNamesARoundTripThatDoesNotReturn) {
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 44.0};
+  plan.paths.push_back(path);
+  plan.end_round_trip = {Leg(ContinuationQuantity::kWind, -2.0, -3.0, 0.5, 0.1)};
+  std::string error;
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("end_round_trip ends at (u_s = -3, t_f = 44), not at the end (u_s = -2"),
+            std::string::npos)
+      << error;
+  plan.end_round_trip = {Leg(ContinuationQuantity::kWind, -2.5, -3.0, 0.5, 0.1)};
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("end_round_trip, leg 0: starts at u_s = -2.5 but the path is at -2"),
+            std::string::npos)
+      << error;
+}
+
 // The default plans, as data: what a -1 and a -6 m/s scenario get.
 TEST(ContinuationPlan, DefaultHeadwindPlans) {
   Scenario s;
@@ -272,9 +341,11 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   EXPECT_EQ(weak.paths[3].Describe(),
             "from the guess at u_s = 0, t_f = 24; u_s to -1 (step 0.25, t_f -10 s per m/s, "
             "L retries)");
+  EXPECT_TRUE(weak.end_round_trip.empty());  // only past the anchor
   s.wind_us = -2.0;
   s.tf = 44.0;
   EXPECT_EQ(DefaultHeadwindPlan(s).paths.size(), 3u);  // at the anchor
+  EXPECT_TRUE(DefaultHeadwindPlan(s).end_round_trip.empty());
   s.wind_us = -6.0;
   s.tf = 84.0;
   const ContinuationPlan strong = DefaultHeadwindPlan(s);
@@ -290,6 +361,13 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
             "u_s to -5.5 (step 0.5); t_f to 79 (step 1 up to 8); u_s to -6 (step 0.5); "
             "t_f to 84 (step 1 up to 8)");
   EXPECT_EQ(strong.end_excursion_wind, 0.5);
+  // The round trip: 1 m/s stronger by L steps, back over the wind with t_f following.
+  EXPECT_NE(strong.Describe().find(
+                " | then out and back; u_s to -6.5 (step 0.5); t_f to 89 (step 1 up to 8); "
+                "u_s to -7 (step 0.5); t_f to 94 (step 1 up to 8); u_s to -6 (step 0.5, t_f -10 "
+                "s per m/s, L retries)"),
+            std::string::npos)
+      << strong.Describe();
   EXPECT_NEAR(strong.paths[1].End().tf, 84.0, 1e-9);
   EXPECT_NEAR(strong.paths[2].End().tf, 84.0, 1e-9);
 }

@@ -57,13 +57,11 @@ ContinuationPoint ContinuationPath::End() const {
   return p;
 }
 
-std::string ContinuationPath::Describe() const {
+namespace {
+
+// "; u_s to -3 (step 0.5, t_f -10 s per m/s, L retries)" for each leg.
+std::string LegsText(const std::vector<ContinuationLeg>& legs) {
   std::ostringstream os;
-  os << (start_kind == ContinuationStartKind::kGivenLanding
-             ? "from the given landing"
-             : (start_kind == ContinuationStartKind::kDirectSolve ? "from the direct solve"
-                                                                  : "from the guess"))
-     << " at u_s = " << start.wind_us << ", t_f = " << start.tf;
   for (const ContinuationLeg& leg : legs) {
     os << "; " << ContinuationQuantityName(leg.quantity) << " to " << leg.to << " ("
        << RuleText(leg.rule);
@@ -75,11 +73,51 @@ std::string ContinuationPath::Describe() const {
   return os.str();
 }
 
+// Checks that `legs` chain from `at` (each starts where the previous one ends) and that every
+// step rule can move; moves `at` to where they end. Appends the first problem to *os, its
+// place named by `where` ("path 1" ...).
+bool LegsChain(const std::vector<ContinuationLeg>& legs, const std::string& where,
+               ContinuationPoint* at, std::ostringstream* os) {
+  for (size_t j = 0; j < legs.size(); ++j) {
+    const ContinuationLeg& leg = legs[j];
+    const double from = ValueOf(leg.quantity, *at);
+    if (std::abs(leg.from - from) > 1e-9) {
+      *os << where << ", leg " << j << ": starts at " << ContinuationQuantityName(leg.quantity)
+          << " = " << leg.from << " but the path is at " << from;
+      return false;
+    }
+    if (!std::isfinite(leg.to) || !RuleValid(leg.rule) ||
+        (leg.l_retry && !RuleValid(*leg.l_retry))) {
+      *os << where << ", leg " << j << ": a step rule needs 0 < min_step <= step";
+      return false;
+    }
+    *at = Along(leg, *at, leg.to);
+  }
+  return true;
+}
+
+bool SamePoint(const ContinuationPoint& a, const ContinuationPoint& b) {
+  return std::abs(a.wind_us - b.wind_us) <= 1e-9 && std::abs(a.tf - b.tf) <= 1e-9;
+}
+
+}  // namespace
+
+std::string ContinuationPath::Describe() const {
+  std::ostringstream os;
+  os << (start_kind == ContinuationStartKind::kGivenLanding
+             ? "from the given landing"
+             : (start_kind == ContinuationStartKind::kDirectSolve ? "from the direct solve"
+                                                                  : "from the guess"))
+     << " at u_s = " << start.wind_us << ", t_f = " << start.tf << LegsText(legs);
+  return os.str();
+}
+
 std::string ContinuationPlan::Describe() const {
   std::ostringstream os;
   for (size_t i = 0; i < paths.size(); ++i) os << (i ? " | else " : "") << paths[i].Describe();
   if (end_excursion_wind > 0.0)
     os << " | at the end, " << end_excursion_wind << " m/s stronger and back";
+  if (!end_round_trip.empty()) os << " | then out and back" << LegsText(end_round_trip);
   return os.str();
 }
 
@@ -98,28 +136,20 @@ bool ContinuationPlan::Validate(std::string* error) const {
       os << "path " << i << ": a start_landing goes with (and only with) kGivenLanding";
       break;
     }
-    for (size_t j = 0; j < paths[i].legs.size(); ++j) {
-      const ContinuationLeg& leg = paths[i].legs[j];
-      const double from = ValueOf(leg.quantity, at);
-      if (std::abs(leg.from - from) > 1e-9) {
-        os << "path " << i << ", leg " << j << ": starts at "
-           << ContinuationQuantityName(leg.quantity) << " = " << leg.from << " but the path is at "
-           << from;
-        break;
-      }
-      if (!std::isfinite(leg.to) || !RuleValid(leg.rule) ||
-          (leg.l_retry && !RuleValid(*leg.l_retry))) {
-        os << "path " << i << ", leg " << j << ": a step rule needs 0 < min_step <= step";
-        break;
-      }
-      at = Along(leg, at, leg.to);
-    }
-    if (os.tellp() == 0 && i > 0) {
+    if (!LegsChain(paths[i].legs, "path " + std::to_string(i), &at, &os)) break;
+    if (i > 0) {
       const ContinuationPoint a = paths[0].End(), b = paths[i].End();
-      if (std::abs(a.wind_us - b.wind_us) > 1e-9 || std::abs(a.tf - b.tf) > 1e-9)
+      if (!SamePoint(a, b))
         os << "path " << i << " ends at (u_s = " << b.wind_us << ", t_f = " << b.tf
            << "), elsewhere than path 0 (u_s = " << a.wind_us << ", t_f = " << a.tf << ")";
     }
+  }
+  if (os.tellp() == 0 && !end_round_trip.empty()) {
+    const ContinuationPoint end = paths.empty() ? ContinuationPoint() : paths[0].End();
+    ContinuationPoint at = end;
+    if (LegsChain(end_round_trip, "end_round_trip", &at, &os) && !SamePoint(at, end))
+      os << "end_round_trip ends at (u_s = " << at.wind_us << ", t_f = " << at.tf
+         << "), not at the end (u_s = " << end.wind_us << ", t_f = " << end.tf << ")";
   }
   if (error) *error = "ContinuationPlan: " + os.str();
   return os.tellp() == 0;
@@ -140,6 +170,7 @@ class PlanRunner {
       out_.reached = RunPath(plan_.paths[i]);
     }
     if (out_.reached && plan_.end_excursion_wind > 0.0) EndExcursion();
+    if (out_.reached && !plan_.end_round_trip.empty()) EndRoundTrip();
     out_.path = path_.str();
     return std::move(out_);
   }
@@ -243,6 +274,26 @@ class PlanRunner {
     at_ = end;
   }
 
+  // From the end: the round trip's legs out and back; keeps whichever landing at the end is
+  // lower (the one before when a leg fails).
+  void EndRoundTrip() {
+    const ContinuationPoint end = at_;
+    GenerationResult reached = out_.last;
+    const Trajectory landing = landing_;
+    bool back = true;
+    for (const ContinuationLeg& leg : plan_.end_round_trip) {
+      back = RunLeg(leg, leg.rule, Along(leg, at_, leg.to));
+      if (!back) break;
+    }
+    const bool lower = back && out_.last.objective < reached.objective;
+    path_ << ", round trip " << (back ? (lower ? "kept" : "not kept") : "failed");
+    if (!lower) {
+      out_.last = std::move(reached);
+      landing_ = landing;
+    }
+    at_ = end;
+  }
+
   // The wind of `next` at the current t_f, then t_f over to next.tf. On failure at_ and
   // landing_ are as before.
   bool TryLShapedStep(const ContinuationLeg& leg, const ContinuationPoint& next) {
@@ -296,6 +347,7 @@ constexpr double kWindStep = 0.5;   // [m/s] wind leg past the anchor
 constexpr double kMinWindStep = 0.125;
 constexpr double kMaxLTfStep = 8.0;       // [s] the t_f part of an L starts at kTfStep / 2
 constexpr double kMinLWindStep = 0.0625;  // [m/s] the wind part of an L step
+constexpr double kRoundTripWind = 1.0;    // [m/s] how much stronger the round trip goes
 
 // t_f stretched from the unstretched tf_calm to another wind. Not rounded to the grid: each
 // solve rounds its point's t_f (a rounded start plus a wind leg's exact stretch would end a
@@ -396,6 +448,10 @@ ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario) {
     plan.paths = PathsTo(scenario, tf_calm, us);
     return plan;
   }
+  ContinuationPath round_trip;  // its legs
+  AppendLSteps(scenario, tf_calm, us, us - kRoundTripWind, kWindStep, &round_trip);
+  round_trip.legs.push_back(WindLeg(scenario, us - kRoundTripWind, us, kWindStep));
+  plan.end_round_trip = std::move(round_trip.legs);
   for (ContinuationPath p : PathsTo(scenario, tf_calm, kContinuationAnchorWind)) {
     AppendLSteps(scenario, tf_calm, kContinuationAnchorWind, us, kWindStep, &p);
     plan.paths.push_back(std::move(p));

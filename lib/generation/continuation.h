@@ -94,10 +94,15 @@ struct ContinuationPlan {
   // headwind at a fixed t_f lowers J, and the way back often keeps a lower basin than the
   // path reached (README, "Known limits").
   double end_excursion_wind = 0.0;
+  // When not empty: after the excursion, these legs from the end out and back to it (they
+  // must end where they start); the lower of the two landings at the end is kept. The default
+  // plans past the anchor go 1 m/s stronger by L steps and come back over the wind with t_f
+  // following, the way the wind study's chain back reaches lower landings than the way out.
+  std::vector<ContinuationLeg> end_round_trip;
   std::string Describe() const;
   // True when every path chains (each leg starts where the previous one or the start ends),
-  // every step rule can move (0 < min_step <= step) and the paths end at one point; else
-  // *error names the first problem.
+  // every step rule can move (0 < min_step <= step), the paths end at one point and the
+  // round trip chains from it back to it; else *error names the first problem.
   bool Validate(std::string* error = nullptr) const;
 };
 
@@ -109,7 +114,9 @@ struct ContinuationPlan {
 // wind from the guess and over the wind in four steps; else the calm landing over the wind in
 // four steps. At the anchor: the same without the second path.
 // Stronger: each of the anchor's paths, then L steps of 0.5 m/s: the wind at a fixed t_f,
-// then t_f over to the new wind's.
+// then t_f over to the new wind's, and at the end the round trip (1 m/s stronger by L steps,
+// back over the wind). Every plan ends with the excursion (0.5 m/s stronger at the final t_f
+// and back), before the round trip.
 constexpr double kContinuationAnchorWind = -2.0;  // [m/s]
 ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
 
