@@ -380,8 +380,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::unique_ptr<app::ProgressLine> line;
+  const auto study_start = app::ProgressLine::Clock::now();
   const auto progress = [&](int done, int total) {
-    if (!line) line = std::make_unique<app::ProgressLine>(total, "cases");
+    // Made at the first report: the wind study's total counts its chain back.
+    if (!line) line = std::make_unique<app::ProgressLine>(total, "cases", 0, study_start);
     std::lock_guard<std::mutex> lock(last_solved_mutex);
     line->Update(done, last_solved);
   };

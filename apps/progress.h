@@ -16,14 +16,16 @@ namespace app {
 
 class ProgressLine {
  public:
+  using Clock = std::chrono::steady_clock;
   // `what`: the unit counted ("runs", "cases"); `already`: done before this process started
-  // (a resumed study), left out of the rate.
-  ProgressLine(int total, const char* what, int already = 0)
+  // (a resumed study), left out of the rate; `start`: when the work began (the line may be
+  // made at the first report, once the total is known).
+  ProgressLine(int total, const char* what, int already = 0, Clock::time_point start = Clock::now())
       : total_(total),
         already_(already),
         what_(what),
         tty_(isatty(fileno(stderr))),
-        start_(Clock::now()),
+        start_(start),
         last_print_(start_) {}
 
   void Update(int done, const std::string& current = "") {
@@ -45,7 +47,6 @@ class ProgressLine {
   }
 
  private:
-  using Clock = std::chrono::steady_clock;
   static std::string FormatDuration(double seconds) {
     const long s = static_cast<long>(seconds + 0.5);
     char buf[32];

@@ -222,7 +222,7 @@ INSTANTIATE_TEST_SUITE_P(PaperGrid, OtherStarts,
 
 TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   // u_s = -2 m/s, t_f = 24 + 10 * 2 = 44 s (docs/method.md): reached by the horizon
-  // continuation from the guess alone (measured 60-80 s here).
+  // continuation from the guess alone (measured 18-26 s here).
   const Scenario s = WithSteadyWind(Nominal(), -2.0);
   ASSERT_DOUBLE_EQ(s.tf, 44.0);
   GenerationOptions o;
@@ -236,10 +236,10 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   // Within 1 % of the best known optimum (2884.6; the t_f leg alone ends at 3252.31, the
   // end excursion to -2.5 m/s and back at 2907.14).
   EXPECT_LE(r.objective, 1.01 * 2884.6) << r.FullReport();
-  // The continuation's stage counts the iterations of every solve it made (17-18 solves,
-  // 30054-32148 iterations measured), not only the last one's (about 900).
+  // The continuation's stage counts the iterations of every solve it made (19 solves, 7102
+  // iterations measured), not only the last one's (360).
   ASSERT_EQ(r.stages.back().stage, GenerationStage::kHorizonContinuation);
-  EXPECT_GT(r.stages.back().iterations, 10000) << r.FullReport();
+  EXPECT_GT(r.stages.back().iterations, 3000) << r.FullReport();
   const std::string& message = r.stages.back().message;
   const size_t at = message.find(" solves");
   ASSERT_NE(at, std::string::npos) << message;
@@ -287,9 +287,9 @@ TEST(GenerateLanding, RefusesAContinuationPlanThatEndsElsewhere) {
       << r.reason;
 }
 
-TEST(WindStudy, KeepsTheLowerOfTheTwoChains) {
-  // Headwinds -0.25 and -0.5: out from the weaker one, then back from -0.5. Whichever chain
-  // wins, a case is feasible, no higher than its own cold solve, and counts both chains' work.
+TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
+  // Headwinds -0.25 and -0.5: each from the guess, then -0.25 back from -0.5. Whichever wins,
+  // a case is feasible, no higher than its own solve from the guess, and counts both solves.
   const std::vector<StudyCase> cases = WindStudyCases(Nominal(), -0.25, -0.5, 0.25);
   ASSERT_EQ(cases.size(), 2u);
   GenerationOptions o;
@@ -312,7 +312,7 @@ TEST(WindStudy, KeepsTheLowerOfTheTwoChains) {
     int n = 0;
     for (const StageReport& st : cold.stages) n += st.iterations;
     return n;
-  }()) << "the weaker case's iterations count both chains";
+  }()) << "the weaker case's iterations count both solves";
   double gap = 0.0;
   EXPECT_LE(ReintegratedViolation(cases[0].scenario, study[0].trajectory, &gap), 1e-6);
   EXPECT_LE(gap, 1e-6);

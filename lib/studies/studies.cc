@@ -145,14 +145,12 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     if (cases[i].scenario.wind_us < 0) headwinds.push_back(i);
   std::sort(headwinds.begin(), headwinds.end(),
             [&](int a, int b) { return cases[a].scenario.wind_us > cases[b].scenario.wind_us; });
-  // The chain: the headwinds from the default plan's anchor on, each past the first continued
-  // from the previous feasible landing. Every other case (calm, tailwinds, headwinds weaker
-  // than the anchor) is solved from the guess alone, beside the chain.
-  std::vector<int> chained, independent;
-  for (int i : headwinds)
-    if (cases[i].scenario.wind_us <= kContinuationAnchorWind + 1e-9) chained.push_back(i);
+  // Every case from the guess alone, the strongest headwinds (the longest solves) first so that
+  // the last ones to finish are short.
+  std::vector<int> order = headwinds;
+  std::reverse(order.begin(), order.end());
   for (int i = 0; i < total; ++i)
-    if (cases[i].scenario.wind_us > kContinuationAnchorWind + 1e-9) independent.push_back(i);
+    if (cases[i].scenario.wind_us >= 0) order.push_back(i);
   std::vector<StudyCaseResult> results(total);
   // Progress counts the chain back as cases too (at most one per headwind but the strongest).
   const int back_cases = chain_back ? std::max(0, static_cast<int>(headwinds.size()) - 1) : 0;
@@ -163,33 +161,15 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     done += n;
     if (progress) progress(done, total + back_cases);
   };
-  auto out_key = [&](int i) {
-    return cases[i].scenario.wind_us < 0 ? cases[i].label + "/out" : cases[i].label;
-  };
-  std::thread chain([&]() {
-    GenerationOptions o = options;
-    std::optional<Trajectory> last_landing;  // the previous feasible landing of the chain
-    double last_wind = 0.0;
-    for (int i : chained) {
-      o.continuation_plan.reset();
-      if (last_landing)
-        o.continuation_plan = PlanFromLanding(cases[i].scenario, *last_landing, last_wind);
-      results[i] = SolveOrRecall(aircraft, cases[i], o, out_key(i), hooks);
-      if (results[i].Feasible()) {
-        last_landing = results[i].trajectory;
-        last_wind = cases[i].scenario.wind_us;
-      }
-      report(1);
-    }
-  });
   GenerationOptions per_case = options;
-  per_case.threads = 1;  // the chain has the other core
-  internal::ParallelFor(static_cast<int>(independent.size()), std::max(1, threads - 1), [&](int j) {
-    const int i = independent[j];
-    results[i] = SolveOrRecall(aircraft, cases[i], per_case, out_key(i), hooks);
+  if (std::min(threads, total) > 1) per_case.threads = 1;  // the cases fill the cores
+  internal::ParallelFor(total, threads, [&](int j) {
+    const int i = order[j];
+    const std::string key =
+        cases[i].scenario.wind_us < 0 ? cases[i].label + "/out" : cases[i].label;
+    results[i] = SolveOrRecall(aircraft, cases[i], per_case, key, hooks);
     report(1);
   });
-  chain.join();
   if (!chain_back) return results;
   // Back from the strongest feasible headwind, each weaker case continued from the previous
   // landing of this chain (the direction of docs/method.md, "Choices where the paper is

@@ -66,13 +66,11 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::function<void(int done, int total)>& progress,
                                       const StudyHooks& hooks = StudyHooks());
 
-// The wind study: the headwinds from kContinuationAnchorWind on one after the other from the
-// weakest, each past the first continued from the previous feasible landing (PlanFromLanding);
-// beside them every other case (calm, tailwinds, headwinds weaker than the anchor) from the
-// guess alone. With `chain_back`, then back from the strongest feasible headwind to the
-// weakest, each continued from the previous landing of that chain (the direction of
-// docs/method.md, "Choices where the paper is silent"); a case keeps the lower of its
-// landings, and its solve_seconds and iterations count both.
+// The wind study: every case from the guess alone (GenerateLanding, the default continuation
+// plan for headwinds), side by side on `threads`. With `chain_back`, then back from the
+// strongest feasible headwind to the weakest, each continued from the previous landing of that
+// chain (the direction of docs/method.md, "Choices where the paper is silent"); a case keeps
+// the lower of its landings, and its solve_seconds and iterations count both.
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,
