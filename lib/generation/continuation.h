@@ -5,7 +5,7 @@
 // order, each a start and an ordered list of legs, each leg one quantity (t_f or the wind)
 // moved from one value to another by a step rule. RunContinuationPlan runs a plan with any
 // solve function; GenerateLanding runs DefaultHeadwindPlan (or GenerationOptions::
-// continuation_plan) with its own solves, and the wind study builds its chains with
+// continuation_plan) with its own solves, and the wind study builds its chain back with
 // PlanFromLanding.
 #ifndef PERCHLAND_GENERATION_CONTINUATION_H_
 #define PERCHLAND_GENERATION_CONTINUATION_H_
@@ -123,7 +123,7 @@ ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
 // One path from a given landing of the scenario at another wind `from` (its t_f stretched as
 // the scenario's is) to the scenario's wind: into a stronger headwind by the default plan's
 // L steps and end excursion, into a weaker one over the wind with t_f stretched along and L
-// retries. The wind study's chains.
+// retries (the wind study's chain back).
 ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
                                  double from_wind_us);
 
