@@ -329,12 +329,13 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   const ContinuationPlan weak = DefaultHeadwindPlan(s);
   ASSERT_EQ(weak.paths.size(), 4u);
   EXPECT_TRUE(weak.Validate());
+  // From half the anchor's wind on, the anchor's landing first, then the t_f leg at the wind.
   EXPECT_EQ(weak.paths[0].Describe(),
-            "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
-  EXPECT_EQ(weak.paths[1].Describe(),
             "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); u_s to -2.5 "
             "(step 0.5); u_s to -2 (step 0.5); u_s to -1 (step 0.5, t_f -10 s per m/s, "
             "L retries)");
+  EXPECT_EQ(weak.paths[1].Describe(),
+            "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
   EXPECT_EQ(weak.paths[2].Describe(),
             "from the guess at u_s = -0.5, t_f = 29; u_s to -1 (step 0.125, t_f -10 s per m/s, "
             "L retries)");
@@ -342,6 +343,12 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
             "from the guess at u_s = 0, t_f = 24; u_s to -1 (step 0.25, t_f -10 s per m/s, "
             "L retries)");
   EXPECT_TRUE(weak.end_round_trip.empty());  // only past the anchor
+  s.wind_us = -0.5;
+  s.tf = 29.0;
+  const ContinuationPlan weaker = DefaultHeadwindPlan(s);
+  ASSERT_EQ(weaker.paths.size(), 4u);
+  EXPECT_EQ(weaker.paths[0].Describe(),
+            "from the direct solve at u_s = -0.5, t_f = 24; t_f to 29 (step 2)");
   s.wind_us = -2.0;
   s.tf = 44.0;
   EXPECT_EQ(DefaultHeadwindPlan(s).paths.size(), 3u);  // at the anchor

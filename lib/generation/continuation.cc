@@ -412,10 +412,12 @@ std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double 
   from_calm.start = {0.0, TfAt(s, tf_calm, 0.0)};
   from_calm.legs.push_back(WindLeg(s, 0.0, wind, 0.25 * std::abs(wind)));
   if (wind <= kContinuationAnchorWind) return {over_tf, from_half, from_calm};
-  // Weaker than the anchor, second: the anchor's own landing (its t_f leg, then 0.5 m/s
-  // stronger at that t_f and back), then over the wind to this one with t_f following: from
-  // the stronger side, as the wind study's chain back (at -1 m/s the t_f leg at the wind
-  // stops near 31 s, and the paths from half the wind and from the calm landing fail too).
+  // Weaker than the anchor: the anchor's own landing (its t_f leg, then 0.5 m/s stronger at
+  // that t_f and back), then over the wind to this one with t_f following: from the stronger
+  // side, as the wind study's chain back (at -1 m/s the t_f leg at the wind stops near 31 s,
+  // and the paths from half the wind and from the calm landing fail too). First from half the
+  // anchor's wind on: there the t_f leg at the wind failed after 40-47 s (-1, -1.5 m/s), while
+  // at -0.5 m/s it lands in 2 s.
   ContinuationPath from_anchor;
   from_anchor.start = {kContinuationAnchorWind, TfAt(s, tf_calm, 0.0)};
   from_anchor.start_kind = ContinuationStartKind::kDirectSolve;
@@ -432,6 +434,7 @@ std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double 
   from_anchor.legs.push_back(out);
   from_anchor.legs.push_back(back);
   from_anchor.legs.push_back(WindLeg(s, kContinuationAnchorWind, wind, kWindStep));
+  if (wind <= 0.5 * kContinuationAnchorWind) return {from_anchor, over_tf, from_half, from_calm};
   return {over_tf, from_anchor, from_half, from_calm};
 }
 }  // namespace

@@ -110,9 +110,9 @@ struct ContinuationPlan {
 // "Continuation"); an empty plan when the scenario has no stretched t_f. Winds weaker than
 // kContinuationAnchorWind: t_f from the unstretched value at the scenario's wind; else the
 // anchor's landing (its t_f leg, 0.5 m/s stronger and back), then over the wind to this one
-// with t_f following; else half the
-// wind from the guess and over the wind in four steps; else the calm landing over the wind in
-// four steps. At the anchor: the same without the second path.
+// with t_f following (these two swapped from half the anchor's wind on); else half the wind
+// from the guess and over the wind in four steps; else the calm landing over the wind in four
+// steps. At the anchor: the same without the anchor's path.
 // Stronger: each of the anchor's paths, then L steps of 0.5 m/s: the wind at a fixed t_f,
 // then t_f over to the new wind's, and at the end the round trip (1 m/s stronger by L steps,
 // back over the wind). Every plan ends with the excursion (0.5 m/s stronger at the final t_f

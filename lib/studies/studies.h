@@ -41,7 +41,8 @@ struct StudyCaseResult {
 
 // Hooks of a study run: streaming each solve to disk as it finishes, resuming from what an
 // interrupted run stored, stopping early. A solve is named by a key: the case label for
-// RunStudy; "<label>/out" and "<label>/back" for the two chains of RunWindStudy.
+// RunStudy; "<label>/out" (from the guess) and "<label>/back" (the chain back) for a headwind
+// of RunWindStudy.
 struct StudyHooks {
   // Each solve's result as it finishes (calls are serialised).
   std::function<void(const std::string& key, const StudyCaseResult& result)> on_solved;
