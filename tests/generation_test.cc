@@ -236,7 +236,7 @@ TEST(GenerateLanding, HeadwindWithStretchedHorizonIsFeasible) {
   // Within 1 % of the best known optimum (2884.6; the t_f leg alone ends at 3252.31, the
   // end excursion to -2.5 m/s and back at 2907.14).
   EXPECT_LE(r.objective, 1.01 * 2884.6) << r.FullReport();
-  // The continuation's stage counts the iterations of every solve it made (19 solves, 7102
+  // The continuation's stage counts the iterations of every solve it made (5350-7102
   // iterations measured), not only the last one's (360).
   ASSERT_EQ(r.stages.back().stage, GenerationStage::kHorizonContinuation);
   EXPECT_GT(r.stages.back().iterations, 3000) << r.FullReport();

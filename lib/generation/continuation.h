@@ -78,12 +78,12 @@ struct ContinuationPath {
 
 struct ContinuationPlan {
   std::vector<ContinuationPath> paths;  // tried in order; the first that reaches its end wins
-  int max_iterations_per_solve = 2000;  // interior-point iterations of each solve
+  int max_iterations_per_solve = 1500;  // interior-point iterations of each solve
   // A step's solve gives up once the barrier parameter has not decreased for this many
   // iterations in a row (InteriorPointOptions::stall_iterations; 0: never): a failed step is
   // known early and retried shorter. Not applied to a kDirectSolve start, whose last iterate
   // is the first step's guess.
-  int stall_iterations_per_step = 1500;
+  int stall_iterations_per_step = 1000;
   // InteriorPointOptions::exact_hessian_after_error of each step. A step starts at a
   // neighbour's landing, where the exact Hessian from an infeasibility of 0.1 on converges in
   // far fewer iterations than Gauss-Newton to 1e-3 (the start from the linear guess needs the
