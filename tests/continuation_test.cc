@@ -222,16 +222,23 @@ TEST(ContinuationPlan, ValidateNamesALegThatDoesNotChain) {
       << error;
 }
 
+// One path from the guess at (-2 m/s, 24 s) over t_f to 26 s in one step: what the end
+// excursion and the round trip start from.
+ContinuationPlan PlanToTf26() {
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 24.0};
+  path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 26.0, 2.0, 0.2));
+  plan.paths.push_back(path);
+  return plan;
+}
+
 TEST(ContinuationPlan, EndExcursionKeepsTheLowerLandingAtTheEnd) {
   for (double memory : {1.0, -1.0}) {
     ToyProblem toy;
     toy.b = 0.1;
     toy.memory = memory;  // 1: the way back from the stronger wind lowers J; -1: raises it
-    ContinuationPlan plan;
-    ContinuationPath path;
-    path.start = {-2.0, 24.0};
-    path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 26.0, 2.0, 0.2));
-    plan.paths.push_back(path);
+    ContinuationPlan plan = PlanToTf26();
     plan.end_excursion_wind = 0.5;
     ASSERT_TRUE(plan.Validate());
     const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
@@ -254,11 +261,7 @@ TEST(ContinuationPlan, EndRoundTripKeepsTheLowerLandingAtTheEnd) {
     ToyProblem toy;
     toy.b = 0.1;
     toy.memory = memory;  // 1: coming back from the stronger wind lowers J; -1: raises it
-    ContinuationPlan plan;
-    ContinuationPath path;
-    path.start = {-2.0, 24.0};
-    path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 26.0, 2.0, 0.2));
-    plan.paths.push_back(path);
+    ContinuationPlan plan = PlanToTf26();
     plan.end_round_trip = {Leg(ContinuationQuantity::kWind, -2.0, -3.0, 1.0, 0.5),
                            Leg(ContinuationQuantity::kFinalTime, 26.0, 30.0, 4.0, 0.5),
                            Leg(ContinuationQuantity::kWind, -3.0, -2.0, 1.0, 0.5)};
