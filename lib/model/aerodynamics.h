@@ -1,5 +1,6 @@
 // Blended pre/post-stall aerodynamic coefficients (docs/method.md, "Model"). Templated on the
-// scalar so that double, ceres::Jet and nested Jets share one implementation.
+// scalar so that double, ceres::Jet and nested Jets share one implementation. Constants enter
+// as doubles, not as T(c): a product with a constant Jet costs a full Jet product.
 #ifndef PERCHLAND_MODEL_AERODYNAMICS_H_
 #define PERCHLAND_MODEL_AERODYNAMICS_H_
 
@@ -13,7 +14,7 @@ namespace perchland {
 template <typename T>
 T StallBlend(const AircraftParams& p, const T& alpha) {
   using std::exp;
-  return T(1.0) / (T(1.0) + exp(-p.M_blend * (alpha - p.alpha0_blend)));
+  return 1.0 / (1.0 + exp(-p.M_blend * (alpha - p.alpha0_blend)));
 }
 
 // CL(a) = (1 - sigma)(CL0 + CLa a) + sigma sin(2a).
@@ -31,9 +32,9 @@ BlendedCoefficients<T> LiftAndDrag(const AircraftParams& p, const T& alpha, cons
   const T sigma = StallBlend(p, alpha);
   const T cl_lin = p.CL_0 + p.CL_alpha * alpha;
   BlendedCoefficients<T> c;
-  c.CL = (T(1.0) - sigma) * cl_lin + sigma * T(2.0) * sin_alpha * cos_alpha;
-  c.CD = (T(1.0) - sigma) * (p.CD_p + cl_lin * cl_lin / (M_PI * p.e * p.AspectRatio())) +
-         sigma * T(2.0) * sin_alpha * sin_alpha;
+  c.CL = (1.0 - sigma) * cl_lin + sigma * 2.0 * sin_alpha * cos_alpha;
+  c.CD = (1.0 - sigma) * (p.CD_p + cl_lin * cl_lin / (M_PI * p.e * p.AspectRatio())) +
+         sigma * 2.0 * sin_alpha * sin_alpha;
   return c;
 }
 

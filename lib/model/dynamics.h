@@ -95,21 +95,21 @@ ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x, co
                                  const Wind& wind, const T& st, const T& ct) {
   const AirData<T> air = ComputeAirData(x, wind, st, ct);
   const T q = x[kOmegaY];
-  const T qbar_s = T(0.5 * p.rho * p.S) * air.Va * air.Va;
+  const T qbar_s = (0.5 * p.rho * p.S) * air.Va * air.Va;
   // c/(2 Va) q, the non-dimensional pitch rate.
-  const T q_hat = T(p.c) * q / (T(2.0) * air.Va);
+  const T q_hat = p.c * q / (2.0 * air.Va);
   // sin a, cos a of alpha = atan2(wa, ua) without trigonometry.
   const T sa = air.wa / air.Va, ca = air.ua / air.Va;
   const BlendedCoefficients<T> cf = LiftAndDrag(p, air.alpha, sa, ca);
   ForcesAndMoment<T> f;
   f.lift = qbar_s * (cf.CL + p.CL_q * q_hat + p.CL_delta_e * u[kDeltaE]);
   f.drag = qbar_s * (cf.CD + p.CD_q * q_hat + p.CD_delta_e * u[kDeltaE]);
-  f.moment = qbar_s * T(p.c) *
+  f.moment = qbar_s * p.c *
              (StaticMomentCoefficient(p, air.alpha) + p.Cm_q * q_hat + p.Cm_delta_e * u[kDeltaE]);
-  const T km = T(p.k_motor) * u[kDeltaT];
-  const T prop = T(0.5 * p.rho * p.S_prop * p.C_prop) * (km * km - air.Va * air.Va);
-  f.fx = -T(p.mass * p.g) * st + sa * f.lift - ca * f.drag + prop;
-  f.fz = T(p.mass * p.g) * ct - ca * f.lift - sa * f.drag;
+  const T km = p.k_motor * u[kDeltaT];
+  const T prop = (0.5 * p.rho * p.S_prop * p.C_prop) * (km * km - air.Va * air.Va);
+  f.fx = -(p.mass * p.g) * st + sa * f.lift - ca * f.drag + prop;
+  f.fz = (p.mass * p.g) * ct - ca * f.lift - sa * f.drag;
   return f;
 }
 
@@ -132,23 +132,30 @@ StateT<T> Dynamics(const AircraftParams& p, const StateT<T>& x, const InputT<T>&
   StateT<T> xdot;
   xdot[kX] = ct * x[kU] + st * x[kW];
   xdot[kZ] = -st * x[kU] + ct * x[kW];
-  xdot[kU] = -q * x[kW] + f.fx / T(p.mass);
-  xdot[kW] = q * x[kU] + f.fz / T(p.mass);
+  xdot[kU] = -q * x[kW] + f.fx / p.mass;
+  xdot[kW] = q * x[kU] + f.fz / p.mass;
   xdot[kTheta] = q;
-  xdot[kOmegaY] = f.moment / T(p.Jy);
+  xdot[kOmegaY] = f.moment / p.Jy;
   return xdot;
 }
 
-// One classical Runge-Kutta 4 step of length dt with the input held (zero-order hold).
+// One classical Runge-Kutta 4 step of length dt with the input held (zero-order hold). The
+// stage sums are written per component with double coefficients (no T(dt) products).
 template <typename T>
 StateT<T> Rk4Step(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u, const Wind& wind,
                   double dt) {
-  const T h(dt);
+  const double half = dt * 0.5, sixth = dt / 6.0;
+  StateT<T> y;
   const StateT<T> k1 = Dynamics(p, x, u, wind);
-  const StateT<T> k2 = Dynamics<T>(p, x + (h * T(0.5)) * k1, u, wind);
-  const StateT<T> k3 = Dynamics<T>(p, x + (h * T(0.5)) * k2, u, wind);
-  const StateT<T> k4 = Dynamics<T>(p, x + h * k3, u, wind);
-  return x + (h / T(6.0)) * (k1 + T(2.0) * k2 + T(2.0) * k3 + k4);
+  for (int i = 0; i < kStateSize; ++i) y[i] = x[i] + half * k1[i];
+  const StateT<T> k2 = Dynamics(p, y, u, wind);
+  for (int i = 0; i < kStateSize; ++i) y[i] = x[i] + half * k2[i];
+  const StateT<T> k3 = Dynamics(p, y, u, wind);
+  for (int i = 0; i < kStateSize; ++i) y[i] = x[i] + dt * k3[i];
+  const StateT<T> k4 = Dynamics(p, y, u, wind);
+  for (int i = 0; i < kStateSize; ++i)
+    y[i] = x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  return y;
 }
 
 // Critical AoA [rad]: the first local maximum of the blended CL(alpha) on [lo, hi] (the

@@ -19,14 +19,17 @@ template <int N>
 struct HessianJet {
   static constexpr int kPacked = N * (N + 1) / 2;  // upper triangle, row by row
 
-  double a = 0.0;          // value
-  double v[N] = {};        // gradient
-  double h[kPacked] = {};  // Hessian, packed: (i, j), i <= j, at Index(i, j)
+  double a;           // value
+  double v[N];        // gradient
+  double h[kPacked];  // Hessian, packed: (i, j), i <= j, at Index(i, j)
 
-  HessianJet() = default;
-  explicit HessianJet(double value) : a(value) {}
+  HessianJet() : a(0.0), v{}, h{} {}
+  explicit HessianJet(double value) : a(value), v{}, h{} {}
   // The variable number k (0 <= k < N) with this value.
-  HessianJet(double value, int k) : a(value) { v[k] = 1.0; }
+  HessianJet(double value, int k) : a(value), v{}, h{} { v[k] = 1.0; }
+  // The value only; the operators below fill v and h themselves (no zeroing first).
+  struct Uninitialized {};
+  HessianJet(double value, Uninitialized) : a(value) {}
 
   static constexpr int Index(int i, int j) { return i * N - i * (i - 1) / 2 + (j - i); }
   double Hessian(int i, int j) const { return i <= j ? h[Index(i, j)] : h[Index(j, i)]; }
@@ -50,7 +53,7 @@ struct HessianJet {
 // f(a) with f' = d1 and f'' = d2 at a.value: gradient d1 a', Hessian d1 a'' + d2 a' a'^T.
 template <int N>
 HessianJet<N> Chain(const HessianJet<N>& x, double f, double d1, double d2) {
-  HessianJet<N> r(f);
+  HessianJet<N> r(f, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = d1 * x.v[i];
   int k = 0;
   for (int i = 0; i < N; ++i)
@@ -60,7 +63,7 @@ HessianJet<N> Chain(const HessianJet<N>& x, double f, double d1, double d2) {
 
 template <int N>
 HessianJet<N> operator+(const HessianJet<N>& x, const HessianJet<N>& y) {
-  HessianJet<N> r(x.a + y.a);
+  HessianJet<N> r(x.a + y.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] + y.v[i];
   for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = x.h[k] + y.h[k];
   return r;
@@ -68,7 +71,7 @@ HessianJet<N> operator+(const HessianJet<N>& x, const HessianJet<N>& y) {
 
 template <int N>
 HessianJet<N> operator-(const HessianJet<N>& x, const HessianJet<N>& y) {
-  HessianJet<N> r(x.a - y.a);
+  HessianJet<N> r(x.a - y.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] - y.v[i];
   for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = x.h[k] - y.h[k];
   return r;
@@ -76,7 +79,7 @@ HessianJet<N> operator-(const HessianJet<N>& x, const HessianJet<N>& y) {
 
 template <int N>
 HessianJet<N> operator-(const HessianJet<N>& x) {
-  HessianJet<N> r(-x.a);
+  HessianJet<N> r(-x.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = -x.v[i];
   for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = -x.h[k];
   return r;
@@ -89,7 +92,7 @@ HessianJet<N> operator+(const HessianJet<N>& x) {
 
 template <int N>
 HessianJet<N> operator*(const HessianJet<N>& x, double s) {
-  HessianJet<N> r(x.a * s);
+  HessianJet<N> r(x.a * s, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] * s;
   for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = x.h[k] * s;
   return r;
@@ -103,7 +106,7 @@ HessianJet<N> operator*(double s, const HessianJet<N>& x) {
 // (x y)'' = x y'' + y x'' + x' y'^T + y' x'^T.
 template <int N>
 HessianJet<N> operator*(const HessianJet<N>& x, const HessianJet<N>& y) {
-  HessianJet<N> r(x.a * y.a);
+  HessianJet<N> r(x.a * y.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.a * y.v[i] + y.a * x.v[i];
   int k = 0;
   for (int i = 0; i < N; ++i)
@@ -116,7 +119,7 @@ HessianJet<N> operator*(const HessianJet<N>& x, const HessianJet<N>& y) {
 template <int N>
 HessianJet<N> operator/(const HessianJet<N>& x, const HessianJet<N>& y) {
   const double inv = 1.0 / y.a;
-  HessianJet<N> r(x.a * inv);
+  HessianJet<N> r(x.a * inv, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = (x.v[i] - r.a * y.v[i]) * inv;
   int k = 0;
   for (int i = 0; i < N; ++i)
@@ -190,7 +193,7 @@ HessianJet<N> atan2(const HessianJet<N>& y, const HessianJet<N>& x) {
   const double r2 = x.a * x.a + y.a * y.a;
   const double dy = x.a / r2, dx = -y.a / r2;
   const double dyy = -2.0 * x.a * y.a / (r2 * r2), dxy = (y.a * y.a - x.a * x.a) / (r2 * r2);
-  HessianJet<N> r(std::atan2(y.a, x.a));
+  HessianJet<N> r(std::atan2(y.a, x.a), typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = dy * y.v[i] + dx * x.v[i];
   int k = 0;
   for (int i = 0; i < N; ++i)
