@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -22,7 +23,10 @@ struct ToyProblem {
   double memory = 0.0;
   std::vector<ContinuationPoint> calls;  // every solve, in order
 
-  double P(const ContinuationPoint& at) const { return a * at.wind_us + b * at.tf; }
+  double steep = 0.0;  // extra slope of p in u_s on [-1, 0]: a hard stretch at the leg's start
+  double P(const ContinuationPoint& at) const {
+    return a * at.wind_us + b * at.tf + steep * std::clamp(at.wind_us, -1.0, 0.0);
+  }
 
   GenerationResult operator()(const ContinuationPoint& at, const Trajectory* guess,
                               ContinuationStartKind = ContinuationStartKind::kColdStart) {
@@ -121,6 +125,27 @@ TEST(ContinuationPlan, AFailedStepIsHalvedAndAGrownStepDoubles) {
   const std::vector<double> expected = {0.0, -3.0, -1.5, -0.75, -2.25, -1.5, -3.0, -2.25, -3.0};
   EXPECT_EQ(winds, expected);
   EXPECT_EQ(toy.calls.back().tf, 10.0);  // tf_per_wind 0 keeps t_f
+}
+
+TEST(ContinuationPlan, ARegrowingStepReturnsToItsFirstLengthPastAHardStretch) {
+  ToyProblem toy;  // p = u_s, twice as steep on [-1, 0]
+  toy.steep = 1.0;
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {0.0, 10.0};
+  // 1 fails (dp = 2), 0.5 succeeds and regrows to 1 (fails: dp = 1.5), 0.5 succeeds, then
+  // steps of 1 to -4. A rule that does not regrow would go on in steps of 0.5.
+  path.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -4.0, 1.0, 0.25, 1.0));
+  plan.paths.push_back(path);
+  ASSERT_TRUE(plan.Validate());
+  EXPECT_EQ(plan.paths[0].Describe(),
+            "from the guess at u_s = 0, t_f = 10; u_s to -4 (step 1, regrowing)");
+  const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
+  EXPECT_TRUE(out.reached);
+  std::vector<double> winds;
+  for (const ContinuationPoint& at : toy.calls) winds.push_back(at.wind_us);
+  const std::vector<double> expected = {0.0, -1.0, -0.5, -1.5, -1.0, -2.0, -3.0, -4.0};
+  EXPECT_EQ(winds, expected);
 }
 
 TEST(ContinuationPlan, AFailedPathGivesWayToTheNextAndMinStepEndsALeg) {
@@ -333,12 +358,13 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   ASSERT_EQ(weak.paths.size(), 4u);
   EXPECT_TRUE(weak.Validate());
   // From half the anchor's wind on, the anchor's landing first, then the t_f leg at the wind.
-  EXPECT_EQ(weak.paths[0].Describe(),
-            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); u_s to -2.5 "
-            "(step 0.5); u_s to -2 (step 0.5); u_s to -1 (step 0.5, t_f -10 s per m/s, "
-            "L retries)");
+  EXPECT_EQ(
+      weak.paths[0].Describe(),
+      "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2, regrowing); u_s to -2.5 "
+      "(step 0.5); u_s to -2 (step 0.5); u_s to -1 (step 0.5, t_f -10 s per m/s, "
+      "L retries)");
   EXPECT_EQ(weak.paths[1].Describe(),
-            "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2)");
+            "from the direct solve at u_s = -1, t_f = 24; t_f to 34 (step 2, regrowing)");
   EXPECT_EQ(weak.paths[2].Describe(),
             "from the guess at u_s = -0.5, t_f = 29; u_s to -1 (step 0.125, t_f -10 s per m/s, "
             "L retries)");
@@ -351,7 +377,7 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   const ContinuationPlan weaker = DefaultHeadwindPlan(s);
   ASSERT_EQ(weaker.paths.size(), 4u);
   EXPECT_EQ(weaker.paths[0].Describe(),
-            "from the direct solve at u_s = -0.5, t_f = 24; t_f to 29 (step 2)");
+            "from the direct solve at u_s = -0.5, t_f = 24; t_f to 29 (step 2, regrowing)");
   s.wind_us = -2.0;
   s.tf = 44.0;
   EXPECT_EQ(DefaultHeadwindPlan(s).paths.size(), 3u);  // at the anchor
@@ -363,7 +389,7 @@ TEST(ContinuationPlan, DefaultHeadwindPlans) {
   EXPECT_TRUE(strong.Validate());
   // L steps: each 0.5 m/s of wind at a fixed t_f, then t_f over to the new wind's.
   EXPECT_EQ(strong.paths[0].Describe(),
-            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2); "
+            "from the direct solve at u_s = -2, t_f = 24; t_f to 44 (step 2, regrowing); "
             "u_s to -2.5 (step 0.5); t_f to 49 (step 1 up to 8); u_s to -3 (step 0.5); "
             "t_f to 54 (step 1 up to 8); u_s to -3.5 (step 0.5); t_f to 59 (step 1 up to 8); "
             "u_s to -4 (step 0.5); t_f to 64 (step 1 up to 8); u_s to -4.5 (step 0.5); "

@@ -41,6 +41,7 @@ std::string RuleText(const ContinuationStepRule& r) {
   std::ostringstream os;
   os << "step " << r.step;
   if (r.max_step > r.step) os << " up to " << r.max_step;
+  if (r.max_step == r.step) os << ", regrowing";
   return os.str();
 }
 
@@ -252,7 +253,7 @@ class PlanRunner {
         continue;
       }
       at_ = next;
-      if (rule.max_step > rule.step) step = std::min(2 * step, rule.max_step);
+      if (rule.max_step >= rule.step) step = std::min(2 * step, rule.max_step);
     }
     return true;
   }
@@ -402,7 +403,9 @@ std::vector<ContinuationPath> PathsTo(const Scenario& s, double tf_calm, double 
   tf_leg.quantity = ContinuationQuantity::kFinalTime;
   tf_leg.from = over_tf.start.tf;
   tf_leg.to = TfAt(s, tf_calm, wind);
-  tf_leg.rule = {kTfStep, kMinTfStep, 0.0};
+  // Regrowing: where the landing changes basin a step may fail and the next ones be halved,
+  // but further on the 2 s steps land again (a step that stays short costs tens of solves).
+  tf_leg.rule = {kTfStep, kMinTfStep, kTfStep};
   over_tf.legs.push_back(tf_leg);
   ContinuationPath from_half;
   from_half.start = {0.5 * wind, TfAt(s, tf_calm, 0.5 * wind)};
