@@ -44,6 +44,9 @@ DEFINE_double(x_hi, -270.0, "start study: highest x0 [m]");
 DEFINE_double(z_lo, -210.0, "start study: lowest z0 [m]");
 DEFINE_double(z_hi, -190.0, "start study: highest z0 [m]");
 DEFINE_double(spacing, 2.0, "start study: grid spacing [m]");
+DEFINE_int32(neighbour_rounds, 6,
+             "start study: rounds of solves from the neighbouring starts' landings after the "
+             "solves from the guess; each start keeps its lowest landing (0: none)");
 DEFINE_int32(threads, 0, "worker threads (0: all cores)");
 DEFINE_bool(resume, false,
             "keep the solves (turbulence: the runs) an earlier, interrupted study of the same "
@@ -59,7 +62,8 @@ DEFINE_string(shard, "",
 DEFINE_string(merge_from, "",
               "comma-separated shard directories of this study (same flags but --shard): "
               "their records are copied to --out_dir, which then gets the files and summary "
-              "of the unsharded study, nothing solved or run again");
+              "of the unsharded study; nothing is solved or run again but the start study's "
+              "neighbour rounds, which a shard leaves to the merge (they cross the blocks)");
 
 namespace perchland {
 namespace {
@@ -291,6 +295,7 @@ int main(int argc, char** argv) {
         {"z_hi", FLAGS_z_hi},           {"spacing", FLAGS_spacing}};
     for (const auto& [name, value] : numeric) app::RequireFinite(name, value);
     app::RequireFinite("case_seconds", FLAGS_case_seconds);
+    if (FLAGS_neighbour_rounds < 0) throw InputError("--neighbour_rounds: must not be negative");
     if (FLAGS_case_seconds < 0) throw InputError("--case_seconds: must not be negative");
     if (FLAGS_study == "wind") {
       if (!(std::abs(FLAGS_wind_step) > 0)) throw InputError("--wind_step: must not be zero");
@@ -335,13 +340,15 @@ int main(int argc, char** argv) {
   auto fingerprint = [&](const std::string& key) {
     const std::string label = key.substr(0, key.find('/'));
     const Scenario& sc = by_label.at(label)->scenario;
-    return nlohmann::json{{"study", FLAGS_study},
-                          {"key", key},
-                          {"x0", sc.x0},
-                          {"z0", sc.z0},
-                          {"wind_us", sc.wind_us},
-                          {"tf", sc.tf},
-                          {"case_seconds", FLAGS_case_seconds}}
+    // A neighbour round's solves depend on the grid around the start.
+    const nlohmann::json grid =
+        FLAGS_study == "start"
+            ? nlohmann::json{FLAGS_x_lo, FLAGS_x_hi, FLAGS_z_lo, FLAGS_z_hi, FLAGS_spacing}
+            : nlohmann::json();
+    return nlohmann::json{{"study", FLAGS_study}, {"grid", grid},
+                          {"key", key},           {"x0", sc.x0},
+                          {"z0", sc.z0},          {"wind_us", sc.wind_us},
+                          {"tf", sc.tf},          {"case_seconds", FLAGS_case_seconds}}
         .dump();
   };
   std::string write_error;
@@ -384,13 +391,15 @@ int main(int argc, char** argv) {
   const auto progress = [&](int done, int total) {
     // Made at the first report: the wind study's total counts its chain back.
     if (!line) line = std::make_unique<app::ProgressLine>(total, "cases", 0, study_start);
+    line->SetTotal(total);  // the start study's neighbour rounds add to it
     std::lock_guard<std::mutex> lock(last_solved_mutex);
     line->Update(done, last_solved);
   };
   const auto results =
       FLAGS_study == "wind"
           ? RunWindStudy(aircraft, cases, options, FLAGS_threads, progress, true, hooks)
-          : RunStudy(aircraft, cases, options, FLAGS_threads, progress, hooks);
+          : RunStartStudy(aircraft, cases, options, FLAGS_threads, progress,
+                          shard_count > 1 ? 0 : FLAGS_neighbour_rounds, hooks);
   int not_run = 0;
   for (const StudyCaseResult& r : results) not_run += NotRun(r);
   if (!write_error.empty()) {

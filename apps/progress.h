@@ -28,6 +28,9 @@ class ProgressLine {
         start_(start),
         last_print_(start_) {}
 
+  // Work found on the way (a study's second pass) raises the total.
+  void SetTotal(int total) { total_ = total; }
+
   void Update(int done, const std::string& current = "") {
     const auto now = Clock::now();
     const double elapsed = std::chrono::duration<double>(now - start_).count();

@@ -18,11 +18,11 @@ namespace perchland {
 
 std::vector<ColdStartPath> DefaultColdStartPaths() {
   // The direct solve with the solver's settings; x3 and x5.5 homotopies, each solve capped
-  // at 500 iterations (they converge in 100-400 where they converge at all); the x5.5 one
-  // switching to the exact Hessian early (1e-1), which is how it reaches the nominal's
-  // lowest known optimum (908.61) in 185 + 56 iterations.
-  return {ColdStartPath{1.0, std::nullopt, 0}, ColdStartPath{3.0, std::nullopt, 500},
-          ColdStartPath{5.5, 1e-1, 500}};
+  // at 250 iterations (docs/method.md, "Cold start"); the x5.5 one switching to the exact
+  // Hessian early (1e-1), which is how it reaches the nominal's lowest known optimum
+  // (908.61).
+  return {ColdStartPath{1.0, std::nullopt, 0}, ColdStartPath{3.0, std::nullopt, 250},
+          ColdStartPath{5.5, 1e-1, 250}};
 }
 
 bool GenerationOptions::Validate(std::string* error) const {
@@ -122,6 +122,8 @@ const char* GenerationStageName(GenerationStage stage) {
       return "feasibility_restoration";
     case GenerationStage::kChainBack:
       return "chain_back";
+    case GenerationStage::kNeighbourStart:
+      return "neighbour_start";
   }
   return "?";
 }
@@ -564,7 +566,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   }
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
-  if (restore_feasibility && !res.Feasible() && Clock::now() < options.solver.deadline)
+  if (restore_feasibility && options.restore_feasibility && !res.Feasible() &&
+      Clock::now() < options.solver.deadline)
     RestoreFeasibility(aircraft, scenario, options, ocp, &res);
   return done();
 }

@@ -86,6 +86,10 @@ struct GenerationOptions {
   // with the cold start (unless cold_start_after_continuation is false) and the default plan.
   std::optional<ContinuationPlan> continuation_plan;
   bool cold_start_after_continuation = true;
+  // Step 4 of the pipeline: when nothing is feasible, minimise the infeasibility (the reason
+  // then says whether the scenario is locally infeasible). A caller that tries many guesses
+  // and drops the failures (RunStartStudy's neighbour rounds) turns it off.
+  bool restore_feasibility = true;
   double feasibility_tolerance = 1e-6;  // on defects and every bound, by re-integration
   // Wall-clock limit of the whole call [s] (continuations included). When it is reached the
   // solves stop and the best verified landing of this scenario found so far is returned with

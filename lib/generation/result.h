@@ -24,7 +24,7 @@ enum class GenerationStatus {
 };
 const char* GenerationStatusName(GenerationStatus s);
 
-// The stages of GenerateLanding and the study's chain back (values stored in study files:
+// The stages of GenerateLanding and of the studies' second passes (values stored in study files:
 // new ones go last).
 enum class GenerationStage {
   kWarmStart,            // from the given guess and multipliers
@@ -36,6 +36,7 @@ enum class GenerationStage {
   // Nothing feasible found: the infeasibility minimised from the last iterate
   // (ocp/feasibility.h); a feasible point found there is solved again from it.
   kFeasibilityRestoration,
+  kNeighbourStart,  // RunStartStudy's rounds: from a neighbouring start's landing
 };
 // "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
 const char* GenerationStageName(GenerationStage stage);

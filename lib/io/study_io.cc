@@ -54,7 +54,7 @@ std::optional<StudyCaseResult> ReadStudyCaseResult(const std::string& path,
     r.z_tf = j.at("z_tf").get<double>();
     r.airspeed_tf = j.at("airspeed_tf").get<double>();
     const int stage = j.at("found_by").get<int>();
-    if (stage < 0 || stage > static_cast<int>(GenerationStage::kFeasibilityRestoration))
+    if (stage < 0 || stage > static_cast<int>(GenerationStage::kNeighbourStart))
       return std::nullopt;
     r.found_by = static_cast<GenerationStage>(stage);
     r.trajectory.dt = j.at("dt").get<double>();

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -80,11 +81,10 @@ StudyCaseResult NotRunResult(const StudyCase& c) {
   return r;
 }
 
-// The solve `key` of case c: recalled, or solved now and reported; a placeholder when the
-// study has been told to stop.
-StudyCaseResult SolveOrRecall(const AircraftParams& aircraft, const StudyCase& c,
-                              const GenerationOptions& options, const std::string& key,
-                              const StudyHooks& hooks) {
+// The result `key` of case c: recalled, or computed now by `solve` and reported; a placeholder
+// when the study has been told to stop.
+StudyCaseResult SolveOrRecall(const StudyCase& c, const std::string& key, const StudyHooks& hooks,
+                              const std::function<StudyCaseResult()>& solve) {
   // One lock for every on_solved call, whichever thread or chain it comes from.
   static std::mutex on_solved_mutex;
   if (hooks.recall) {
@@ -95,12 +95,43 @@ StudyCaseResult SolveOrRecall(const AircraftParams& aircraft, const StudyCase& c
     }
   }
   if (hooks.stop && hooks.stop->load()) return NotRunResult(c);
-  StudyCaseResult r = Solve(aircraft, c, options);
+  StudyCaseResult r = solve();
   if (hooks.on_solved) {
     std::lock_guard<std::mutex> lock(on_solved_mutex);
     hooks.on_solved(key, r);
   }
   return r;
+}
+
+StudyCaseResult SolveOrRecall(const AircraftParams& aircraft, const StudyCase& c,
+                              const GenerationOptions& options, const std::string& key,
+                              const StudyHooks& hooks) {
+  return SolveOrRecall(c, key, hooks, [&]() { return Solve(aircraft, c, options); });
+}
+
+// RunStartStudy's neighbours of each case: the same wind, t_f and grid step, the start at the
+// smallest distance between two starts.
+std::vector<std::vector<int>> StartNeighbours(const std::vector<StudyCase>& cases) {
+  const int n = static_cast<int>(cases.size());
+  auto comparable = [&](int i, int j) {
+    const Scenario &a = cases[i].scenario, &b = cases[j].scenario;
+    return a.wind_us == b.wind_us && a.tf == b.tf && a.dt == b.dt;
+  };
+  auto distance = [&](int i, int j) {
+    return std::hypot(cases[i].scenario.x0 - cases[j].scenario.x0,
+                      cases[i].scenario.z0 - cases[j].scenario.z0);
+  };
+  double spacing = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      if (comparable(i, j) && distance(i, j) > 0) spacing = std::min(spacing, distance(i, j));
+  std::vector<std::vector<int>> neighbours(n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (j != i && comparable(i, j) && distance(i, j) > 0 &&
+          distance(i, j) <= spacing * (1 + 1e-9))
+        neighbours[i].push_back(j);
+  return neighbours;
 }
 
 }  // namespace
@@ -130,6 +161,94 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
       progress(d, total);
     }
   });
+  return results;
+}
+
+std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
+                                           const std::vector<StudyCase>& cases,
+                                           const GenerationOptions& options, int threads,
+                                           const std::function<void(int, int)>& progress,
+                                           int neighbour_rounds, const StudyHooks& hooks) {
+  const int n = static_cast<int>(cases.size());
+  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  int total = n, done = 0;
+  std::mutex mutex;
+  auto report = [&]() {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (progress) progress(done, total);
+  };
+  std::vector<StudyCaseResult> results = RunStudy(
+      aircraft, cases, options, threads, [&](int, int) { report(); }, hooks);
+  GenerationOptions from_neighbour = options;
+  if (std::min(threads, n) > 1) from_neighbour.threads = 1;  // the starts fill the cores
+  from_neighbour.warm_start_multipliers.reset();
+  from_neighbour.continuation_plan.reset();
+  from_neighbour.horizon_continuation = false;
+  from_neighbour.restore_feasibility = false;
+  from_neighbour.cold_start_paths = {ColdStartPath{1.0, std::nullopt, kNeighbourStartIterations}};
+  const std::vector<std::vector<int>> neighbours = StartNeighbours(cases);
+  std::vector<bool> changed(n);
+  for (int i = 0; i < n; ++i) changed[i] = results[i].Feasible();
+  for (int round = 1; round <= neighbour_rounds; ++round) {
+    std::vector<int> todo;  // starts with a neighbour that changed
+    for (int i = 0; i < n; ++i)
+      if (!NotRun(results[i]) && std::any_of(neighbours[i].begin(), neighbours[i].end(),
+                                             [&](int j) { return changed[j]; }))
+        todo.push_back(i);
+    if (todo.empty()) break;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      total += static_cast<int>(todo.size());
+    }
+    std::vector<StudyCaseResult> next = results;
+    std::vector<bool> now_changed(n, false);
+    const std::string suffix = "/round" + std::to_string(round);
+    internal::ParallelFor(static_cast<int>(todo.size()), threads, [&](int t) {
+      const int i = todo[t];
+      // The lowest landing of this round's solves from the neighbours (infeasible when none is).
+      const StudyCaseResult best = SolveOrRecall(cases[i], cases[i].label + suffix, hooks, [&]() {
+        StudyCaseResult lowest;
+        lowest.study_case = cases[i];
+        lowest.status = GenerationStatus::kInfeasible;
+        lowest.reason = "no feasible landing from a neighbour's";
+        double seconds = 0.0;
+        int iterations = 0;
+        for (int j : neighbours[i]) {
+          if (!changed[j]) continue;
+          GenerationOptions o = from_neighbour;
+          o.initial_guess = results[j].trajectory;
+          StudyCaseResult r = Solve(aircraft, cases[i], o);
+          seconds += r.solve_seconds;
+          iterations += r.iterations;
+          if (r.Feasible() && (!lowest.Feasible() || r.objective < lowest.objective))
+            lowest = std::move(r);
+        }
+        lowest.solve_seconds = seconds;
+        lowest.iterations = iterations;
+        lowest.found_by = GenerationStage::kNeighbourStart;
+        return lowest;
+      });
+      StudyCaseResult& r = next[i];
+      if (NotRun(best)) {
+        r = best;
+      } else {
+        const double seconds = r.solve_seconds + best.solve_seconds;
+        const int iterations = r.iterations + best.iterations;
+        // Lower by more than round-off: the same landing reached again is no change.
+        if (best.Feasible() &&
+            (!r.Feasible() || best.objective < r.objective - 1e-9 * std::abs(r.objective))) {
+          r = best;
+          now_changed[i] = true;
+        }
+        r.solve_seconds = seconds;
+        r.iterations = iterations;
+      }
+      report();
+    });
+    results = std::move(next);
+    changed = now_changed;
+  }
   return results;
 }
 

@@ -42,7 +42,7 @@ struct StudyCaseResult {
 // Hooks of a study run: streaming each solve to disk as it finishes, resuming from what an
 // interrupted run stored, stopping early. A solve is named by a key: the case label for
 // RunStudy; "<label>/out" (from the guess) and "<label>/back" (the chain back) for a headwind
-// of RunWindStudy.
+// of RunWindStudy; "<label>/round<r>" for RunStartStudy's neighbour rounds.
 struct StudyHooks {
   // Each solve's result as it finishes (calls are serialised).
   std::function<void(const std::string& key, const StudyCaseResult& result)> on_solved;
@@ -66,6 +66,28 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const GenerationOptions& options, int threads,
                                       const std::function<void(int done, int total)>& progress,
                                       const StudyHooks& hooks = StudyHooks());
+
+// The start-grid study (paper section IV-B, Fig. 6): every start from the guess (as RunStudy),
+// then rounds of neighbour starts: the landing OCP has many local optima over the grid (the
+// cold start's objective jumps by 10-20 % between neighbouring starts where the basin changes),
+// and a neighbour's landing is a good guess for a start 2 m away. In each round every start is
+// solved again from the landing of each neighbour that changed in the round before (in the
+// first, of every feasible neighbour) by the direct solve (GenerationOptions::
+// cold_start_paths = one path capped at kNeighbourStartIterations, no continuation, no
+// feasibility restoration), and keeps the lowest landing (found_by kNeighbourStart); the rounds
+// stop when no start changed or after `neighbour_rounds`. Two starts are neighbours when they
+// share everything but (x0, z0) and lie at the smallest distance between any two starts (the
+// grid spacing) of each other. A round reads only the round before, so the results do not
+// depend on the threads. Keys (StudyHooks): the case label for the first solve,
+// "<label>/round<r>" for a start's solves of round r; its solve_seconds and iterations count
+// all of its solves. progress(done, total): total grows by each round's starts as it begins.
+constexpr int kNeighbourStartIterations = 150;
+std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
+                                           const std::vector<StudyCase>& cases,
+                                           const GenerationOptions& options, int threads,
+                                           const std::function<void(int done, int total)>& progress,
+                                           int neighbour_rounds = 6,
+                                           const StudyHooks& hooks = StudyHooks());
 
 // The wind study: every case from the guess alone (GenerateLanding, the default continuation
 // plan for headwinds), side by side on `threads`. With `chain_back`, then back from the
