@@ -319,6 +319,34 @@ TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
   EXPECT_LE(gap, 1e-6);
 }
 
+TEST(InteriorPoint, InterpolatedBacktrackingNeedsFewerTrialPoints) {
+  // The direct solve of a -2 m/s landing (t_f 44 s) from the linear guess, 300 iterations:
+  // Gauss-Newton steps far from feasibility, where most steps backtrack.
+  const Scenario s = WithSteadyWind(Nominal(), -2.0);
+  const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
+  const ShootingTranscription ocp = BuildLandingTranscription(Aerosonde(), s, trim);
+  InteriorPointOptions o;
+  o.log_progress = false;
+  o.max_iterations = 300;
+  auto solve = [&](InteriorPointOptions::Backtracking b) {
+    InteriorPointOptions ob = o;
+    ob.backtracking = b;
+    Trajectory t = LinearInitialGuess(ocp, s, trim);
+    Multipliers m;
+    return SolveInteriorPoint(ocp, ob, &t, &m);
+  };
+  const InteriorPointSummary halving = solve(InteriorPointOptions::Backtracking::kHalving);
+  const InteriorPointSummary interpolated =
+      solve(InteriorPointOptions::Backtracking::kInterpolation);
+  const double per_halving = static_cast<double>(halving.trial_points) / halving.iterations;
+  const double per_interpolated =
+      static_cast<double>(interpolated.trial_points) / interpolated.iterations;
+  EXPECT_GT(per_halving, 2.0) << "the steps do not backtrack: no test";
+  EXPECT_LT(per_interpolated, 0.8 * per_halving);
+  std::printf("trials per iteration: halving %.2f, interpolation %.2f\n", per_halving,
+              per_interpolated);
+}
+
 TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
   // A 3 x 2 block of the paper's grid. From the guess, (-278, -210) lands at J = 1209.3 and its
   // neighbour (-276, -210) at 1122.7; from that neighbour's landing (-278, -210) lands at

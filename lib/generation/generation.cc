@@ -240,6 +240,10 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
   GenerationOptions step = direct;
   step.solver.stall_iterations = plan.stall_iterations_per_step;
   step.solver.exact_hessian_after_error = plan.exact_hessian_after_error_per_step;
+  // Interpolated backtracking: a step's solve spends most of its time in line-search trial
+  // points (at -2 m/s 59 % of it, 7.9 trials per iteration); interpolation halves them
+  // (docs/method.md, "Continuation").
+  step.solver.backtracking = InteriorPointOptions::Backtracking::kInterpolation;
   auto solve = [&](const ContinuationPoint& p, const Trajectory* guess,
                    ContinuationStartKind start) {
     Scenario s = scenario;

@@ -161,8 +161,9 @@ constexpr int kMaxInertiaAttempts = 60;
 constexpr double kPenaltyMargin = 1e-4;
 constexpr double kPenaltyShare = 0.9;
 constexpr double kPenaltyGrowth = 1.5;
-constexpr double kBacktrackFactor = 0.5;
-constexpr int kForcedStepHalvings = 10;  // a rejected line search still moves alpha_p / 2^10
+constexpr double kBacktrackFactor = 0.5;     // the longest backtrack: half the step
+constexpr double kMinBacktrackFactor = 0.1;  // the shortest: a tenth
+constexpr int kForcedStepHalvings = 10;      // a rejected line search still moves alpha_p / 2^10
 // Second-order corrections per rejected full step, continued while each one reduces the
 // violation by this factor (IPOPT's max_soc and kappa_soc).
 constexpr int kMaxSecondOrderCorrections = 4;
@@ -618,6 +619,16 @@ bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, dou
   return false;
 }
 
+// The next step length after alpha was rejected: the minimiser of the quadratic through
+// phi(0) = phi0, phi'(0) = slope and phi(alpha), kept within [0.1, 0.5] alpha (Nocedal and
+// Wright, section 3.5); halving when the model has no minimum there.
+double NextBacktrack(double alpha, double phi0, double slope, double phi) {
+  const double curvature = phi - phi0 - slope * alpha;
+  if (!(slope < 0.0) || !(curvature > 0.0) || !std::isfinite(phi)) return kBacktrackFactor * alpha;
+  const double minimiser = -slope * alpha * alpha / (2.0 * curvature);
+  return std::min(kBacktrackFactor * alpha, std::max(kMinBacktrackFactor * alpha, minimiser));
+}
+
 // Fraction to the boundary, backtracking on the l1 merit, and the step of (p, s, lambda, mu).
 void InteriorPointSolver::LineSearchAndStep() {
   const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
@@ -638,18 +649,24 @@ void InteriorPointSolver::LineSearchAndStep() {
   const double phi0 = m0.barrier + nu_ * m0.violation;
   alpha_ = alpha_p_;
   accepted_ = false;
-  for (int b = 0; b < o_.max_backtracks; ++b, alpha_ *= kBacktrackFactor) {
-    if (!EvaluateTrial(alpha_)) continue;
-    const Merit& mt = trial_merit_;
-    if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_ * std::min(slope, 0.0)) {
+  const double decrease = std::min(slope, 0.0);
+  for (int b = 0; b < o_.max_backtracks; ++b) {
+    if (!EvaluateTrial(alpha_)) {
+      alpha_ *= kBacktrackFactor;
+      continue;
+    }
+    const double phi = trial_merit_.barrier + nu_ * trial_merit_.violation;
+    if (phi <= phi0 + o_.armijo * alpha_ * decrease) {
       accepted_ = true;
       break;
     }
-    if (b == 0 && o_.second_order_corrections &&
-        TrySecondOrderCorrections(ftb, phi0, std::min(slope, 0.0))) {
+    if (b == 0 && o_.second_order_corrections && TrySecondOrderCorrections(ftb, phi0, decrease)) {
       accepted_ = true;
       break;
     }
+    alpha_ = o_.backtracking == InteriorPointOptions::Backtracking::kInterpolation
+                 ? NextBacktrack(alpha_, phi0, decrease, phi)
+                 : kBacktrackFactor * alpha_;
   }
   if (!accepted_) {
     // No acceptable point along the step: take a short one anyway; the next barrier level or

@@ -73,6 +73,12 @@ struct InteriorPointOptions {
   double constraint_regularization = 1e-9;  // dc of the sparse LDL^T (the Riccati needs none)
   double armijo = 1e-4;
   int max_backtracks = 40;
+  // The step length after a rejected trial: half of it (kHalving), or the minimiser of the
+  // quadratic through the merit at 0, its slope and the rejected trial, kept within a tenth
+  // and a half of the step (kInterpolation; fewer trial points per iteration: the
+  // continuation's steps use it). The two reach different local optima from the same start.
+  enum class Backtracking { kHalving, kInterpolation };
+  Backtracking backtracking = Backtracking::kHalving;
   // Second-order corrections of a rejected full step (IPOPT's, up to 4): without them the
   // l1 merit can reject every full step near a solution (the Maratos effect).
   bool second_order_corrections = true;
