@@ -81,7 +81,7 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 // depend on the threads. Keys (StudyHooks): the case label for the first solve,
 // "<label>/round<r>" for a start's solves of round r; its solve_seconds and iterations count
 // all of its solves. progress(done, total): total grows by each round's starts as it begins.
-constexpr int kNeighbourStartIterations = 150;
+constexpr int kNeighbourStartIterations = 100;
 std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
                                            const std::vector<StudyCase>& cases,
                                            const GenerationOptions& options, int threads,
