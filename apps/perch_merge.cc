@@ -3,7 +3,8 @@
 // perch_track shards: every run_NNN.csv and run_NNN.json and the same summary.json
 // ("seconds" is the shards' sum). perch_sweep shards: perch_sweep (beside this program) is
 // run with the flags the shards recorded and --merge_from, which writes the unsharded
-// study's files from the shards' records without solving again.
+// study's files from the shards' records without solving them again (the start study's
+// neighbour rounds, which cross the shards, run there).
 //   perch_merge --out_dir=out/track out/shard_0 out/shard_1 out/shard_2 out/shard_3
 // Exit 0 when merged, 2 when a shard is missing, partial, incomplete or of another study.
 #include <gflags/gflags.h>
