@@ -245,6 +245,11 @@ TEST(ContinuationPlan, ValidateNamesALegThatDoesNotChain) {
   EXPECT_FALSE(plan.Validate(&error));
   EXPECT_NE(error.find("exact_hessian_after_error_per_step must be finite"), std::string::npos)
       << error;
+  plan.exact_hessian_after_error_per_step = 0.1;
+  plan.max_iterations_to_exact_per_step = -1;
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("max_iterations_to_exact_per_step must be >= 0"), std::string::npos)
+      << error;
 }
 
 // One path from the guess at (-2 m/s, 24 s) over t_f to 26 s in one step: what the end

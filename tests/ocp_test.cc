@@ -393,6 +393,31 @@ TEST(InteriorPoint, StallsWhenTheBarrierHasNotDecreasedWithinTheBudget) {
   EXPECT_FALSE(o.Validate());
 }
 
+TEST(InteriorPoint, StallsWhenTheExactPhaseIsNotReachedWithinTheBudget) {
+  const ShootingTranscription ocp = SmallOcp();
+  InteriorPointOptions o = QuietSolver();
+  o.exact_hessian_after_error = 1e-300;  // out of reach: the exact phase never starts
+  o.max_iterations_to_exact = 5;
+  const InteriorPointSummary s = SolveSmallOcp(ocp, o).s;
+  EXPECT_TRUE(s.stalled);
+  EXPECT_FALSE(s.converged);
+  EXPECT_EQ(s.iterations, 5);
+  EXPECT_EQ(s.exact_iterations, 0);
+  EXPECT_EQ(s.message.rfind("stalled: infeasibility", 0), 0u) << s.message;
+  // With the default switch the solve reaches its exact phase and the budget changes nothing.
+  o = QuietSolver();
+  const InteriorPointSummary free_run = SolveSmallOcp(ocp, o).s;
+  ASSERT_TRUE(free_run.converged) << free_run.BriefReport();
+  ASSERT_GT(free_run.exact_iterations, 0);
+  o.max_iterations_to_exact = free_run.iterations;
+  const InteriorPointSummary s2 = SolveSmallOcp(ocp, o).s;
+  EXPECT_FALSE(s2.stalled);
+  EXPECT_EQ(s2.iterations, free_run.iterations);
+  EXPECT_EQ(s2.objective, free_run.objective);
+  o.max_iterations_to_exact = -1;
+  EXPECT_FALSE(o.Validate());
+}
+
 TEST(WorkerTeam, RunsEveryIndexOnceInChunksInOrder) {
   for (int threads : {1, 2, 3}) {
     internal::WorkerTeam team(threads);

@@ -126,6 +126,7 @@ bool ContinuationPlan::Validate(std::string* error) const {
   std::ostringstream os;
   if (max_iterations_per_solve < 1) os << "max_iterations_per_solve must be >= 1";
   if (stall_iterations_per_step < 0) os << "stall_iterations_per_step must be >= 0";
+  if (max_iterations_to_exact_per_step < 0) os << "max_iterations_to_exact_per_step must be >= 0";
   if (!std::isfinite(exact_hessian_after_error_per_step))
     os << "exact_hessian_after_error_per_step must be finite";
   if (!(end_excursion_wind >= 0.0) || !std::isfinite(end_excursion_wind))

@@ -85,6 +85,9 @@ struct ContinuationPlan {
   // known early and retried shorter. Not applied to a kDirectSolve start, whose last iterate
   // is the first step's guess.
   int stall_iterations_per_step = 1000;
+  // And once its infeasibility has not come below exact_hessian_after_error_per_step within
+  // this many iterations (InteriorPointOptions::max_iterations_to_exact; 0: never).
+  int max_iterations_to_exact_per_step = 500;
   // InteriorPointOptions::exact_hessian_after_error of each step. A step starts at a
   // neighbour's landing, where the exact Hessian from an infeasibility of 0.1 on converges in
   // far fewer iterations than Gauss-Newton to 1e-3 (the start from the linear guess needs the

@@ -34,6 +34,7 @@ bool InteriorPointOptions::Validate(std::string* error) const {
       .Above("acceptable_tolerance", acceptable_tolerance, 0.0)
       .AtLeast("acceptable_iterations", acceptable_iterations, 0)
       .AtLeast("stall_iterations", stall_iterations, 0)
+      .AtLeast("max_iterations_to_exact", max_iterations_to_exact, 0)
       .That(std::isfinite(exact_hessian_after_error), "exact_hessian_after_error", "must be finite")
       .Done(error);
 }
@@ -723,8 +724,9 @@ void InteriorPointSolver::LogIteration() const {
 InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
   const auto start = Clock::now();
   Initialize(use_multipliers);
-  int acceptable_run = 0;     // iterations in a row at the acceptable level
-  int last_tau_decrease = 0;  // iteration of the last barrier decrease (stall_iterations)
+  int acceptable_run = 0;      // iterations in a row at the acceptable level
+  int last_tau_decrease = 0;   // iteration of the last barrier decrease (stall_iterations)
+  bool reached_exact = false;  // an exact-Hessian iteration so far (max_iterations_to_exact)
   for (sum_.iterations = 0; sum_.iterations < o_.max_iterations; ++sum_.iterations) {
     if (Clock::now() >= o_.deadline) {
       sum_.message = "time limit";
@@ -746,6 +748,16 @@ InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
       std::ostringstream os;
       os << "acceptable level: KKT error <= " << o_.acceptable_tolerance << " for "
          << acceptable_run << " iterations";
+      sum_.message = os.str();
+      break;
+    }
+    reached_exact = reached_exact || exact_;
+    if (o_.max_iterations_to_exact > 0 && o_.exact_hessian_after_error > 0 && !reached_exact &&
+        sum_.iterations >= o_.max_iterations_to_exact) {
+      sum_.stalled = true;
+      std::ostringstream os;
+      os << "stalled: infeasibility " << primal_ << " not below " << o_.exact_hessian_after_error
+         << " in " << sum_.iterations << " iterations";
       sum_.message = os.str();
       break;
     }

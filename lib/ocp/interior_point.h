@@ -57,6 +57,10 @@ struct InteriorPointOptions {
   // continuation steps sit at one tau for any budget, while steps that succeed have waited up
   // to ~3000 iterations: README, "Known limits"). 0 turns it off.
   int stall_iterations = 0;
+  // Stops (not converged, `stalled` set) when the infeasibility has not once been below
+  // exact_hessian_after_error (> 0) within this many iterations: a continuation step that
+  // has not come near feasibility by then is failing (README, "Known limits"). 0 turns it off.
+  int max_iterations_to_exact = 0;
   double initial_tau = 0.1;
   double warm_start_tau = 1e-2;  // barrier parameter of a warm start
   double kappa_eps = 10.0;       // barrier problem solved when error <= kappa_eps * tau
@@ -106,7 +110,7 @@ struct InteriorPointOptions {
 struct InteriorPointSummary {
   bool converged = false;
   bool acceptable = false;  // stopped by the acceptable termination (converged is false)
-  bool stalled = false;     // stopped by stall_iterations
+  bool stalled = false;     // stopped by stall_iterations or max_iterations_to_exact
   std::string message;
   int iterations = 0;
   int inertia_corrections = 0;       // factorisations repeated with a larger dw
