@@ -4,7 +4,7 @@
 # and writes out/report.md, then prints where the report is and the headline numbers.
 #   scripts/demo.sh          the landing and its tracking (about a minute after the build)
 #   scripts/demo.sh --full   adds the start-position grid, the wind study and the
-#                            turbulence study (about 1.5, 3 and 3 minutes on 2 cores)
+#                            turbulence study (about 1.5, 2.5 and 3 minutes on 2 cores)
 #   scripts/demo.sh --full --resume   after an interruption: keeps the studies' finished
 #                            cases and runs (same settings), computes the rest
 set -euo pipefail
