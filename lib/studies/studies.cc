@@ -140,6 +140,35 @@ bool NotRun(const StudyCaseResult& r) {
   return r.status == GenerationStatus::kInvalidInput && r.reason == kNotRun;
 }
 
+namespace {
+
+// Folds a case's second solve into its result *r: a placeholder (the study was stopped)
+// replaces it, the case not being complete without that solve; else the lower feasible landing
+// is kept (lower by more than round-off: the same landing reached again is no change), and
+// solve_seconds and iterations count both solves; when neither is feasible the second's reason
+// is appended after `what` (unless null). True when the second landing was kept.
+bool KeepLower(StudyCaseResult second, const char* what, StudyCaseResult* r) {
+  if (NotRun(second)) {
+    *r = std::move(second);
+    return false;
+  }
+  const double seconds = r->solve_seconds + second.solve_seconds;
+  const int iterations = r->iterations + second.iterations;
+  const bool lower =
+      second.Feasible() &&
+      (!r->Feasible() || second.objective < r->objective - 1e-9 * std::abs(r->objective));
+  if (lower) {
+    *r = std::move(second);
+  } else if (!r->Feasible() && what) {
+    r->reason += std::string("; ") + what + ": " + second.reason;
+  }
+  r->solve_seconds = seconds;
+  r->iterations = iterations;
+  return lower;
+}
+
+}  // namespace
+
 std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::vector<StudyCase>& cases,
                                       const GenerationOptions& options, int threads,
@@ -229,21 +258,7 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
         lowest.found_by = GenerationStage::kNeighbourStart;
         return lowest;
       });
-      StudyCaseResult& r = next[i];
-      if (NotRun(best)) {
-        r = best;
-      } else {
-        const double seconds = r.solve_seconds + best.solve_seconds;
-        const int iterations = r.iterations + best.iterations;
-        // Lower by more than round-off: the same landing reached again is no change.
-        if (best.Feasible() &&
-            (!r.Feasible() || best.objective < r.objective - 1e-9 * std::abs(r.objective))) {
-          r = best;
-          now_changed[i] = true;
-        }
-        r.solve_seconds = seconds;
-        r.iterations = iterations;
-      }
+      now_changed[i] = KeepLower(best, nullptr, &next[i]);
       report();
     });
     results = std::move(next);
@@ -306,26 +321,12 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     const int i = headwinds[h];
     back.continuation_plan = PlanFromLanding(cases[i].scenario, back_landing, back_wind);
     StudyCaseResult b = SolveOrRecall(aircraft, cases[i], back, cases[i].label + "/back", hooks);
-    StudyCaseResult& r = results[i];
-    if (NotRun(b)) {
-      r = b;  // the case is not complete without its chain back
-      report(1);
-      continue;
-    }
     if (b.Feasible()) {
       back_landing = b.trajectory;
       back_wind = cases[i].scenario.wind_us;
       b.found_by = GenerationStage::kChainBack;
     }
-    const double seconds = r.solve_seconds + b.solve_seconds;
-    const int iterations = r.iterations + b.iterations;
-    if (b.Feasible() && (!r.Feasible() || b.objective < r.objective)) {
-      r = std::move(b);
-    } else if (!r.Feasible()) {
-      r.reason += "; chain back: " + b.reason;
-    }
-    r.solve_seconds = seconds;
-    r.iterations = iterations;
+    KeepLower(std::move(b), "chain back", &results[i]);
     report(1);
   }
   return results;

@@ -93,7 +93,8 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
 // plan for headwinds), side by side on `threads`. With `chain_back`, then back from the
 // strongest feasible headwind to the weakest, each continued from the previous landing of that
 // chain (the direction of docs/method.md, "Choices where the paper is silent"); a case keeps
-// the lower of its landings, and its solve_seconds and iterations count both.
+// the lower of its landings (lower by more than round-off), and its solve_seconds and iterations
+// count both.
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
                                           const GenerationOptions& options, int threads,
