@@ -164,6 +164,30 @@ TEST(SecondOrder, ExactArcCurvatureMatchesDifferencesOfJacobians) {
   }
 }
 
+// The first-order arc evaluation runs its Jets over the six entries past the position: the
+// value and Jacobian must be those of Jets over all eight, bit for bit (the iterates of the
+// Gauss-Newton phase depend on it), with unit position columns.
+TEST(FirstOrder, ArcJacobianOverTheCurvedEntriesEqualsTheFullOne) {
+  const ShootingTranscription ocp = SmallOcp();
+  const ShootingDefect& d = *ocp.defect;
+  const auto f = ArcStep(d);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> ud(-1, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    double z[8] = {-50 + 40 * ud(rng), -40 + 30 * ud(rng), 14 + 8 * ud(rng), 9 * ud(rng),
+                   0.6 + ud(rng),      0.2 * ud(rng),      0.5 * ud(rng),    0.5 + 0.4 * ud(rng)};
+    double v_full[6], v_arc[6];
+    Eigen::Matrix<double, 6, 8> J_full, J_arc;
+    EvaluateFirstOrder<8, 6>(f, z, 6, v_full, &J_full);
+    internal::EvaluateArcFirstOrder(d, z, v_arc, &J_arc);
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(v_arc[i], v_full[i]) << "trial " << trial;
+    EXPECT_EQ((J_arc - J_full).cwiseAbs().maxCoeff(), 0.0) << "trial " << trial << "\n"
+                                                           << J_arc - J_full;
+    EXPECT_EQ(J_arc(kX, kX), 1.0);
+    EXPECT_EQ(J_arc(kZ, kZ), 1.0);
+  }
+}
+
 // The exact Hessian of the Lagrangian the interior point factorises (cost, defect and
 // constraint curvature) against central differences of its gradient.
 TEST(LagrangianHessian, MatchesFiniteDifferencesOfTheGradient) {

@@ -186,7 +186,6 @@ class InteriorPointSolver {
         rows_(InequalityRows(ocp, lay_)),
         rd_(np_),
         rhs_(np_ + nl_),
-        gdp_(nm_),
         riccati_(o.linear_solver == InteriorPointOptions::LinearSolver::kRiccati),
         k_(np_ + nl_, np_ + nl_) {
     if (riccati_) stages_.emplace(lay_);
@@ -203,14 +202,20 @@ class InteriorPointSolver {
   double KktError(double mu_target) const;
   void UpdateBarrier();
   void AssembleKkt();
-  void AssembleStages();  // the Riccati solver's blocks
+  void StageBlocksOfNode(int k);  // the Riccati solver's blocks of node k
   NodeHessian NodeBlock(int k) const;
   template <typename Body>
   void ForEachInputBarrier(const Body& body) const;
+  // body(row) for the rows of g whose G^T entries land in x_k and u_k: node k's, then (k < N)
+  // the input rows of u_k, in stacked order.
+  template <typename Body>
+  void ForRowsOfNode(int k, const Body& body) const;
+  void RightHandSideOfNode(int k, const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
+                           Eigen::VectorXd* rhs);
   bool FactorizeWithInertiaCorrection();
   bool FactorizeSparse(double dw, const Eigen::VectorXd& base_diagonal);
   void BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
-                          Eigen::VectorXd* rhs);
+                          Eigen::VectorXd* rhs);  // every node's RightHandSideOfNode
   void ComputeDirection();
   void SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg);
   void FractionToBoundary(double ftb);
@@ -230,8 +235,7 @@ class InteriorPointSolver {
       body(0, 0, n);
     }
   }
-  void ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const;  // G dp
-  void AddGTranspose(const Eigen::VectorXd& v, double* out) const;     // out += G^T v
+  double GRow(int i, const Eigen::VectorXd& dp) const;  // row i of G dp
 
   const ShootingTranscription& ocp_;
   const InteriorPointOptions& o_;
@@ -250,7 +254,7 @@ class InteriorPointSolver {
   double dw_ = 0.0;           // this iteration's regularisation
   double dw_last_ = 0.0;      // last successful regularisation
   bool exact_ = false;        // this iteration uses the exact Hessian
-  Eigen::VectorXd rd_, rg_, rhs_, sigma_, dp_, dl_, ds_, dmu_, gdp_;
+  Eigen::VectorXd rd_, rg_, rhs_, sigma_, dp_, dl_, ds_, dmu_;
   double primal_ = 0.0, sd_ = 1.0, sc_ = 1.0;  // infeasibility and the error's scalings
   // Step of the line search: the accepted length, the boundary limits and the blocking row.
   double alpha_ = 0.0, alpha_p_ = 1.0, alpha_d_ = 1.0;
@@ -262,7 +266,7 @@ class InteriorPointSolver {
   Trajectory trial_;
   Eigen::VectorXd s_trial_;
   Merit trial_merit_, merit_;
-  Eigen::VectorXd grad_f_, rhs_slack_, solution_, c_soc_, rg_soc_, rhs_soc_;
+  Eigen::VectorXd grad_f_, solution_, c_soc_, rg_soc_, rhs_soc_;
   Eigen::VectorXd dp0_, dl0_, ds0_, dmu0_;
 
   const bool riccati_;
@@ -282,28 +286,20 @@ class InteriorPointSolver {
   bool analyzed_ = false;
 };
 
-void InteriorPointSolver::ApplyG(const Eigen::VectorXd& dp, Eigen::VectorXd* out) const {
-  for (int i = 0; i < nm_; ++i) {
-    const InequalityRow& r = rows_[i];
-    if (r.node > 0) {
-      double v = 0.0;
-      for (int j = 0; j < kStateSize; ++j) v += pc_.G[r.node](r.local, j) * dp[r.p_index + j];
-      (*out)[i] = v;
-    } else {
-      (*out)[i] = r.sign * dp[r.p_index];
-    }
-  }
+double InteriorPointSolver::GRow(int i, const Eigen::VectorXd& dp) const {
+  const InequalityRow& r = rows_[i];
+  if (r.node == 0) return r.sign * dp[r.p_index];
+  double v = 0.0;
+  for (int j = 0; j < kStateSize; ++j) v += pc_.G[r.node](r.local, j) * dp[r.p_index + j];
+  return v;
 }
 
-void InteriorPointSolver::AddGTranspose(const Eigen::VectorXd& v, double* out) const {
-  for (int i = 0; i < nm_; ++i) {
-    const InequalityRow& r = rows_[i];
-    if (r.node > 0) {
-      for (int j = 0; j < kStateSize; ++j) out[r.p_index + j] += pc_.G[r.node](r.local, j) * v[i];
-    } else {
-      out[r.p_index] += r.sign * v[i];
-    }
-  }
+template <typename Body>
+void InteriorPointSolver::ForRowsOfNode(int k, const Body& body) const {
+  for (int i = ocp_.NodeRowOffset(k); i < ocp_.NodeRowOffset(k + 1); ++i) body(i);
+  if (k == lay_.n || !ocp_.input_constraints) return;
+  const int begin = ocp_.InputRowOffset(k);
+  for (int i = begin; i < begin + ocp_.input_constraints->Size(); ++i) body(i);
 }
 
 // Start: the bound push, slacks off zero, and the multipliers (given or initial).
@@ -313,6 +309,8 @@ void InteriorPointSolver::Initialize(bool use_multipliers) {
   EvaluatePieces(ocp_, lay_, t_,
                  Multipliers{Eigen::VectorXd::Zero(nl_), Eigen::VectorXd::Zero(nm_)}, false, &pc_);
   s_ = (-pc_.g).cwiseMax(o_.slack_push);
+  trial_ = t_;  // the shape; EvaluateTrial writes every entry
+  s_trial_.resize(nm_);
   tau_ = o_.initial_tau;
   if (warm) {
     // A neighbouring solution: restart the barrier at warm_start_tau with the slacks and
@@ -336,7 +334,9 @@ bool InteriorPointSolver::Evaluate() {
   // evaluated, and the assembly leaves it out); the reduced Hessian is then the (convex) cost
   // Hessian plus barrier terms.
   if (exact_) ++sum_.exact_iterations;
-  Stationarity(ocp_, lay_, t_, m_, pc_, rd_.data());
+  ForStages(lay_.n, [this](int, int begin, int end) {
+    StationarityOfNodes(ocp_, lay_, t_, m_, pc_, begin, end, rd_.data());
+  });
   sum_.evaluation_seconds += Seconds(t_eval);
   rg_ = pc_.g + s_;
   const double mult_norm = (m_.lambda.lpNorm<1>() + m_.mu.lpNorm<1>()) / std::max(1, nl_ + nm_);
@@ -365,12 +365,23 @@ void InteriorPointSolver::UpdateBarrier() {
 
 // The reduced KKT matrix (lower triangle) without the regularisation, and its right-hand side.
 void InteriorPointSolver::AssembleKkt() {
-  sigma_ = m_.mu.cwiseQuotient(s_);
-  BuildRightHandSide(pc_.c, rg_, &rhs_);
-  if (riccati_) {
-    AssembleStages();
-    return;
+  sigma_.resize(nm_);
+  rhs_.resize(np_ + nl_);
+  if (riccati_ && !objective_blocks_) {
+    // The objective's blocks are constant: built once, copied per stage each iteration.
+    RiccatiKktSolver& st = *stages_;
+    st.ClearHessian();
+    for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
+    objective_blocks_ = st.blocks();
   }
+  ForStages(lay_.n, [&](int, int begin, int end) {
+    for (int k = begin + 1; k <= end; ++k) {
+      ForRowsOfNode(k, [this](int i) { sigma_[i] = m_.mu[i] / s_[i]; });
+      RightHandSideOfNode(k, pc_.c, rg_, &rhs_);
+      if (riccati_) StageBlocksOfNode(k);
+    }
+  });
+  if (riccati_) return;
   trip_ = objective_hessian_;
   for (int k = 0; k < lay_.n; ++k) {
     for (int a = 0; a < kArc; ++a) {
@@ -423,54 +434,64 @@ void InteriorPointSolver::ForEachInputBarrier(const Body& body) const {
   }
 }
 
-// The same matrix as AssembleKkt's, as stage blocks: W's blocks and the dynamics A_k, B_k.
-void InteriorPointSolver::AssembleStages() {
-  RiccatiKktSolver& st = *stages_;
-  RiccatiKktSolver::Blocks& b = st.blocks();
-  // The objective's blocks are constant: built once, copied each iteration.
-  const bool built = !objective_blocks_;
-  if (built) {
-    st.ClearHessian();
-    for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
-    objective_blocks_ = b;
+// Node k's part of the same matrix as stage blocks: the objective's blocks, the curvature and
+// dynamics of arc k (arc 0 starts at the fixed (x_0, u_0): no free column), the node block and
+// the input rows' barrier terms.
+void InteriorPointSolver::StageBlocksOfNode(int k) {
+  RiccatiKktSolver::Blocks& b = stages_->blocks();
+  const bool arc = k < lay_.n;
+  b.Hxx[k] = objective_blocks_->Hxx[k];
+  if (arc) {
+    b.Hux[k] = objective_blocks_->Hux[k];
+    b.Huu[k] = objective_blocks_->Huu[k];
+    b.Hup[k] = objective_blocks_->Hup[k];
   }
-  // Stage k + 1 for k in [begin, end): the objective's blocks, the arc's curvature and
-  // dynamics (arc 0 starts at the fixed (x_0, u_0): no free column), the node block.
-  ForStages(lay_.n, [&](int, int begin, int end) {
-    for (int k = begin + 1; k <= end; ++k) {
-      const bool arc = k < lay_.n;
-      if (!built) {
-        b.Hxx[k] = objective_blocks_->Hxx[k];
-        if (arc) {
-          b.Hux[k] = objective_blocks_->Hux[k];
-          b.Huu[k] = objective_blocks_->Huu[k];
-          b.Hup[k] = objective_blocks_->Hup[k];
-        }
-      }
-      if (arc && exact_) {
-        b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
-        b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
-        b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
-      }
-      if (arc) {
-        b.A[k] = pc_.A[k].leftCols<kStateSize>();
-        b.B[k] = pc_.A[k].rightCols<kInputSize>();
-      }
-      b.Hxx[k] += NodeBlock(k);
-    }
-  });
-  ForEachInputBarrier([&st](int idx, double v) { st.AddHessianEntry(idx, idx, v); });
+  if (arc && exact_) {
+    b.Hxx[k] += pc_.HA[k].topLeftCorner<kStateSize, kStateSize>();
+    b.Hux[k] += pc_.HA[k].bottomLeftCorner<kInputSize, kStateSize>();
+    b.Huu[k] += pc_.HA[k].bottomRightCorner<kInputSize, kInputSize>();
+  }
+  if (arc) {
+    b.A[k] = pc_.A[k].leftCols<kStateSize>();
+    b.B[k] = pc_.A[k].rightCols<kInputSize>();
+  }
+  b.Hxx[k] += NodeBlock(k);
+  if (!arc) return;
+  for (int i = ocp_.InputRowOffset(k); i < ocp_.InputRowOffset(k + 1); ++i) {
+    const int j = rows_[i].p_index - lay_.U(k);
+    b.Huu[k](j, j) += sigma_[i];
+  }
 }
 
-// The right-hand side of the reduced KKT system for constraint residuals c (defects) and
-// rg (g + s): the Newton step's (pc_.c, rg_) or a second-order correction's.
+// Node k's entries of the right-hand side of the reduced KKT system for constraint residuals c
+// (defects) and rg (g + s), the Newton step's (pc_.c, rg_) or a second-order correction's:
+// x_k's and u_k's rows, then the defect rows of arc k - 1.
+void InteriorPointSolver::RightHandSideOfNode(int k, const Eigen::VectorXd& c,
+                                              const Eigen::VectorXd& rg, Eigen::VectorXd* rhs) {
+  double* out = rhs->data();
+  for (int j = 0; j < kStateSize; ++j) out[lay_.X(k) + j] = -rd_[lay_.X(k) + j];
+  if (k < lay_.n)
+    for (int j = 0; j < kInputSize; ++j) out[lay_.U(k) + j] = -rd_[lay_.U(k) + j];
+  ForRowsOfNode(k, [&](int i) {
+    // G^T (mu - tau / s - Sigma (g + s)) row by row.
+    const double v = m_.mu[i] - tau_ * (1.0 / s_[i]) - sigma_[i] * rg[i];
+    const InequalityRow& r = rows_[i];
+    if (r.node > 0) {
+      for (int j = 0; j < kStateSize; ++j) out[r.p_index + j] += pc_.G[r.node](r.local, j) * v;
+    } else {
+      out[r.p_index] += r.sign * v;
+    }
+  });
+  for (int i = 0; i < kStateSize; ++i)
+    out[lay_.L(k - 1) + i] = -c[kStateSize * (k - 1) + i];
+}
+
 void InteriorPointSolver::BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
                                              Eigen::VectorXd* rhs) {
-  rhs->setZero(np_ + nl_);
-  rhs->head(np_) = -rd_;
-  rhs_slack_ = m_.mu - tau_ * s_.cwiseInverse() - sigma_.cwiseProduct(rg);
-  AddGTranspose(rhs_slack_, rhs->data());
-  rhs->tail(nl_) = -c;
+  rhs->resize(np_ + nl_);
+  ForStages(lay_.n, [&](int, int begin, int end) {
+    for (int k = begin + 1; k <= end; ++k) RightHandSideOfNode(k, c, rg, rhs);
+  });
 }
 
 // LDL^T of the KKT matrix with dw raised until it has exactly np positive pivots (IPOPT's
@@ -543,9 +564,14 @@ void InteriorPointSolver::SolveDirection(const Eigen::VectorXd& rhs, const Eigen
   }
   dp_ = sol.head(np_);
   dl_ = sol.tail(nl_);
-  ApplyG(dp_, &gdp_);
-  ds_ = -rg - gdp_;
-  dmu_ = (tau_ * s_.cwiseInverse() - m_.mu) - sigma_.cwiseProduct(ds_);
+  ds_.resize(nm_);
+  dmu_.resize(nm_);
+  ForStages(nm_, [&](int, int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      ds_[i] = -rg[i] - GRow(i, dp_);
+      dmu_[i] = (tau_ * (1.0 / s_[i]) - m_.mu[i]) - sigma_[i] * ds_[i];
+    }
+  });
 }
 
 // The largest steps in (0, 1] that keep s and mu a fraction ftb off zero, and the slack row
@@ -636,7 +662,9 @@ void InteriorPointSolver::LineSearchAndStep() {
   FractionToBoundary(ftb);
 
   grad_f_.resize(np_);
-  ObjectiveGradient(ocp_, lay_, t_, grad_f_.data());
+  ForStages(lay_.n, [this](int, int begin, int end) {
+    ObjectiveGradientOfNodes(ocp_, lay_, t_, begin, end, grad_f_.data());
+  });
   // The iterate's own defects and inequalities are the ones Evaluate() computed.
   merit_.c = pc_.c;
   merit_.g = pc_.g;
@@ -676,27 +704,40 @@ void InteriorPointSolver::LineSearchAndStep() {
     EvaluateTrial(alpha_);
     ++sum_.rejected_steps;
   }
-  t_ = trial_;
-  s_ = s_trial_;
-  if (o_.slack_reset) {
-    // A constraint satisfied with more margin than its slack claims gets that margin as
-    // slack: keeps slacks (and so the barrier's view of the boundary) from collapsing.
-    for (int i = 0; i < nm_; ++i) s_[i] = std::max(s_[i], -trial_merit_.g[i]);
-  }
+  // The trial point becomes the iterate (swapped: trial_ is rewritten by the next trial).
+  t_.states.swap(trial_.states);
+  t_.inputs.swap(trial_.inputs);
+  s_.swap(s_trial_);
   m_.lambda += alpha_ * dl_;
-  m_.mu += alpha_d_ * dmu_;
-  // Keep mu within a factor of the barrier's complementarity (IPOPT eq. 16).
-  for (int i = 0; i < nm_; ++i) {
-    m_.mu[i] = std::max(std::min(m_.mu[i], kMultiplierSafeguard * tau_ / s_[i]),
-                        tau_ / (kMultiplierSafeguard * s_[i]));
-  }
+  ForStages(nm_, [&](int, int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      // A constraint satisfied with more margin than its slack claims gets that margin as
+      // slack: keeps slacks (and so the barrier's view of the boundary) from collapsing.
+      if (o_.slack_reset) s_[i] = std::max(s_[i], -trial_merit_.g[i]);
+      // Keep mu within a factor of the barrier's complementarity (IPOPT eq. 16).
+      const double mu = m_.mu[i] + alpha_d_ * dmu_[i];
+      m_.mu[i] = std::max(std::min(mu, kMultiplierSafeguard * tau_ / s_[i]),
+                          tau_ / (kMultiplierSafeguard * s_[i]));
+    }
+  });
 }
 
 bool InteriorPointSolver::EvaluateTrial(double a) {
   const auto t_eval = Clock::now();
-  trial_ = t_;
-  AddStep(lay_, dp_, a, &trial_);
-  s_trial_ = s_ + a * ds_;
+  // (p, s) + a (dp, ds), node by node (x_0 and u_0 fixed), then the defects and inequalities
+  // there (arc k reads node k + 1, which another chunk may write: a second loop).
+  trial_.states.row(0) = t_.states.row(0);
+  trial_.inputs.row(0) = t_.inputs.row(0);
+  ForStages(lay_.n, [this, a](int, int begin, int end) {
+    for (int k = begin + 1; k <= end; ++k) {
+      for (int j = 0; j < kStateSize; ++j)
+        trial_.states(k, j) = t_.states(k, j) + a * dp_[lay_.X(k) + j];
+      if (k < lay_.n)
+        for (int j = 0; j < kInputSize; ++j)
+          trial_.inputs(k, j) = t_.inputs(k, j) + a * dp_[lay_.U(k) + j];
+      ForRowsOfNode(k, [&](int i) { s_trial_[i] = s_[i] + a * ds_[i]; });
+    }
+  });
   trial_merit_.c.resize(nl_);
   trial_merit_.g.resize(nm_);
   ForStages(lay_.n, [this](int, int begin, int end) {

@@ -16,26 +16,49 @@ namespace internal {
 // omega_y, delta_e, delta_t), which one HessianJet pass over those six gives exactly.
 constexpr int kArcCurved = kArc - 2;
 
-void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
-                            double* value, ArcJacobian* jacobian, ArcHessian* hessian) {
-  static_assert(kX == 0 && kZ == 1, "the position leads the state");
-  auto propagate_curved = [&d, z](const auto* y, auto* out) {
-    using T = std::decay_t<decltype(y[0])>;
+namespace {
+
+// F of arc z as a function of its curved entries y = z[2..kArc), the position held at z's.
+struct CurvedArc {
+  const ShootingDefect& d;
+  const double* z;
+  template <typename T>
+  void operator()(const T* y, T* out) const {
+    static_assert(kX == 0 && kZ == 1, "the position leads the state");
     T arc[kArc];
     arc[kX] = T(z[kX]);
     arc[kZ] = T(z[kZ]);
     for (int j = 0; j < kArcCurved; ++j) arc[2 + j] = y[j];
     const auto next = d.Propagate(arc, arc + kStateSize);
     for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
-  };
-  Eigen::Matrix<double, kStateSize, kArcCurved> jc;
-  Eigen::Matrix<double, kArcCurved, kArcCurved> hc;
-  EvaluateSecondOrderExact<kArcCurved, kStateSize>(propagate_curved, z + 2, kStateSize, weights,
-                                                   value, &jc, &hc);
+  }
+};
+
+// The arc's Jacobian from the curved columns jc: unit position columns.
+void SetArcJacobian(const Eigen::Matrix<double, kStateSize, kArcCurved>& jc,
+                    ArcJacobian* jacobian) {
   jacobian->setZero();
   (*jacobian)(kX, kX) = 1.0;
   (*jacobian)(kZ, kZ) = 1.0;
   jacobian->rightCols<kArcCurved>() = jc;
+}
+
+}  // namespace
+
+void EvaluateArcFirstOrder(const ShootingDefect& d, const double* z, double* value,
+                           ArcJacobian* jacobian) {
+  Eigen::Matrix<double, kStateSize, kArcCurved> jc;
+  EvaluateFirstOrder<kArcCurved, kStateSize>(CurvedArc{d, z}, z + 2, kStateSize, value, &jc);
+  SetArcJacobian(jc, jacobian);
+}
+
+void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
+                            double* value, ArcJacobian* jacobian, ArcHessian* hessian) {
+  Eigen::Matrix<double, kStateSize, kArcCurved> jc;
+  Eigen::Matrix<double, kArcCurved, kArcCurved> hc;
+  EvaluateSecondOrderExact<kArcCurved, kStateSize>(CurvedArc{d, z}, z + 2, kStateSize, weights,
+                                                   value, &jc, &hc);
+  SetArcJacobian(jc, jacobian);
   hessian->setZero();
   hessian->bottomRightCorner<kArcCurved, kArcCurved>() = hc;
 }
@@ -52,10 +75,6 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
     pc->HG.assign(n + 1, NodeHessian::Zero());  // nodes without constraints have none
   }
   const ShootingDefect& d = *ocp.defect;
-  auto propagate = [&d](const auto* z, auto* out) {
-    const auto next = d.Propagate(z, z + kStateSize);
-    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
-  };
   // Stages k in [begin, end): arc k, node k + 1 and the input rows of arc k + 1.
   auto stages = [&](int begin, int end) {
     for (int k = begin; k < end; ++k) {
@@ -67,7 +86,7 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
         for (int i = 0; i < kStateSize; ++i) w[i] = -m.lambda[kStateSize * k + i];
         EvaluateArcSecondOrder(d, z, w, f, &pc->A[k], &pc->HA[k]);
       } else {
-        EvaluateFirstOrder<kArc, kStateSize>(propagate, z, kStateSize, f, &pc->A[k]);
+        EvaluateArcFirstOrder(d, z, f, &pc->A[k]);
       }
       for (int i = 0; i < kStateSize; ++i) pc->c[kStateSize * k + i] = t.states(k + 1, i) - f[i];
     }
@@ -104,54 +123,69 @@ void InputBoundGradient(const Bound& b, int* input_index, double* sign) {
   *sign = b.upper ? 1.0 : -1.0;
 }
 
-// Stationarity grad_p L into r[0..np).
-void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
-                  const Multipliers& m, const Pieces& pc, double* r) {
-  const int n = ocp.num_arcs;
-  ObjectiveGradient(ocp, lay, t, r);
-  for (int k = 0; k < n; ++k) {
-    const auto lam = m.lambda.segment<kStateSize>(kStateSize * k);
-    for (int i = 0; i < kStateSize; ++i) r[lay.X(k + 1) + i] += lam[i];
-    const Eigen::Matrix<double, kArc, 1> at = -pc.A[k].transpose() * lam;
-    for (int j = 0; j < kArc; ++j) {
-      const int idx = lay.Arc(k, j);
-      if (idx >= 0) r[idx] += at[j];
+void StationarityOfNodes(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                         const Multipliers& m, const Pieces& pc, int begin, int end, double* r) {
+  ObjectiveGradientOfNodes(ocp, lay, t, begin, end, r);
+  const int n = lay.n;
+  const auto* bounds = ocp.input_constraints ? &ocp.input_constraints->bounds() : nullptr;
+  for (int k = begin + 1; k <= end; ++k) {
+    // x_k: the end of arc k - 1 (+lambda_{k-1}), the start of arc k (-A_k^T lambda_k), then
+    // node k's rows; u_k: the start of arc k, then its bound rows.
+    double* rx = r + lay.X(k);
+    const auto lam_prev = m.lambda.segment<kStateSize>(kStateSize * (k - 1));
+    for (int i = 0; i < kStateSize; ++i) rx[i] += lam_prev[i];
+    Eigen::Matrix<double, kArc, 1> at;
+    if (k < n) {
+      const auto lam = m.lambda.segment<kStateSize>(kStateSize * k);
+      at = -pc.A[k].transpose() * lam;
+      for (int j = 0; j < kStateSize; ++j) rx[j] += at[j];
+    }
+    const auto& fn = ocp.node_constraints[k];
+    if (fn) {
+      const int off = ocp.NodeRowOffset(k);
+      for (int i = 0; i < fn->Size(); ++i)
+        for (int j = 0; j < kStateSize; ++j) rx[j] += pc.G[k](i, j) * m.mu[off + i];
+    }
+    if (k == n) continue;
+    double* ru = r + lay.U(k);
+    for (int j = 0; j < kInputSize; ++j) ru[j] += at[kStateSize + j];
+    if (!bounds) continue;
+    const int off = ocp.InputRowOffset(k);
+    for (size_t i = 0; i < bounds->size(); ++i) {
+      int j;
+      double s;
+      InputBoundGradient((*bounds)[i], &j, &s);
+      ru[j] += s * m.mu[off + i];
     }
   }
-  for (int k = 1; k <= n; ++k) {
-    const auto& fn = ocp.node_constraints[k];
-    if (!fn) continue;
-    const int off = ocp.NodeRowOffset(k);
-    for (int i = 0; i < fn->Size(); ++i)
-      for (int j = 0; j < kStateSize; ++j) r[lay.X(k) + j] += pc.G[k](i, j) * m.mu[off + i];
-  }
-  if (ocp.input_constraints) {
-    const auto& bounds = ocp.input_constraints->bounds();
-    for (int k = 1; k < n; ++k) {
-      const int off = ocp.InputRowOffset(k);
-      for (size_t i = 0; i < bounds.size(); ++i) {
-        int j;
-        double s;
-        InputBoundGradient(bounds[i], &j, &s);
-        r[lay.U(k) + j] += s * m.mu[off + i];
-      }
+}
+
+void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                  const Multipliers& m, const Pieces& pc, double* r) {
+  StationarityOfNodes(ocp, lay, t, m, pc, 0, lay.n, r);
+}
+
+void ObjectiveGradientOfNodes(const ShootingTranscription& ocp, const Layout& lay,
+                              const Trajectory& t, int begin, int end, double* r) {
+  const double st = ocp.thrust_scale * ocp.thrust_scale;
+  const double sr = ocp.rate_scale * ocp.rate_scale;
+  for (int k = begin + 1; k <= end; ++k) {
+    std::fill(r + lay.X(k), r + lay.X(k) + kStateSize, 0.0);
+    if (k == lay.n) continue;
+    // u_k: its thrust cost, then the rate costs of arcs k (u_k - u_{k-1}) and k + 1.
+    double* ru = r + lay.U(k);
+    std::fill(ru, ru + kInputSize, 0.0);
+    ru[kDeltaT] += st * t.inputs(k, kDeltaT);
+    for (int j = 0; j < kInputSize; ++j) ru[j] += sr * (t.inputs(k, j) - t.inputs(k - 1, j));
+    if (k + 1 < lay.n) {
+      for (int j = 0; j < kInputSize; ++j) ru[j] -= sr * (t.inputs(k + 1, j) - t.inputs(k, j));
     }
   }
 }
 
 void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                        double* r) {
-  std::fill(r, r + lay.np, 0.0);
-  const double st = ocp.thrust_scale * ocp.thrust_scale;
-  const double sr = ocp.rate_scale * ocp.rate_scale;
-  for (int k = 1; k < lay.n; ++k) {
-    r[lay.U(k) + kDeltaT] += st * t.inputs(k, kDeltaT);
-    for (int j = 0; j < kInputSize; ++j) {
-      const double du = sr * (t.inputs(k, j) - t.inputs(k - 1, j));
-      r[lay.U(k) + j] += du;
-      if (lay.U(k - 1) >= 0) r[lay.U(k - 1) + j] -= du;
-    }
-  }
+  ObjectiveGradientOfNodes(ocp, lay, t, 0, lay.n, r);
 }
 
 void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,

@@ -58,6 +58,12 @@ struct Pieces {
   Eigen::VectorXd c, g;
 };
 
+// Value F(x_k, u_k) and Jacobian dF of one arc, z = (x_k, u_k). F is invariant under a shift of
+// the position (uniform air, steady wind), so the position columns are unit vectors and the
+// Jets run over the other six entries only (the same numbers as Jets over all eight).
+void EvaluateArcFirstOrder(const ShootingDefect& d, const double* z, double* value,
+                           ArcJacobian* jacobian);
+
 // Value F(x_k, u_k), Jacobian dF and the weighted curvature sum_i w_i d2F_i of one arc, exact.
 void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
                             double* value, ArcJacobian* jacobian, ArcHessian* hessian);
@@ -73,10 +79,16 @@ void InputBoundGradient(const Bound& b, int* input_index, double* sign);
 // Stationarity grad_p L into r[0..np).
 void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                   const Multipliers& m, const Pieces& pc, double* r);
+// The entries of x_k and u_k of grad_p L for the nodes k in (begin, end]: each entry is summed
+// in the same order whatever the split, so a solve split over threads has the same iterates.
+void StationarityOfNodes(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
+                         const Multipliers& m, const Pieces& pc, int begin, int end, double* r);
 
-// grad_p f (f = J / 2) into r[0..np).
+// grad_p f (f = J / 2) into r[0..np); the entries of nodes k in (begin, end] (as above).
 void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                        double* r);
+void ObjectiveGradientOfNodes(const ShootingTranscription& ocp, const Layout& lay,
+                              const Trajectory& t, int begin, int end, double* r);
 
 // Triplets of the objective Hessian (constant: the costs are quadratic in the inputs).
 void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
