@@ -114,15 +114,15 @@ TEST(ContinuationPlan, AFailedStepIsHalvedAndAGrownStepDoubles) {
   ContinuationPlan plan;
   ContinuationPath path;
   path.start = {0.0, 10.0};
-  // 3 fails (|dp| > 1.39), 1.5 fails, 0.75 succeeds and doubles to 1.5 (fails), 0.75
-  // succeeds, 1.5 fails, 0.75 succeeds, and the last 0.75 reaches -3.
+  // 3 fails (|dp| > 1.39), 1.5 fails, 0.75 succeeds (no growth right after a failure), 0.75
+  // succeeds and doubles to 1.5 (fails), 0.75 succeeds, and the last 0.75 reaches -3.
   path.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -3.0, 3.0, 0.5, 6.0));
   plan.paths.push_back(path);
   const ContinuationOutcome out = RunContinuationPlan(plan, Solver(&toy));
   EXPECT_TRUE(out.reached);
   std::vector<double> winds;
   for (const ContinuationPoint& at : toy.calls) winds.push_back(at.wind_us);
-  const std::vector<double> expected = {0.0, -3.0, -1.5, -0.75, -2.25, -1.5, -3.0, -2.25, -3.0};
+  const std::vector<double> expected = {0.0, -3.0, -1.5, -0.75, -1.5, -3.0, -2.25, -3.0};
   EXPECT_EQ(winds, expected);
   EXPECT_EQ(toy.calls.back().tf, 10.0);  // tf_per_wind 0 keeps t_f
 }
@@ -133,8 +133,9 @@ TEST(ContinuationPlan, ARegrowingStepReturnsToItsFirstLengthPastAHardStretch) {
   ContinuationPlan plan;
   ContinuationPath path;
   path.start = {0.0, 10.0};
-  // 1 fails (dp = 2), 0.5 succeeds and regrows to 1 (fails: dp = 1.5), 0.5 succeeds, then
-  // steps of 1 to -4. A rule that does not regrow would go on in steps of 0.5.
+  // 1 fails (dp = 2), 0.5 succeeds (no growth right after a failure: 1 would fail again,
+  // dp = 1.5), 0.5 succeeds and regrows to 1, then steps of 1 to -4. A rule that does not
+  // regrow would go on in steps of 0.5.
   path.legs.push_back(Leg(ContinuationQuantity::kWind, 0.0, -4.0, 1.0, 0.25, 1.0));
   plan.paths.push_back(path);
   ASSERT_TRUE(plan.Validate());
@@ -144,7 +145,7 @@ TEST(ContinuationPlan, ARegrowingStepReturnsToItsFirstLengthPastAHardStretch) {
   EXPECT_TRUE(out.reached);
   std::vector<double> winds;
   for (const ContinuationPoint& at : toy.calls) winds.push_back(at.wind_us);
-  const std::vector<double> expected = {0.0, -1.0, -0.5, -1.5, -1.0, -2.0, -3.0, -4.0};
+  const std::vector<double> expected = {0.0, -1.0, -0.5, -1.0, -2.0, -3.0, -4.0};
   EXPECT_EQ(winds, expected);
 }
 

@@ -239,6 +239,7 @@ class PlanRunner {
     const ContinuationQuantity q = leg.quantity;
     const double goal = ValueOf(q, target);
     double step = rule.step;
+    bool after_failure = false;  // the last solve of the leg failed
     while (std::abs(ValueOf(q, at_) - goal) > 1e-9) {
       if (!TimeLeft()) return false;
       const double now = ValueOf(q, at_);
@@ -251,10 +252,14 @@ class PlanRunner {
       if (!reached) {
         step = 0.5 * std::min(step, std::abs(value - now));  // shorter than the failed step
         if (step < rule.min_step) return false;
+        after_failure = true;
         continue;
       }
       at_ = next;
-      if (rule.max_step >= rule.step) step = std::min(2 * step, rule.max_step);
+      // No growth on the success right after a failure (as step-size control of ODE solvers
+      // after a rejected step): the step that just failed would be tried again at once.
+      if (rule.max_step >= rule.step && !after_failure) step = std::min(2 * step, rule.max_step);
+      after_failure = false;
     }
     return true;
   }

@@ -37,7 +37,7 @@ struct ContinuationPoint {
 // How a leg moves: a first step; after a failed solve a step half as long as the failed one,
 // down to min_step (a shorter one fails the leg); after a success the step doubles up to
 // max_step when max_step >= step (with max_step = step it regrows to the first step), else it
-// stays.
+// stays. The success right after a failure does not grow the step (the next one does).
 struct ContinuationStepRule {
   double step = 1.0;
   double min_step = 0.1;
