@@ -347,6 +347,32 @@ TEST(InteriorPoint, InterpolatedBacktrackingNeedsFewerTrialPoints) {
               per_interpolated);
 }
 
+TEST(InteriorPoint, GaussNewtonStepsTryNoSecondOrderCorrections) {
+  // The same direct solve, Gauss-Newton throughout, 150 iterations: far from feasibility the
+  // full steps are often rejected, and a correction would cost a solve and trial points (on
+  // the -6 m/s path 26 % of the trial points, accepted in 41 of 16494 tries). With the
+  // corrections on or off the solve must be the same, trial for trial.
+  const Scenario s = WithSteadyWind(Nominal(), -2.0);
+  const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
+  const ShootingTranscription ocp = BuildLandingTranscription(Aerosonde(), s, trim);
+  InteriorPointOptions o;
+  o.log_progress = false;
+  o.max_iterations = 150;
+  o.exact_hessian_after_error = -1.0;
+  auto solve = [&](bool corrections) {
+    InteriorPointOptions oc = o;
+    oc.second_order_corrections = corrections;
+    Trajectory t = LinearInitialGuess(ocp, s, trim);
+    Multipliers m;
+    return SolveInteriorPoint(ocp, oc, &t, &m);
+  };
+  const InteriorPointSummary on = solve(true), off = solve(false);
+  EXPECT_GT(on.trial_points, on.iterations + 20) << "the steps do not backtrack: no test";
+  EXPECT_EQ(on.trial_points, off.trial_points);
+  EXPECT_EQ(on.objective, off.objective);
+  EXPECT_EQ(on.second_order_corrections, 0);
+}
+
 TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
   // A 3 x 2 block of the paper's grid. From the guess, (-278, -210) lands at J = 1209.3 and its
   // neighbour (-276, -210) at 1122.7; from that neighbour's landing (-278, -210) lands at

@@ -35,6 +35,8 @@ bool InteriorPointOptions::Validate(std::string* error) const {
       .AtLeast("acceptable_iterations", acceptable_iterations, 0)
       .AtLeast("stall_iterations", stall_iterations, 0)
       .AtLeast("max_iterations_to_exact", max_iterations_to_exact, 0)
+      .AtLeast("second_order_correction_infeasibility", second_order_correction_infeasibility,
+               0.0)
       .That(std::isfinite(exact_hessian_after_error), "exact_hessian_after_error", "must be finite")
       .Done(error);
 }
@@ -689,7 +691,9 @@ void InteriorPointSolver::LineSearchAndStep() {
       accepted_ = true;
       break;
     }
-    if (b == 0 && o_.second_order_corrections && TrySecondOrderCorrections(ftb, phi0, decrease)) {
+    if (b == 0 && o_.second_order_corrections &&
+        (exact_ || primal_ <= o_.second_order_correction_infeasibility) &&
+        TrySecondOrderCorrections(ftb, phi0, decrease)) {
       accepted_ = true;
       break;
     }
