@@ -251,6 +251,12 @@ TEST(ContinuationPlan, ValidateNamesALegThatDoesNotChain) {
   EXPECT_FALSE(plan.Validate(&error));
   EXPECT_NE(error.find("max_iterations_to_exact_per_step must be >= 0"), std::string::npos)
       << error;
+  plan.max_iterations_to_exact_per_step = 500;
+  plan.second_order_correction_infeasibility_per_step = std::nan("");
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("second_order_correction_infeasibility_per_step must be >= 0"),
+            std::string::npos)
+      << error;
 }
 
 // One path from the guess at (-2 m/s, 24 s) over t_f to 26 s in one step: what the end

@@ -347,11 +347,11 @@ TEST(InteriorPoint, InterpolatedBacktrackingNeedsFewerTrialPoints) {
               per_interpolated);
 }
 
-TEST(InteriorPoint, GaussNewtonStepsTryNoSecondOrderCorrections) {
+TEST(InteriorPoint, GaussNewtonStepsFarFromFeasibilitySkipCorrectionsBelowTheirLimit) {
   // The same direct solve, Gauss-Newton throughout, 150 iterations: far from feasibility the
-  // full steps are often rejected, and a correction would cost a solve and trial points (on
-  // the -6 m/s path 26 % of the trial points, accepted in 41 of 16494 tries). With the
-  // corrections on or off the solve must be the same, trial for trial.
+  // full steps are often rejected. With second_order_correction_infeasibility = 0 (the
+  // continuation's steps) no correction is tried in them: with the corrections on or off the
+  // solve must be the same, trial for trial; with the default (always) they are tried.
   const Scenario s = WithSteadyWind(Nominal(), -2.0);
   const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
   const ShootingTranscription ocp = BuildLandingTranscription(Aerosonde(), s, trim);
@@ -359,9 +359,10 @@ TEST(InteriorPoint, GaussNewtonStepsTryNoSecondOrderCorrections) {
   o.log_progress = false;
   o.max_iterations = 150;
   o.exact_hessian_after_error = -1.0;
-  auto solve = [&](bool corrections) {
+  auto solve = [&](bool corrections, double below = 0.0) {
     InteriorPointOptions oc = o;
     oc.second_order_corrections = corrections;
+    oc.second_order_correction_infeasibility = below;
     Trajectory t = LinearInitialGuess(ocp, s, trim);
     Multipliers m;
     return SolveInteriorPoint(ocp, oc, &t, &m);
@@ -371,6 +372,8 @@ TEST(InteriorPoint, GaussNewtonStepsTryNoSecondOrderCorrections) {
   EXPECT_EQ(on.trial_points, off.trial_points);
   EXPECT_EQ(on.objective, off.objective);
   EXPECT_EQ(on.second_order_corrections, 0);
+  const InteriorPointSummary always = solve(true, InteriorPointOptions().second_order_correction_infeasibility);
+  EXPECT_GT(always.trial_points, on.trial_points) << "no correction was tried by default";
 }
 
 TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {

@@ -129,6 +129,8 @@ bool ContinuationPlan::Validate(std::string* error) const {
   if (max_iterations_to_exact_per_step < 0) os << "max_iterations_to_exact_per_step must be >= 0";
   if (!std::isfinite(exact_hessian_after_error_per_step))
     os << "exact_hessian_after_error_per_step must be finite";
+  if (!(second_order_correction_infeasibility_per_step >= 0.0))
+    os << "second_order_correction_infeasibility_per_step must be >= 0";
   if (!(end_excursion_wind >= 0.0) || !std::isfinite(end_excursion_wind))
     os << "end_excursion_wind must be finite and >= 0";
   for (size_t i = 0; i < paths.size() && os.tellp() == 0; ++i) {

@@ -241,6 +241,8 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
   step.solver.stall_iterations = plan.stall_iterations_per_step;
   step.solver.max_iterations_to_exact = plan.max_iterations_to_exact_per_step;
   step.solver.exact_hessian_after_error = plan.exact_hessian_after_error_per_step;
+  step.solver.second_order_correction_infeasibility =
+      plan.second_order_correction_infeasibility_per_step;
   // Interpolated backtracking: a step's solve spends most of its time in line-search trial
   // points (at -2 m/s 59 % of it, 7.9 trials per iteration); interpolation halves them
   // (docs/method.md, "Continuation").

@@ -5,6 +5,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -35,8 +36,8 @@ bool InteriorPointOptions::Validate(std::string* error) const {
       .AtLeast("acceptable_iterations", acceptable_iterations, 0)
       .AtLeast("stall_iterations", stall_iterations, 0)
       .AtLeast("max_iterations_to_exact", max_iterations_to_exact, 0)
-      .AtLeast("second_order_correction_infeasibility", second_order_correction_infeasibility,
-               0.0)
+      .That(second_order_correction_infeasibility >= 0.0, "second_order_correction_infeasibility",
+            "must be >= 0 (infinity: always)")
       .That(std::isfinite(exact_hessian_after_error), "exact_hessian_after_error", "must be finite")
       .Done(error);
 }
@@ -172,11 +173,35 @@ constexpr int kForcedStepHalvings = 10;      // a rejected line search still mov
 constexpr int kMaxSecondOrderCorrections = 4;
 constexpr double kSecondOrderCorrectionContraction = 0.99;
 
+// FractionToBoundary's limits of one chunk of rows.
+struct StepLimit {
+  double alpha_p = 1.0, alpha_d = 1.0;
+  int blocking = -1;
+};
+
+// The vectors and stage blocks of a solve, kept by each thread from one solve to the next:
+// the first touch of fresh memory costs a page fault per 4 KB (14 us measured on the 2-core
+// VM), some 10 ms for the few MB of a solve at N = 845, and a continuation runs hundreds of
+// solves of one size. Every entry is written before it is read in each solve.
+struct SolverBuffers {
+  std::vector<InequalityRow> rows;
+  Pieces pc;
+  Eigen::VectorXd s, rd, rg, rhs, sigma, dp, dl, ds, dmu;
+  Trajectory trial;
+  Eigen::VectorXd s_trial;
+  Merit trial_merit, merit;
+  Eigen::VectorXd grad_f, solution, c_soc, rg_soc, rhs_soc, dp0, dl0, ds0, dmu0;
+  std::optional<RiccatiKktSolver> stages;
+  std::optional<RiccatiKktSolver::Blocks> objective_blocks;
+  std::vector<StepLimit> limits;
+  bool in_use = false;  // a solve holds them (a nested solve gets its own)
+};
+
 // One solve: the state of the iteration and its phases, in the order Solve() runs them.
 class InteriorPointSolver {
  public:
   InteriorPointSolver(const ShootingTranscription& ocp, const InteriorPointOptions& o,
-                      Trajectory* t, Multipliers* m)
+                      Trajectory* t, Multipliers* m, SolverBuffers* buffers)
       : ocp_(ocp),
         o_(o),
         t_(*t),
@@ -185,12 +210,39 @@ class InteriorPointSolver {
         np_(lay_.np),
         nl_(lay_.nl),
         nm_(lay_.nm),
-        rows_(InequalityRows(ocp, lay_)),
-        rd_(np_),
-        rhs_(np_ + nl_),
+        rows_(buffers->rows),
+        pc_(buffers->pc),
+        s_(buffers->s),
+        rd_(buffers->rd),
+        rg_(buffers->rg),
+        rhs_(buffers->rhs),
+        sigma_(buffers->sigma),
+        dp_(buffers->dp),
+        dl_(buffers->dl),
+        ds_(buffers->ds),
+        dmu_(buffers->dmu),
+        trial_(buffers->trial),
+        s_trial_(buffers->s_trial),
+        trial_merit_(buffers->trial_merit),
+        merit_(buffers->merit),
+        grad_f_(buffers->grad_f),
+        solution_(buffers->solution),
+        c_soc_(buffers->c_soc),
+        rg_soc_(buffers->rg_soc),
+        rhs_soc_(buffers->rhs_soc),
+        dp0_(buffers->dp0),
+        dl0_(buffers->dl0),
+        ds0_(buffers->ds0),
+        dmu0_(buffers->dmu0),
         riccati_(o.linear_solver == InteriorPointOptions::LinearSolver::kRiccati),
+        stages_(buffers->stages),
+        limits_(buffers->limits),
+        objective_blocks_(buffers->objective_blocks),
         k_(np_ + nl_, np_ + nl_) {
-    if (riccati_) stages_.emplace(lay_);
+    InequalityRows(ocp, lay_, &rows_);
+    rd_.resize(np_);
+    rhs_.resize(np_ + nl_);
+    if (riccati_ && (!stages_ || stages_->num_stages() != lay_.n)) stages_.emplace(lay_);
     if (o.threads > 1) team_.emplace(o.threads);
     ObjectiveHessian(ocp_, lay_, &objective_hessian_);
   }
@@ -245,18 +297,19 @@ class InteriorPointSolver {
   Multipliers& m_;
   const Layout lay_;
   const int np_, nl_, nm_;
-  const std::vector<InequalityRow> rows_;  // where each row of g lives in p
+  std::vector<InequalityRow>& rows_;  // where each row of g lives in p
   InteriorPointSummary sum_;
 
-  Pieces pc_;
-  Eigen::VectorXd s_;         // slacks of g + s = 0
+  // Members from here to objective_blocks_ but the scalars live in the thread's SolverBuffers.
+  Pieces& pc_;
+  Eigen::VectorXd& s_;        // slacks of g + s = 0
   double tau_ = 0.0;          // barrier parameter
   double nu_ = 1.0;           // l1 penalty of the merit
   double prev_error_ = kInf;  // primal infeasibility at the last iterate
   double dw_ = 0.0;           // this iteration's regularisation
   double dw_last_ = 0.0;      // last successful regularisation
   bool exact_ = false;        // this iteration uses the exact Hessian
-  Eigen::VectorXd rd_, rg_, rhs_, sigma_, dp_, dl_, ds_, dmu_;
+  Eigen::VectorXd &rd_, &rg_, &rhs_, &sigma_, &dp_, &dl_, &ds_, &dmu_;
   double primal_ = 0.0, sd_ = 1.0, sc_ = 1.0;  // infeasibility and the error's scalings
   // Step of the line search: the accepted length, the boundary limits and the blocking row.
   double alpha_ = 0.0, alpha_p_ = 1.0, alpha_d_ = 1.0;
@@ -264,23 +317,20 @@ class InteriorPointSolver {
   bool accepted_ = false;
 
   // The line search's trial point and the merit there; the iterate's merit; scratch of the
-  // right-hand side and the solution (members: no allocation per iteration).
-  Trajectory trial_;
-  Eigen::VectorXd s_trial_;
-  Merit trial_merit_, merit_;
-  Eigen::VectorXd grad_f_, solution_, c_soc_, rg_soc_, rhs_soc_;
-  Eigen::VectorXd dp0_, dl0_, ds0_, dmu0_;
+  // right-hand side and the solution (no allocation per iteration).
+  Trajectory& trial_;
+  Eigen::VectorXd& s_trial_;
+  Merit &trial_merit_, &merit_;
+  Eigen::VectorXd &grad_f_, &solution_, &c_soc_, &rg_soc_, &rhs_soc_;
+  Eigen::VectorXd &dp0_, &dl0_, &ds0_, &dmu0_;
 
   const bool riccati_;
+  std::optional<RiccatiKktSolver>& stages_;
+  std::vector<StepLimit>& limits_;                             // FractionToBoundary's, per chunk
+  std::optional<RiccatiKktSolver::Blocks>& objective_blocks_;  // the objective's part of W
+  bool objective_built_ = false;  // objective_blocks_ hold this solve's objective
   std::vector<Triplet> objective_hessian_;  // constant: the costs are quadratic in the inputs
-  std::optional<RiccatiKktSolver> stages_;
-  std::optional<WorkerTeam> team_;  // options.threads > 1
-  struct StepLimit {
-    double alpha_p = 1.0, alpha_d = 1.0;
-    int blocking = -1;
-  };
-  std::vector<StepLimit> limits_;                             // FractionToBoundary's, per chunk
-  std::optional<RiccatiKktSolver::Blocks> objective_blocks_;  // the objective's part of W
+  std::optional<WorkerTeam> team_;          // options.threads > 1
   std::vector<Triplet> trip_;
   Eigen::SparseMatrix<double> k_;
   std::vector<int> diagonal_;  // position in k_'s values of (i, i), i < np
@@ -369,12 +419,13 @@ void InteriorPointSolver::UpdateBarrier() {
 void InteriorPointSolver::AssembleKkt() {
   sigma_.resize(nm_);
   rhs_.resize(np_ + nl_);
-  if (riccati_ && !objective_blocks_) {
+  if (riccati_ && !objective_built_) {
     // The objective's blocks are constant: built once, copied per stage each iteration.
     RiccatiKktSolver& st = *stages_;
     st.ClearHessian();
     for (const Triplet& e : objective_hessian_) st.AddHessianEntry(e.row(), e.col(), e.value());
     objective_blocks_ = st.blocks();
+    objective_built_ = true;
   }
   ForStages(lay_.n, [&](int, int begin, int end) {
     for (int k = begin + 1; k <= end; ++k) {
@@ -843,7 +894,20 @@ InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
                                         Multipliers* m, bool use_multipliers) {
   CHECK(t != nullptr && m != nullptr);
   CHECK_EQ(t->NumArcs(), ocp.num_arcs) << "SolveInteriorPoint: the trajectory's grid";
-  return InteriorPointSolver(ocp, options, t, m).Solve(use_multipliers);
+  // The thread's buffers, or fresh ones for a solve nested in another on this thread.
+  thread_local SolverBuffers thread_buffers;
+  std::unique_ptr<SolverBuffers> own;
+  SolverBuffers* buffers = &thread_buffers;
+  if (buffers->in_use) {
+    own = std::make_unique<SolverBuffers>();
+    buffers = own.get();
+  }
+  buffers->in_use = true;
+  struct Release {
+    SolverBuffers* b;
+    ~Release() { b->in_use = false; }
+  } release{buffers};
+  return InteriorPointSolver(ocp, options, t, m, buffers).Solve(use_multipliers);
 }
 
 }  // namespace perchland

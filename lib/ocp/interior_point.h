@@ -20,7 +20,7 @@
 // Steps keep s, mu > 0 (fraction to the boundary) and are accepted by backtracking on the
 // l1 merit phi + nu theta (barrier objective phi = f - tau sum ln s, infeasibility
 // theta = |c|_1 + |g + s|_1, nu raised until the step is a descent direction); a rejected
-// full step near feasibility first gets up to four second-order corrections (IPOPT's).
+// full step first gets up to four second-order corrections (IPOPT's).
 // tau decreases monotonically (Fiacco-McCormick) once the barrier problem is solved to
 // kappa_eps * tau.
 //
@@ -32,6 +32,7 @@
 #define PERCHLAND_OCP_INTERIOR_POINT_H_
 
 #include <chrono>
+#include <limits>
 #include <string>
 
 #include "perchland/ocp/multipliers.h"
@@ -84,13 +85,13 @@ struct InteriorPointOptions {
   enum class Backtracking { kHalving, kInterpolation };
   Backtracking backtracking = Backtracking::kHalving;
   // Second-order corrections of a rejected full step (IPOPT's, up to 4): without them the
-  // l1 merit can reject every full step near a solution (the Maratos effect). Tried in the
-  // exact-Hessian iterations and wherever the primal infeasibility is at most
-  // second_order_correction_infeasibility; not in Gauss-Newton steps farther from
-  // feasibility, where they are rarely accepted and cost a solve and trial points (README,
-  // "Known limits").
+  // l1 merit can reject every full step near a solution (the Maratos effect). Tried in every
+  // exact-Hessian iteration, and in a Gauss-Newton one when its primal infeasibility is at
+  // most second_order_correction_infeasibility (the default: always). The continuation's
+  // steps set 0: in their failing Gauss-Newton iterations a correction is rarely accepted and
+  // costs a solve and trial points (ContinuationPlan, README "Known limits").
   bool second_order_corrections = true;
-  double second_order_correction_infeasibility = 0.1;
+  double second_order_correction_infeasibility = std::numeric_limits<double>::infinity();
   // Hessian of the Lagrangian: < 0 Gauss-Newton throughout (cost curvature and barrier
   // only: the reduced KKT matrix is then convex); 0 exact throughout; > 0 Gauss-Newton
   // until the primal infeasibility falls below this value, exact afterwards.

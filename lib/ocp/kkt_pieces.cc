@@ -206,7 +206,15 @@ void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
 }
 
 std::vector<InequalityRow> InequalityRows(const ShootingTranscription& ocp, const Layout& lay) {
-  std::vector<InequalityRow> rows(lay.nm);
+  std::vector<InequalityRow> rows;
+  InequalityRows(ocp, lay, &rows);
+  return rows;
+}
+
+void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
+                    std::vector<InequalityRow>* out) {
+  std::vector<InequalityRow>& rows = *out;
+  rows.assign(lay.nm, InequalityRow());
   for (int k = 1; k <= lay.n; ++k) {
     if (!ocp.node_constraints[k]) continue;
     for (int i = 0; i < ocp.node_constraints[k]->Size(); ++i) {
@@ -227,7 +235,6 @@ std::vector<InequalityRow> InequalityRows(const ShootingTranscription& ocp, cons
       }
     }
   }
-  return rows;
 }
 
 void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t) {

@@ -107,6 +107,8 @@ struct InequalityRow {
 // The map of every row of g, in stacked order (computed once per solve: the solvers' inner
 // loops apply G and G^T through it).
 std::vector<InequalityRow> InequalityRows(const ShootingTranscription& ocp, const Layout& lay);
+void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
+                    std::vector<InequalityRow>* rows);  // into *rows (its storage reused)
 
 // ||grad_p L||_inf at (t, m): the first-order optimality measure generation reports.
 double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,

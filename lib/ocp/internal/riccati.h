@@ -54,6 +54,7 @@ class RiccatiKktSolver {
   // CHECK-fails on an entry outside the block-tridiagonal pattern above.
   void AddHessianEntry(int i, int j, double value);
 
+  int num_stages() const { return lay_.n; }  // N
   Blocks& blocks() { return blocks_; }
   const Blocks& blocks() const { return blocks_; }
 
