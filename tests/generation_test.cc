@@ -372,7 +372,8 @@ TEST(InteriorPoint, GaussNewtonStepsFarFromFeasibilitySkipCorrectionsBelowTheirL
   EXPECT_EQ(on.trial_points, off.trial_points);
   EXPECT_EQ(on.objective, off.objective);
   EXPECT_EQ(on.second_order_corrections, 0);
-  const InteriorPointSummary always = solve(true, InteriorPointOptions().second_order_correction_infeasibility);
+  const InteriorPointSummary always =
+      solve(true, InteriorPointOptions().second_order_correction_infeasibility);
   EXPECT_GT(always.trial_points, on.trial_points) << "no correction was tried by default";
 }
 

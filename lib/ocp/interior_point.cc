@@ -328,7 +328,7 @@ class InteriorPointSolver {
   std::optional<RiccatiKktSolver>& stages_;
   std::vector<StepLimit>& limits_;                             // FractionToBoundary's, per chunk
   std::optional<RiccatiKktSolver::Blocks>& objective_blocks_;  // the objective's part of W
-  bool objective_built_ = false;  // objective_blocks_ hold this solve's objective
+  bool objective_built_ = false;            // objective_blocks_ hold this solve's objective
   std::vector<Triplet> objective_hessian_;  // constant: the costs are quadratic in the inputs
   std::optional<WorkerTeam> team_;          // options.threads > 1
   std::vector<Triplet> trip_;
@@ -535,8 +535,7 @@ void InteriorPointSolver::RightHandSideOfNode(int k, const Eigen::VectorXd& c,
       out[r.p_index] += r.sign * v;
     }
   });
-  for (int i = 0; i < kStateSize; ++i)
-    out[lay_.L(k - 1) + i] = -c[kStateSize * (k - 1) + i];
+  for (int i = 0; i < kStateSize; ++i) out[lay_.L(k - 1) + i] = -c[kStateSize * (k - 1) + i];
 }
 
 void InteriorPointSolver::BuildRightHandSide(const Eigen::VectorXd& c, const Eigen::VectorXd& rg,
