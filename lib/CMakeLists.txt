@@ -52,6 +52,21 @@ if(PERCHLAND_NATIVE_ARCH)
   # perchland's headers (apps, tests, a consumer through find_package) is compiled the same way.
   target_compile_options(perchland PUBLIC -march=native -mno-avx512f)
 endif()
+# Copies and zero-fills of known size as inline vector loops instead of calls to libc's
+# memcpy / memset: a HessianJet<6> is 224 bytes, the model's templated code copies and
+# default-constructs one at every step of an expression, and the calls were 21 % (memmove) and
+# 2.5 % (memset) of an exact-Hessian iteration (perf). Measured at N = 845, the two builds
+# alternated: exact 6.9-7.0 -> 5.0 ms on one thread, 4.0-4.1 -> 3.7 ms on two; Gauss-Newton
+# 2.6 -> 2.2 / 2.11 -> 2.05 ms. Only the library's own objects; the results are bit for bit the
+# same (copies only).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mmemcpy-strategy=vector_loop:1024:noalign,libcall:-1:noalign"
+                        PERCHLAND_HAS_MEMCPY_STRATEGY)
+if(PERCHLAND_HAS_MEMCPY_STRATEGY)
+  target_compile_options(perchland PRIVATE
+    -mmemcpy-strategy=vector_loop:1024:noalign,libcall:-1:noalign
+    -mmemset-strategy=vector_loop:1024:noalign,libcall:-1:noalign)
+endif()
 # No floating-point contraction (GCC's default in GNU mode fuses a * b + c into one FMA where
 # the inliner happens to bring them together): the iterates then follow the source's
 # arithmetic, so a refactor that keeps the arithmetic keeps the results bit for bit, and a
