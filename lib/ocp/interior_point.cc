@@ -57,11 +57,11 @@ struct Merit {
   Eigen::VectorXd g;       // residuals)
 };
 
-// The merit's two terms from m->c and m->g, at trajectory t with slacks s.
-void FinishMerit(const ShootingTranscription& ocp, const Trajectory& t, const Eigen::VectorXd& s,
-                 double tau, Merit* m) {
+// The merit's two terms at trajectory t with defects c, inequalities g and slacks s.
+void FinishMerit(const ShootingTranscription& ocp, const Trajectory& t, const Eigen::VectorXd& c,
+                 const Eigen::VectorXd& g, const Eigen::VectorXd& s, double tau, Merit* m) {
   m->barrier = HalfObjective(ocp, t) - tau * s.array().log().sum();
-  m->violation = m->c.lpNorm<1>() + (m->g + s).lpNorm<1>();
+  m->violation = c.lpNorm<1>() + (g + s).lpNorm<1>();
 }
 
 // State index of a quantity that is a state itself, -1 for air data.
@@ -669,10 +669,11 @@ bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, dou
   rg_soc_ = alpha_p_ * rg_ + trial_merit_.g + s_trial_;
   double violation = trial_merit_.violation;
   const double alpha_first = alpha_p_;
-  dp0_ = dp_;
-  dl0_ = dl_;
-  ds0_ = ds_;
-  dmu0_ = dmu_;
+  // The Newton step aside (swapped: SolveDirection rewrites every entry of the four).
+  dp0_.swap(dp_);
+  dl0_.swap(dl_);
+  ds0_.swap(ds_);
+  dmu0_.swap(dmu_);
   for (int p = 0; p < kMaxSecondOrderCorrections; ++p) {
     BuildRightHandSide(c_soc_, rg_soc_, &rhs_soc_);
     SolveDirection(rhs_soc_, rg_soc_);
@@ -690,10 +691,10 @@ bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, dou
     rg_soc_ = alpha_p_ * rg_soc_ + mt.g + s_trial_;
   }
   // Back to the Newton step for the backtracking.
-  dp_ = dp0_;
-  dl_ = dl0_;
-  ds_ = ds0_;
-  dmu_ = dmu0_;
+  dp_.swap(dp0_);
+  dl_.swap(dl0_);
+  ds_.swap(ds0_);
+  dmu_.swap(dmu0_);
   FractionToBoundary(ftb);
   return false;
 }
@@ -718,9 +719,7 @@ void InteriorPointSolver::LineSearchAndStep() {
     ObjectiveGradientOfNodes(ocp_, lay_, t_, begin, end, grad_f_.data());
   });
   // The iterate's own defects and inequalities are the ones Evaluate() computed.
-  merit_.c = pc_.c;
-  merit_.g = pc_.g;
-  FinishMerit(ocp_, t_, s_, tau_, &merit_);
+  FinishMerit(ocp_, t_, pc_.c, pc_.g, s_, tau_, &merit_);
   const Merit& m0 = merit_;
   const double dbarrier = grad_f_.dot(dp_) - tau_ * ds_.cwiseQuotient(s_).sum();
   const double nu_needed =
@@ -798,7 +797,7 @@ bool InteriorPointSolver::EvaluateTrial(double a) {
     ocp_.DefectsOfArcs(trial_, begin, end, trial_merit_.c.data());
     ocp_.InequalitiesOfStages(trial_, begin, end, trial_merit_.g.data());
   });
-  FinishMerit(ocp_, trial_, s_trial_, tau_, &trial_merit_);
+  FinishMerit(ocp_, trial_, trial_merit_.c, trial_merit_.g, s_trial_, tau_, &trial_merit_);
   ++sum_.trial_points;
   sum_.line_search_seconds += Seconds(t_eval);
   return std::isfinite(trial_merit_.barrier) && std::isfinite(trial_merit_.violation);
