@@ -255,6 +255,34 @@ void BindGeneration(py::module_& m) {
       .def("brief_report", &GenerationResult::BriefReport)
       .def("__repr__", &GenerationResult::BriefReport);
 
+  py::class_<InteriorPointOptions> ipo(m, "InteriorPointOptions",
+                                       "The interior point's options (ocp/interior_point.h); "
+                                       "GenerateLanding sets threads and the deadline itself");
+  py::enum_<InteriorPointOptions::Backtracking>(ipo, "Backtracking")
+      .value("HALVING", InteriorPointOptions::Backtracking::kHalving)
+      .value("INTERPOLATION", InteriorPointOptions::Backtracking::kInterpolation);
+  ipo.def(py::init<>())
+      .def_readwrite("max_iterations", &InteriorPointOptions::max_iterations)
+      .def_readwrite("tolerance", &InteriorPointOptions::tolerance, "KKT error at tau = 0")
+      .def_readwrite("constraint_tolerance", &InteriorPointOptions::constraint_tolerance)
+      .def_readwrite("acceptable_tolerance", &InteriorPointOptions::acceptable_tolerance)
+      .def_readwrite("acceptable_iterations", &InteriorPointOptions::acceptable_iterations)
+      .def_readwrite("stall_iterations", &InteriorPointOptions::stall_iterations)
+      .def_readwrite("max_iterations_to_exact", &InteriorPointOptions::max_iterations_to_exact)
+      .def_readwrite("exact_hessian_after_error", &InteriorPointOptions::exact_hessian_after_error,
+                     "< 0 Gauss-Newton throughout, 0 exact throughout, > 0 the switch")
+      .def_readwrite("max_backtracks", &InteriorPointOptions::max_backtracks)
+      .def_readwrite("backtracking", &InteriorPointOptions::backtracking)
+      .def_readwrite("second_order_corrections", &InteriorPointOptions::second_order_corrections)
+      .def_readwrite("second_order_correction_infeasibility",
+                     &InteriorPointOptions::second_order_correction_infeasibility,
+                     "Gauss-Newton iterations try corrections up to this infeasibility "
+                     "(inf: always)")
+      .def("validate", [](const InteriorPointOptions& o) {
+        std::string error;
+        return o.Validate(&error) ? std::string() : error;
+      });
+
   py::class_<ColdStartPath>(m, "ColdStartPath",
                             "One cold-start path: thrust_weight_factor 1 is the direct solve, > 1 "
                             "a thrust-weight homotopy; exact_hessian_after_error (None: the "
@@ -283,6 +311,7 @@ void BindGeneration(py::module_& m) {
       .def_readwrite("feasibility_tolerance", &GenerationOptions::feasibility_tolerance)
       .def_readwrite("max_seconds", &GenerationOptions::max_seconds)
       .def_readwrite("log_progress", &GenerationOptions::log_progress)
+      .def_readwrite("solver", &GenerationOptions::solver, "InteriorPointOptions of every solve")
       .def_property(
           "max_iterations", [](const GenerationOptions& o) { return o.solver.max_iterations; },
           [](GenerationOptions& o, int v) { o.solver.max_iterations = v; })

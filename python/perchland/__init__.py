@@ -23,6 +23,7 @@ from ._perchland import (  # noqa: F401  (the public names)
     GenerationOptions,
     GenerationResult,
     Gusts,
+    InteriorPointOptions,
     InputError,
     Interval,
     Scenario,
@@ -36,7 +37,8 @@ from ._perchland import (  # noqa: F401  (the public names)
 from . import _perchland
 
 __all__ = [
-    "Aircraft", "ColdStartPath", "GenerationOptions", "GenerationResult", "Gusts", "InputError", "Interval",
+    "Aircraft", "ColdStartPath", "GenerationOptions", "GenerationResult", "Gusts", "InputError",
+    "InteriorPointOptions", "Interval",
     "Scenario", "TrackResult", "Trajectory", "default_data_dir", "generate", "load_aircraft",
     "load_scenario", "merge_shards", "monte_carlo", "read_reference", "track",
 ]
@@ -44,6 +46,7 @@ __all__ = [
 _OPTION_NAMES = (
     "cold_start_paths", "threads", "horizon_continuation",
     "feasibility_tolerance", "max_seconds", "log_progress", "max_iterations", "tolerance",
+    "solver",
 )
 
 
@@ -72,7 +75,9 @@ def generate(aircraft, scenario, initial_guess=None, **options):
     arrays of shapes (N+1, 6) and (N, 2) on the scenario's grid (other grids of the same
     horizon are resampled). Without it the linear guess of docs/method.md is used.
     options: fields of GenerationOptions, e.g. max_seconds=60, threads=1, log_progress=True,
-    cold_start_paths=[ColdStartPath()] (the direct solve alone), max_iterations, tolerance.
+    cold_start_paths=[ColdStartPath()] (the direct solve alone), max_iterations, tolerance,
+    solver=InteriorPointOptions(...) (every field of the interior point; max_iterations and
+    tolerance set the same two fields of it).
     The result is never an exception for an infeasible scenario: check `feasible`,
     `status` and `reason`. Invalid input (a bad scenario, an unknown or bad option) raises
     ValueError.

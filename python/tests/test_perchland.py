@@ -125,6 +125,27 @@ def test_cold_start_paths_are_options(aircraft, scenario, landing):
                            cold_start_paths=[perchland.ColdStartPath(thrust_weight_factor=0.5)])
 
 
+def test_interior_point_options_are_options(aircraft, scenario):
+    solver = perchland.InteriorPointOptions()
+    assert solver.second_order_correction_infeasibility == float("inf")  # always, by default
+    assert solver.backtracking == perchland.InteriorPointOptions.Backtracking.HALVING
+    assert solver.validate() == ""
+    solver.second_order_correction_infeasibility = 0.0  # as the continuation's steps
+    solver.max_iterations = 2000
+    o = perchland.GenerationOptions()
+    o.solver = solver
+    assert o.solver.second_order_correction_infeasibility == 0.0
+    o.solver.stall_iterations = 7  # a reference into the options, not a copy
+    assert o.solver.stall_iterations == 7
+    direct = perchland.generate(aircraft, scenario, solver=solver,
+                                cold_start_paths=[perchland.ColdStartPath()])
+    assert direct.feasible
+    solver.second_order_correction_infeasibility = -1.0
+    assert "second_order_correction_infeasibility" in solver.validate()
+    with pytest.raises(ValueError, match="second_order_correction_infeasibility"):
+        perchland.generate(aircraft, scenario, solver=solver)
+
+
 def test_with_wind_stretches_the_horizon_for_a_headwind(scenario):
     windy = scenario.with_wind(-1.0)
     assert windy.wind_us == -1.0
