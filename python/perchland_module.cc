@@ -261,6 +261,9 @@ void BindGeneration(py::module_& m) {
   py::enum_<InteriorPointOptions::Backtracking>(ipo, "Backtracking")
       .value("HALVING", InteriorPointOptions::Backtracking::kHalving)
       .value("INTERPOLATION", InteriorPointOptions::Backtracking::kInterpolation);
+  py::enum_<InteriorPointOptions::LinearSolver>(ipo, "LinearSolver")
+      .value("RICCATI", InteriorPointOptions::LinearSolver::kRiccati)
+      .value("SPARSE_LDLT", InteriorPointOptions::LinearSolver::kSparseLdlt);
   ipo.def(py::init<>())
       .def_readwrite("max_iterations", &InteriorPointOptions::max_iterations)
       .def_readwrite("tolerance", &InteriorPointOptions::tolerance, "KKT error at tau = 0")
@@ -271,6 +274,18 @@ void BindGeneration(py::module_& m) {
       .def_readwrite("max_iterations_to_exact", &InteriorPointOptions::max_iterations_to_exact)
       .def_readwrite("exact_hessian_after_error", &InteriorPointOptions::exact_hessian_after_error,
                      "< 0 Gauss-Newton throughout, 0 exact throughout, > 0 the switch")
+      .def_readwrite("initial_tau", &InteriorPointOptions::initial_tau)
+      .def_readwrite("warm_start_tau", &InteriorPointOptions::warm_start_tau)
+      .def_readwrite("kappa_eps", &InteriorPointOptions::kappa_eps)
+      .def_readwrite("kappa_tau", &InteriorPointOptions::kappa_tau)
+      .def_readwrite("theta_tau", &InteriorPointOptions::theta_tau)
+      .def_readwrite("min_fraction_to_boundary", &InteriorPointOptions::min_fraction_to_boundary)
+      .def_readwrite("slack_push", &InteriorPointOptions::slack_push)
+      .def_readwrite("initial_bound_multiplier", &InteriorPointOptions::initial_bound_multiplier)
+      .def_readwrite("slack_reset", &InteriorPointOptions::slack_reset)
+      .def_readwrite("linear_solver", &InteriorPointOptions::linear_solver)
+      .def_readwrite("constraint_regularization", &InteriorPointOptions::constraint_regularization)
+      .def_readwrite("armijo", &InteriorPointOptions::armijo)
       .def_readwrite("max_backtracks", &InteriorPointOptions::max_backtracks)
       .def_readwrite("backtracking", &InteriorPointOptions::backtracking)
       .def_readwrite("second_order_corrections", &InteriorPointOptions::second_order_corrections)

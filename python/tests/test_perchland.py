@@ -129,6 +129,8 @@ def test_interior_point_options_are_options(aircraft, scenario):
     solver = perchland.InteriorPointOptions()
     assert solver.second_order_correction_infeasibility == float("inf")  # always, by default
     assert solver.backtracking == perchland.InteriorPointOptions.Backtracking.HALVING
+    assert solver.linear_solver == perchland.InteriorPointOptions.LinearSolver.RICCATI
+    assert solver.kappa_tau == 0.2 and solver.armijo == 1e-4
     assert solver.validate() == ""
     solver.second_order_correction_infeasibility = 0.0  # as the continuation's steps
     solver.max_iterations = 2000
