@@ -319,21 +319,26 @@ TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
   EXPECT_LE(gap, 1e-6);
 }
 
-TEST(InteriorPoint, InterpolatedBacktrackingNeedsFewerTrialPoints) {
-  // The direct solve of a -2 m/s landing (t_f 44 s) from the linear guess, 300 iterations:
-  // Gauss-Newton steps far from feasibility, where most steps backtrack.
+// The direct solve of a -2 m/s landing (t_f 44 s) from the linear guess with `o`: far from
+// feasibility, where most steps backtrack.
+InteriorPointSummary SolveMinusTwoFromTheGuess(const InteriorPointOptions& o) {
   const Scenario s = WithSteadyWind(Nominal(), -2.0);
   const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
   const ShootingTranscription ocp = BuildLandingTranscription(Aerosonde(), s, trim);
+  Trajectory t = LinearInitialGuess(ocp, s, trim);
+  Multipliers m;
+  return SolveInteriorPoint(ocp, o, &t, &m);
+}
+
+TEST(InteriorPoint, InterpolatedBacktrackingNeedsFewerTrialPoints) {
+  // 300 iterations, Gauss-Newton steps.
   InteriorPointOptions o;
   o.log_progress = false;
   o.max_iterations = 300;
   auto solve = [&](InteriorPointOptions::Backtracking b) {
     InteriorPointOptions ob = o;
     ob.backtracking = b;
-    Trajectory t = LinearInitialGuess(ocp, s, trim);
-    Multipliers m;
-    return SolveInteriorPoint(ocp, ob, &t, &m);
+    return SolveMinusTwoFromTheGuess(ob);
   };
   const InteriorPointSummary halving = solve(InteriorPointOptions::Backtracking::kHalving);
   const InteriorPointSummary interpolated =
@@ -352,9 +357,6 @@ TEST(InteriorPoint, GaussNewtonStepsFarFromFeasibilitySkipCorrectionsBelowTheirL
   // full steps are often rejected. With second_order_correction_infeasibility = 0 (the
   // continuation's steps) no correction is tried in them: with the corrections on or off the
   // solve must be the same, trial for trial; with the default (always) they are tried.
-  const Scenario s = WithSteadyWind(Nominal(), -2.0);
-  const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
-  const ShootingTranscription ocp = BuildLandingTranscription(Aerosonde(), s, trim);
   InteriorPointOptions o;
   o.log_progress = false;
   o.max_iterations = 150;
@@ -363,9 +365,7 @@ TEST(InteriorPoint, GaussNewtonStepsFarFromFeasibilitySkipCorrectionsBelowTheirL
     InteriorPointOptions oc = o;
     oc.second_order_corrections = corrections;
     oc.second_order_correction_infeasibility = below;
-    Trajectory t = LinearInitialGuess(ocp, s, trim);
-    Multipliers m;
-    return SolveInteriorPoint(ocp, oc, &t, &m);
+    return SolveMinusTwoFromTheGuess(oc);
   };
   const InteriorPointSummary on = solve(true), off = solve(false);
   EXPECT_GT(on.trial_points, on.iterations + 20) << "the steps do not backtrack: no test";

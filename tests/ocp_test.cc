@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -68,6 +69,14 @@ auto ArcStep(const ShootingDefect& d) {
     const auto next = d.Propagate(z, z + kStateSize);
     for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
   };
+}
+
+// A random arc vector (x_k, u_k) around the landing's range of states and inputs.
+std::array<double, 8> RandomArc(std::mt19937* rng) {
+  std::uniform_real_distribution<double> ud(-1, 1);
+  std::mt19937& r = *rng;
+  return {-50 + 40 * ud(r), -40 + 30 * ud(r), 14 + 8 * ud(r), 9 * ud(r),
+          0.6 + ud(r),      0.2 * ud(r),      0.5 * ud(r),    0.5 + 0.4 * ud(r)};
 }
 
 TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
@@ -146,8 +155,8 @@ TEST(SecondOrder, ExactArcCurvatureMatchesDifferencesOfJacobians) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ud(-1, 1);
   for (int trial = 0; trial < 5; ++trial) {
-    double z[8] = {-50 + 40 * ud(rng), -40 + 30 * ud(rng), 14 + 8 * ud(rng), 9 * ud(rng),
-                   0.6 + ud(rng),      0.2 * ud(rng),      0.5 * ud(rng),    0.5 + 0.4 * ud(rng)};
+    const std::array<double, 8> arc = RandomArc(&rng);
+    const double* z = arc.data();
     double w[6];
     for (double& wi : w) wi = 2 * ud(rng);
     double v_fd[6], v_ex[6];
@@ -172,10 +181,9 @@ TEST(FirstOrder, ArcJacobianOverTheCurvedEntriesEqualsTheFullOne) {
   const ShootingDefect& d = *ocp.defect;
   const auto f = ArcStep(d);
   std::mt19937 rng(12);
-  std::uniform_real_distribution<double> ud(-1, 1);
   for (int trial = 0; trial < 5; ++trial) {
-    double z[8] = {-50 + 40 * ud(rng), -40 + 30 * ud(rng), 14 + 8 * ud(rng), 9 * ud(rng),
-                   0.6 + ud(rng),      0.2 * ud(rng),      0.5 * ud(rng),    0.5 + 0.4 * ud(rng)};
+    const std::array<double, 8> arc = RandomArc(&rng);
+    const double* z = arc.data();
     double v_full[6], v_arc[6];
     Eigen::Matrix<double, 6, 8> J_full, J_arc;
     EvaluateFirstOrder<8, 6>(f, z, 6, v_full, &J_full);

@@ -241,7 +241,6 @@ class InteriorPointSolver {
         k_(np_ + nl_, np_ + nl_) {
     InequalityRows(ocp, lay_, &rows_);
     rd_.resize(np_);
-    rhs_.resize(np_ + nl_);
     if (riccati_ && (!stages_ || stages_->num_stages() != lay_.n)) stages_.emplace(lay_);
     if (o.threads > 1) team_.emplace(o.threads);
     ObjectiveHessian(ocp_, lay_, &objective_hessian_);

@@ -237,13 +237,6 @@ void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
   }
 }
 
-void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t) {
-  for (int k = 1; k <= lay.n; ++k)
-    for (int j = 0; j < kStateSize; ++j) t->states(k, j) += alpha * dp[lay.X(k) + j];
-  for (int k = 1; k < lay.n; ++k)
-    for (int j = 0; j < kInputSize; ++j) t->inputs(k, j) += alpha * dp[lay.U(k) + j];
-}
-
 double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
                               const Multipliers& m) {
   return LagrangianGradient(ocp, t, m).cwiseAbs().maxCoeff();

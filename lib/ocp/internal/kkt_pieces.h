@@ -120,9 +120,6 @@ Eigen::VectorXd LagrangianGradient(const ShootingTranscription& ocp, const Traje
 Eigen::MatrixXd LagrangianHessian(const ShootingTranscription& ocp, const Trajectory& t,
                                   const Multipliers& m);
 
-// p -> trajectory (x_0, u_0 kept) and back.
-void AddStep(const Layout& lay, const Eigen::VectorXd& dp, double alpha, Trajectory* t);
-
 }  // namespace internal
 }  // namespace perchland
 
