@@ -17,11 +17,9 @@ namespace internal {
 
 template <int N>
 struct HessianJet {
-  static constexpr int kPacked = N * (N + 1) / 2;  // upper triangle, row by row
-
-  double a;           // value
-  double v[N];        // gradient
-  double h[kPacked];  // Hessian, packed: (i, j), i <= j, at Index(i, j)
+  double a;         // value
+  double v[N];      // gradient
+  double h[N * N];  // Hessian, row by row; read through Hessian(i, j)
 
   HessianJet() : a(0.0), v{}, h{} {}
   explicit HessianJet(double value) : a(value), v{}, h{} {}
@@ -31,7 +29,12 @@ struct HessianJet {
   struct Uninitialized {};
   HessianJet(double value, Uninitialized) : a(value) {}
 
-  static constexpr int Index(int i, int j) { return i * N - i * (i - 1) / 2 + (j - i); }
+  // Every operator fills all N^2 entries, each row a contiguous loop the compiler
+  // vectorises (a packed triangle does not), but an entry (i, j), i <= j, reads only entries
+  // (i, j) of its operands: the upper triangle is the packed triangle's arithmetic, bit for
+  // bit, and it is what Hessian() returns. The lower one can differ from it in the last bit
+  // (the outer-product terms are summed in the other order).
+  static constexpr int Index(int i, int j) { return i * N + j; }
   double Hessian(int i, int j) const { return i <= j ? h[Index(i, j)] : h[Index(j, i)]; }
 
   HessianJet& operator+=(const HessianJet& b) { return *this = *this + b; }
@@ -55,9 +58,10 @@ template <int N>
 HessianJet<N> Chain(const HessianJet<N>& x, double f, double d1, double d2) {
   HessianJet<N> r(f, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = d1 * x.v[i];
-  int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j, ++k) r.h[k] = d1 * x.h[k] + d2 * x.v[i] * x.v[j];
+  for (int i = 0; i < N; ++i) {
+    const double di = d2 * x.v[i];
+    for (int j = 0; j < N; ++j) r.h[i * N + j] = d1 * x.h[i * N + j] + di * x.v[j];
+  }
   return r;
 }
 
@@ -65,7 +69,7 @@ template <int N>
 HessianJet<N> operator+(const HessianJet<N>& x, const HessianJet<N>& y) {
   HessianJet<N> r(x.a + y.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] + y.v[i];
-  for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = x.h[k] + y.h[k];
+  for (int k = 0; k < N * N; ++k) r.h[k] = x.h[k] + y.h[k];
   return r;
 }
 
@@ -73,7 +77,7 @@ template <int N>
 HessianJet<N> operator-(const HessianJet<N>& x, const HessianJet<N>& y) {
   HessianJet<N> r(x.a - y.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] - y.v[i];
-  for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = x.h[k] - y.h[k];
+  for (int k = 0; k < N * N; ++k) r.h[k] = x.h[k] - y.h[k];
   return r;
 }
 
@@ -81,7 +85,7 @@ template <int N>
 HessianJet<N> operator-(const HessianJet<N>& x) {
   HessianJet<N> r(-x.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = -x.v[i];
-  for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = -x.h[k];
+  for (int k = 0; k < N * N; ++k) r.h[k] = -x.h[k];
   return r;
 }
 
@@ -94,7 +98,7 @@ template <int N>
 HessianJet<N> operator*(const HessianJet<N>& x, double s) {
   HessianJet<N> r(x.a * s, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] * s;
-  for (int k = 0; k < HessianJet<N>::kPacked; ++k) r.h[k] = x.h[k] * s;
+  for (int k = 0; k < N * N; ++k) r.h[k] = x.h[k] * s;
   return r;
 }
 
@@ -108,10 +112,13 @@ template <int N>
 HessianJet<N> operator*(const HessianJet<N>& x, const HessianJet<N>& y) {
   HessianJet<N> r(x.a * y.a, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = x.a * y.v[i] + y.a * x.v[i];
-  int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j, ++k)
-      r.h[k] = x.a * y.h[k] + y.a * x.h[k] + x.v[i] * y.v[j] + y.v[i] * x.v[j];
+  for (int i = 0; i < N; ++i) {
+    const double xi = x.v[i], yi = y.v[i];
+    for (int j = 0; j < N; ++j) {
+      const int k = i * N + j;
+      r.h[k] = x.a * y.h[k] + y.a * x.h[k] + xi * y.v[j] + yi * x.v[j];
+    }
+  }
   return r;
 }
 
@@ -121,10 +128,13 @@ HessianJet<N> operator/(const HessianJet<N>& x, const HessianJet<N>& y) {
   const double inv = 1.0 / y.a;
   HessianJet<N> r(x.a * inv, typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = (x.v[i] - r.a * y.v[i]) * inv;
-  int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j, ++k)
-      r.h[k] = (x.h[k] - r.a * y.h[k] - r.v[i] * y.v[j] - y.v[i] * r.v[j]) * inv;
+  for (int i = 0; i < N; ++i) {
+    const double ri = r.v[i], yi = y.v[i];
+    for (int j = 0; j < N; ++j) {
+      const int k = i * N + j;
+      r.h[k] = (x.h[k] - r.a * y.h[k] - ri * y.v[j] - yi * r.v[j]) * inv;
+    }
+  }
   return r;
 }
 
@@ -195,11 +205,14 @@ HessianJet<N> atan2(const HessianJet<N>& y, const HessianJet<N>& x) {
   const double dyy = -2.0 * x.a * y.a / (r2 * r2), dxy = (y.a * y.a - x.a * x.a) / (r2 * r2);
   HessianJet<N> r(std::atan2(y.a, x.a), typename HessianJet<N>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = dy * y.v[i] + dx * x.v[i];
-  int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j, ++k)
-      r.h[k] = dy * y.h[k] + dx * x.h[k] + dyy * (y.v[i] * y.v[j] - x.v[i] * x.v[j]) +
-               dxy * (x.v[i] * y.v[j] + y.v[i] * x.v[j]);
+  for (int i = 0; i < N; ++i) {
+    const double xi = x.v[i], yi = y.v[i];
+    for (int j = 0; j < N; ++j) {
+      const int k = i * N + j;
+      r.h[k] = dy * y.h[k] + dx * x.h[k] + dyy * (yi * y.v[j] - xi * x.v[j]) +
+               dxy * (xi * y.v[j] + yi * x.v[j]);
+    }
+  }
   return r;
 }
 
