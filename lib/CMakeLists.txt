@@ -59,6 +59,29 @@ endif()
 # alternated: exact 6.9-7.0 -> 5.0 ms on one thread, 4.0-4.1 -> 3.7 ms on two; Gauss-Newton
 # 2.6 -> 2.2 / 2.11 -> 2.05 ms. Only the library's own objects; the results are bit for bit the
 # same (copies only).
+# glibc's vector math library (libmvec): with AVX2, the trial points of the line searches
+# integrate four arcs per pass of the model (internal/pack4.h), its sin, cos, exp and atan2 on
+# the four lanes at once. Without it (or without AVX2) the lanes are a loop.
+include(CheckCXXSourceCompiles)
+if(PERCHLAND_NATIVE_ARCH)
+  set(CMAKE_REQUIRED_FLAGS "-march=native -mno-avx512f")
+endif()
+set(CMAKE_REQUIRED_LIBRARIES mvec)
+check_cxx_source_compiles([=[
+#include <immintrin.h>
+extern "C" __m256d _ZGVdN4vv_atan2(__m256d, __m256d);
+extern "C" __m256d _ZGVdN4v_sin(__m256d);
+int main() {
+  const __m256d x = _ZGVdN4v_sin(_ZGVdN4vv_atan2(_mm256_set1_pd(1.0), _mm256_set1_pd(2.0)));
+  return _mm256_cvtsd_f64(x) > 0.0 ? 0 : 1;
+}
+]=] PERCHLAND_HAVE_LIBMVEC)
+unset(CMAKE_REQUIRED_FLAGS)
+unset(CMAKE_REQUIRED_LIBRARIES)
+if(PERCHLAND_HAVE_LIBMVEC)
+  target_compile_definitions(perchland PRIVATE PERCHLAND_HAVE_LIBMVEC)
+  target_link_libraries(perchland PRIVATE mvec)
+endif()
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mmemcpy-strategy=vector_loop:1024:noalign,libcall:-1:noalign"
                         PERCHLAND_HAS_MEMCPY_STRATEGY)

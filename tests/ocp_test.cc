@@ -79,6 +79,53 @@ std::array<double, 8> RandomArc(std::mt19937* rng) {
           0.6 + ud(r),      0.2 * ud(r),      0.5 * ud(r),    0.5 + 0.4 * ud(r)};
 }
 
+// The stacked defects integrate four arcs per pass of the model, one per lane (Pack4, with
+// libmvec's functions where the build has them). Each arc must get the scalar model's value to
+// rounding, the same bits in whichever lane it lands, and the same bits however the arcs are
+// split into chunks (the solves' threads split them; their iterates must not depend on it).
+TEST(ShootingTranscription, DefectsOfArcsInLanesMatchTheScalarStepAnyLaneAnySplit) {
+  ShootingTranscription ocp = SmallOcp();
+  ocp.num_arcs = 23;  // not a multiple of four: a last, partial group
+  ocp.node_constraints.assign(ocp.num_arcs + 1, ocp.node_constraints[1]);
+  ocp.node_constraints[0] = nullptr;
+  ocp.Finalize();
+  std::mt19937 rng(21);
+  Trajectory t = ocp.EmptyTrajectory();
+  for (int k = 0; k < ocp.num_arcs; ++k) {
+    const std::array<double, 8> arc = RandomArc(&rng);
+    for (int j = 0; j < kStateSize; ++j) t.states(k, j) = arc[j];
+    for (int j = 0; j < kInputSize; ++j) t.inputs(k, j) = arc[kStateSize + j];
+  }
+  t.states.row(ocp.num_arcs) = RandomArc(&rng)[0] * Eigen::RowVectorXd::Ones(kStateSize);
+  const Eigen::VectorXd c = ocp.Defects(t);
+  for (int k = 0; k < ocp.num_arcs; ++k) {
+    double scalar[kStateSize];
+    (*ocp.defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
+                  scalar);
+    for (int i = 0; i < kStateSize; ++i)
+      EXPECT_NEAR(c[kStateSize * k + i], scalar[i], 1e-13 * (1 + std::abs(scalar[i])))
+          << "arc " << k << " entry " << i;
+  }
+  // Chunks that cut groups of four anywhere.
+  Eigen::VectorXd split = Eigen::VectorXd::Constant(c.size(), -1.0);
+  for (const auto& [begin, end] :
+       {std::pair{0, 3}, std::pair{3, 9}, std::pair{9, 10}, std::pair{10, 17}, std::pair{17, 23}})
+    ocp.DefectsOfArcs(t, begin, end, split.data());
+  EXPECT_EQ((split - c).cwiseAbs().maxCoeff(), 0.0);
+  // One arc more in front moves every arc to the next lane.
+  ShootingTranscription longer = ocp;
+  longer.num_arcs = ocp.num_arcs + 1;
+  longer.node_constraints.push_back(ocp.node_constraints[1]);
+  longer.Finalize();
+  Trajectory shifted = longer.EmptyTrajectory();
+  shifted.states.bottomRows(ocp.num_arcs + 1) = t.states;
+  shifted.inputs.bottomRows(ocp.num_arcs) = t.inputs;
+  shifted.states.row(0) = t.states.row(1);
+  shifted.inputs.row(0) = t.inputs.row(2);
+  const Eigen::VectorXd cs = longer.Defects(shifted);
+  EXPECT_EQ((cs.tail(c.size()) - c).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
   const ShootingTranscription ocp = SmallOcp();
   const ShootingDefect& d = *ocp.defect;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "perchland/internal/pack4.h"
+
 namespace perchland {
 
 void ShootingTranscription::Finalize() {
@@ -73,9 +75,29 @@ void ShootingTranscription::Defects(const Trajectory& t, Eigen::VectorXd* c) con
 
 void ShootingTranscription::DefectsOfArcs(const Trajectory& t, int begin, int end,
                                           double* c) const {
-  for (int k = begin; k < end; ++k) {
-    (*defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
-              c + kStateSize * k);
+  // Four arcs per pass of the model, one per lane of a Pack4 (a last, partial group repeats
+  // its last arc). A lane's value depends only on its own arc, so the defects are the same
+  // however [0, N) is split into calls.
+  using internal::Pack4;
+  for (int g = begin; g < end; g += 4) {
+    int arc[4];
+    for (int l = 0; l < 4; ++l) arc[l] = std::min(g + l, end - 1);
+    Pack4 x[kStateSize], u[kInputSize];
+    for (int j = 0; j < kStateSize; ++j)
+      x[j] =
+          Pack4(t.states(arc[0], j), t.states(arc[1], j), t.states(arc[2], j), t.states(arc[3], j));
+    for (int j = 0; j < kInputSize; ++j)
+      u[j] =
+          Pack4(t.inputs(arc[0], j), t.inputs(arc[1], j), t.inputs(arc[2], j), t.inputs(arc[3], j));
+    const StateT<Pack4> next = defect->Propagate(x, u);
+    double lanes[kStateSize][4];
+    for (int i = 0; i < kStateSize; ++i) next[i].Store(lanes[i]);
+    for (int l = 0; l < 4; ++l) {
+      const int k = g + l;
+      if (k >= end) break;
+      // c = x_{k+1} - F(x_k, u_k), as ShootingDefect::operator().
+      for (int i = 0; i < kStateSize; ++i) c[kStateSize * k + i] = t.states(k + 1, i) - lanes[i][l];
+    }
   }
 }
 
