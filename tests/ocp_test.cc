@@ -220,24 +220,51 @@ TEST(SecondOrder, ExactArcCurvatureMatchesDifferencesOfJacobians) {
   }
 }
 
-// The first-order arc evaluation runs its Jets over the six entries past the position: the
-// value and Jacobian must be those of Jets over all eight, bit for bit (the iterates of the
-// Gauss-Newton phase depend on it), with unit position columns.
-TEST(FirstOrder, ArcJacobianOverTheCurvedEntriesEqualsTheFullOne) {
+// The arcs' first- and second-order evaluations run four arcs per pass, one per lane, their
+// Jets over the six entries past the position. Against Jets over all eight on the scalar path:
+// the same numbers to rounding (libmvec's functions may differ from libm's in the last bit),
+// unit position columns; and each arc gets the same bits in any lane next to any other arcs
+// (the iterates must not depend on how the stages are grouped or split over threads).
+TEST(FirstOrder, ArcJacobiansInLanesMatchTheScalarJetsAndDoNotDependOnTheLane) {
   const ShootingTranscription ocp = SmallOcp();
   const ShootingDefect& d = *ocp.defect;
   const auto f = ArcStep(d);
   std::mt19937 rng(12);
-  for (int trial = 0; trial < 5; ++trial) {
-    const std::array<double, 8> arc = RandomArc(&rng);
-    const double* z = arc.data();
-    double v_full[6], v_arc[6];
-    Eigen::Matrix<double, 6, 8> J_full, J_arc;
+  std::uniform_real_distribution<double> ud(-1, 1);
+  std::array<std::array<double, 8>, 4> arcs;
+  double weights[4][6];
+  for (int l = 0; l < 4; ++l) {
+    arcs[l] = RandomArc(&rng);
+    for (double& w : weights[l]) w = 2 * ud(rng);
+  }
+  const internal::ArcLanes lanes = {arcs[0].data(), arcs[1].data(), arcs[2].data(), arcs[3].data()};
+  double v_lanes[4][6], v2_lanes[4][6];
+  internal::ArcJacobian J_lanes[4], J2_lanes[4];
+  internal::ArcHessian H_lanes[4];
+  internal::EvaluateArcsFirstOrder(d, lanes, 4, v_lanes, J_lanes);
+  internal::EvaluateArcsSecondOrder(d, lanes, weights, 4, v2_lanes, J2_lanes, H_lanes);
+  for (int l = 0; l < 4; ++l) {
+    const double* z = arcs[l].data();
+    double v_full[6], v_arc[6], v2_arc[6];
+    Eigen::Matrix<double, 6, 8> J_full;
+    internal::ArcJacobian J_arc, J2_arc;
+    internal::ArcHessian H_arc;
     EvaluateFirstOrder<8, 6>(f, z, 6, v_full, &J_full);
     internal::EvaluateArcFirstOrder(d, z, v_arc, &J_arc);
-    for (int i = 0; i < 6; ++i) EXPECT_EQ(v_arc[i], v_full[i]) << "trial " << trial;
-    EXPECT_EQ((J_arc - J_full).cwiseAbs().maxCoeff(), 0.0) << "trial " << trial << "\n"
-                                                           << J_arc - J_full;
+    internal::EvaluateArcSecondOrder(d, z, weights[l], v2_arc, &J2_arc, &H_arc);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(v_arc[i], v_full[i], 1e-14 * (1 + std::abs(v_full[i]))) << "arc " << l;
+      EXPECT_EQ(v_lanes[l][i], v_arc[i]) << "arc " << l;
+      EXPECT_EQ(v2_lanes[l][i], v2_arc[i]) << "arc " << l;
+    }
+    EXPECT_LT((J_arc - J_full).cwiseAbs().maxCoeff(), 1e-14 * (1 + J_full.cwiseAbs().maxCoeff()))
+        << "arc " << l << "\n"
+        << J_arc - J_full;
+    EXPECT_EQ((J_lanes[l] - J_arc).cwiseAbs().maxCoeff(), 0.0) << "arc " << l;
+    // The second-order pass has its own division rule (HessianJet's): equal to rounding.
+    EXPECT_LT((J2_arc - J_arc).cwiseAbs().maxCoeff(), 1e-14 * (1 + J_arc.cwiseAbs().maxCoeff()));
+    EXPECT_EQ((J2_lanes[l] - J2_arc).cwiseAbs().maxCoeff(), 0.0) << "arc " << l;
+    EXPECT_EQ((H_lanes[l] - H_arc).cwiseAbs().maxCoeff(), 0.0) << "arc " << l;
     EXPECT_EQ(J_arc(kX, kX), 1.0);
     EXPECT_EQ(J_arc(kZ, kZ), 1.0);
   }

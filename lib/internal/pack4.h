@@ -12,6 +12,8 @@
 #ifndef PERCHLAND_INTERNAL_PACK4_H_
 #define PERCHLAND_INTERNAL_PACK4_H_
 
+#include <ceres/jet.h>
+
 #include <Eigen/Core>
 #include <cmath>
 #include <functional>
@@ -143,6 +145,42 @@ inline Pack4 atan2(const Pack4& y, const Pack4& x) {
 #endif
 
 inline Pack4 operator+(const Pack4& a) { return a; }
+
+// First-order Jets of Pack4 (the arcs' Jacobians, four at a time): Ceres defines the Jet
+// operators with a scalar of the Jet's own type only; the model also multiplies, divides,
+// adds and subtracts plain doubles.
+template <int N>
+ceres::Jet<Pack4, N> operator*(double s, const ceres::Jet<Pack4, N>& f) {
+  return Pack4(s) * f;
+}
+template <int N>
+ceres::Jet<Pack4, N> operator*(const ceres::Jet<Pack4, N>& f, double s) {
+  return f * Pack4(s);
+}
+template <int N>
+ceres::Jet<Pack4, N> operator/(const ceres::Jet<Pack4, N>& f, double s) {
+  return f / Pack4(s);
+}
+template <int N>
+ceres::Jet<Pack4, N> operator/(double s, const ceres::Jet<Pack4, N>& f) {
+  return Pack4(s) / f;
+}
+template <int N>
+ceres::Jet<Pack4, N> operator+(double s, const ceres::Jet<Pack4, N>& f) {
+  return Pack4(s) + f;
+}
+template <int N>
+ceres::Jet<Pack4, N> operator+(const ceres::Jet<Pack4, N>& f, double s) {
+  return f + Pack4(s);
+}
+template <int N>
+ceres::Jet<Pack4, N> operator-(double s, const ceres::Jet<Pack4, N>& f) {
+  return Pack4(s) - f;
+}
+template <int N>
+ceres::Jet<Pack4, N> operator-(const ceres::Jet<Pack4, N>& f, double s) {
+  return f - Pack4(s);
+}
 
 }  // namespace internal
 }  // namespace perchland

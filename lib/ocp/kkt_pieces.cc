@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <type_traits>
 
+#include "perchland/internal/pack4.h"
+#include "perchland/ocp/internal/hessian_jet.h"
 #include "perchland/ocp/internal/second_order.h"
 
 namespace perchland {
@@ -18,49 +20,107 @@ constexpr int kArcCurved = kArc - 2;
 
 namespace {
 
-// F of arc z as a function of its curved entries y = z[2..kArc), the position held at z's.
-struct CurvedArc {
+// F of four arcs, one per lane, as a function of their curved entries y = z[2..kArc) (Pack4
+// lanes), the positions held at `position`'s.
+struct CurvedArcs {
   const ShootingDefect& d;
-  const double* z;
+  const Pack4* position;  // x, z
   template <typename T>
   void operator()(const T* y, T* out) const {
     static_assert(kX == 0 && kZ == 1, "the position leads the state");
     T arc[kArc];
-    arc[kX] = T(z[kX]);
-    arc[kZ] = T(z[kZ]);
+    arc[kX] = T(position[kX]);
+    arc[kZ] = T(position[kZ]);
     for (int j = 0; j < kArcCurved; ++j) arc[2 + j] = y[j];
     const auto next = d.Propagate(arc, arc + kStateSize);
     for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
   }
 };
 
-// The arc's Jacobian from the curved columns jc: unit position columns.
-void SetArcJacobian(const Eigen::Matrix<double, kStateSize, kArcCurved>& jc,
-                    ArcJacobian* jacobian) {
+// Entry j of the four arcs as the lanes of one Pack4.
+Pack4 Lanes(const ArcLanes& z, int j) { return Pack4(z[0][j], z[1][j], z[2][j], z[3][j]); }
+
+// Unit position columns, the curved ones from lane l of jc (jc[i][j] = d out_i / d y_j).
+void SetArcJacobian(const Pack4 (&jc)[kStateSize][kArcCurved], int l, ArcJacobian* jacobian) {
   jacobian->setZero();
   (*jacobian)(kX, kX) = 1.0;
   (*jacobian)(kZ, kZ) = 1.0;
-  jacobian->rightCols<kArcCurved>() = jc;
+  double lane[4];
+  for (int i = 0; i < kStateSize; ++i)
+    for (int j = 0; j < kArcCurved; ++j) {
+      jc[i][j].Store(lane);
+      (*jacobian)(i, 2 + j) = lane[l];
+    }
 }
 
 }  // namespace
 
+void EvaluateArcsFirstOrder(const ShootingDefect& d, const ArcLanes& z, int lanes,
+                            double (*value)[kStateSize], ArcJacobian* jacobian) {
+  using J = ceres::Jet<Pack4, kArcCurved>;
+  const Pack4 position[2] = {Lanes(z, kX), Lanes(z, kZ)};
+  J y[kArcCurved], out[kStateSize];
+  for (int j = 0; j < kArcCurved; ++j) y[j] = J(Lanes(z, 2 + j), j);
+  CurvedArcs{d, position}(y, out);
+  Pack4 jc[kStateSize][kArcCurved];
+  double lane[4];
+  for (int i = 0; i < kStateSize; ++i) {
+    out[i].a.Store(lane);
+    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
+    for (int j = 0; j < kArcCurved; ++j) jc[i][j] = out[i].v[j];
+  }
+  for (int l = 0; l < lanes; ++l) SetArcJacobian(jc, l, &jacobian[l]);
+}
+
+void EvaluateArcsSecondOrder(const ShootingDefect& d, const ArcLanes& z,
+                             const double (*weights)[kStateSize], int lanes,
+                             double (*value)[kStateSize], ArcJacobian* jacobian,
+                             ArcHessian* hessian) {
+  using H = HessianJet<kArcCurved, Pack4>;
+  const Pack4 position[2] = {Lanes(z, kX), Lanes(z, kZ)};
+  H y[kArcCurved], out[kStateSize];
+  for (int j = 0; j < kArcCurved; ++j) y[j] = H(Lanes(z, 2 + j), j);
+  CurvedArcs{d, position}(y, out);
+  // sum_i w_i H_i lane by lane, in the order of i (a zero weight adds a zero).
+  Pack4 sum[H::kPacked];
+  for (int i = 0; i < kStateSize; ++i) {
+    const Pack4 w(weights[0][i], weights[1][i], weights[2][i], weights[3][i]);
+    for (int k = 0; k < H::kPacked; ++k) sum[k] += w * out[i].h[k];
+  }
+  Pack4 jc[kStateSize][kArcCurved];
+  double lane[4];
+  for (int i = 0; i < kStateSize; ++i) {
+    out[i].a.Store(lane);
+    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
+    for (int j = 0; j < kArcCurved; ++j) jc[i][j] = out[i].v[j];
+  }
+  for (int l = 0; l < lanes; ++l) {
+    SetArcJacobian(jc, l, &jacobian[l]);
+    hessian[l].setZero();
+  }
+  for (int r = 0; r < kArcCurved; ++r)
+    for (int c = r; c < kArcCurved; ++c) {
+      sum[H::Index(r, c)].Store(lane);
+      for (int l = 0; l < lanes; ++l) hessian[l](2 + r, 2 + c) = hessian[l](2 + c, 2 + r) = lane[l];
+    }
+}
+
 void EvaluateArcFirstOrder(const ShootingDefect& d, const double* z, double* value,
                            ArcJacobian* jacobian) {
-  Eigen::Matrix<double, kStateSize, kArcCurved> jc;
-  EvaluateFirstOrder<kArcCurved, kStateSize>(CurvedArc{d, z}, z + 2, kStateSize, value, &jc);
-  SetArcJacobian(jc, jacobian);
+  const ArcLanes lanes = {z, z, z, z};
+  double v[1][kStateSize];
+  EvaluateArcsFirstOrder(d, lanes, 1, v, jacobian);
+  std::copy(v[0], v[0] + kStateSize, value);
 }
 
 void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const double* weights,
                             double* value, ArcJacobian* jacobian, ArcHessian* hessian) {
-  Eigen::Matrix<double, kStateSize, kArcCurved> jc;
-  Eigen::Matrix<double, kArcCurved, kArcCurved> hc;
-  EvaluateSecondOrderExact<kArcCurved, kStateSize>(CurvedArc{d, z}, z + 2, kStateSize, weights,
-                                                   value, &jc, &hc);
-  SetArcJacobian(jc, jacobian);
-  hessian->setZero();
-  hessian->bottomRightCorner<kArcCurved, kArcCurved>() = hc;
+  const ArcLanes lanes = {z, z, z, z};
+  double w[4][kStateSize];
+  for (auto& wl : w) std::copy(weights, weights + kStateSize, wl);
+  double v[1][kStateSize];
+  EvaluateArcsSecondOrder(d, lanes, w, 1, v, jacobian, hessian);
+  std::copy(v[0], v[0] + kStateSize, value);
 }
 
 void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
@@ -77,18 +137,27 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
   const ShootingDefect& d = *ocp.defect;
   // Stages k in [begin, end): arc k, node k + 1 and the input rows of arc k + 1.
   auto stages = [&](int begin, int end) {
-    for (int k = begin; k < end; ++k) {
-      double z[kArc], f[kStateSize];
-      for (int j = 0; j < kStateSize; ++j) z[j] = t.states(k, j);
-      for (int j = 0; j < kInputSize; ++j) z[kStateSize + j] = t.inputs(k, j);
-      if (second_order) {
-        double w[kStateSize];
-        for (int i = 0; i < kStateSize; ++i) w[i] = -m.lambda[kStateSize * k + i];
-        EvaluateArcSecondOrder(d, z, w, f, &pc->A[k], &pc->HA[k]);
-      } else {
-        EvaluateArcFirstOrder(d, z, f, &pc->A[k]);
+    // Four arcs per pass, one per lane (a last, partial group repeats its last arc): each
+    // arc's numbers are its own lane's, whatever the split.
+    for (int g = begin; g < end; g += 4) {
+      const int lanes = std::min(4, end - g);
+      double z[4][kArc], w[4][kStateSize], f[4][kStateSize];
+      for (int l = 0; l < 4; ++l) {
+        const int k = g + std::min(l, lanes - 1);
+        for (int j = 0; j < kStateSize; ++j) z[l][j] = t.states(k, j);
+        for (int j = 0; j < kInputSize; ++j) z[l][kStateSize + j] = t.inputs(k, j);
+        if (second_order)
+          for (int i = 0; i < kStateSize; ++i) w[l][i] = -m.lambda[kStateSize * k + i];
       }
-      for (int i = 0; i < kStateSize; ++i) pc->c[kStateSize * k + i] = t.states(k + 1, i) - f[i];
+      const ArcLanes arcs = {z[0], z[1], z[2], z[3]};
+      if (second_order) {
+        EvaluateArcsSecondOrder(d, arcs, w, lanes, f, &pc->A[g], &pc->HA[g]);
+      } else {
+        EvaluateArcsFirstOrder(d, arcs, lanes, f, &pc->A[g]);
+      }
+      for (int l = 0; l < lanes; ++l)
+        for (int i = 0; i < kStateSize; ++i)
+          pc->c[kStateSize * (g + l) + i] = t.states(g + l + 1, i) - f[l][i];
     }
     for (int k = begin + 1; k <= end; ++k) {
       const auto& fn = ocp.node_constraints[k];

@@ -58,6 +58,19 @@ struct Pieces {
   Eigen::VectorXd c, g;
 };
 
+// Four arcs (x_k, u_k) at once, one per lane of the model's Pack4 arithmetic
+// (internal/pack4.h): z[l] points at arc l's kArc entries. The first `lanes` (1..4) values,
+// Jacobians and curvatures are written (value[l], jacobian[l], hessian[l]); the other lanes'
+// arcs are evaluated and dropped (a caller repeats an arc there). Each lane's numbers depend
+// only on its own arc. weights[l] are arc l's w of sum_i w_i d2F_i.
+using ArcLanes = const double* const[4];
+void EvaluateArcsFirstOrder(const ShootingDefect& d, const ArcLanes& z, int lanes,
+                            double (*value)[kStateSize], ArcJacobian* jacobian);
+void EvaluateArcsSecondOrder(const ShootingDefect& d, const ArcLanes& z,
+                             const double (*weights)[kStateSize], int lanes,
+                             double (*value)[kStateSize], ArcJacobian* jacobian,
+                             ArcHessian* hessian);
+
 // Value F(x_k, u_k) and Jacobian dF of one arc, z = (x_k, u_k). F is invariant under a shift of
 // the position (uniform air, steady wind), so the position columns are unit vectors and the
 // Jets run over the other six entries only (the same numbers as Jets over all eight).

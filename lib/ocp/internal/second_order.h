@@ -85,22 +85,22 @@ void EvaluateSecondOrderExact(const F& f, const double* z, int m, const double* 
   H zh[N];
   for (int j = 0; j < N; ++j) zh[j] = H(z[j], j);
   // Only the m rows f writes are constructed, and without zeroing: a node's MaxM = 32
-  // HessianJets would be 11 KB to clear for its ~10 rows.
+  // HessianJets would be 7 KB to clear for its ~10 rows.
   alignas(H) unsigned char storage[sizeof(H) * MaxM];
   static_assert(std::is_trivially_destructible<H>::value, "rows are never destroyed");
   H* out = reinterpret_cast<H*>(storage);
   for (int i = 0; i < m; ++i) new (out + i) H(0.0, typename H::Uninitialized());
   f(zh, out);
-  double sum[N * N] = {};  // the upper triangle of sum_i w_i H_i (H_i's own upper triangle)
+  double packed[H::kPacked] = {};
   for (int i = 0; i < m; ++i) {
     value[i] = out[i].a;
     for (int j = 0; j < N; ++j) (*jacobian)(i, j) = out[i].v[j];
     if (weights[i] != 0.0)
-      for (int r = 0; r < N; ++r)
-        for (int c = r; c < N; ++c) sum[H::Index(r, c)] += weights[i] * out[i].h[H::Index(r, c)];
+      for (int k = 0; k < H::kPacked; ++k) packed[k] += weights[i] * out[i].h[k];
   }
+  int k = 0;
   for (int r = 0; r < N; ++r)
-    for (int c = r; c < N; ++c) (*hessian)(r, c) = (*hessian)(c, r) = sum[H::Index(r, c)];
+    for (int c = r; c < N; ++c, ++k) (*hessian)(r, c) = (*hessian)(c, r) = packed[k];
 }
 
 }  // namespace perchland
