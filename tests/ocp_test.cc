@@ -126,6 +126,47 @@ TEST(ShootingTranscription, DefectsOfArcsInLanesMatchTheScalarStepAnyLaneAnySpli
   EXPECT_EQ((cs.tail(c.size()) - c).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The node inequalities too run four nodes per pass (consecutive nodes with the same
+// constraints): the scalar functor's values to rounding, including the AoA past the branch cut
+// (AddBelow lane by lane), and the same bits for any split.
+TEST(ShootingTranscription, InequalitiesInLanesMatchTheScalarFunctorAnySplit) {
+  ShootingTranscription ocp = SmallOcp();
+  std::mt19937 rng(22);
+  Trajectory t = TrimTrajectory(ocp);
+  for (int k = 1; k <= ocp.num_arcs; ++k) {
+    const std::array<double, 8> arc = RandomArc(&rng);
+    for (int j = 0; j < kStateSize; ++j) t.states(k, j) = arc[j];
+  }
+  // Flying backwards and sinking: alpha = atan2(w, u) < -90 deg, moved to alpha + 360 deg.
+  t.states(5, kU) = -8.0;
+  t.states(5, kW) = -3.0;
+  ocp.node_constraints[9] = std::make_shared<StateConstraints>(
+      BoundsOf(StateConstraintSet{{-1e3, 1e3}, {}, {}, {}, {0.0, 30.0}, {}, {}, {}}), Wind());
+  ocp.Finalize();
+  const Eigen::VectorXd g = ocp.Inequalities(t);
+  for (int k = 1; k <= ocp.num_arcs; ++k) {
+    const auto& fn = *ocp.node_constraints[k];
+    double scalar[32];
+    fn(t.states.row(k).data(), scalar);
+    for (int i = 0; i < fn.Size(); ++i) {
+      const double v = g[ocp.NodeRowOffset(k) + i];
+      EXPECT_NEAR(v, scalar[i], 1e-13 * (1 + std::abs(scalar[i]))) << "node " << k << " row " << i;
+    }
+  }
+  const auto& bounds = ocp.node_constraints[5]->bounds();
+  int alpha_upper = 0;
+  while (!(bounds[alpha_upper].quantity == Quantity::kAlpha && bounds[alpha_upper].upper))
+    ++alpha_upper;
+  // alpha = atan2(-3, -8) + 2 pi = 3.50 rad: alpha <= 0.5 broken by 3.0.
+  EXPECT_NEAR(g[ocp.NodeRowOffset(5) + alpha_upper], std::atan2(-3.0, -8.0) + 2 * M_PI - 0.5,
+              1e-12);
+  Eigen::VectorXd split = Eigen::VectorXd::Constant(g.size(), -1.0);
+  for (const auto& [begin, end] :
+       {std::pair{0, 2}, std::pair{2, 7}, std::pair{7, 8}, std::pair{8, 15}, std::pair{15, 20}})
+    ocp.InequalitiesOfStages(t, begin, end, split.data());
+  EXPECT_EQ((split - g).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(SecondOrder, HessianMatchesDifferencesOfGradients) {
   const ShootingTranscription ocp = SmallOcp();
   const ShootingDefect& d = *ocp.defect;

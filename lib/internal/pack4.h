@@ -8,7 +8,8 @@
 // depends only on that lane's inputs, not on what the other lanes hold. libmvec's functions
 // may differ from the scalar libm's in the last bit (4 ulp at most, glibc's manual).
 // Supports what the model uses: + - * / with doubles and with each other, sqrt, sin, cos, exp,
-// atan2. No comparisons: a lane-wise test has no single answer.
+// atan2, and AddBelow (functors.h) for the one choice the functors make on a value. No
+// comparisons: a lane-wise test has no single answer.
 #ifndef PERCHLAND_INTERNAL_PACK4_H_
 #define PERCHLAND_INTERNAL_PACK4_H_
 
@@ -39,7 +40,7 @@ struct Pack4 {
   __m256d v;
 
   Pack4() : v(_mm256_setzero_pd()) {}
-  explicit Pack4(double s) : v(_mm256_set1_pd(s)) {}
+  Pack4(double s) : v(_mm256_set1_pd(s)) {}  // NOLINT: every lane s, as a scalar converts
   explicit Pack4(__m256d x) : v(x) {}
   // Lane l holds l0 ... l3.
   Pack4(double l0, double l1, double l2, double l3) : v(_mm256_setr_pd(l0, l1, l2, l3)) {}
@@ -71,6 +72,11 @@ inline Pack4 sin(const Pack4& a) { return Pack4(_ZGVdN4v_sin(a.v)); }
 inline Pack4 cos(const Pack4& a) { return Pack4(_ZGVdN4v_cos(a.v)); }
 inline Pack4 exp(const Pack4& a) { return Pack4(_ZGVdN4v_exp(a.v)); }
 inline Pack4 atan2(const Pack4& y, const Pack4& x) { return Pack4(_ZGVdN4vv_atan2(y.v, x.v)); }
+// a + shift in the lanes where a < threshold (functors.h's AddBelow).
+inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
+  const __m256d below = _mm256_cmp_pd(a.v, _mm256_set1_pd(threshold), _CMP_LT_OQ);
+  return Pack4(_mm256_blendv_pd(a.v, _mm256_add_pd(a.v, _mm256_set1_pd(shift)), below));
+}
 
 #else  // a loop over the lanes
 
@@ -78,7 +84,7 @@ struct Pack4 {
   double v[4];
 
   Pack4() : v{0.0, 0.0, 0.0, 0.0} {}
-  explicit Pack4(double s) : v{s, s, s, s} {}
+  Pack4(double s) : v{s, s, s, s} {}  // NOLINT: every lane s, as a scalar converts
   Pack4(double l0, double l1, double l2, double l3) : v{l0, l1, l2, l3} {}
   void Store(double* lanes) const {
     for (int l = 0; l < 4; ++l) lanes[l] = v[l];
@@ -141,6 +147,9 @@ inline Pack4 exp(const Pack4& a) {
 inline Pack4 atan2(const Pack4& y, const Pack4& x) {
   return Pack4::Map(y, x, [](double a, double b) { return std::atan2(a, b); });
 }
+inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
+  return Pack4::Map(a, [=](double x) { return x < threshold ? x + shift : x; });
+}
 
 #endif
 
@@ -149,6 +158,12 @@ inline Pack4 operator+(const Pack4& a) { return a; }
 // First-order Jets of Pack4 (the arcs' Jacobians, four at a time): Ceres defines the Jet
 // operators with a scalar of the Jet's own type only; the model also multiplies, divides,
 // adds and subtracts plain doubles.
+template <int N>
+ceres::Jet<Pack4, N> AddBelow(const ceres::Jet<Pack4, N>& a, double threshold, double shift) {
+  ceres::Jet<Pack4, N> r = a;
+  r.a = AddBelow(a.a, threshold, shift);
+  return r;
+}
 template <int N>
 ceres::Jet<Pack4, N> operator*(double s, const ceres::Jet<Pack4, N>& f) {
   return Pack4(s) * f;

@@ -95,13 +95,20 @@ T BoundResidual(const Bound& b, const T& v) {
 // True for the quantities that need the air data of the state (airspeed and AoA).
 inline bool NeedsAirData(Quantity q) { return q == Quantity::kAirspeed || q == Quantity::kAlpha; }
 
+// a + shift where the value of a is below threshold, else a. The lane types of the solvers
+// (internal/pack4.h: four values in one) overload it with a lane-by-lane choice.
+template <typename T>
+T AddBelow(const T& a, double threshold, double shift) {
+  return a < threshold ? a + shift : a;
+}
+
 // AoA with the branch cut moved: atan2 jumps at +-180 deg; a trajectory pushed past the perch
 // band (alpha > 180 deg) must see a large positive AoA, not a large negative one, or the
 // bound pulls it the wrong way. Moving the cut to -90 deg keeps alpha continuous over every
 // AoA a landing can reach (the bounds span [-10, 110] deg).
 template <typename T>
 T ContinuousAlpha(const AirData<T>& air) {
-  return air.alpha < T(-M_PI / 2) ? air.alpha + T(2 * M_PI) : air.alpha;
+  return AddBelow(air.alpha, -M_PI / 2, 2 * M_PI);
 }
 
 // A quantity of a state, `air` being its air data (read for airspeed and AoA only).

@@ -37,72 +37,45 @@ struct CurvedArcs {
   }
 };
 
-// Entry j of the four arcs as the lanes of one Pack4.
-Pack4 Lanes(const ArcLanes& z, int j) { return Pack4(z[0][j], z[1][j], z[2][j], z[3][j]); }
-
-// Unit position columns, the curved ones from lane l of jc (jc[i][j] = d out_i / d y_j).
-void SetArcJacobian(const Pack4 (&jc)[kStateSize][kArcCurved], int l, ArcJacobian* jacobian) {
+// Unit position columns, the curved ones from jc.
+void SetArcJacobian(const Eigen::Matrix<double, kStateSize, kArcCurved>& jc,
+                    ArcJacobian* jacobian) {
   jacobian->setZero();
   (*jacobian)(kX, kX) = 1.0;
   (*jacobian)(kZ, kZ) = 1.0;
-  double lane[4];
-  for (int i = 0; i < kStateSize; ++i)
-    for (int j = 0; j < kArcCurved; ++j) {
-      jc[i][j].Store(lane);
-      (*jacobian)(i, 2 + j) = lane[l];
-    }
+  jacobian->rightCols<kArcCurved>() = jc;
 }
 
 }  // namespace
 
 void EvaluateArcsFirstOrder(const ShootingDefect& d, const ArcLanes& z, int lanes,
                             double (*value)[kStateSize], ArcJacobian* jacobian) {
-  using J = ceres::Jet<Pack4, kArcCurved>;
-  const Pack4 position[2] = {Lanes(z, kX), Lanes(z, kZ)};
-  J y[kArcCurved], out[kStateSize];
-  for (int j = 0; j < kArcCurved; ++j) y[j] = J(Lanes(z, 2 + j), j);
-  CurvedArcs{d, position}(y, out);
-  Pack4 jc[kStateSize][kArcCurved];
-  double lane[4];
-  for (int i = 0; i < kStateSize; ++i) {
-    out[i].a.Store(lane);
-    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
-    for (int j = 0; j < kArcCurved; ++j) jc[i][j] = out[i].v[j];
-  }
-  for (int l = 0; l < lanes; ++l) SetArcJacobian(jc, l, &jacobian[l]);
+  const Pack4 position[2] = {Pack4(z[0][kX], z[1][kX], z[2][kX], z[3][kX]),
+                             Pack4(z[0][kZ], z[1][kZ], z[2][kZ], z[3][kZ])};
+  Eigen::Matrix<double, kStateSize, kArcCurved> jc[4];
+  EvaluateFirstOrderLanes<kArcCurved, kStateSize>(
+      CurvedArcs{d, position}, {z[0] + 2, z[1] + 2, z[2] + 2, z[3] + 2}, lanes, kStateSize,
+      {value[0], value[1], value[2], value[3]}, {&jc[0], &jc[1], &jc[2], &jc[3]});
+  for (int l = 0; l < lanes; ++l) SetArcJacobian(jc[l], &jacobian[l]);
 }
 
 void EvaluateArcsSecondOrder(const ShootingDefect& d, const ArcLanes& z,
                              const double (*weights)[kStateSize], int lanes,
                              double (*value)[kStateSize], ArcJacobian* jacobian,
                              ArcHessian* hessian) {
-  using H = HessianJet<kArcCurved, Pack4>;
-  const Pack4 position[2] = {Lanes(z, kX), Lanes(z, kZ)};
-  H y[kArcCurved], out[kStateSize];
-  for (int j = 0; j < kArcCurved; ++j) y[j] = H(Lanes(z, 2 + j), j);
-  CurvedArcs{d, position}(y, out);
-  // sum_i w_i H_i lane by lane, in the order of i (a zero weight adds a zero).
-  Pack4 sum[H::kPacked];
-  for (int i = 0; i < kStateSize; ++i) {
-    const Pack4 w(weights[0][i], weights[1][i], weights[2][i], weights[3][i]);
-    for (int k = 0; k < H::kPacked; ++k) sum[k] += w * out[i].h[k];
-  }
-  Pack4 jc[kStateSize][kArcCurved];
-  double lane[4];
-  for (int i = 0; i < kStateSize; ++i) {
-    out[i].a.Store(lane);
-    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
-    for (int j = 0; j < kArcCurved; ++j) jc[i][j] = out[i].v[j];
-  }
+  const Pack4 position[2] = {Pack4(z[0][kX], z[1][kX], z[2][kX], z[3][kX]),
+                             Pack4(z[0][kZ], z[1][kZ], z[2][kZ], z[3][kZ])};
+  Eigen::Matrix<double, kStateSize, kArcCurved> jc[4];
+  Eigen::Matrix<double, kArcCurved, kArcCurved> hc[4];
+  EvaluateSecondOrderExactLanes<kArcCurved, kStateSize>(
+      CurvedArcs{d, position}, {z[0] + 2, z[1] + 2, z[2] + 2, z[3] + 2}, lanes, kStateSize,
+      {weights[0], weights[1], weights[2], weights[3]}, {value[0], value[1], value[2], value[3]},
+      {&jc[0], &jc[1], &jc[2], &jc[3]}, {&hc[0], &hc[1], &hc[2], &hc[3]});
   for (int l = 0; l < lanes; ++l) {
-    SetArcJacobian(jc, l, &jacobian[l]);
+    SetArcJacobian(jc[l], &jacobian[l]);
     hessian[l].setZero();
+    hessian[l].bottomRightCorner<kArcCurved, kArcCurved>() = hc[l];
   }
-  for (int r = 0; r < kArcCurved; ++r)
-    for (int c = r; c < kArcCurved; ++c) {
-      sum[H::Index(r, c)].Store(lane);
-      for (int l = 0; l < lanes; ++l) hessian[l](2 + r, 2 + c) = hessian[l](2 + c, 2 + r) = lane[l];
-    }
 }
 
 void EvaluateArcFirstOrder(const ShootingDefect& d, const double* z, double* value,
@@ -159,20 +132,39 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
         for (int i = 0; i < kStateSize; ++i)
           pc->c[kStateSize * (g + l) + i] = t.states(g + l + 1, i) - f[l][i];
     }
-    for (int k = begin + 1; k <= end; ++k) {
+    // Nodes four per pass where consecutive ones share their constraints (a shorter run repeats
+    // its last node): each node's numbers are its own lane's.
+    for (int k = begin + 1; k <= end;) {
       const auto& fn = ocp.node_constraints[k];
-      if (!fn || fn->Size() == 0) continue;
-      CHECK_LE(fn->Size(), kMaxNodeRows);
-      const int off = ocp.NodeRowOffset(k);
-      auto eval = [&fn](const auto* x, auto* out) { (*fn)(x, out); };
-      if (second_order) {
-        EvaluateSecondOrderExact<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
-                                                           m.mu.data() + off, pc->g.data() + off,
-                                                           &pc->G[k], &pc->HG[k]);
-      } else {
-        EvaluateFirstOrder<kStateSize, kMaxNodeRows>(eval, t.states.row(k).data(), fn->Size(),
-                                                     pc->g.data() + off, &pc->G[k]);
+      const int run = ocp.NodeRun(k, end, 4);
+      if (!fn || fn->Size() == 0) {
+        k += run;
+        continue;
       }
+      const int rows = fn->Size();
+      CHECK_LE(rows, kMaxNodeRows);
+      const double* x[4];
+      const double* w[4];
+      double* value[4];
+      NodeJacobian* jacobian[4];
+      NodeHessian* hessian[4];
+      for (int l = 0; l < 4; ++l) {
+        const int node = k + std::min(l, run - 1);
+        const int off = ocp.NodeRowOffset(node);
+        x[l] = t.states.row(node).data();
+        w[l] = second_order ? m.mu.data() + off : nullptr;
+        value[l] = pc->g.data() + off;
+        jacobian[l] = &pc->G[node];
+        hessian[l] = second_order ? &pc->HG[node] : nullptr;
+      }
+      auto eval = [&fn](const auto* xs, auto* out) { (*fn)(xs, out); };
+      if (second_order) {
+        EvaluateSecondOrderExactLanes<kStateSize, kMaxNodeRows>(eval, x, run, rows, w, value,
+                                                                jacobian, hessian);
+      } else {
+        EvaluateFirstOrderLanes<kStateSize, kMaxNodeRows>(eval, x, run, rows, value, jacobian);
+      }
+      k += run;
     }
     if (ocp.input_constraints) {
       for (int k = begin + 1; k <= std::min(end, n - 1); ++k)

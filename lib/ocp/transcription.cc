@@ -114,8 +114,31 @@ void ShootingTranscription::Inequalities(const Trajectory& t, Eigen::VectorXd* g
 
 void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin, int end,
                                                  double* g) const {
-  for (int k = begin + 1; k <= end; ++k) {
-    if (node_constraints[k]) (*node_constraints[k])(t.states.row(k).data(), g + NodeRowOffset(k));
+  // Four nodes per pass where consecutive nodes share their constraints, one per lane (a
+  // shorter run repeats its last node); each node's values are its own lane's.
+  using internal::Pack4;
+  constexpr int kMaxRows = 32;
+  for (int k = begin + 1; k <= end;) {
+    const auto& fn = node_constraints[k];
+    const int run = NodeRun(k, end, 4);
+    if (!fn || fn->Size() == 0) {
+      k += run;
+      continue;
+    }
+    CHECK_LE(fn->Size(), kMaxRows);
+    int node[4];
+    for (int l = 0; l < 4; ++l) node[l] = k + std::min(l, run - 1);
+    Pack4 x[kStateSize], out[kMaxRows];
+    for (int j = 0; j < kStateSize; ++j)
+      x[j] = Pack4(t.states(node[0], j), t.states(node[1], j), t.states(node[2], j),
+                   t.states(node[3], j));
+    (*fn)(x, out);
+    double lanes[4];
+    for (int i = 0; i < fn->Size(); ++i) {
+      out[i].Store(lanes);
+      for (int l = 0; l < run; ++l) g[NodeRowOffset(node[l]) + i] = lanes[l];
+    }
+    k += run;
   }
   for (int k = begin + 1; k <= std::min(end, num_arcs - 1); ++k) {
     (*input_constraints)(t.inputs.row(k).data(), g + InputRowOffset(k));

@@ -71,6 +71,16 @@ struct ShootingTranscription {
   void DefectsOfArcs(const Trajectory& t, int begin, int end, double* c) const;
   void InequalitiesOfStages(const Trajectory& t, int begin, int end, double* g) const;
 
+  // The number of nodes k, k + 1, ... (at most max_run, none past last) whose constraints are
+  // node k's (the same StateConstraints): the solvers evaluate such a run in one pass, one
+  // node per lane.
+  int NodeRun(int k, int last, int max_run) const {
+    int run = 1;
+    while (run < max_run && k + run <= last && node_constraints[k + run] == node_constraints[k])
+      ++run;
+    return run;
+  }
+
   // Builds the piecewise-constant-input trajectory of `inputs` by integrating from x0
   // (single shooting), keeping u_0 = u0.
   Trajectory Simulate(const InputMatrix& inputs) const;

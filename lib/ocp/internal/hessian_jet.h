@@ -231,6 +231,18 @@ HessianJet<N, S> atan2(const HessianJet<N, S>& y, const HessianJet<N, S>& x) {
   return r;
 }
 
+// a + shift where the value of a is below threshold (functors.h's AddBelow); lane by lane
+// for S = Pack4. The derivatives are those of a.
+inline double AddBelow(double a, double threshold, double shift) {
+  return a < threshold ? a + shift : a;
+}
+template <int N, typename S>
+HessianJet<N, S> AddBelow(const HessianJet<N, S>& a, double threshold, double shift) {
+  HessianJet<N, S> r = a;
+  r.a = AddBelow(a.a, threshold, shift);
+  return r;
+}
+
 #define PERCHLAND_HESSIAN_JET_COMPARISON(op)                               \
   template <int N, typename S>                                             \
   bool operator op(const HessianJet<N, S>& x, const HessianJet<N, S>& y) { \

@@ -16,6 +16,7 @@
 #include <new>
 #include <type_traits>
 
+#include "perchland/internal/pack4.h"
 #include "perchland/ocp/internal/hessian_jet.h"
 
 namespace perchland {
@@ -101,6 +102,70 @@ void EvaluateSecondOrderExact(const F& f, const double* z, int m, const double* 
   int k = 0;
   for (int r = 0; r < N; ++r)
     for (int c = r; c < N; ++c, ++k) (*hessian)(r, c) = (*hessian)(c, r) = packed[k];
+}
+
+// EvaluateFirstOrder and EvaluateSecondOrderExact at four points at once, one per lane of the
+// Pack4 arithmetic (internal/pack4.h): z[l] points at lane l's N entries, f runs once over
+// Jets (HessianJets) of Pack4. f may make no choice on a value but through AddBelow. The
+// first `lanes` (1..4) lanes are written: value[l][0..m), the first m rows of *jacobian[l]
+// and *hessian[l] = sum_i weights[l][i] d2f_i/dz2; the others are evaluated and dropped (the
+// caller repeats a point there). Each lane's numbers depend only on its own point.
+template <int N, int MaxM, typename F>
+void EvaluateFirstOrderLanes(const F& f, const double* const (&z)[4], int lanes, int m,
+                             double* const (&value)[4],
+                             Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4]) {
+  using internal::Pack4;
+  using J = ceres::Jet<Pack4, N>;
+  J zj[N];
+  for (int j = 0; j < N; ++j) zj[j] = J(Pack4(z[0][j], z[1][j], z[2][j], z[3][j]), j);
+  J out[MaxM];
+  f(zj, out);
+  double lane[4];
+  for (int i = 0; i < m; ++i) {
+    out[i].a.Store(lane);
+    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
+    for (int j = 0; j < N; ++j) {
+      out[i].v[j].Store(lane);
+      for (int l = 0; l < lanes; ++l) (*jacobian[l])(i, j) = lane[l];
+    }
+  }
+}
+
+template <int N, int MaxM, typename F>
+void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int lanes, int m,
+                                   const double* const (&weights)[4], double* const (&value)[4],
+                                   Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4],
+                                   Eigen::Matrix<double, N, N>* const (&hessian)[4]) {
+  using internal::Pack4;
+  using H = internal::HessianJet<N, Pack4>;
+  H zh[N];
+  for (int j = 0; j < N; ++j) zh[j] = H(Pack4(z[0][j], z[1][j], z[2][j], z[3][j]), j);
+  // Only the m rows f writes are constructed, and without zeroing (as above).
+  alignas(H) unsigned char storage[sizeof(H) * MaxM];
+  static_assert(std::is_trivially_destructible<H>::value, "rows are never destroyed");
+  H* out = reinterpret_cast<H*>(storage);
+  for (int i = 0; i < m; ++i) new (out + i) H(Pack4(0.0), typename H::Uninitialized());
+  f(zh, out);
+  // sum_i w_i H_i lane by lane, in the order of i (a zero weight adds a zero).
+  Pack4 sum[H::kPacked];
+  for (int i = 0; i < m; ++i) {
+    const Pack4 w(weights[0][i], weights[1][i], weights[2][i], weights[3][i]);
+    for (int k = 0; k < H::kPacked; ++k) sum[k] += w * out[i].h[k];
+  }
+  double lane[4];
+  for (int i = 0; i < m; ++i) {
+    out[i].a.Store(lane);
+    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
+    for (int j = 0; j < N; ++j) {
+      out[i].v[j].Store(lane);
+      for (int l = 0; l < lanes; ++l) (*jacobian[l])(i, j) = lane[l];
+    }
+  }
+  for (int r = 0; r < N; ++r)
+    for (int c = r; c < N; ++c) {
+      sum[H::Index(r, c)].Store(lane);
+      for (int l = 0; l < lanes; ++l) (*hessian[l])(r, c) = (*hessian[l])(c, r) = lane[l];
+    }
 }
 
 }  // namespace perchland
