@@ -9,6 +9,20 @@ namespace {
 // two loops of an iteration is shorter, and a wake-up from sleep costs tens of microseconds on
 // a virtual machine. Yielding (not spinning) keeps a busy machine's other threads running.
 constexpr auto kSpin = std::chrono::microseconds(1000);
+// The first part of the wait spins on the CPU's pause hint, without a system call: a helper
+// yielding in a loop slowed the serial work of the thread beside it by 5-20 % on this VM (a
+// helper computing, 5 %), and most waits between two loops of an iteration are shorter than
+// this. Measured at N = 845 on two threads: Gauss-Newton 1.54 -> 1.19-1.25 ms per iteration,
+// exact 2.44 -> 2.11-2.26 ms. Longer waits yield, so that a busy machine's threads still run.
+constexpr auto kPause = std::chrono::microseconds(200);
+
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  for (int i = 0; i < 32; ++i) __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
 constexpr int kChunkBits = 32;
 }  // namespace
 
@@ -27,8 +41,13 @@ WorkerTeam::~WorkerTeam() {
 }
 
 void WorkerTeam::Chunk(int n, int parts, int i, int* begin, int* end) {
-  *begin = static_cast<int>(static_cast<long long>(n) * i / parts);
-  *end = static_cast<int>(static_cast<long long>(n) * (i + 1) / parts);
+  auto boundary = [n, parts](int c) {
+    if (c == parts) return n;
+    const int b = static_cast<int>(static_cast<long long>(n) * c / parts);
+    return b - b % kGrain;
+  };
+  *begin = boundary(i);
+  *end = boundary(i + 1);
 }
 
 void WorkerTeam::RunChunks(std::uint64_t generation, const Body* body, int n) {
@@ -70,9 +89,14 @@ void WorkerTeam::HelperLoop() {
   std::uint64_t seen = 0;
   for (;;) {
     const auto since = std::chrono::steady_clock::now();
-    while ((claim_.load(std::memory_order_acquire) >> kChunkBits) == seen &&
-           std::chrono::steady_clock::now() - since < kSpin) {
-      std::this_thread::yield();
+    while ((claim_.load(std::memory_order_acquire) >> kChunkBits) == seen) {
+      const auto waited = std::chrono::steady_clock::now() - since;
+      if (waited >= kSpin) break;
+      if (waited < kPause) {
+        CpuRelax();
+      } else {
+        std::this_thread::yield();
+      }
     }
     const Body* body;
     int n;

@@ -29,13 +29,18 @@ class WorkerTeam {
   int num_chunks() const { return helpers_.empty() ? 1 : kChunksPerThread * size(); }
 
   // Calls body(chunk, begin, end) for the num_chunks() contiguous chunks [begin, end) of
-  // [0, n), chunk c the c-th in order, on this thread and the helpers; returns when all are
-  // done. body must be safe to run concurrently on disjoint chunks. Not reentrant.
+  // [0, n) (some empty when n is small), chunk c the c-th in order, on this thread and the helpers;
+  // returns when all are done. body must be safe to run concurrently on disjoint chunks. Not
+  // reentrant.
   using Body = std::function<void(int chunk, int begin, int end)>;
   void Run(int n, const Body& body);
 
  private:
   static constexpr int kChunksPerThread = 4;
+  // Chunk boundaries are multiples of this (but the last one, n): the solvers evaluate the
+  // stages four at a time, one per lane (internal/pack4.h), and a chunk that ends inside a
+  // group of four pays a whole pass for its last stages.
+  static constexpr int kGrain = 4;
   void HelperLoop();
   // Runs chunks of the Run `generation` until none is left; a helper that comes late (the Run
   // finished, or the next one started) claims none.
