@@ -72,6 +72,22 @@ inline Pack4 sin(const Pack4& a) { return Pack4(_ZGVdN4v_sin(a.v)); }
 inline Pack4 cos(const Pack4& a) { return Pack4(_ZGVdN4v_cos(a.v)); }
 inline Pack4 exp(const Pack4& a) { return Pack4(_ZGVdN4v_exp(a.v)); }
 inline Pack4 atan2(const Pack4& y, const Pack4& x) { return Pack4(_ZGVdN4vv_atan2(y.v, x.v)); }
+// a b + c and c - a b, fused (one rounding) where the CPU has FMA: HessianJet's products and
+// quotients are made of these (ocp/internal/hessian_jet.h).
+inline Pack4 MulAdd(const Pack4& a, const Pack4& b, const Pack4& c) {
+#ifdef __FMA__
+  return Pack4(_mm256_fmadd_pd(a.v, b.v, c.v));
+#else
+  return Pack4(_mm256_add_pd(_mm256_mul_pd(a.v, b.v), c.v));
+#endif
+}
+inline Pack4 NegMulAdd(const Pack4& a, const Pack4& b, const Pack4& c) {
+#ifdef __FMA__
+  return Pack4(_mm256_fnmadd_pd(a.v, b.v, c.v));
+#else
+  return Pack4(_mm256_sub_pd(c.v, _mm256_mul_pd(a.v, b.v)));
+#endif
+}
 // a + shift in the lanes where a < threshold (functors.h's AddBelow).
 inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
   const __m256d below = _mm256_cmp_pd(a.v, _mm256_set1_pd(threshold), _CMP_LT_OQ);
@@ -150,6 +166,8 @@ inline Pack4 atan2(const Pack4& y, const Pack4& x) {
 inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
   return Pack4::Map(a, [=](double x) { return x < threshold ? x + shift : x; });
 }
+inline Pack4 MulAdd(const Pack4& a, const Pack4& b, const Pack4& c) { return a * b + c; }
+inline Pack4 NegMulAdd(const Pack4& a, const Pack4& b, const Pack4& c) { return c - a * b; }
 
 #endif
 

@@ -71,14 +71,21 @@ struct HessianJet {
   }
 };
 
+// a b + c and c - a b: unfused for double (the source's arithmetic, bit for bit), fused for
+// Pack4 where the CPU has FMA (internal/pack4.h): half the operations of the products below.
+inline double MulAdd(double a, double b, double c) { return a * b + c; }
+inline double NegMulAdd(double a, double b, double c) { return c - a * b; }
+
 // f(a) with f' = d1 and f'' = d2 at a.value: gradient d1 a', Hessian d1 a'' + d2 a' a'^T.
 template <int N, typename S>
 HessianJet<N, S> Chain(const HessianJet<N, S>& x, const S& f, const S& d1, const S& d2) {
   HessianJet<N, S> r(f, typename HessianJet<N, S>::Uninitialized());
   for (int i = 0; i < N; ++i) r.v[i] = d1 * x.v[i];
   int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j, ++k) r.h[k] = d1 * x.h[k] + d2 * x.v[i] * x.v[j];
+  for (int i = 0; i < N; ++i) {
+    const S di = d2 * x.v[i];
+    for (int j = i; j < N; ++j, ++k) r.h[k] = MulAdd(di, x.v[j], d1 * x.h[k]);
+  }
   return r;
 }
 
@@ -128,11 +135,11 @@ HessianJet<N, S> operator*(double s, const HessianJet<N, S>& x) {
 template <int N, typename S>
 HessianJet<N, S> operator*(const HessianJet<N, S>& x, const HessianJet<N, S>& y) {
   HessianJet<N, S> r(x.a * y.a, typename HessianJet<N, S>::Uninitialized());
-  for (int i = 0; i < N; ++i) r.v[i] = x.a * y.v[i] + y.a * x.v[i];
+  for (int i = 0; i < N; ++i) r.v[i] = MulAdd(y.a, x.v[i], x.a * y.v[i]);
   int k = 0;
   for (int i = 0; i < N; ++i)
     for (int j = i; j < N; ++j, ++k)
-      r.h[k] = x.a * y.h[k] + y.a * x.h[k] + x.v[i] * y.v[j] + y.v[i] * x.v[j];
+      r.h[k] = MulAdd(y.v[i], x.v[j], MulAdd(x.v[i], y.v[j], MulAdd(y.a, x.h[k], x.a * y.h[k])));
   return r;
 }
 
@@ -141,11 +148,13 @@ template <int N, typename S>
 HessianJet<N, S> operator/(const HessianJet<N, S>& x, const HessianJet<N, S>& y) {
   const S inv = 1.0 / y.a;
   HessianJet<N, S> r(x.a * inv, typename HessianJet<N, S>::Uninitialized());
-  for (int i = 0; i < N; ++i) r.v[i] = (x.v[i] - r.a * y.v[i]) * inv;
+  for (int i = 0; i < N; ++i) r.v[i] = NegMulAdd(r.a, y.v[i], x.v[i]) * inv;
   int k = 0;
   for (int i = 0; i < N; ++i)
     for (int j = i; j < N; ++j, ++k)
-      r.h[k] = (x.h[k] - r.a * y.h[k] - r.v[i] * y.v[j] - y.v[i] * r.v[j]) * inv;
+      r.h[k] =
+          NegMulAdd(y.v[i], r.v[j], NegMulAdd(r.v[i], y.v[j], NegMulAdd(r.a, y.h[k], x.h[k]))) *
+          inv;
   return r;
 }
 
