@@ -139,22 +139,31 @@ StateT<T> Dynamics(const AircraftParams& p, const StateT<T>& x, const InputT<T>&
   return xdot;
 }
 
+// x + s y. The solvers' second-order derivative type overloads it with one pass over its
+// entries and the same arithmetic (ocp/internal/hessian_jet.h): the RK4 stage sums are most of
+// that type's copies otherwise.
+template <typename T>
+T AddScaled(const T& x, double s, const T& y) {
+  return x + s * y;
+}
+
 // One classical Runge-Kutta 4 step of length dt with the input held (zero-order hold). The
-// stage sums are written per component with double coefficients (no T(dt) products).
+// stage sums are written per component with double coefficients (no T(dt) products):
+// x + dt/2 k1, x + dt/2 k2, x + dt k3, x + dt/6 (((k1 + 2 k2) + 2 k3) + k4).
 template <typename T>
 StateT<T> Rk4Step(const AircraftParams& p, const StateT<T>& x, const InputT<T>& u, const Wind& wind,
                   double dt) {
   const double half = dt * 0.5, sixth = dt / 6.0;
   StateT<T> y;
   const StateT<T> k1 = Dynamics(p, x, u, wind);
-  for (int i = 0; i < kStateSize; ++i) y[i] = x[i] + half * k1[i];
+  for (int i = 0; i < kStateSize; ++i) y[i] = AddScaled(x[i], half, k1[i]);
   const StateT<T> k2 = Dynamics(p, y, u, wind);
-  for (int i = 0; i < kStateSize; ++i) y[i] = x[i] + half * k2[i];
+  for (int i = 0; i < kStateSize; ++i) y[i] = AddScaled(x[i], half, k2[i]);
   const StateT<T> k3 = Dynamics(p, y, u, wind);
-  for (int i = 0; i < kStateSize; ++i) y[i] = x[i] + dt * k3[i];
+  for (int i = 0; i < kStateSize; ++i) y[i] = AddScaled(x[i], dt, k3[i]);
   const StateT<T> k4 = Dynamics(p, y, u, wind);
   for (int i = 0; i < kStateSize; ++i)
-    y[i] = x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    y[i] = AddScaled(x[i], sixth, AddScaled(AddScaled(k1[i], 2.0, k2[i]), 2.0, k3[i]) + k4[i]);
   return y;
 }
 

@@ -240,6 +240,16 @@ HessianJet<N, S> atan2(const HessianJet<N, S>& y, const HessianJet<N, S>& x) {
   return r;
 }
 
+// x + s y in one pass (model/dynamics.h's AddScaled): the entries of s y rounded, then added,
+// as the two operators would.
+template <int N, typename S>
+HessianJet<N, S> AddScaled(const HessianJet<N, S>& x, double s, const HessianJet<N, S>& y) {
+  HessianJet<N, S> r(x.a + s * y.a, typename HessianJet<N, S>::Uninitialized());
+  for (int i = 0; i < N; ++i) r.v[i] = x.v[i] + s * y.v[i];
+  for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = x.h[k] + s * y.h[k];
+  return r;
+}
+
 // a + shift where the value of a is below threshold (functors.h's AddBelow); lane by lane
 // for S = Pack4. The derivatives are those of a.
 inline double AddBelow(double a, double threshold, double shift) {
