@@ -165,5 +165,38 @@ void BM_Rk4StepJacobian(benchmark::State& state) {
 }
 BENCHMARK(BM_Rk4StepJacobian);
 
+// The defects and inequalities of every stage at N = 845 (one line-search trial point), four
+// stages per pass.
+void BM_TrialDefects(benchmark::State& state) {
+  const Scenario s = WithSteadyWind(Nominal(), -6.0);
+  const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
+  const ShootingTranscription ocp = BuildLandingTranscription(Aircraft(), s, trim);
+  const Trajectory t = LinearInitialGuess(ocp, s, trim);
+  Eigen::VectorXd c, g;
+  for (auto _ : state) {
+    ocp.Defects(t, &c);
+    ocp.Inequalities(t, &g);
+    benchmark::DoNotOptimize(c.data());
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+BENCHMARK(BM_TrialDefects)->Unit(benchmark::kMicrosecond);
+
+// The same defects arc by arc through the scalar functor (what BM_TrialDefects' lanes replace).
+void BM_TrialDefectsScalar(benchmark::State& state) {
+  const Scenario s = WithSteadyWind(Nominal(), -6.0);
+  const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
+  const ShootingTranscription ocp = BuildLandingTranscription(Aircraft(), s, trim);
+  const Trajectory t = LinearInitialGuess(ocp, s, trim);
+  Eigen::VectorXd c(kStateSize * ocp.num_arcs);
+  for (auto _ : state) {
+    for (int k = 0; k < ocp.num_arcs; ++k)
+      (*ocp.defect)(t.states.row(k).data(), t.inputs.row(k).data(), t.states.row(k + 1).data(),
+                    c.data() + kStateSize * k);
+    benchmark::DoNotOptimize(c.data());
+  }
+}
+BENCHMARK(BM_TrialDefectsScalar)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 }  // namespace perchland

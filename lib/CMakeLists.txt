@@ -79,7 +79,9 @@ int main() {
 unset(CMAKE_REQUIRED_FLAGS)
 unset(CMAKE_REQUIRED_LIBRARIES)
 if(PERCHLAND_HAVE_LIBMVEC)
-  target_compile_definitions(perchland PRIVATE PERCHLAND_HAVE_LIBMVEC)
+  # PUBLIC: every file that includes internal/pack4.h (the tests, the benchmarks) must see the
+  # one definition of Pack4 the library has (the one-definition rule).
+  target_compile_definitions(perchland PUBLIC PERCHLAND_HAVE_LIBMVEC)
   target_link_libraries(perchland PRIVATE mvec)
 endif()
 include(CheckCXXCompilerFlag)
