@@ -50,8 +50,7 @@ void SetArcJacobian(const Eigen::Matrix<double, kStateSize, kArcCurved>& jc,
 
 void EvaluateArcsFirstOrder(const ShootingDefect& d, const ArcLanes& z, int lanes,
                             double (*value)[kStateSize], ArcJacobian* jacobian) {
-  const Pack4 position[2] = {Pack4(z[0][kX], z[1][kX], z[2][kX], z[3][kX]),
-                             Pack4(z[0][kZ], z[1][kZ], z[2][kZ], z[3][kZ])};
+  const Pack4 position[2] = {LanesOf(z, kX), LanesOf(z, kZ)};
   Eigen::Matrix<double, kStateSize, kArcCurved> jc[4];
   EvaluateFirstOrderLanes<kArcCurved, kStateSize>(
       CurvedArcs{d, position}, {z[0] + 2, z[1] + 2, z[2] + 2, z[3] + 2}, lanes, kStateSize,
@@ -63,8 +62,7 @@ void EvaluateArcsSecondOrder(const ShootingDefect& d, const ArcLanes& z,
                              const double (*weights)[kStateSize], int lanes,
                              double (*value)[kStateSize], ArcJacobian* jacobian,
                              ArcHessian* hessian) {
-  const Pack4 position[2] = {Pack4(z[0][kX], z[1][kX], z[2][kX], z[3][kX]),
-                             Pack4(z[0][kZ], z[1][kZ], z[2][kZ], z[3][kZ])};
+  const Pack4 position[2] = {LanesOf(z, kX), LanesOf(z, kZ)};
   Eigen::Matrix<double, kStateSize, kArcCurved> jc[4];
   Eigen::Matrix<double, kArcCurved, kArcCurved> hc[4];
   EvaluateSecondOrderExactLanes<kArcCurved, kStateSize>(

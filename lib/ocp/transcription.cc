@@ -73,6 +73,16 @@ void ShootingTranscription::Defects(const Trajectory& t, Eigen::VectorXd* c) con
   DefectsOfArcs(t, 0, num_arcs, c->data());
 }
 
+namespace {
+
+// Entry j of rows rows[0..4) of m as the four lanes of a Pack4.
+template <typename Matrix>
+internal::Pack4 ColumnLanes(const Matrix& m, const int (&rows)[4], int j) {
+  return internal::Pack4(m(rows[0], j), m(rows[1], j), m(rows[2], j), m(rows[3], j));
+}
+
+}  // namespace
+
 void ShootingTranscription::DefectsOfArcs(const Trajectory& t, int begin, int end,
                                           double* c) const {
   // Four arcs per pass of the model, one per lane of a Pack4 (a last, partial group repeats
@@ -83,12 +93,8 @@ void ShootingTranscription::DefectsOfArcs(const Trajectory& t, int begin, int en
     int arc[4];
     for (int l = 0; l < 4; ++l) arc[l] = std::min(g + l, end - 1);
     Pack4 x[kStateSize], u[kInputSize];
-    for (int j = 0; j < kStateSize; ++j)
-      x[j] =
-          Pack4(t.states(arc[0], j), t.states(arc[1], j), t.states(arc[2], j), t.states(arc[3], j));
-    for (int j = 0; j < kInputSize; ++j)
-      u[j] =
-          Pack4(t.inputs(arc[0], j), t.inputs(arc[1], j), t.inputs(arc[2], j), t.inputs(arc[3], j));
+    for (int j = 0; j < kStateSize; ++j) x[j] = ColumnLanes(t.states, arc, j);
+    for (int j = 0; j < kInputSize; ++j) u[j] = ColumnLanes(t.inputs, arc, j);
     const StateT<Pack4> next = defect->Propagate(x, u);
     double lanes[kStateSize][4];
     for (int i = 0; i < kStateSize; ++i) next[i].Store(lanes[i]);
@@ -129,9 +135,7 @@ void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin,
     int node[4];
     for (int l = 0; l < 4; ++l) node[l] = k + std::min(l, run - 1);
     Pack4 x[kStateSize], out[kMaxRows];
-    for (int j = 0; j < kStateSize; ++j)
-      x[j] = Pack4(t.states(node[0], j), t.states(node[1], j), t.states(node[2], j),
-                   t.states(node[3], j));
+    for (int j = 0; j < kStateSize; ++j) x[j] = ColumnLanes(t.states, node, j);
     (*fn)(x, out);
     double lanes[4];
     for (int i = 0; i < fn->Size(); ++i) {

@@ -1,10 +1,11 @@
 // Value, Jacobian and the weighted Hessian sum_i w_i d2f_i/dz2 of a templated function
 // f: R^N -> R^M. EvaluateFirstOrder: the Jacobian by ceres::Jet forward mode.
-// EvaluateSecondOrderExact: all three exactly in one HessianJet pass (the interior point's
-// exact-Hessian steps). EvaluateSecondOrder: the Hessian as differences of exact Jacobians
-// (central, or forward for the NMPC's SQP, which needs the curvature only roughly and the
-// time more). The interior point needs the constraint curvature that Gauss-Newton drops;
-// these get it from the same templated functors Ceres differentiates.
+// EvaluateSecondOrder: the Hessian as differences of exact Jacobians (central, or forward for
+// the NMPC's SQP, which needs the curvature only roughly and the time more). The Lanes
+// variants evaluate four points in one pass (Pack4): EvaluateSecondOrderExactLanes gives all
+// three exactly by one HessianJet pass (the interior point's exact-Hessian steps). The interior
+// point needs the constraint curvature that Gauss-Newton drops; these get it from the same
+// templated functors Ceres differentiates.
 #ifndef PERCHLAND_OCP_SECOND_ORDER_H_
 #define PERCHLAND_OCP_SECOND_ORDER_H_
 
@@ -76,50 +77,18 @@ void EvaluateSecondOrder(const F& f, const double* z, int m, const double* weigh
   *hessian = 0.5 * (*hessian + hessian->transpose()).eval();
 }
 
-// The same outputs, exact, by one pass of second-order forward mode (HessianJet): the value,
-// the first m rows of `jacobian` and `hessian` = sum_i w_i d2f_i/dz2.
-template <int N, int MaxM, typename F>
-void EvaluateSecondOrderExact(const F& f, const double* z, int m, const double* weights,
-                              double* value, Eigen::Matrix<double, MaxM, N>* jacobian,
-                              Eigen::Matrix<double, N, N>* hessian) {
-  using H = internal::HessianJet<N>;
-  H zh[N];
-  for (int j = 0; j < N; ++j) zh[j] = H(z[j], j);
-  // Only the m rows f writes are constructed, and without zeroing: a node's MaxM = 32
-  // HessianJets would be 7 KB to clear for its ~10 rows.
-  alignas(H) unsigned char storage[sizeof(H) * MaxM];
-  static_assert(std::is_trivially_destructible<H>::value, "rows are never destroyed");
-  H* out = reinterpret_cast<H*>(storage);
-  for (int i = 0; i < m; ++i) new (out + i) H(0.0, typename H::Uninitialized());
-  f(zh, out);
-  double packed[H::kPacked] = {};
-  for (int i = 0; i < m; ++i) {
-    value[i] = out[i].a;
-    for (int j = 0; j < N; ++j) (*jacobian)(i, j) = out[i].v[j];
-    if (weights[i] != 0.0)
-      for (int k = 0; k < H::kPacked; ++k) packed[k] += weights[i] * out[i].h[k];
-  }
-  int k = 0;
-  for (int r = 0; r < N; ++r)
-    for (int c = r; c < N; ++c, ++k) (*hessian)(r, c) = (*hessian)(c, r) = packed[k];
+namespace internal {
+
+// Lane l of each Pack4 entry of four points: z[0..4)[j].
+inline Pack4 LanesOf(const double* const (&z)[4], int j) {
+  return Pack4(z[0][j], z[1][j], z[2][j], z[3][j]);
 }
 
-// EvaluateFirstOrder and EvaluateSecondOrderExact at four points at once, one per lane of the
-// Pack4 arithmetic (internal/pack4.h): z[l] points at lane l's N entries, f runs once over
-// Jets (HessianJets) of Pack4. f may make no choice on a value but through AddBelow. The
-// first `lanes` (1..4) lanes are written: value[l][0..m), the first m rows of *jacobian[l]
-// and *hessian[l] = sum_i weights[l][i] d2f_i/dz2; the others are evaluated and dropped (the
-// caller repeats a point there). Each lane's numbers depend only on its own point.
-template <int N, int MaxM, typename F>
-void EvaluateFirstOrderLanes(const F& f, const double* const (&z)[4], int lanes, int m,
-                             double* const (&value)[4],
+// The values and Jacobians of the first `lanes` lanes of m outputs (Jets or HessianJets of
+// Pack4: .a and .v[j]) into value[l][i] and row i of *jacobian[l].
+template <int N, int MaxM, typename T>
+void StoreValuesAndJacobians(const T* out, int m, int lanes, double* const (&value)[4],
                              Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4]) {
-  using internal::Pack4;
-  using J = ceres::Jet<Pack4, N>;
-  J zj[N];
-  for (int j = 0; j < N; ++j) zj[j] = J(Pack4(z[0][j], z[1][j], z[2][j], z[3][j]), j);
-  J out[MaxM];
-  f(zj, out);
   double lane[4];
   for (int i = 0; i < m; ++i) {
     out[i].a.Store(lane);
@@ -131,6 +100,27 @@ void EvaluateFirstOrderLanes(const F& f, const double* const (&z)[4], int lanes,
   }
 }
 
+}  // namespace internal
+
+// EvaluateFirstOrder, and the exact value, Jacobian and weighted Hessian, at four points at
+// once, one per lane of the Pack4 arithmetic (internal/pack4.h): z[l] points at lane l's N entries,
+// f runs once over Jets (HessianJets) of Pack4. f may make no choice on a value but through
+// AddBelow. The first `lanes` (1..4) lanes are written: value[l][0..m), the first m rows of
+// *jacobian[l] and *hessian[l] = sum_i weights[l][i] d2f_i/dz2; the others are evaluated and
+// dropped (the caller repeats a point there). Each lane's numbers depend only on its own point.
+template <int N, int MaxM, typename F>
+void EvaluateFirstOrderLanes(const F& f, const double* const (&z)[4], int lanes, int m,
+                             double* const (&value)[4],
+                             Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4]) {
+  using internal::Pack4;
+  using J = ceres::Jet<Pack4, N>;
+  J zj[N];
+  for (int j = 0; j < N; ++j) zj[j] = J(internal::LanesOf(z, j), j);
+  J out[MaxM];
+  f(zj, out);
+  internal::StoreValuesAndJacobians<N, MaxM>(out, m, lanes, value, jacobian);
+}
+
 template <int N, int MaxM, typename F>
 void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int lanes, int m,
                                    const double* const (&weights)[4], double* const (&value)[4],
@@ -139,8 +129,9 @@ void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int 
   using internal::Pack4;
   using H = internal::HessianJet<N, Pack4>;
   H zh[N];
-  for (int j = 0; j < N; ++j) zh[j] = H(Pack4(z[0][j], z[1][j], z[2][j], z[3][j]), j);
-  // Only the m rows f writes are constructed, and without zeroing (as above).
+  for (int j = 0; j < N; ++j) zh[j] = H(internal::LanesOf(z, j), j);
+  // Only the m rows f writes are constructed, and without zeroing: a node's MaxM = 32
+  // HessianJets of Pack4 would be 28 KB to clear for its ~10 rows.
   alignas(H) unsigned char storage[sizeof(H) * MaxM];
   static_assert(std::is_trivially_destructible<H>::value, "rows are never destroyed");
   H* out = reinterpret_cast<H*>(storage);
@@ -152,15 +143,8 @@ void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int 
     const Pack4 w(weights[0][i], weights[1][i], weights[2][i], weights[3][i]);
     for (int k = 0; k < H::kPacked; ++k) sum[k] += w * out[i].h[k];
   }
+  internal::StoreValuesAndJacobians<N, MaxM>(out, m, lanes, value, jacobian);
   double lane[4];
-  for (int i = 0; i < m; ++i) {
-    out[i].a.Store(lane);
-    for (int l = 0; l < lanes; ++l) value[l][i] = lane[l];
-    for (int j = 0; j < N; ++j) {
-      out[i].v[j].Store(lane);
-      for (int l = 0; l < lanes; ++l) (*jacobian[l])(i, j) = lane[l];
-    }
-  }
   for (int r = 0; r < N; ++r)
     for (int c = r; c < N; ++c) {
       sum[H::Index(r, c)].Store(lane);
