@@ -39,7 +39,9 @@ namespace internal {
 struct Pack4 {
   __m256d v;
 
-  Pack4() : v(_mm256_setzero_pd()) {}
+  // Uninitialised, as a double is: the HessianJet operators fill every entry themselves,
+  // and zeroing their ~28 entries first cost a store each.
+  Pack4() = default;
   Pack4(double s) : v(_mm256_set1_pd(s)) {}  // NOLINT: every lane s, as a scalar converts
   explicit Pack4(__m256d x) : v(x) {}
   // Lane l holds l0 ... l3.
@@ -99,7 +101,7 @@ inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
 struct Pack4 {
   double v[4];
 
-  Pack4() : v{0.0, 0.0, 0.0, 0.0} {}
+  Pack4() = default;                  // uninitialised, as a double is (see above)
   Pack4(double s) : v{s, s, s, s} {}  // NOLINT: every lane s, as a scalar converts
   Pack4(double l0, double l1, double l2, double l3) : v{l0, l1, l2, l3} {}
   void Store(double* lanes) const {

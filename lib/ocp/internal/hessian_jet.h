@@ -18,6 +18,17 @@
 #include <limits>
 #include <type_traits>
 
+// How these operators compile matters as much as their arithmetic: every loop over the
+// entries is unrolled (each entry one vector operation at a fixed offset), and the products,
+// quotients and chain rules stay out of line (GCC inlined them into the model's functions,
+// whose frames then grew). Measured at N = 845 with Pack4: the exact pieces of an iteration on
+// one thread 1.65 -> 1.24 ms, with Pack4's uninitialised default (internal/pack4.h).
+#if defined(__GNUC__)
+#define PERCHLAND_HJ_OUT_OF_LINE __attribute__((noinline))
+#else
+#define PERCHLAND_HJ_OUT_OF_LINE
+#endif
+
 namespace perchland {
 namespace internal {
 
@@ -78,12 +89,16 @@ inline double NegMulAdd(double a, double b, double c) { return c - a * b; }
 
 // f(a) with f' = d1 and f'' = d2 at a.value: gradient d1 a', Hessian d1 a'' + d2 a' a'^T.
 template <int N, typename S>
-HessianJet<N, S> Chain(const HessianJet<N, S>& x, const S& f, const S& d1, const S& d2) {
+PERCHLAND_HJ_OUT_OF_LINE HessianJet<N, S> Chain(const HessianJet<N, S>& x, const S& f, const S& d1,
+                                                const S& d2) {
   HessianJet<N, S> r(f, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = d1 * x.v[i];
   int k = 0;
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) {
     const S di = d2 * x.v[i];
+#pragma GCC unroll 32
     for (int j = i; j < N; ++j, ++k) r.h[k] = MulAdd(di, x.v[j], d1 * x.h[k]);
   }
   return r;
@@ -92,7 +107,9 @@ HessianJet<N, S> Chain(const HessianJet<N, S>& x, const S& f, const S& d1, const
 template <int N, typename S>
 HessianJet<N, S> operator+(const HessianJet<N, S>& x, const HessianJet<N, S>& y) {
   HessianJet<N, S> r(x.a + y.a, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] + y.v[i];
+#pragma GCC unroll 32
   for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = x.h[k] + y.h[k];
   return r;
 }
@@ -100,7 +117,9 @@ HessianJet<N, S> operator+(const HessianJet<N, S>& x, const HessianJet<N, S>& y)
 template <int N, typename S>
 HessianJet<N, S> operator-(const HessianJet<N, S>& x, const HessianJet<N, S>& y) {
   HessianJet<N, S> r(x.a - y.a, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] - y.v[i];
+#pragma GCC unroll 32
   for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = x.h[k] - y.h[k];
   return r;
 }
@@ -108,7 +127,9 @@ HessianJet<N, S> operator-(const HessianJet<N, S>& x, const HessianJet<N, S>& y)
 template <int N, typename S>
 HessianJet<N, S> operator-(const HessianJet<N, S>& x) {
   HessianJet<N, S> r(-x.a, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = -x.v[i];
+#pragma GCC unroll 32
   for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = -x.h[k];
   return r;
 }
@@ -121,7 +142,9 @@ HessianJet<N, S> operator+(const HessianJet<N, S>& x) {
 template <int N, typename S>
 HessianJet<N, S> operator*(const HessianJet<N, S>& x, double s) {
   HessianJet<N, S> r(x.a * s, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] * s;
+#pragma GCC unroll 32
   for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = x.h[k] * s;
   return r;
 }
@@ -133,11 +156,15 @@ HessianJet<N, S> operator*(double s, const HessianJet<N, S>& x) {
 
 // (x y)'' = x y'' + y x'' + x' y'^T + y' x'^T.
 template <int N, typename S>
-HessianJet<N, S> operator*(const HessianJet<N, S>& x, const HessianJet<N, S>& y) {
+PERCHLAND_HJ_OUT_OF_LINE HessianJet<N, S> operator*(const HessianJet<N, S>& x,
+                                                    const HessianJet<N, S>& y) {
   HessianJet<N, S> r(x.a * y.a, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = MulAdd(y.a, x.v[i], x.a * y.v[i]);
   int k = 0;
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i)
+#pragma GCC unroll 32
     for (int j = i; j < N; ++j, ++k)
       r.h[k] = MulAdd(y.v[i], x.v[j], MulAdd(x.v[i], y.v[j], MulAdd(y.a, x.h[k], x.a * y.h[k])));
   return r;
@@ -145,12 +172,16 @@ HessianJet<N, S> operator*(const HessianJet<N, S>& x, const HessianJet<N, S>& y)
 
 // q = x / y from x = q y: q' = (x' - q y') / y, q'' = (x'' - q y'' - q' y'^T - y' q'^T) / y.
 template <int N, typename S>
-HessianJet<N, S> operator/(const HessianJet<N, S>& x, const HessianJet<N, S>& y) {
+PERCHLAND_HJ_OUT_OF_LINE HessianJet<N, S> operator/(const HessianJet<N, S>& x,
+                                                    const HessianJet<N, S>& y) {
   const S inv = 1.0 / y.a;
   HessianJet<N, S> r(x.a * inv, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = NegMulAdd(r.a, y.v[i], x.v[i]) * inv;
   int k = 0;
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i)
+#pragma GCC unroll 32
     for (int j = i; j < N; ++j, ++k)
       r.h[k] =
           NegMulAdd(y.v[i], r.v[j], NegMulAdd(r.v[i], y.v[j], NegMulAdd(r.a, y.h[k], x.h[k]))) *
@@ -225,15 +256,19 @@ HessianJet<N, S> sqrt(const HessianJet<N, S>& x) {
 // atan2(y, x): d/dy = x / r2, d/dx = -y / r2, d2/dy2 = -2xy / r2^2 = -d2/dx2,
 // d2/dxdy = (y^2 - x^2) / r2^2, r2 = x^2 + y^2 > 0.
 template <int N, typename S>
-HessianJet<N, S> atan2(const HessianJet<N, S>& y, const HessianJet<N, S>& x) {
+PERCHLAND_HJ_OUT_OF_LINE HessianJet<N, S> atan2(const HessianJet<N, S>& y,
+                                                const HessianJet<N, S>& x) {
   using std::atan2;
   const S r2 = x.a * x.a + y.a * y.a;
   const S dy = x.a / r2, dx = -y.a / r2;
   const S dyy = -2.0 * x.a * y.a / (r2 * r2), dxy = (y.a * y.a - x.a * x.a) / (r2 * r2);
   HessianJet<N, S> r(atan2(y.a, x.a), typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = dy * y.v[i] + dx * x.v[i];
   int k = 0;
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i)
+#pragma GCC unroll 32
     for (int j = i; j < N; ++j, ++k)
       r.h[k] = dy * y.h[k] + dx * x.h[k] + dyy * (y.v[i] * y.v[j] - x.v[i] * x.v[j]) +
                dxy * (x.v[i] * y.v[j] + y.v[i] * x.v[j]);
@@ -245,7 +280,9 @@ HessianJet<N, S> atan2(const HessianJet<N, S>& y, const HessianJet<N, S>& x) {
 template <int N, typename S>
 HessianJet<N, S> AddScaled(const HessianJet<N, S>& x, double s, const HessianJet<N, S>& y) {
   HessianJet<N, S> r(x.a + s * y.a, typename HessianJet<N, S>::Uninitialized());
+#pragma GCC unroll 32
   for (int i = 0; i < N; ++i) r.v[i] = x.v[i] + s * y.v[i];
+#pragma GCC unroll 32
   for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = x.h[k] + s * y.h[k];
   return r;
 }
@@ -309,5 +346,7 @@ struct NumTraits<perchland::internal::HessianJet<N, S>> {
   };
 };
 }  // namespace Eigen
+
+#undef PERCHLAND_HJ_OUT_OF_LINE
 
 #endif  // PERCHLAND_OCP_INTERNAL_HESSIAN_JET_H_

@@ -139,6 +139,7 @@ void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int 
   f(zh, out);
   // sum_i w_i H_i lane by lane, in the order of i (a zero weight adds a zero).
   Pack4 sum[H::kPacked];
+  for (Pack4& e : sum) e = Pack4(0.0);
   for (int i = 0; i < m; ++i) {
     const Pack4 w(weights[0][i], weights[1][i], weights[2][i], weights[3][i]);
     for (int k = 0; k < H::kPacked; ++k) sum[k] += w * out[i].h[k];
