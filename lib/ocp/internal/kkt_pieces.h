@@ -22,7 +22,7 @@ constexpr int kArc = kStateSize + kInputSize;  // (x_k, u_k) of one arc
 constexpr int kMaxNodeRows = 32;
 using ArcJacobian = Eigen::Matrix<double, kStateSize, kArc>;
 using ArcHessian = Eigen::Matrix<double, kArc, kArc>;
-using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize>;
+using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize, Eigen::RowMajor>;
 using NodeHessian = Eigen::Matrix<double, kStateSize, kStateSize>;
 
 inline double Seconds(Clock::time_point since) {

@@ -86,9 +86,9 @@ inline Pack4 LanesOf(const double* const (&z)[4], int j) {
 
 // The values and Jacobians of the first `lanes` lanes of m outputs (Jets or HessianJets of
 // Pack4: .a and .v[j]) into value[l][i] and row i of *jacobian[l].
-template <int N, int MaxM, typename T>
+template <int N, int MaxM, typename T, int Options>
 void StoreValuesAndJacobians(const T* out, int m, int lanes, double* const (&value)[4],
-                             Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4]) {
+                             Eigen::Matrix<double, MaxM, N, Options>* const (&jacobian)[4]) {
   double lane[4];
   for (int i = 0; i < m; ++i) {
     out[i].a.Store(lane);
@@ -108,10 +108,10 @@ void StoreValuesAndJacobians(const T* out, int m, int lanes, double* const (&val
 // AddBelow. The first `lanes` (1..4) lanes are written: value[l][0..m), the first m rows of
 // *jacobian[l] and *hessian[l] = sum_i weights[l][i] d2f_i/dz2; the others are evaluated and
 // dropped (the caller repeats a point there). Each lane's numbers depend only on its own point.
-template <int N, int MaxM, typename F>
+template <int N, int MaxM, typename F, int Options>
 void EvaluateFirstOrderLanes(const F& f, const double* const (&z)[4], int lanes, int m,
                              double* const (&value)[4],
-                             Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4]) {
+                             Eigen::Matrix<double, MaxM, N, Options>* const (&jacobian)[4]) {
   using internal::Pack4;
   using J = ceres::Jet<Pack4, N>;
   J zj[N];
@@ -121,10 +121,10 @@ void EvaluateFirstOrderLanes(const F& f, const double* const (&z)[4], int lanes,
   internal::StoreValuesAndJacobians<N, MaxM>(out, m, lanes, value, jacobian);
 }
 
-template <int N, int MaxM, typename F>
+template <int N, int MaxM, typename F, int Options>
 void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int lanes, int m,
                                    const double* const (&weights)[4], double* const (&value)[4],
-                                   Eigen::Matrix<double, MaxM, N>* const (&jacobian)[4],
+                                   Eigen::Matrix<double, MaxM, N, Options>* const (&jacobian)[4],
                                    Eigen::Matrix<double, N, N>* const (&hessian)[4]) {
   using internal::Pack4;
   using H = internal::HessianJet<N, Pack4>;
