@@ -50,15 +50,15 @@ void WorkerTeam::Chunk(int n, int parts, int i, int* begin, int* end) {
   *end = boundary(i + 1);
 }
 
-void WorkerTeam::RunChunks(std::uint64_t generation, const Body* body, int n) {
-  const int chunks = num_chunks();
+void WorkerTeam::RunChunks(std::uint64_t generation, const Body* body, int n, int chunks,
+                           bool tasks) {
   std::uint64_t cur = claim_.load();
   for (;;) {
     const int c = static_cast<int>(cur & 0xffffffffu);
     if ((cur >> kChunkBits) != generation || c >= chunks) return;
     if (!claim_.compare_exchange_weak(cur, cur + 1)) continue;  // cur reloaded
-    int begin, end;
-    Chunk(n, chunks, c, &begin, &end);
+    int begin = c, end = c + 1;
+    if (!tasks) Chunk(n, chunks, c, &begin, &end);
     (*body)(c, begin, end);
     done_.fetch_add(1, std::memory_order_release);
     cur = claim_.load();
@@ -70,19 +70,33 @@ void WorkerTeam::Run(int n, const Body& body) {
     body(0, 0, n);
     return;
   }
+  Start(n, num_chunks(), false, body);
+}
+
+void WorkerTeam::RunTasks(int tasks, const std::function<void(int task)>& task) {
+  if (helpers_.empty() || tasks <= 1) {
+    for (int i = 0; i < tasks; ++i) task(i);
+    return;
+  }
+  Start(tasks, tasks, true, [&task](int i, int, int) { task(i); });
+}
+
+void WorkerTeam::Start(int n, int chunks, bool tasks, const Body& body) {
   std::uint64_t generation;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     generation = ++generation_;
     body_ = &body;
     n_ = n;
+    chunks_ = chunks;
+    tasks_ = tasks;
     done_.store(0);
     claim_.store(generation << kChunkBits);
   }
   wake_.notify_all();
-  RunChunks(generation, &body, n);
+  RunChunks(generation, &body, n, chunks, tasks);
   // Chunks still running on helpers (a helper not yet awake claims none: this thread did them).
-  while (done_.load(std::memory_order_acquire) != num_chunks()) std::this_thread::yield();
+  while (done_.load(std::memory_order_acquire) != chunks) std::this_thread::yield();
 }
 
 void WorkerTeam::HelperLoop() {
@@ -99,7 +113,8 @@ void WorkerTeam::HelperLoop() {
       }
     }
     const Body* body;
-    int n;
+    int n, chunks;
+    bool tasks;
     std::uint64_t generation;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -108,8 +123,10 @@ void WorkerTeam::HelperLoop() {
       generation = seen = generation_;
       body = body_;
       n = n_;
+      chunks = chunks_;
+      tasks = tasks_;
     }
-    RunChunks(generation, body, n);  // body is read only after a chunk is claimed
+    RunChunks(generation, body, n, chunks, tasks);  // body is read only after a chunk is claimed
   }
 }
 

@@ -35,6 +35,12 @@ class WorkerTeam {
   using Body = std::function<void(int chunk, int begin, int end)>;
   void Run(int n, const Body& body);
 
+  // Calls task(i) once for each i in [0, tasks), in order of i as threads come free (this one
+  // and the helpers), and returns when all are done: work of different kinds side by side (a
+  // factorisation beside a merit evaluation, the inertia correction's attempts). task must be
+  // safe to run concurrently for different i. Not reentrant.
+  void RunTasks(int tasks, const std::function<void(int task)>& task);
+
  private:
   static constexpr int kChunksPerThread = 4;
   // Chunk boundaries are multiples of this (but the last one, n): the solvers evaluate the
@@ -44,7 +50,9 @@ class WorkerTeam {
   void HelperLoop();
   // Runs chunks of the Run `generation` until none is left; a helper that comes late (the Run
   // finished, or the next one started) claims none.
-  void RunChunks(std::uint64_t generation, const Body* body, int n);
+  void RunChunks(std::uint64_t generation, const Body* body, int n, int chunks, bool tasks);
+  // Run and RunTasks: chunks of [0, n) (tasks: chunk i is [i, i + 1)).
+  void Start(int n, int chunks, bool tasks, const Body& body);
   static void Chunk(int n, int parts, int i, int* begin, int* end);
 
   std::vector<std::thread> helpers_;
@@ -54,9 +62,11 @@ class WorkerTeam {
   // the generation, so no claim reaches a finished Run's body.
   std::atomic<std::uint64_t> claim_{0};
   std::atomic<int> done_{0};      // chunks finished in this Run
-  std::uint64_t generation_ = 0;  // guarded by mutex_ (with body_, n_, quit_)
+  std::uint64_t generation_ = 0;  // guarded by mutex_ (with body_, n_, chunks_, tasks_, quit_)
   const Body* body_ = nullptr;
   int n_ = 0;
+  int chunks_ = 0;
+  bool tasks_ = false;
   bool quit_ = false;
 };
 

@@ -273,12 +273,24 @@ class InteriorPointSolver {
   void SolveDirection(const Eigen::VectorXd& rhs, const Eigen::VectorXd& rg);
   void FractionToBoundary(double ftb);
   bool TrySecondOrderCorrections(double ftb, double phi0, double decrease);
+  // The objective's gradient and the merit at the iterate (grad_f_, merit_) for the line search.
+  void MeritAtIterate();
   void LineSearchAndStep();
   void LogIteration() const;
   // The step of length a along (dp, ds) into trial_, s_trial_ and the merit there into
   // trial_merit_ (counted and timed in the summary); false when the merit is not finite.
   bool EvaluateTrial(double a);
 
+  // a() and b() at once on two of the team's threads, or one after the other on this one.
+  template <typename A, typename B>
+  void RunSideBySide(const A& a, const B& b) {
+    if (team_) {
+      team_->RunTasks(2, [&](int task) { task == 0 ? a() : b(); });
+    } else {
+      a();
+      b();
+    }
+  }
   // body(chunk, begin, end) over [0, n) on the team's threads, or on this one.
   template <typename Body>
   void ForStages(int n, const Body& body) {
@@ -708,18 +720,18 @@ double NextBacktrack(double alpha, double phi0, double slope, double phi) {
   return std::min(kBacktrackFactor * alpha, std::max(kMinBacktrackFactor * alpha, minimiser));
 }
 
+void InteriorPointSolver::MeritAtIterate() {
+  grad_f_.resize(np_);
+  ObjectiveGradientOfNodes(ocp_, lay_, t_, 0, lay_.n, grad_f_.data());
+  // The iterate's own defects and inequalities are the ones Evaluate() computed.
+  FinishMerit(ocp_, t_, pc_.c, pc_.g, s_, tau_, &merit_);
+}
+
 // Fraction to the boundary, backtracking on the l1 merit, and the step of (p, s, lambda, mu).
 void InteriorPointSolver::LineSearchAndStep() {
   const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
   FractionToBoundary(ftb);
-
-  grad_f_.resize(np_);
-  ForStages(lay_.n, [this](int, int begin, int end) {
-    ObjectiveGradientOfNodes(ocp_, lay_, t_, begin, end, grad_f_.data());
-  });
-  // The iterate's own defects and inequalities are the ones Evaluate() computed.
-  FinishMerit(ocp_, t_, pc_.c, pc_.g, s_, tau_, &merit_);
-  const Merit& m0 = merit_;
+  const Merit& m0 = merit_;  // MeritAtIterate's
   const double dbarrier = grad_f_.dot(dp_) - tau_ * ds_.cwiseQuotient(s_).sum();
   const double nu_needed =
       m0.violation > 1e-14 ? (dbarrier + kPenaltyMargin) / (kPenaltyShare * m0.violation) : 0.0;
@@ -866,7 +878,12 @@ InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
       break;
     }
     AssembleKkt();
-    if (!FactorizeWithInertiaCorrection()) {
+    // The factorisation runs stage after stage on one thread; the merit at the iterate, which
+    // the line search needs and the step does not change, beside it.
+    bool factorized = false;
+    RunSideBySide([&] { factorized = FactorizeWithInertiaCorrection(); },
+                  [&] { MeritAtIterate(); });
+    if (!factorized) {
       sum_.message = "inertia correction failed";
       break;
     }
