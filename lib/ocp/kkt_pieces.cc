@@ -103,7 +103,8 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
   pc->G.resize(n + 1);
   if (second_order) {
     pc->HA.resize(n);
-    pc->HG.assign(n + 1, NodeHessian::Zero());  // nodes without constraints have none
+    pc->HG.resize(n + 1);
+    pc->HG[0].setZero();
   }
   const ShootingDefect& d = *ocp.defect;
   // Stages k in [begin, end): arc k, node k + 1 and the input rows of arc k + 1.
@@ -136,6 +137,9 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
       const auto& fn = ocp.node_constraints[k];
       const int run = ocp.NodeRun(k, end, 4);
       if (!fn || fn->Size() == 0) {
+        // No constraints, no curvature (zeroed here rather than all nodes first, serially).
+        if (second_order)
+          for (int l = 0; l < run; ++l) pc->HG[k + l].setZero();
         k += run;
         continue;
       }
