@@ -402,9 +402,10 @@ bool InteriorPointSolver::Evaluate() {
   });
   sum_.evaluation_seconds += Seconds(t_eval);
   rg_ = pc_.g + s_;
-  const double mult_norm = (m_.lambda.lpNorm<1>() + m_.mu.lpNorm<1>()) / std::max(1, nl_ + nm_);
+  const double mu_norm = m_.mu.lpNorm<1>();
+  const double mult_norm = (m_.lambda.lpNorm<1>() + mu_norm) / std::max(1, nl_ + nm_);
   sd_ = std::max(kScalingThreshold, mult_norm) / kScalingThreshold;
-  sc_ = std::max(kScalingThreshold, m_.mu.lpNorm<1>() / std::max(1, nm_)) / kScalingThreshold;
+  sc_ = std::max(kScalingThreshold, mu_norm / std::max(1, nm_)) / kScalingThreshold;
   primal_ = std::max(pc_.c.cwiseAbs().maxCoeff(), rg_.cwiseAbs().maxCoeff());
   sum_.kkt_error = KktError(0.0);
   prev_error_ = primal_;
