@@ -36,9 +36,9 @@ class WorkerTeam {
   void Run(int n, const Body& body);
 
   // Calls task(i) once for each i in [0, tasks), in order of i as threads come free (this one
-  // and the helpers), and returns when all are done: work of different kinds side by side (a
-  // factorisation beside a merit evaluation, the inertia correction's attempts). task must be
-  // safe to run concurrently for different i. Not reentrant.
+  // and the helpers), and returns when all are done: work of different kinds side by side (the
+  // interior point's factorisation beside its merit evaluation). task must be safe to run
+  // concurrently for different i. Not reentrant.
   void RunTasks(int tasks, const std::function<void(int task)>& task);
 
  private:
