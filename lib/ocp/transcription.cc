@@ -123,7 +123,6 @@ void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin,
   // Four nodes per pass where consecutive nodes share their constraints, one per lane (a
   // shorter run repeats its last node); each node's values are its own lane's.
   using internal::Pack4;
-  constexpr int kMaxRows = 32;
   for (int k = begin + 1; k <= end;) {
     const auto& fn = node_constraints[k];
     const int run = NodeRun(k, end, 4);
@@ -131,10 +130,10 @@ void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin,
       k += run;
       continue;
     }
-    CHECK_LE(fn->Size(), kMaxRows);
+    CHECK_LE(fn->Size(), kMaxNodeRows);
     int node[4];
     for (int l = 0; l < 4; ++l) node[l] = k + std::min(l, run - 1);
-    Pack4 x[kStateSize], out[kMaxRows];
+    Pack4 x[kStateSize], out[kMaxNodeRows];
     for (int j = 0; j < kStateSize; ++j) x[j] = ColumnLanes(t.states, node, j);
     (*fn)(x, out);
     double lanes[4];

@@ -71,6 +71,10 @@ struct ShootingTranscription {
   void DefectsOfArcs(const Trajectory& t, int begin, int end, double* c) const;
   void InequalitiesOfStages(const Trajectory& t, int begin, int end, double* g) const;
 
+  // The most rows one node's constraints may have: the lane evaluations hold a node's rows in
+  // fixed-size arrays (InequalitiesOfStages here, the interior point's Jacobians).
+  static constexpr int kMaxNodeRows = 32;
+
   // The number of nodes k, k + 1, ... (at most max_run, none past last) whose constraints are
   // node k's (the same StateConstraints): the solvers evaluate such a run in one pass, one
   // node per lane.

@@ -19,7 +19,7 @@ namespace internal {
 using Clock = std::chrono::steady_clock;
 using Triplet = Eigen::Triplet<double>;
 constexpr int kArc = kStateSize + kInputSize;  // (x_k, u_k) of one arc
-constexpr int kMaxNodeRows = 32;
+constexpr int kMaxNodeRows = ShootingTranscription::kMaxNodeRows;
 using ArcJacobian = Eigen::Matrix<double, kStateSize, kArc>;
 using ArcHessian = Eigen::Matrix<double, kArc, kArc>;
 using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize, Eigen::RowMajor>;
