@@ -312,6 +312,63 @@ TEST(FirstOrder, ArcJacobiansInLanesMatchTheScalarJetsAndDoNotDependOnTheLane) {
   }
 }
 
+// The pieces split a node's rows by curvature (StateConstraints::row_gradients): the state
+// rows' gradients sign e_state, the air-data rows differentiated; together the functor's own
+// values and Jacobian, every kind of row, on nodes with and without air-data rows.
+TEST(EvaluatePieces, NodeRowsSplitByCurvatureMatchTheFunctorsJacobian) {
+  ShootingTranscription ocp = SmallOcp();
+  StateConstraintSet all;
+  all.x = {-1e4, 1e4};
+  all.z = {-200, -1};
+  all.u = {-40, 40};
+  all.w = {-40, 40};
+  all.airspeed = {5, 40};
+  all.alpha = {-0.3, 1.9};
+  all.theta = {-0.5, 1.5};
+  all.omega_y = {-1.5, 1.5};
+  StateConstraintSet states_only;
+  states_only.theta = {-0.5, 1.5};
+  states_only.z = {-200, -1};
+  const Wind wind{-3.0, 0.5, 0.0, 0.0};
+  auto mixed = std::make_shared<StateConstraints>(BoundsOf(all), wind);
+  auto linear = std::make_shared<StateConstraints>(BoundsOf(states_only), wind);
+  ASSERT_EQ(mixed->air_data_rows().size(), 4u);
+  ASSERT_TRUE(linear->air_data_rows().empty());
+  for (int k = 1; k <= ocp.num_arcs; ++k) ocp.node_constraints[k] = k % 7 < 5 ? mixed : linear;
+  ocp.Finalize();
+  Trajectory t = TrimTrajectory(ocp);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd(0, 0.1);
+  for (int k = 1; k <= ocp.num_arcs; ++k)
+    for (int j = 0; j < kStateSize; ++j) t.states(k, j) += nd(rng);
+  const internal::Layout lay(ocp);
+  const Multipliers m{Eigen::VectorXd::Zero(lay.nl), Eigen::VectorXd::Ones(lay.nm)};
+  for (bool second_order : {false, true}) {
+    internal::Pieces pc;
+    internal::EvaluatePieces(ocp, lay, t, m, second_order, &pc);
+    for (int k = 1; k <= ocp.num_arcs; ++k) {
+      const StateConstraints& fn = *ocp.node_constraints[k];
+      using J = ceres::Jet<double, kStateSize>;
+      J x[kStateSize], g[internal::kMaxNodeRows];
+      for (int j = 0; j < kStateSize; ++j) x[j] = J(t.states(k, j), j);
+      fn(x, g);
+      for (int i = 0; i < fn.Size(); ++i) {
+        // A state row exactly; an air-data row to rounding (the lanes' atan2 is libmvec's,
+        // the HessianJet's quotient its own rule).
+        const StateConstraints::RowGradient& r = fn.row_gradients()[i];
+        const double tol = r.state >= 0 ? 0.0 : 1e-13;
+        EXPECT_NEAR(pc.g[ocp.NodeRowOffset(k) + i], g[i].a, tol * (1 + std::abs(g[i].a)))
+            << "node " << k << " row " << i;
+        for (int j = 0; j < kStateSize; ++j) {
+          const double d = r.state >= 0 ? (j == r.state ? r.sign : 0.0) : pc.G[k](r.air_index, j);
+          EXPECT_NEAR(d, g[i].v[j], tol * (1 + std::abs(g[i].v[j])))
+              << "node " << k << " row " << i << " column " << j;
+        }
+      }
+    }
+  }
+}
+
 // The exact Hessian of the Lagrangian the interior point factorises (cost, defect and
 // constraint curvature) against central differences of its gradient.
 TEST(LagrangianHessian, MatchesFiniteDifferencesOfTheGradient) {

@@ -92,6 +92,10 @@ T BoundResidual(const Bound& b, const T& v) {
   return b.upper ? v - b.value : T(b.value) - v;
 }
 
+// The state index of a quantity that is a state component (kX ... kOmegaY), -1 for the air
+// data (airspeed, AoA) and the inputs.
+int StateIndexOf(Quantity q);
+
 // True for the quantities that need the air data of the state (airspeed and AoA).
 inline bool NeedsAirData(Quantity q) { return q == Quantity::kAirspeed || q == Quantity::kAlpha; }
 
@@ -138,10 +142,16 @@ T QuantityOf(Quantity q, const T* x, const AirData<T>& air) {
 // or the AoA/pitch limits of X_MPC). Block x_k (6); Size() outputs.
 class StateConstraints {
  public:
-  StateConstraints(std::vector<Bound> bounds, const Wind& wind)
-      : bounds_(std::move(bounds)), wind_(wind) {
-    for (const Bound& b : bounds_) needs_air_data_ = needs_air_data_ || NeedsAirData(b.quantity);
-  }
+  // How row i depends on the state: a bound on one state component is linear, its gradient
+  // sign e_state (sign +1 upper, -1 lower); an airspeed or AoA row (state = -1) is curved,
+  // through the air data: row air_index of EvaluateAirDataRows.
+  struct RowGradient {
+    int state;
+    double sign;
+    int air_index;
+  };
+
+  StateConstraints(std::vector<Bound> bounds, const Wind& wind);
 
   template <typename T>
   bool operator()(const T* x, T* g) const {
@@ -155,6 +165,21 @@ class StateConstraints {
     return true;
   }
 
+  // The rows by their curvature: the solvers differentiate only the air-data rows (2 of the
+  // 12 rows of a landing's node) and use the state rows' constant gradients.
+  const std::vector<RowGradient>& row_gradients() const { return row_gradients_; }
+  const std::vector<int>& air_data_rows() const { return air_data_rows_; }  // air_index -> row
+  // g of the air-data rows only, g[i] for row air_data_rows()[i]; the same numbers as
+  // operator()'s rows.
+  template <typename T>
+  void EvaluateAirDataRows(const T* x, T* g) const {
+    const AirData<T> air = ComputeAirData<T>(Eigen::Map<const StateT<T>>(x), wind_);
+    for (size_t i = 0; i < air_data_rows_.size(); ++i) {
+      const Bound& b = bounds_[air_data_rows_[i]];
+      g[i] = BoundResidual(b, QuantityOf(b.quantity, x, air));
+    }
+  }
+
   int Size() const { return static_cast<int>(bounds_.size()); }
   const std::vector<Bound>& bounds() const { return bounds_; }
   const Wind& wind() const { return wind_; }
@@ -163,6 +188,8 @@ class StateConstraints {
   std::vector<Bound> bounds_;
   Wind wind_;
   bool needs_air_data_ = false;
+  std::vector<RowGradient> row_gradients_;
+  std::vector<int> air_data_rows_;
 };
 
 // Input inequalities g(u_k) <= 0 (the box U). Block u_k (2).

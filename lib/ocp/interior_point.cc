@@ -64,26 +64,6 @@ void FinishMerit(const ShootingTranscription& ocp, const Trajectory& t, const Ei
   m->violation = c.lpNorm<1>() + (g + s).lpNorm<1>();
 }
 
-// State index of a quantity that is a state itself, -1 for air data.
-int StateIndexOf(Quantity q) {
-  switch (q) {
-    case Quantity::kX:
-      return kX;
-    case Quantity::kZ:
-      return kZ;
-    case Quantity::kU:
-      return kU;
-    case Quantity::kW:
-      return kW;
-    case Quantity::kTheta:
-      return kTheta;
-    case Quantity::kOmegaY:
-      return kOmegaY;
-    default:
-      return -1;
-  }
-}
-
 // Moves a value strictly inside [lo, hi] (IPOPT's bound push: kappa1 = kappa2 = 1e-2).
 double PushInside(double v, const Interval& iv) {
   const double width = iv.hi - iv.lo;
@@ -351,7 +331,7 @@ class InteriorPointSolver {
 
 double InteriorPointSolver::GRow(int i, const Eigen::VectorXd& dp) const {
   const InequalityRow& r = rows_[i];
-  if (r.node == 0) return r.sign * dp[r.p_index];
+  if (r.local < 0) return r.sign * dp[r.p_index];
   double v = 0.0;
   for (int j = 0; j < kStateSize; ++j) v += pc_.G[r.node](r.local, j) * dp[r.p_index + j];
   return v;
@@ -484,9 +464,14 @@ NodeHessian InteriorPointSolver::NodeBlock(int k) const {
   const int off = ocp_.NodeRowOffset(k);
   // Row by row in fixed size (a dynamic-size product would go through Eigen's GEMM kernels,
   // which cost more than the arithmetic for these few rows).
-  for (int r = 0; r < fn->Size(); ++r) {
-    const Eigen::Matrix<double, kStateSize, 1> g = pc_.G[k].row(r).transpose();
-    h.noalias() += (sigma_[off + r] * g) * g.transpose();
+  for (int i = 0; i < fn->Size(); ++i) {
+    const StateConstraints::RowGradient& r = fn->row_gradients()[i];
+    if (r.state >= 0) {
+      h(r.state, r.state) += (sigma_[off + i] * r.sign) * r.sign;
+      continue;
+    }
+    const Eigen::Matrix<double, kStateSize, 1> g = pc_.G[k].row(r.air_index).transpose();
+    h.noalias() += (sigma_[off + i] * g) * g.transpose();
   }
   return h;
 }
@@ -541,7 +526,7 @@ void InteriorPointSolver::RightHandSideOfNode(int k, const Eigen::VectorXd& c,
     // G^T (mu - tau / s - Sigma (g + s)) row by row.
     const double v = m_.mu[i] - tau_ * (1.0 / s_[i]) - sigma_[i] * rg[i];
     const InequalityRow& r = rows_[i];
-    if (r.node > 0) {
+    if (r.local >= 0) {
       for (int j = 0; j < kStateSize; ++j) out[r.p_index + j] += pc_.G[r.node](r.local, j) * v;
     } else {
       out[r.p_index] += r.sign * v;

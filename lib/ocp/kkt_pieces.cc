@@ -136,35 +136,54 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
     for (int k = begin + 1; k <= end;) {
       const auto& fn = ocp.node_constraints[k];
       const int run = ocp.NodeRun(k, end, 4);
-      if (!fn || fn->Size() == 0) {
-        // No constraints, no curvature (zeroed here rather than all nodes first, serially).
+      if (fn) {
+        CHECK_LE(fn->Size(), kMaxNodeRows);
+        // The state rows' values (their gradients are sign e_state, no curvature).
+        for (int node = k; node < k + run; ++node) {
+          const int off = ocp.NodeRowOffset(node);
+          for (int i = 0; i < fn->Size(); ++i) {
+            const StateConstraints::RowGradient& r = fn->row_gradients()[i];
+            if (r.state >= 0)
+              pc->g[off + i] = BoundResidual(fn->bounds()[i], t.states(node, r.state));
+          }
+        }
+      }
+      // The air-data rows (airspeed, AoA) differentiated: row i of pc->G is air-data row i.
+      const std::vector<int> none;
+      const std::vector<int>& air = fn ? fn->air_data_rows() : none;
+      const int rows = static_cast<int>(air.size());
+      if (rows == 0) {
+        // No curvature (zeroed here rather than all nodes first, serially).
         if (second_order)
           for (int l = 0; l < run; ++l) pc->HG[k + l].setZero();
         k += run;
         continue;
       }
-      const int rows = fn->Size();
-      CHECK_LE(rows, kMaxNodeRows);
       const double* x[4];
-      const double* w[4];
-      double* value[4];
-      NodeJacobian* jacobian[4];
-      NodeHessian* hessian[4];
+      double w[4][kMaxNodeRows], v[4][kMaxNodeRows];
       for (int l = 0; l < 4; ++l) {
         const int node = k + std::min(l, run - 1);
-        const int off = ocp.NodeRowOffset(node);
         x[l] = t.states.row(node).data();
-        w[l] = second_order ? m.mu.data() + off : nullptr;
-        value[l] = pc->g.data() + off;
-        jacobian[l] = &pc->G[node];
-        hessian[l] = second_order ? &pc->HG[node] : nullptr;
+        if (second_order)
+          for (int i = 0; i < rows; ++i) w[l][i] = m.mu[ocp.NodeRowOffset(node) + air[i]];
       }
-      auto eval = [&fn](const auto* xs, auto* out) { (*fn)(xs, out); };
+      auto eval = [&fn](const auto* xs, auto* out) { fn->EvaluateAirDataRows(xs, out); };
+      double* const value[4] = {v[0], v[1], v[2], v[3]};
+      NodeJacobian* const jacobian[4] = {&pc->G[k], &pc->G[k + std::min(1, run - 1)],
+                                         &pc->G[k + std::min(2, run - 1)],
+                                         &pc->G[k + std::min(3, run - 1)]};
       if (second_order) {
-        EvaluateSecondOrderExactLanes<kStateSize, kMaxNodeRows>(eval, x, run, rows, w, value,
-                                                                jacobian, hessian);
+        NodeHessian* const hessian[4] = {&pc->HG[k], &pc->HG[k + std::min(1, run - 1)],
+                                         &pc->HG[k + std::min(2, run - 1)],
+                                         &pc->HG[k + std::min(3, run - 1)]};
+        EvaluateSecondOrderExactLanes<kStateSize, kMaxNodeRows>(
+            eval, x, run, rows, {w[0], w[1], w[2], w[3]}, value, jacobian, hessian);
       } else {
         EvaluateFirstOrderLanes<kStateSize, kMaxNodeRows>(eval, x, run, rows, value, jacobian);
+      }
+      for (int l = 0; l < run; ++l) {
+        const int off = ocp.NodeRowOffset(k + l);
+        for (int i = 0; i < rows; ++i) pc->g[off + air[i]] = v[l][i];
       }
       k += run;
     }
@@ -206,8 +225,14 @@ void StationarityOfNodes(const ShootingTranscription& ocp, const Layout& lay, co
     const auto& fn = ocp.node_constraints[k];
     if (fn) {
       const int off = ocp.NodeRowOffset(k);
-      for (int i = 0; i < fn->Size(); ++i)
-        for (int j = 0; j < kStateSize; ++j) rx[j] += pc.G[k](i, j) * m.mu[off + i];
+      for (int i = 0; i < fn->Size(); ++i) {
+        const StateConstraints::RowGradient& r = fn->row_gradients()[i];
+        if (r.state >= 0) {
+          rx[r.state] += r.sign * m.mu[off + i];
+        } else {
+          for (int j = 0; j < kStateSize; ++j) rx[j] += pc.G[k](r.air_index, j) * m.mu[off + i];
+        }
+      }
     }
     if (k == n) continue;
     double* ru = r + lay.U(k);
@@ -279,12 +304,15 @@ void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
   std::vector<InequalityRow>& rows = *out;
   rows.assign(lay.nm, InequalityRow());
   for (int k = 1; k <= lay.n; ++k) {
-    if (!ocp.node_constraints[k]) continue;
-    for (int i = 0; i < ocp.node_constraints[k]->Size(); ++i) {
+    const auto& fn = ocp.node_constraints[k];
+    if (!fn) continue;
+    for (int i = 0; i < fn->Size(); ++i) {
+      const StateConstraints::RowGradient& g = fn->row_gradients()[i];
       InequalityRow& r = rows[ocp.NodeRowOffset(k) + i];
       r.node = k;
-      r.local = i;
-      r.p_index = lay.X(k);
+      r.local = g.air_index;
+      r.p_index = lay.X(k) + std::max(g.state, 0);
+      r.sign = g.sign;
     }
   }
   if (ocp.input_constraints) {
@@ -292,6 +320,7 @@ void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
     for (int k = 1; k < lay.n; ++k) {
       for (size_t i = 0; i < bounds.size(); ++i) {
         InequalityRow& r = rows[ocp.InputRowOffset(k) + i];
+        r.local = -1;
         int j;
         InputBoundGradient(bounds[i], &j, &r.sign);
         r.p_index = lay.U(k) + j;

@@ -196,6 +196,39 @@ const char* QuantityName(Quantity q) {
   return "?";
 }
 
+int StateIndexOf(Quantity q) {
+  switch (q) {
+    case Quantity::kX:
+      return kX;
+    case Quantity::kZ:
+      return kZ;
+    case Quantity::kU:
+      return kU;
+    case Quantity::kW:
+      return kW;
+    case Quantity::kTheta:
+      return kTheta;
+    case Quantity::kOmegaY:
+      return kOmegaY;
+    default:
+      return -1;
+  }
+}
+
+StateConstraints::StateConstraints(std::vector<Bound> bounds, const Wind& wind)
+    : bounds_(std::move(bounds)), wind_(wind) {
+  for (int i = 0; i < Size(); ++i) {
+    const Bound& b = bounds_[i];
+    CHECK(NeedsAirData(b.quantity) || StateIndexOf(b.quantity) >= 0)
+        << "a state constraint on an input: " << b.Describe();
+    needs_air_data_ = needs_air_data_ || NeedsAirData(b.quantity);
+    const bool air = NeedsAirData(b.quantity);
+    row_gradients_.push_back({StateIndexOf(b.quantity), b.upper ? 1.0 : -1.0,
+                              air ? static_cast<int>(air_data_rows_.size()) : -1});
+    if (air) air_data_rows_.push_back(i);
+  }
+}
+
 std::string Bound::Describe() const {
   std::ostringstream os;
   os << QuantityName(quantity) << (upper ? " <= " : " >= ") << value;

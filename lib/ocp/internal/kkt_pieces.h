@@ -53,7 +53,7 @@ struct Layout {
 struct Pieces {
   std::vector<ArcJacobian> A;   // dF/d(x_k, u_k), arc k
   std::vector<ArcHessian> HA;   // -sum_i lambda_k,i d2F_i
-  std::vector<NodeJacobian> G;  // dg/dx_k, node k
+  std::vector<NodeJacobian> G;  // dg/dx_k of node k's air-data rows (the others: sign e_j)
   std::vector<NodeHessian> HG;  // sum_i mu_i d2g_i
   Eigen::VectorXd c, g;
 };
@@ -107,12 +107,13 @@ void ObjectiveGradientOfNodes(const ShootingTranscription& ocp, const Layout& la
 void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
                       std::vector<Triplet>* trip);
 
-// Where one stacked inequality row's gradient lives in p. A node row (node >= 1) is row
-// `local` of pc.G[node], over the state x_node at p[p_index .. p_index + 6); an input bound
-// row (node == 0) is sign * u at p[p_index] (+1 upper, -1 lower).
+// Where one stacked inequality row's gradient lives in p. A row on one variable (a state
+// bound of node >= 1, an input bound of node 0; local = -1) is sign e at p[p_index] (+1 upper,
+// -1 lower); an air-data row of a node is row `local` of pc.G[node], over the state x_node at
+// p[p_index .. p_index + 6).
 struct InequalityRow {
   int node = 0;
-  int local = 0;
+  int local = -1;
   int p_index = 0;
   double sign = 0.0;
 };
