@@ -1,5 +1,7 @@
 #include "perchland/internal/worker_team.h"
 
+#include <glog/logging.h>
+
 #include <chrono>
 
 namespace perchland {
@@ -23,7 +25,9 @@ inline void CpuRelax() {
   std::this_thread::yield();
 #endif
 }
-constexpr int kChunkBits = 32;
+constexpr int kChunkBits = 32;  // claim_: the generation above these, front and back below
+constexpr int kBackBits = 16;
+constexpr std::uint64_t kEndMask = (std::uint64_t{1} << kBackBits) - 1;
 }  // namespace
 
 WorkerTeam::WorkerTeam(int threads) {
@@ -51,12 +55,15 @@ void WorkerTeam::Chunk(int n, int parts, int i, int* begin, int* end) {
 }
 
 void WorkerTeam::RunChunks(std::uint64_t generation, const Body* body, int n, int chunks,
-                           bool tasks) {
+                           bool tasks, bool from_back) {
   std::uint64_t cur = claim_.load();
   for (;;) {
-    const int c = static_cast<int>(cur & 0xffffffffu);
-    if ((cur >> kChunkBits) != generation || c >= chunks) return;
-    if (!claim_.compare_exchange_weak(cur, cur + 1)) continue;  // cur reloaded
+    const int front = static_cast<int>((cur >> kBackBits) & kEndMask);
+    const int back = static_cast<int>(cur & kEndMask);
+    if ((cur >> kChunkBits) != generation || front >= back) return;
+    const int c = from_back ? back - 1 : front;
+    const std::uint64_t next = from_back ? cur - 1 : cur + (std::uint64_t{1} << kBackBits);
+    if (!claim_.compare_exchange_weak(cur, next)) continue;  // cur reloaded
     int begin = c, end = c + 1;
     if (!tasks) Chunk(n, chunks, c, &begin, &end);
     (*body)(c, begin, end);
@@ -82,6 +89,7 @@ void WorkerTeam::RunTasks(int tasks, const std::function<void(int task)>& task) 
 }
 
 void WorkerTeam::Start(int n, int chunks, bool tasks, const Body& body) {
+  CHECK_LE(static_cast<std::uint64_t>(chunks), kEndMask) << "too many chunks for one Run";
   std::uint64_t generation;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -91,10 +99,10 @@ void WorkerTeam::Start(int n, int chunks, bool tasks, const Body& body) {
     chunks_ = chunks;
     tasks_ = tasks;
     done_.store(0);
-    claim_.store(generation << kChunkBits);
+    claim_.store((generation << kChunkBits) | static_cast<std::uint64_t>(chunks));
   }
   wake_.notify_all();
-  RunChunks(generation, &body, n, chunks, tasks);
+  RunChunks(generation, &body, n, chunks, tasks, false);
   // Chunks still running on helpers (a helper not yet awake claims none: this thread did them).
   while (done_.load(std::memory_order_acquire) != chunks) std::this_thread::yield();
 }
@@ -126,7 +134,8 @@ void WorkerTeam::HelperLoop() {
       chunks = chunks_;
       tasks = tasks_;
     }
-    RunChunks(generation, body, n, chunks, tasks);  // body is read only after a chunk is claimed
+    // body is read only after a chunk is claimed
+    RunChunks(generation, body, n, chunks, tasks, true);
   }
 }
 

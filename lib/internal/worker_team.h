@@ -35,10 +35,10 @@ class WorkerTeam {
   using Body = std::function<void(int chunk, int begin, int end)>;
   void Run(int n, const Body& body);
 
-  // Calls task(i) once for each i in [0, tasks), in order of i as threads come free (this one
-  // and the helpers), and returns when all are done: work of different kinds side by side (the
-  // interior point's factorisation beside its merit evaluation). task must be safe to run
-  // concurrently for different i. Not reentrant.
+  // Calls task(i) once for each i in [0, tasks) as threads come free, this one from task 0 up
+  // and the helpers from the last task down (tasks < 65536), and returns when all are done: work of
+  // different kinds side by side (the interior point's factorisation beside its merit evaluation).
+  // task must be safe to run concurrently for different i. Not reentrant.
   void RunTasks(int tasks, const std::function<void(int task)>& task);
 
  private:
@@ -49,8 +49,10 @@ class WorkerTeam {
   static constexpr int kGrain = 4;
   void HelperLoop();
   // Runs chunks of the Run `generation` until none is left; a helper that comes late (the Run
-  // finished, or the next one started) claims none.
-  void RunChunks(std::uint64_t generation, const Body* body, int n, int chunks, bool tasks);
+  // finished, or the next one started) claims none. This thread claims from the first chunk
+  // up, the helpers from the last one down (from_back).
+  void RunChunks(std::uint64_t generation, const Body* body, int n, int chunks, bool tasks,
+                 bool from_back);
   // Run and RunTasks: chunks of [0, n) (tasks: chunk i is [i, i + 1)).
   void Start(int n, int chunks, bool tasks, const Body& body);
   static void Chunk(int n, int parts, int i, int* begin, int* end);
@@ -58,8 +60,11 @@ class WorkerTeam {
   std::vector<std::thread> helpers_;
   std::mutex mutex_;
   std::condition_variable wake_;
-  // (generation << 32) | next chunk: a chunk is claimed by a compare-and-swap that also checks
-  // the generation, so no claim reaches a finished Run's body.
+  // (generation << 32) | (front << 16) | back: the chunks [front, back) are unclaimed. A chunk
+  // is claimed by a compare-and-swap that also checks the generation, so no claim reaches a
+  // finished Run's body. Claiming from the two ends keeps each loop's stages on the thread that
+  // ran them in the loop before (the same halves of [0, n) every time): the pieces a thread
+  // wrote stay in its core's cache for the loops that read them.
   std::atomic<std::uint64_t> claim_{0};
   std::atomic<int> done_{0};      // chunks finished in this Run
   std::uint64_t generation_ = 0;  // guarded by mutex_ (with body_, n_, chunks_, tasks_, quit_)
