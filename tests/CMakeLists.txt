@@ -58,6 +58,14 @@ if(PERCHLAND_BUILD_APPS)
   set_tests_properties(app_perch_sweep PROPERTIES TIMEOUT 600)
 endif()
 
+# The start grid: no start above the reference (tests/reference/start_study.csv).
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME start_study_reference
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/start_study_reference_test.sh
+            $<TARGET_FILE:perch_sweep> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(start_study_reference PROPERTIES TIMEOUT 900)
+endif()
+
 # Interrupted studies (SIGKILL, SIGINT) resume to the uninterrupted results.
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME app_resume
