@@ -217,6 +217,127 @@ void BindData(py::module_& m) {
           "(N, 2): delta_e [rad], delta_t");
 }
 
+void BindContinuation(py::module_& m) {
+  py::enum_<ContinuationQuantity>(m, "ContinuationQuantity",
+                                  "What a continuation leg moves: t_f or the steady wind u_s.")
+      .value("FINAL_TIME", ContinuationQuantity::kFinalTime)
+      .value("WIND", ContinuationQuantity::kWind);
+  py::enum_<ContinuationStartKind>(m, "ContinuationStartKind", "How a continuation path starts.")
+      .value("GIVEN_LANDING", ContinuationStartKind::kGivenLanding)
+      .value("COLD_START", ContinuationStartKind::kColdStart)
+      .value("DIRECT_SOLVE", ContinuationStartKind::kDirectSolve);
+
+  py::class_<ContinuationPoint>(m, "ContinuationPoint",
+                                "A problem of a continuation: the wind u_s [m/s] and t_f [s].")
+      .def(py::init([](double wind_us, double tf) {
+             return ContinuationPoint{wind_us, tf};
+           }),
+           py::arg("wind_us") = 0.0, py::arg("tf") = 0.0)
+      .def_readwrite("wind_us", &ContinuationPoint::wind_us)
+      .def_readwrite("tf", &ContinuationPoint::tf)
+      .def("__repr__", [](const ContinuationPoint& p) {
+        std::ostringstream os;
+        os << "ContinuationPoint(wind_us=" << p.wind_us << ", tf=" << p.tf << ")";
+        return os.str();
+      });
+
+  py::class_<ContinuationStepRule>(
+      m, "ContinuationStepRule",
+      "A leg's steps: the first `step`; a failed one halves down to `min_step`; a success "
+      "doubles up to `max_step` when max_step >= step.")
+      .def(py::init([](double step, double min_step, double max_step) {
+             return ContinuationStepRule{step, min_step, max_step};
+           }),
+           py::arg("step") = 1.0, py::arg("min_step") = 0.1, py::arg("max_step") = 0.0)
+      .def_readwrite("step", &ContinuationStepRule::step)
+      .def_readwrite("min_step", &ContinuationStepRule::min_step)
+      .def_readwrite("max_step", &ContinuationStepRule::max_step);
+
+  py::class_<ContinuationLeg>(m, "ContinuationLeg",
+                              "One leg: `quantity` from `from_` to `to` by `rule`; a wind leg "
+                              "moves t_f by tf_per_wind [s per m/s] and may retry a failed "
+                              "step as an L (l_retry).")
+      .def(py::init([](ContinuationQuantity quantity, double from, double to,
+                       const ContinuationStepRule& rule, double tf_per_wind,
+                       std::optional<ContinuationStepRule> l_retry) {
+             ContinuationLeg leg;
+             leg.quantity = quantity;
+             leg.from = from;
+             leg.to = to;
+             leg.rule = rule;
+             leg.tf_per_wind = tf_per_wind;
+             leg.l_retry = l_retry;
+             return leg;
+           }),
+           py::arg("quantity"), py::arg("from_"), py::arg("to"),
+           py::arg("rule") = ContinuationStepRule(), py::arg("tf_per_wind") = 0.0,
+           py::arg("l_retry") = py::none())
+      .def_readwrite("quantity", &ContinuationLeg::quantity)
+      .def_readwrite("from_", &ContinuationLeg::from)
+      .def_readwrite("to", &ContinuationLeg::to)
+      .def_readwrite("rule", &ContinuationLeg::rule)
+      .def_readwrite("tf_per_wind", &ContinuationLeg::tf_per_wind)
+      .def_readwrite("l_retry", &ContinuationLeg::l_retry);
+
+  py::class_<ContinuationPath>(m, "ContinuationPath", "A start and its legs.")
+      .def(py::init([](const ContinuationPoint& start, ContinuationStartKind start_kind,
+                       std::vector<ContinuationLeg> legs, std::optional<Trajectory> landing) {
+             ContinuationPath path;
+             path.start = start;
+             path.start_kind = start_kind;
+             path.legs = std::move(legs);
+             path.start_landing = std::move(landing);
+             return path;
+           }),
+           py::arg("start"), py::arg("start_kind") = ContinuationStartKind::kColdStart,
+           py::arg("legs") = std::vector<ContinuationLeg>(), py::arg("start_landing") = py::none())
+      .def_readwrite("start", &ContinuationPath::start)
+      .def_readwrite("start_kind", &ContinuationPath::start_kind)
+      .def_readwrite("start_landing", &ContinuationPath::start_landing)
+      .def_readwrite("legs", &ContinuationPath::legs)
+      .def("end", &ContinuationPath::End, "Where the legs lead.")
+      .def("describe", &ContinuationPath::Describe);
+
+  py::class_<ContinuationPlan>(m, "ContinuationPlan",
+                               "Paths tried in order (the first that reaches its end wins), the "
+                               "budgets of each solve and the end's excursion and round trip.")
+      .def(py::init<>())
+      .def_readwrite("paths", &ContinuationPlan::paths)
+      .def_readwrite("max_iterations_per_solve", &ContinuationPlan::max_iterations_per_solve)
+      .def_readwrite("stall_iterations_per_step", &ContinuationPlan::stall_iterations_per_step)
+      .def_readwrite("max_iterations_to_exact_per_step",
+                     &ContinuationPlan::max_iterations_to_exact_per_step)
+      .def_readwrite("exact_hessian_after_error_per_step",
+                     &ContinuationPlan::exact_hessian_after_error_per_step)
+      .def_readwrite("second_order_correction_infeasibility_per_step",
+                     &ContinuationPlan::second_order_correction_infeasibility_per_step)
+      .def_readwrite("end_excursion_wind", &ContinuationPlan::end_excursion_wind)
+      .def_readwrite("end_round_trip", &ContinuationPlan::end_round_trip)
+      .def("describe", &ContinuationPlan::Describe)
+      .def(
+          "validate",
+          [](const ContinuationPlan& p) {
+            std::string error;
+            return p.Validate(&error) ? std::string() : error;
+          },
+          "The first problem (empty when the plan can run).")
+      .def("__repr__", [](const ContinuationPlan& p) {
+        return "<perchland.ContinuationPlan: " + p.Describe() + ">";
+      });
+
+  m.def("default_headwind_plan", &DefaultHeadwindPlan, py::arg("scenario"),
+        "The plan GenerateLanding runs for a headwind scenario whose t_f was stretched when "
+        "nothing converged from the guess (empty for any other scenario).");
+  m.def(
+      "_plan_from_landing",
+      [](const Scenario& s, const Trajectory& landing, double from_wind_us) {
+        if (landing.tf_index < 1)
+          throw std::invalid_argument("plan_from_landing: the landing has no t_f (tf_index < 1)");
+        return PlanFromLanding(s, landing, from_wind_us);
+      },
+      py::arg("scenario"), py::arg("landing"), py::arg("from_wind_us"));
+}
+
 void BindGeneration(py::module_& m) {
   py::class_<GenerationResult>(m, "GenerationResult", "A landing and how it was found.")
       .def_property_readonly("feasible", &GenerationResult::Feasible,
@@ -251,6 +372,25 @@ void BindGeneration(py::module_& m) {
                                for (const StageReport& s : r.stages) n += s.iterations;
                                return n;
                              })
+      .def_property_readonly(
+          "stages",
+          [](const GenerationResult& r) {
+            py::list stages;
+            for (const StageReport& s : r.stages) {
+              py::dict d;
+              d["stage"] = GenerationStageName(s.stage);
+              d["iterations"] = s.iterations;
+              d["exact_iterations"] = s.exact_iterations;
+              d["inertia_corrections"] = s.inertia_corrections;
+              d["seconds"] = s.seconds;
+              d["objective"] = s.objective;
+              d["converged"] = s.converged;
+              d["message"] = s.message;
+              stages.append(d);
+            }
+            return stages;
+          },
+          "Every stage run, in order, as dicts")
       .def("report", &GenerationResult::FullReport, "The full report (every stage, the checks).")
       .def("brief_report", &GenerationResult::BriefReport)
       .def("__repr__", &GenerationResult::BriefReport);
@@ -323,6 +463,11 @@ void BindGeneration(py::module_& m) {
       .def_readwrite("cold_start_paths", &GenerationOptions::cold_start_paths)
       .def_readwrite("threads", &GenerationOptions::threads)
       .def_readwrite("horizon_continuation", &GenerationOptions::horizon_continuation)
+      .def_readwrite("continuation_plan", &GenerationOptions::continuation_plan,
+                     "A ContinuationPlan to run before the cold start (None: none)")
+      .def_readwrite("cold_start_after_continuation",
+                     &GenerationOptions::cold_start_after_continuation)
+      .def_readwrite("restore_feasibility", &GenerationOptions::restore_feasibility)
       .def_readwrite("feasibility_tolerance", &GenerationOptions::feasibility_tolerance)
       .def_readwrite("max_seconds", &GenerationOptions::max_seconds)
       .def_readwrite("log_progress", &GenerationOptions::log_progress)
@@ -516,6 +661,7 @@ PYBIND11_MODULE(_perchland, m) {
   m.doc() = "perchland: deep-stall perch landing of a fixed-wing UAV (C++ core).";
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   BindData(m);
+  BindContinuation(m);
   BindGeneration(m);
   BindTracking(m);
   m.def(

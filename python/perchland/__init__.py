@@ -7,7 +7,7 @@ with the NMPC under Dryden gusts, as the C++ library and its apps do::
     aircraft = perchland.load_aircraft()          # the bundled Aerosonde
     scenario = perchland.load_scenario()          # the bundled nominal landing
     landing = perchland.generate(aircraft, scenario)
-    print(landing.objective, landing.states.shape)  # 936.63, (246, 6)
+    print(landing.objective, landing.states.shape)  # 908.61, (246, 6)
     run = perchland.track(aircraft, scenario, landing, seed=1)
     summary, runs = perchland.monte_carlo(aircraft, scenario, landing, runs=100)
 
@@ -20,6 +20,13 @@ import os as _os
 from ._perchland import (  # noqa: F401  (the public names)
     Aircraft,
     ColdStartPath,
+    ContinuationLeg,
+    ContinuationPath,
+    ContinuationPlan,
+    ContinuationPoint,
+    ContinuationQuantity,
+    ContinuationStartKind,
+    ContinuationStepRule,
     GenerationOptions,
     GenerationResult,
     Gusts,
@@ -30,6 +37,7 @@ from ._perchland import (  # noqa: F401  (the public names)
     TrackResult,
     Trajectory,
     default_data_dir,
+    default_headwind_plan,
     load_aircraft,
     load_scenario,
     read_reference,
@@ -37,14 +45,18 @@ from ._perchland import (  # noqa: F401  (the public names)
 from . import _perchland
 
 __all__ = [
-    "Aircraft", "ColdStartPath", "GenerationOptions", "GenerationResult", "Gusts", "InputError",
+    "Aircraft", "ColdStartPath", "ContinuationLeg", "ContinuationPath", "ContinuationPlan",
+    "ContinuationPoint", "ContinuationQuantity", "ContinuationStartKind", "ContinuationStepRule",
+    "GenerationOptions", "GenerationResult", "Gusts", "InputError",
     "InteriorPointOptions", "Interval",
-    "Scenario", "TrackResult", "Trajectory", "default_data_dir", "generate", "load_aircraft",
-    "load_scenario", "merge_shards", "monte_carlo", "read_reference", "track",
+    "Scenario", "TrackResult", "Trajectory", "default_data_dir", "default_headwind_plan",
+    "generate", "load_aircraft",
+    "load_scenario", "merge_shards", "monte_carlo", "plan_from_landing", "read_reference", "track",
 ]
 
 _OPTION_NAMES = (
-    "cold_start_paths", "threads", "horizon_continuation",
+    "cold_start_paths", "threads", "horizon_continuation", "continuation_plan",
+    "cold_start_after_continuation", "restore_feasibility",
     "feasibility_tolerance", "max_seconds", "log_progress", "max_iterations", "tolerance",
     "solver",
 )
@@ -77,7 +89,10 @@ def generate(aircraft, scenario, initial_guess=None, **options):
     options: fields of GenerationOptions, e.g. max_seconds=60, threads=1, log_progress=True,
     cold_start_paths=[ColdStartPath()] (the direct solve alone), max_iterations, tolerance,
     solver=InteriorPointOptions(...) (every field of the interior point; max_iterations and
-    tolerance set the same two fields of it).
+    tolerance set the same two fields of it), continuation_plan=ContinuationPlan (run before
+    the cold start; cold_start_after_continuation=False returns its outcome alone, e.g.
+    plan_from_landing(...)), restore_feasibility=False (no infeasibility minimisation when
+    nothing is feasible).
     The result is never an exception for an infeasible scenario: check `feasible`,
     `status` and `reason`. Invalid input (a bad scenario, an unknown or bad option) raises
     ValueError.
@@ -92,6 +107,15 @@ def generate(aircraft, scenario, initial_guess=None, **options):
     if initial_guess is not None:
         o.set_initial_guess(_trajectory(initial_guess, scenario, "initial_guess"))
     return _perchland._generate(aircraft, scenario, o)
+
+
+def plan_from_landing(scenario, landing, from_wind_us):
+    """A ContinuationPlan from `landing` (a GenerationResult or Trajectory of this scenario at
+    the wind `from_wind_us`, its t_f stretched as the scenario's is) to the scenario's wind:
+    into a stronger headwind by L steps with the end excursion, into a weaker one over the wind
+    with t_f stretched along. Pass it to generate(..., continuation_plan=plan)."""
+    return _perchland._plan_from_landing(scenario, _trajectory(landing, scenario, "landing"),
+                                         float(from_wind_us))
 
 
 def track(aircraft, scenario, reference, seed=1, gusts=True):

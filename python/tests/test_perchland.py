@@ -209,3 +209,58 @@ def test_the_gil_is_released_during_a_solve(aircraft, scenario):
         time.sleep(0.005)
     worker.join()
     assert ticks > 20  # the main thread ran while the solve did (about 1 s)
+
+
+def test_default_headwind_plan_is_data_that_ends_at_the_scenario(scenario):
+    windy = scenario.with_wind(-3.0)
+    plan = perchland.default_headwind_plan(windy)
+    assert plan.validate() == ""
+    assert len(plan.paths) >= 1
+    for path in plan.paths:
+        end = path.end()
+        assert end.wind_us == pytest.approx(-3.0)
+        assert end.tf == pytest.approx(windy.tf)
+    assert "u_s to -3" in plan.describe()
+    assert perchland.default_headwind_plan(scenario).paths == []  # calm: nothing to continue
+
+
+def test_a_plan_built_in_python_runs_as_the_librarys_own(aircraft, scenario, landing):
+    windy = scenario.with_wind(-0.5)
+    library = perchland.plan_from_landing(windy, landing, 0.0)
+    mine = perchland.ContinuationPlan()
+    first = library.paths[0].legs[0].rule
+    at_fixed_tf = perchland.ContinuationLeg(
+        perchland.ContinuationQuantity.WIND, 0.0, -0.5,
+        rule=perchland.ContinuationStepRule(step=0.5, min_step=first.min_step))
+    tf_over = perchland.ContinuationLeg(
+        perchland.ContinuationQuantity.FINAL_TIME, scenario.tf, windy.tf,
+        rule=library.paths[0].legs[1].rule)
+    mine.paths = [perchland.ContinuationPath(
+        start=perchland.ContinuationPoint(0.0, scenario.tf),
+        start_kind=perchland.ContinuationStartKind.GIVEN_LANDING,
+        start_landing=landing.trajectory, legs=[at_fixed_tf, tf_over])]
+    mine.end_excursion_wind = library.end_excursion_wind
+    assert mine.validate() == ""
+    assert mine.describe() == library.describe()
+
+    ours = perchland.generate(aircraft, windy, continuation_plan=mine,
+                              cold_start_after_continuation=False)
+    theirs = perchland.generate(aircraft, windy, continuation_plan=library,
+                                cold_start_after_continuation=False)
+    assert ours.feasible and ours.verification["max_defect"] < 1e-6
+    assert ours.objective == theirs.objective  # the same plan, the same iterates
+    assert [s["stage"] for s in ours.stages] == ["horizon_continuation"]
+    assert ours.iterations == sum(s["iterations"] for s in ours.stages) > 0
+
+
+def test_a_plan_that_does_not_chain_raises_value_error_naming_the_leg(aircraft, scenario):
+    plan = perchland.ContinuationPlan()
+    plan.paths = [perchland.ContinuationPath(
+        start=perchland.ContinuationPoint(0.0, scenario.tf),
+        legs=[perchland.ContinuationLeg(perchland.ContinuationQuantity.WIND, -1.0, -0.5)])]
+    assert "leg 0" in plan.validate()
+    with pytest.raises(ValueError, match="continuation_plan.*leg 0"):
+        perchland.generate(aircraft, scenario.with_wind(-0.5), continuation_plan=plan)
+    with pytest.raises(ValueError, match="tf_index"):
+        perchland.plan_from_landing(scenario, perchland.Trajectory(
+            np.zeros((3, 6)), np.zeros((2, 2)), 0.1, 0), 0.0)
