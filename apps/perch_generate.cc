@@ -1,5 +1,6 @@
 // perch_generate: the optimal deep-stall + perch landing of a scenario.
 //   perch_generate [--scenario=...] [--wind=-2] [--x0=-285 --z0=-195] [--out_dir=out/gen]
+//                  [--initial_guess=out/gen/reference.csv [--guess_wind=-1]]
 // Writes reference.csv and summary.json; exit 0 only for a converged, feasible landing.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -25,6 +26,15 @@ DEFINE_double(tf, 0.0, "time at the net [s] (default: the scenario's)");
 DEFINE_double(max_seconds, 0.0,
               "wall-clock limit [s]: then the best feasible landing found so far is returned "
               "(0: none)");
+DEFINE_string(initial_guess, "",
+              "a landing to start from (a reference.csv as this app writes; another grid of "
+              "the same horizon is resampled): a warm start of this scenario, or with "
+              "--guess_wind a continuation from that wind (default: the linear guess)");
+DEFINE_double(guess_wind, 0.0,
+              "with --initial_guess: the wind u_s [m/s] the guess was solved at, its t_f "
+              "stretched as this scenario's; the generator continues from it to --wind (the "
+              "wind study's chain, PlanFromLanding), then cold-starts if that falls short; at "
+              "this scenario's own wind it is a warm start");
 DEFINE_string(out_dir, "out/generate", "output directory");
 
 namespace {
@@ -39,6 +49,7 @@ int main(int argc, char** argv) {
   app::Init(&argc, &argv, "perch_generate: optimal deep-stall + perch landing trajectory");
   Scenario scenario;
   AircraftParams aircraft;
+  GenerationOptions options;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
     scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
@@ -53,13 +64,30 @@ int main(int argc, char** argv) {
     if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
     if (app::FlagSet("tf")) scenario.tf = FLAGS_tf;
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
+    app::RequireFinite("guess_wind", FLAGS_guess_wind);
+    if (app::FlagSet("guess_wind") && FLAGS_initial_guess.empty())
+      throw InputError("--guess_wind: needs --initial_guess (the landing at that wind)");
+    if (!FLAGS_initial_guess.empty()) {
+      if (app::FlagSet("guess_wind") && FLAGS_guess_wind != scenario.wind_us) {
+        // The guess's t_f is where the plan starts: the scenario's, stretched to that wind.
+        ContinuationPlan plan =
+            PlanFromLanding(scenario, ReadTrajectoryCsv(FLAGS_initial_guess), FLAGS_guess_wind);
+        ContinuationPath& path = plan.paths.front();
+        path.start_landing = ReadTrajectoryCsv(FLAGS_initial_guess, path.start.tf);
+        if (path.start_landing->tf_index > path.start_landing->NumArcs())
+          throw InputError("--initial_guess: " + FLAGS_initial_guess + " ends before t_f = " +
+                           std::to_string(path.start.tf) + " s of --guess_wind");
+        options.continuation_plan = std::move(plan);
+      } else {
+        options.initial_guess = ReadTrajectoryCsv(FLAGS_initial_guess, scenario.tf);
+      }
+    }
     app::MakeDirectories(FLAGS_out_dir);
   } catch (const std::exception& e) {
     std::cerr << "perch_generate: " << e.what() << "\n";
     return kExitBadInput;
   }
 
-  GenerationOptions options;
   if (FLAGS_max_seconds > 0) options.max_seconds = FLAGS_max_seconds;
   const GenerationResult result = GenerateLanding(aircraft, scenario, options);
   LOG(INFO) << "\n" << result.FullReport();

@@ -333,6 +333,10 @@ void BindContinuation(py::module_& m) {
       [](const Scenario& s, const Trajectory& landing, double from_wind_us) {
         if (landing.tf_index < 1)
           throw std::invalid_argument("plan_from_landing: the landing has no t_f (tf_index < 1)");
+        if (from_wind_us == s.wind_us)
+          throw std::invalid_argument(
+              "plan_from_landing: from_wind_us is the scenario's wind; pass the landing as "
+              "initial_guess instead");
         return PlanFromLanding(s, landing, from_wind_us);
       },
       py::arg("scenario"), py::arg("landing"), py::arg("from_wind_us"));

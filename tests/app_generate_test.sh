@@ -15,6 +15,18 @@ head -1 "$tmp/nominal/reference.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e
   { echo "FAIL nominal: header"; fail=1; }
 [ "$(wc -l < "$tmp/nominal/reference.csv")" -eq 247 ] || { echo "FAIL nominal: row count"; fail=1; }
 grep -q '"status": "converged"' "$tmp/nominal/summary.json" || { echo "FAIL nominal: summary"; fail=1; }
+# From a landing: a warm start of the same scenario, a continuation from the landing's wind.
+nominal_csv="$tmp/nominal/reference.csv"
+check warm_start 0 "J = 908.6" -- --initial_guess="$nominal_csv"
+check from_calm 0 "converged" -- --wind=-0.5 --initial_guess="$nominal_csv" --guess_wind=0
+grep -q 'from the given landing at u_s = 0' "$tmp/from_calm/summary.json" ||
+  { echo "FAIL from_calm: the continuation is not in the summary"; fail=1; }
+check guess_wind_alone 1 "needs --initial_guess" -- --guess_wind=-1
+check nan_guess_wind 1 "guess_wind: must be a finite number" -- \
+  --initial_guess="$nominal_csv" --guess_wind=nan
+check guess_too_short 1 "ends before t_f" -- --wind=-1 --initial_guess="$nominal_csv" --guess_wind=-0.5
+printf 't,x,z\n0,1\n' > "$tmp/bad.csv"
+check malformed_guess 1 "bad.csv" -- --initial_guess="$tmp/bad.csv"
 check nan_wind 1 "wind: must be a finite number" -- --wind=nan
 check nan_x0 1 "x0: must be a finite number" -- --x0=nan
 check unreachable 1 "net unreachable" -- --tf=4

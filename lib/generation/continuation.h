@@ -132,7 +132,8 @@ ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
 // One path from a given landing of the scenario at another wind `from` (its t_f stretched as
 // the scenario's is) to the scenario's wind: into a stronger headwind by the default plan's
 // L steps and end excursion, into a weaker one over the wind with t_f stretched along and L
-// retries (the wind study's chain back).
+// retries (the wind study's chain back). Precondition: from_wind_us != scenario.wind_us (at
+// the scenario's own wind the landing is a warm start, GenerationOptions::initial_guess).
 ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
                                  double from_wind_us);
 

@@ -263,4 +263,7 @@ def test_a_plan_that_does_not_chain_raises_value_error_naming_the_leg(aircraft, 
         perchland.generate(aircraft, scenario.with_wind(-0.5), continuation_plan=plan)
     with pytest.raises(ValueError, match="tf_index"):
         perchland.plan_from_landing(scenario, perchland.Trajectory(
-            np.zeros((3, 6)), np.zeros((2, 2)), 0.1, 0), 0.0)
+            np.zeros((3, 6)), np.zeros((2, 2)), 0.1, 0), -1.0)
+    with pytest.raises(ValueError, match="initial_guess instead"):
+        perchland.plan_from_landing(scenario, perchland.Trajectory(
+            np.zeros((3, 6)), np.zeros((2, 2)), 0.1, 1), 0.0)
