@@ -94,9 +94,8 @@ struct ContinuationPlan {
   // latter; README, "Known limits").
   double exact_hessian_after_error_per_step = 0.1;
   // InteriorPointOptions::second_order_correction_infeasibility of each step; 0: corrections
-  // in the exact-Hessian iterations only. Measured on the -6 m/s path: in the steps'
-  // Gauss-Newton iterations (failing steps, infeasibility 0.1 ... 10) a correction was
-  // accepted in 41 of 16494 tries, which cost 26 % of the path's trial points.
+  // in the exact-Hessian iterations only (in a failing step's Gauss-Newton iterations they
+  // are seldom accepted and cost trial points: docs/method.md, "Continuation").
   double second_order_correction_infeasibility_per_step = 0.0;
   // When > 0: once a path reaches its end, one step to a headwind this much stronger [m/s] at
   // the same t_f and one back; the lower of the two landings at the end is kept. A stronger
