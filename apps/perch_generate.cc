@@ -5,9 +5,13 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <system_error>
+#include <utility>
 
 #include "app_common.h"
 #include "perchland/generation/generation.h"
@@ -67,19 +71,24 @@ int main(int argc, char** argv) {
     app::RequireFinite("guess_wind", FLAGS_guess_wind);
     if (app::FlagSet("guess_wind") && FLAGS_initial_guess.empty())
       throw InputError("--guess_wind: needs --initial_guess (the landing at that wind)");
+    if (app::FlagSet("guess_wind") && app::FlagSet("tf"))
+      throw InputError("--guess_wind: continues over the headwind-stretched t_f, not a given --tf");
     if (!FLAGS_initial_guess.empty()) {
+      std::error_code ec;  // the output may not exist yet
+      if (std::filesystem::equivalent(FLAGS_initial_guess, FLAGS_out_dir + "/reference.csv", ec))
+        throw InputError("--initial_guess: " + FLAGS_initial_guess +
+                         " is this run's output, which a failed run removes; copy it or choose "
+                         "another --out_dir");
+      Trajectory guess = ReadTrajectoryCsv(FLAGS_initial_guess);
       if (app::FlagSet("guess_wind") && FLAGS_guess_wind != scenario.wind_us) {
-        // The guess's t_f is where the plan starts: the scenario's, stretched to that wind.
-        ContinuationPlan plan =
-            PlanFromLanding(scenario, ReadTrajectoryCsv(FLAGS_initial_guess), FLAGS_guess_wind);
-        ContinuationPath& path = plan.paths.front();
-        path.start_landing = ReadTrajectoryCsv(FLAGS_initial_guess, path.start.tf);
-        if (path.start_landing->tf_index > path.start_landing->NumArcs())
-          throw InputError("--initial_guess: " + FLAGS_initial_guess + " ends before t_f = " +
-                           std::to_string(path.start.tf) + " s of --guess_wind");
-        options.continuation_plan = std::move(plan);
+        std::string error;
+        if (!FitLandingToWind(scenario, FLAGS_guess_wind, &guess, &error))
+          throw InputError("--initial_guess: " + FLAGS_initial_guess + ": " + error);
+        options.continuation_plan = PlanFromLanding(scenario, guess, FLAGS_guess_wind);
       } else {
-        options.initial_guess = ReadTrajectoryCsv(FLAGS_initial_guess, scenario.tf);
+        // GenerateLanding checks that the guess spans this scenario's horizon.
+        guess.tf_index = static_cast<int>(std::lround(scenario.tf / guess.dt));
+        options.initial_guess = std::move(guess);
       }
     }
     app::MakeDirectories(FLAGS_out_dir);

@@ -217,6 +217,19 @@ void BindData(py::module_& m) {
           "(N, 2): delta_e [rad], delta_t");
 }
 
+// A std::vector or std::optional member read as a copy and assigned whole. pybind11's
+// def_readwrite would hand out references into the member's elements, which the next
+// assignment of the member frees; with copies `plan.paths.append(path)` changes a copy, so
+// the docstrings say to assign whole lists.
+template <typename C, typename M>
+auto CopyOf(M C::*member) {
+  return [member](const C& o) { return o.*member; };
+}
+template <typename C, typename M>
+auto AssignTo(M C::*member) {
+  return [member](C& o, M value) { o.*member = std::move(value); };
+}
+
 void BindContinuation(py::module_& m) {
   py::enum_<ContinuationQuantity>(m, "ContinuationQuantity",
                                   "What a continuation leg moves: t_f or the steady wind u_s.")
@@ -277,9 +290,11 @@ void BindContinuation(py::module_& m) {
       .def_readwrite("to", &ContinuationLeg::to)
       .def_readwrite("rule", &ContinuationLeg::rule)
       .def_readwrite("tf_per_wind", &ContinuationLeg::tf_per_wind)
-      .def_readwrite("l_retry", &ContinuationLeg::l_retry);
+      .def_property("l_retry", CopyOf(&ContinuationLeg::l_retry),
+                    AssignTo(&ContinuationLeg::l_retry));
 
-  py::class_<ContinuationPath>(m, "ContinuationPath", "A start and its legs.")
+  py::class_<ContinuationPath>(m, "ContinuationPath",
+                               "A start and its legs (read as a copy: assign `legs` whole).")
       .def(py::init([](const ContinuationPoint& start, ContinuationStartKind start_kind,
                        std::vector<ContinuationLeg> legs, std::optional<Trajectory> landing) {
              ContinuationPath path;
@@ -293,16 +308,18 @@ void BindContinuation(py::module_& m) {
            py::arg("legs") = std::vector<ContinuationLeg>(), py::arg("start_landing") = py::none())
       .def_readwrite("start", &ContinuationPath::start)
       .def_readwrite("start_kind", &ContinuationPath::start_kind)
-      .def_readwrite("start_landing", &ContinuationPath::start_landing)
-      .def_readwrite("legs", &ContinuationPath::legs)
+      .def_property("start_landing", CopyOf(&ContinuationPath::start_landing),
+                    AssignTo(&ContinuationPath::start_landing))
+      .def_property("legs", CopyOf(&ContinuationPath::legs), AssignTo(&ContinuationPath::legs))
       .def("end", &ContinuationPath::End, "Where the legs lead.")
       .def("describe", &ContinuationPath::Describe);
 
   py::class_<ContinuationPlan>(m, "ContinuationPlan",
                                "Paths tried in order (the first that reaches its end wins), the "
-                               "budgets of each solve and the end's excursion and round trip.")
+                               "budgets of each solve and the end's excursion and round trip. "
+                               "`paths` and `end_round_trip` read as copies: assign whole lists.")
       .def(py::init<>())
-      .def_readwrite("paths", &ContinuationPlan::paths)
+      .def_property("paths", CopyOf(&ContinuationPlan::paths), AssignTo(&ContinuationPlan::paths))
       .def_readwrite("max_iterations_per_solve", &ContinuationPlan::max_iterations_per_solve)
       .def_readwrite("stall_iterations_per_step", &ContinuationPlan::stall_iterations_per_step)
       .def_readwrite("max_iterations_to_exact_per_step",
@@ -312,7 +329,8 @@ void BindContinuation(py::module_& m) {
       .def_readwrite("second_order_correction_infeasibility_per_step",
                      &ContinuationPlan::second_order_correction_infeasibility_per_step)
       .def_readwrite("end_excursion_wind", &ContinuationPlan::end_excursion_wind)
-      .def_readwrite("end_round_trip", &ContinuationPlan::end_round_trip)
+      .def_property("end_round_trip", CopyOf(&ContinuationPlan::end_round_trip),
+                    AssignTo(&ContinuationPlan::end_round_trip))
       .def("describe", &ContinuationPlan::Describe)
       .def(
           "validate",
@@ -330,16 +348,16 @@ void BindContinuation(py::module_& m) {
         "nothing converged from the guess (empty for any other scenario).");
   m.def(
       "_plan_from_landing",
-      [](const Scenario& s, const Trajectory& landing, double from_wind_us) {
-        if (landing.tf_index < 1)
-          throw std::invalid_argument("plan_from_landing: the landing has no t_f (tf_index < 1)");
-        if (from_wind_us == s.wind_us)
-          throw std::invalid_argument(
-              "plan_from_landing: from_wind_us is the scenario's wind; pass the landing as "
-              "initial_guess instead");
+      [](const Scenario& s, Trajectory landing, double from_wind_us) {
+        std::string error;
+        if (!FitLandingToWind(s, from_wind_us, &landing, &error))
+          throw std::invalid_argument("plan_from_landing: " + error);
         return PlanFromLanding(s, landing, from_wind_us);
       },
       py::arg("scenario"), py::arg("landing"), py::arg("from_wind_us"));
+  m.def(
+      "_read_trajectory_csv", [](const std::string& path) { return ReadTrajectoryCsv(path); },
+      py::arg("path"), "A reference.csv as it is, t_f at its last node.");
 }
 
 void BindGeneration(py::module_& m) {
@@ -381,20 +399,23 @@ void BindGeneration(py::module_& m) {
           [](const GenerationResult& r) {
             py::list stages;
             for (const StageReport& s : r.stages) {
-              py::dict d;
-              d["stage"] = GenerationStageName(s.stage);
+              py::dict d;  // the keys of summary.json's stages
+              d["name"] = GenerationStageName(s.stage);
+              d["converged"] = s.converged;
+              d["message"] = s.message;
               d["iterations"] = s.iterations;
-              d["exact_iterations"] = s.exact_iterations;
+              d["exact_hessian_iterations"] = s.exact_iterations;
               d["inertia_corrections"] = s.inertia_corrections;
               d["seconds"] = s.seconds;
               d["objective"] = s.objective;
-              d["converged"] = s.converged;
-              d["message"] = s.message;
+              d["max_defect"] = s.max_defect;
+              d["max_violation"] = s.max_violation;
+              d["thrust_weight_factor"] = s.thrust_weight_factor;
               stages.append(d);
             }
             return stages;
           },
-          "Every stage run, in order, as dicts")
+          "Every stage run, in order, as dicts with the keys of summary.json's stages")
       .def("report", &GenerationResult::FullReport, "The full report (every stage, the checks).")
       .def("brief_report", &GenerationResult::BriefReport)
       .def("__repr__", &GenerationResult::BriefReport);
@@ -464,11 +485,13 @@ void BindGeneration(py::module_& m) {
 
   py::class_<GenerationOptions>(m, "GenerationOptions")
       .def(py::init<>())
-      .def_readwrite("cold_start_paths", &GenerationOptions::cold_start_paths)
+      .def_property("cold_start_paths", CopyOf(&GenerationOptions::cold_start_paths),
+                    AssignTo(&GenerationOptions::cold_start_paths))
       .def_readwrite("threads", &GenerationOptions::threads)
       .def_readwrite("horizon_continuation", &GenerationOptions::horizon_continuation)
-      .def_readwrite("continuation_plan", &GenerationOptions::continuation_plan,
-                     "A ContinuationPlan to run before the cold start (None: none)")
+      .def_property("continuation_plan", CopyOf(&GenerationOptions::continuation_plan),
+                    AssignTo(&GenerationOptions::continuation_plan),
+                    "A ContinuationPlan to run before the cold start (None: none)")
       .def_readwrite("cold_start_after_continuation",
                      &GenerationOptions::cold_start_after_continuation)
       .def_readwrite("restore_feasibility", &GenerationOptions::restore_feasibility)

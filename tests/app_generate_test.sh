@@ -15,16 +15,32 @@ head -1 "$tmp/nominal/reference.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e
   { echo "FAIL nominal: header"; fail=1; }
 [ "$(wc -l < "$tmp/nominal/reference.csv")" -eq 247 ] || { echo "FAIL nominal: row count"; fail=1; }
 grep -q '"status": "converged"' "$tmp/nominal/summary.json" || { echo "FAIL nominal: summary"; fail=1; }
-# From a landing: a warm start of the same scenario, a continuation from the landing's wind.
+# From a landing: a warm start of the same scenario (its first stage lands on the guess's
+# optimum, where the linear guess's lands at 1018.57), a continuation from the landing's wind.
 nominal_csv="$tmp/nominal/reference.csv"
 check warm_start 0 "J = 908.6" -- --initial_guess="$nominal_csv"
+python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))["stages"][0]
+sys.exit(not abs(s["objective"] - 908.609) < 1e-2)' "$tmp/warm_start/summary.json" ||
+  { echo "FAIL warm_start: the first stage did not start from the guess"; fail=1; }
 check from_calm 0 "converged" -- --wind=-0.5 --initial_guess="$nominal_csv" --guess_wind=0
 grep -q 'from the given landing at u_s = 0' "$tmp/from_calm/summary.json" ||
   { echo "FAIL from_calm: the continuation is not in the summary"; fail=1; }
 check guess_wind_alone 1 "needs --initial_guess" -- --guess_wind=-1
 check nan_guess_wind 1 "guess_wind: must be a finite number" -- \
   --initial_guess="$nominal_csv" --guess_wind=nan
-check guess_too_short 1 "ends before t_f" -- --wind=-1 --initial_guess="$nominal_csv" --guess_wind=-0.5
+check guess_wind_and_tf 1 "not a given --tf" -- \
+  --wind=-3 --tf=24 --initial_guess="$nominal_csv" --guess_wind=0
+check guess_wrong_wind 1 "spans 24.5 s; at -0.5 m/s it should span" -- \
+  --wind=-1 --initial_guess="$nominal_csv" --guess_wind=-0.5
+check guess_tailwind 1 "headwinds or calm" -- \
+  --wind=1 --initial_guess="$nominal_csv" --guess_wind=0
+check warm_wrong_horizon 1 "initial_guess spans 24.5 s" -- \
+  --wind=-0.5 --initial_guess="$nominal_csv"
+mkdir -p "$tmp/own"
+cp "$nominal_csv" "$tmp/own/reference.csv"
+check own_output 1 "is this run's output" -- --initial_guess="$tmp/own/reference.csv" \
+  --guess_wind=0 --wind=-1 --out_dir="$tmp/own"
+[ -e "$tmp/own/reference.csv" ] || { echo "FAIL own_output: the input was removed"; fail=1; }
 printf 't,x,z\n0,1\n' > "$tmp/bad.csv"
 check malformed_guess 1 "bad.csv" -- --initial_guess="$tmp/bad.csv"
 check nan_wind 1 "wind: must be a finite number" -- --wind=nan

@@ -359,6 +359,65 @@ TEST(ContinuationPlan, ValidateNamesARoundTripThatDoesNotReturn) {
 }
 
 // The default plans, as data: what a -1 and a -6 m/s scenario get.
+TEST(ContinuationPlan, ValidateNeedsAPositiveTfAtEveryStartAndLegEnd) {
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {0.0, 0.0};
+  plan.paths.push_back(path);
+  std::string error;
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("path 0: starts at (u_s = 0, t_f = 0), needs a finite wind and a positive "
+                       "t_f"),
+            std::string::npos)
+      << error;
+  // t_f following the wind the wrong way: 24 + 10 * (-3) = -6 s at the leg's end.
+  plan.paths[0].start = {0.0, 24.0};
+  ContinuationLeg leg = Leg(ContinuationQuantity::kWind, 0.0, -3.0, 0.5, 0.1);
+  leg.tf_per_wind = 10.0;
+  plan.paths[0].legs.push_back(leg);
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("path 0, leg 0: ends at t_f = -6 s (must be positive)"), std::string::npos)
+      << error;
+  plan.paths[0].legs[0].tf_per_wind = -10.0;
+  EXPECT_TRUE(plan.Validate(&error)) << error;
+}
+
+// A landing spanning `seconds` on a 0.1 s grid, its tf_index left at the last node.
+Trajectory LandingSpanning(double seconds) {
+  Trajectory t;
+  const int n = static_cast<int>(std::lround(seconds / t.dt));
+  t.states = StateMatrix::Zero(n + 1, kStateSize);
+  t.inputs = InputMatrix::Zero(n, kInputSize);
+  t.tf_index = n;
+  return t;
+}
+
+TEST(FitLandingToWind, SetsTheTfOfTheLandingsWindAndRefusesWhatDoesNotFit) {
+  Scenario s;  // t_f 24 s calm, T_p 0.5 s, 10 s of t_f per m/s of headwind
+  s.wind_us = -1.0;
+  s.tf = 34.0;
+  std::string error;
+  Trajectory calm = LandingSpanning(24.5);
+  ASSERT_TRUE(FitLandingToWind(s, 0.0, &calm, &error)) << error;
+  EXPECT_EQ(calm.tf_index, 240);
+  Trajectory half = LandingSpanning(29.5);
+  ASSERT_TRUE(FitLandingToWind(s, -0.5, &half, &error)) << error;
+  EXPECT_EQ(half.tf_index, 290);
+  Trajectory stronger = LandingSpanning(44.5);
+  ASSERT_TRUE(FitLandingToWind(s, -2.0, &stronger, &error)) << error;
+  EXPECT_EQ(stronger.tf_index, 440);
+
+  Trajectory mislabelled = LandingSpanning(29.5);
+  EXPECT_FALSE(FitLandingToWind(s, 0.0, &mislabelled, &error));
+  EXPECT_EQ(error, "the landing spans 29.5 s; at 0 m/s it should span t_f + T_p = 24.5 s");
+  EXPECT_EQ(mislabelled.tf_index, 295);  // untouched
+  EXPECT_FALSE(FitLandingToWind(s, 0.5, &calm, &error));
+  EXPECT_NE(error.find("must be headwinds or calm"), std::string::npos) << error;
+  EXPECT_FALSE(FitLandingToWind(s, -1.0, &calm, &error));
+  EXPECT_NE(error.find("a warm start"), std::string::npos) << error;
+  EXPECT_FALSE(FitLandingToWind(s, std::nan(""), &calm, &error));
+}
+
 TEST(ContinuationPlan, DefaultHeadwindPlans) {
   Scenario s;
   s.tf = 24.0;

@@ -288,6 +288,22 @@ TEST(GenerateLanding, RefusesAContinuationPlanThatEndsElsewhere) {
       << r.reason;
 }
 
+TEST(GenerateLanding, RefusesAGuessOnAnotherHorizon) {
+  // The calm landing's 24.5 s for a -0.5 m/s scenario of 29.5 s: an input error, no solve.
+  GenerationOptions o;
+  o.log_progress = false;
+  Trajectory calm;
+  calm.states = StateMatrix::Zero(246, kStateSize);
+  calm.inputs = InputMatrix::Zero(245, kInputSize);
+  calm.tf_index = 240;
+  o.initial_guess = calm;
+  const GenerationResult r = GenerateLanding(Aerosonde(), WithSteadyWind(Nominal(), -0.5), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
+  EXPECT_EQ(r.reason,
+            "GenerationOptions::initial_guess spans 24.5 s; this scenario's t_f + T_p is 29.5 s");
+  EXPECT_TRUE(r.stages.empty());
+}
+
 TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
   // Headwinds -0.25 and -0.5: each from the guess, then -0.25 back from -0.5. Whichever wins,
   // a case is feasible, no higher than its own solve from the guess, and counts both solves.

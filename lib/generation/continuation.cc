@@ -93,6 +93,11 @@ bool LegsChain(const std::vector<ContinuationLeg>& legs, const std::string& wher
       return false;
     }
     *at = Along(leg, *at, leg.to);
+    // Legs are linear in their quantity, so a positive t_f at both ends stays positive.
+    if (!(at->tf > 0.0) || !std::isfinite(at->tf)) {
+      *os << where << ", leg " << j << ": ends at t_f = " << at->tf << " s (must be positive)";
+      return false;
+    }
   }
   return true;
 }
@@ -135,6 +140,11 @@ bool ContinuationPlan::Validate(std::string* error) const {
     os << "end_excursion_wind must be finite and >= 0";
   for (size_t i = 0; i < paths.size() && os.tellp() == 0; ++i) {
     ContinuationPoint at = paths[i].start;
+    if (!(at.tf > 0.0) || !std::isfinite(at.tf) || !std::isfinite(at.wind_us)) {
+      os << "path " << i << ": starts at (u_s = " << at.wind_us << ", t_f = " << at.tf
+         << "), needs a finite wind and a positive t_f";
+      break;
+    }
     if ((paths[i].start_kind == ContinuationStartKind::kGivenLanding) !=
         paths[i].start_landing.has_value()) {
       os << "path " << i << ": a start_landing goes with (and only with) kGivenLanding";
@@ -473,9 +483,41 @@ ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario) {
   return plan;
 }
 
+namespace {
+
+// The scenario's t_f without its headwind stretch.
+double CalmTf(const Scenario& scenario) {
+  return scenario.tf + scenario.headwind_stretch * std::min(0.0, scenario.wind_us);
+}
+
+}  // namespace
+
+bool FitLandingToWind(const Scenario& scenario, double from_wind_us, Trajectory* landing,
+                      std::string* error) {
+  std::ostringstream os;
+  const double tf = TfAt(scenario, CalmTf(scenario), from_wind_us);
+  const double span = landing->NumArcs() * landing->dt;
+  if (!std::isfinite(from_wind_us) || from_wind_us > 0.0 || scenario.wind_us > 0.0) {
+    os << "the landing's wind (" << from_wind_us << " m/s) and the scenario's (" << scenario.wind_us
+       << " m/s) must be headwinds or calm (t_f stretches for headwinds)";
+  } else if (from_wind_us == scenario.wind_us) {
+    os << "the landing is at the scenario's own wind (" << from_wind_us
+       << " m/s): a warm start (GenerationOptions::initial_guess), not a continuation";
+  } else if (!(landing->dt > 0.0) || std::abs(span - (tf + scenario.Tp)) > 0.5 * landing->dt) {
+    os << "the landing spans " << span << " s; at " << from_wind_us
+       << " m/s it should span t_f + T_p = " << tf + scenario.Tp << " s";
+  }
+  if (os.tellp() != 0) {
+    if (error) *error = os.str();
+    return false;
+  }
+  landing->tf_index = static_cast<int>(std::lround(tf / landing->dt));
+  return true;
+}
+
 ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
                                  double from_wind_us) {
-  const double tf_calm = scenario.tf + scenario.headwind_stretch * std::min(0.0, scenario.wind_us);
+  const double tf_calm = CalmTf(scenario);
   ContinuationPath p;
   p.start = {from_wind_us, TfAt(scenario, tf_calm, from_wind_us)};
   p.start_kind = ContinuationStartKind::kGivenLanding;

@@ -131,10 +131,19 @@ ContinuationPlan DefaultHeadwindPlan(const Scenario& scenario);
 // One path from a given landing of the scenario at another wind `from` (its t_f stretched as
 // the scenario's is) to the scenario's wind: into a stronger headwind by the default plan's
 // L steps and end excursion, into a weaker one over the wind with t_f stretched along and L
-// retries (the wind study's chain back). Precondition: from_wind_us != scenario.wind_us (at
-// the scenario's own wind the landing is a warm start, GenerationOptions::initial_guess).
+// retries (the wind study's chain back). Preconditions, checked by FitLandingToWind: both
+// winds are headwinds or calm and they differ (at the scenario's own wind the landing is a
+// warm start, GenerationOptions::initial_guess), and the landing's tf_index is at the t_f of
+// from_wind_us.
 ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& landing,
                                  double from_wind_us);
+
+// Readies a landing of unknown t_f (read from a file, given as arrays) for PlanFromLanding:
+// sets its tf_index at the t_f of `from_wind_us` (the scenario's t_f with its headwind stretch
+// moved to that wind). False, with *error saying why, when a wind is a tailwind, the two winds
+// are equal, or the landing does not span that t_f plus T_p (within half a step).
+bool FitLandingToWind(const Scenario& scenario, double from_wind_us, Trajectory* landing,
+                      std::string* error);
 
 // What RunContinuationPlan did.
 struct ContinuationOutcome {

@@ -540,6 +540,19 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
     return res;
   };
   if (RejectBeforeSolving(aircraft, scenario, &res)) return done();
+  // A guess on another horizon would be resampled node by node onto this one, its t_f elsewhere.
+  if (options.initial_guess) {
+    const Trajectory& g = *options.initial_guess;
+    const double span = g.NumArcs() * g.dt, horizon = scenario.tf + scenario.Tp;
+    if (!(std::abs(span - horizon) <= 0.5 * g.dt)) {
+      std::ostringstream os;
+      os << "GenerationOptions::initial_guess spans " << span << " s; this scenario's t_f + T_p is "
+         << horizon << " s";
+      res.status = GenerationStatus::kInvalidInput;
+      res.reason = os.str();
+      return done();
+    }
+  }
   const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
 
   // A given plan (e.g. a study's next headwind from the previous landing) runs first.

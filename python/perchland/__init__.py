@@ -110,12 +110,26 @@ def generate(aircraft, scenario, initial_guess=None, **options):
 
 
 def plan_from_landing(scenario, landing, from_wind_us):
-    """A ContinuationPlan from `landing` (a GenerationResult or Trajectory of this scenario at
-    the wind `from_wind_us`, its t_f stretched as the scenario's is) to the scenario's wind:
+    """A ContinuationPlan from `landing` (a GenerationResult, Trajectory, reference.csv path or
+    (states, inputs) pair on scenario.dt: a landing of this scenario at the wind
+    `from_wind_us`, its t_f stretched as the scenario's is) to the scenario's wind:
     into a stronger headwind by L steps with the end excursion, into a weaker one over the wind
-    with t_f stretched along. Pass it to generate(..., continuation_plan=plan)."""
-    return _perchland._plan_from_landing(scenario, _trajectory(landing, scenario, "landing"),
-                                         float(from_wind_us))
+    with t_f stretched along. Both winds are headwinds or calm, and they differ (at the
+    scenario's own wind pass the landing as initial_guess). Pass the plan to
+    generate(..., continuation_plan=plan)."""
+    if isinstance(landing, (str, _os.PathLike)):
+        trajectory = _perchland._read_trajectory_csv(_os.fspath(landing))
+    elif isinstance(landing, (GenerationResult, Trajectory)):
+        trajectory = _trajectory(landing, scenario, "landing")
+    else:
+        try:
+            states, inputs = landing
+        except (TypeError, ValueError):
+            raise ValueError("landing must be a GenerationResult, a Trajectory, a reference.csv "
+                             "path or a (states, inputs) pair")
+        trajectory = Trajectory(states, inputs, scenario.dt, len(inputs))
+    # Its t_f is set at from_wind_us's; ValueError when the landing does not fit there.
+    return _perchland._plan_from_landing(scenario, trajectory, float(from_wind_us))
 
 
 def track(aircraft, scenario, reference, seed=1, gusts=True):

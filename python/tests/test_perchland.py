@@ -249,7 +249,7 @@ def test_a_plan_built_in_python_runs_as_the_librarys_own(aircraft, scenario, lan
                                 cold_start_after_continuation=False)
     assert ours.feasible and ours.verification["max_defect"] < 1e-6
     assert ours.objective == theirs.objective  # the same plan, the same iterates
-    assert [s["stage"] for s in ours.stages] == ["horizon_continuation"]
+    assert [s["name"] for s in ours.stages] == ["horizon_continuation"]
     assert ours.iterations == sum(s["iterations"] for s in ours.stages) > 0
 
 
@@ -261,9 +261,36 @@ def test_a_plan_that_does_not_chain_raises_value_error_naming_the_leg(aircraft, 
     assert "leg 0" in plan.validate()
     with pytest.raises(ValueError, match="continuation_plan.*leg 0"):
         perchland.generate(aircraft, scenario.with_wind(-0.5), continuation_plan=plan)
-    with pytest.raises(ValueError, match="tf_index"):
-        perchland.plan_from_landing(scenario, perchland.Trajectory(
-            np.zeros((3, 6)), np.zeros((2, 2)), 0.1, 0), -1.0)
-    with pytest.raises(ValueError, match="initial_guess instead"):
-        perchland.plan_from_landing(scenario, perchland.Trajectory(
-            np.zeros((3, 6)), np.zeros((2, 2)), 0.1, 1), 0.0)
+    short = (np.zeros((3, 6)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="spans 0.2 s; at 0 m/s it should span"):
+        perchland.plan_from_landing(scenario.with_wind(-1.0), short, 0.0)
+    with pytest.raises(ValueError, match="warm start"):
+        perchland.plan_from_landing(scenario, short, 0.0)
+    with pytest.raises(ValueError, match="headwinds or calm"):
+        perchland.plan_from_landing(scenario.with_wind(1.0), short, 0.0)
+
+
+def test_a_plan_from_a_reference_csv_starts_at_the_t_f_of_its_wind(scenario, app_landing):
+    path, states, _ = app_landing
+    plan = perchland.plan_from_landing(scenario.with_wind(-1.0), path, 0.0)
+    start = plan.paths[0]
+    assert start.start.tf == pytest.approx(scenario.tf)
+    assert start.start_landing.tf_index == round(scenario.tf / scenario.dt)
+    np.testing.assert_allclose(start.start_landing.states, states, atol=1e-12)
+    with pytest.raises(ValueError, match="spans 24.5 s"):  # a calm landing labelled -0.5 m/s
+        perchland.plan_from_landing(scenario.with_wind(-1.0), path, -0.5)
+
+
+def test_lists_and_optionals_of_a_plan_read_as_copies(scenario, landing):
+    plan = perchland.plan_from_landing(scenario.with_wind(-1.0), landing, 0.0)
+    path = plan.paths[0]
+    plan.paths = []  # the copy read before stays whole
+    assert path.start.tf == pytest.approx(scenario.tf)
+    assert path.start_landing.states.shape == landing.states.shape
+    leg = perchland.ContinuationLeg(perchland.ContinuationQuantity.WIND, 0.0, -1.0,
+                                    l_retry=perchland.ContinuationStepRule(step=0.5))
+    retry = leg.l_retry
+    leg.l_retry = None
+    assert retry.step == 0.5 and leg.l_retry is None
+    path.legs = path.legs + [leg]  # lists are assigned whole
+    assert path.legs[-1].to == -1.0
