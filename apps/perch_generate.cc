@@ -71,8 +71,6 @@ int main(int argc, char** argv) {
     app::RequireFinite("guess_wind", FLAGS_guess_wind);
     if (app::FlagSet("guess_wind") && FLAGS_initial_guess.empty())
       throw InputError("--guess_wind: needs --initial_guess (the landing at that wind)");
-    if (app::FlagSet("guess_wind") && app::FlagSet("tf"))
-      throw InputError("--guess_wind: continues over the headwind-stretched t_f, not a given --tf");
     if (!FLAGS_initial_guess.empty()) {
       std::error_code ec;  // the output may not exist yet
       if (std::filesystem::equivalent(FLAGS_initial_guess, FLAGS_out_dir + "/reference.csv", ec))
@@ -81,6 +79,10 @@ int main(int argc, char** argv) {
                          "another --out_dir");
       Trajectory guess = ReadTrajectoryCsv(FLAGS_initial_guess);
       if (app::FlagSet("guess_wind") && FLAGS_guess_wind != scenario.wind_us) {
+        if (app::FlagSet("tf"))
+          throw InputError(
+              "--guess_wind: continues over the headwind-stretched t_f, not a given "
+              "--tf");
         std::string error;
         if (!FitLandingToWind(scenario, FLAGS_guess_wind, &guess, &error))
           throw InputError("--initial_guess: " + FLAGS_initial_guess + ": " + error);

@@ -221,6 +221,8 @@ void BindData(py::module_& m) {
 // def_readwrite would hand out references into the member's elements, which the next
 // assignment of the member frees; with copies `plan.paths.append(path)` changes a copy, so
 // the docstrings say to assign whole lists.
+constexpr const char* kCopyDoc =
+    "Read as a copy: change it (append, set a field of an element) and assign it back.";
 template <typename C, typename M>
 auto CopyOf(M C::*member) {
   return [member](const C& o) { return o.*member; };
@@ -291,7 +293,7 @@ void BindContinuation(py::module_& m) {
       .def_readwrite("rule", &ContinuationLeg::rule)
       .def_readwrite("tf_per_wind", &ContinuationLeg::tf_per_wind)
       .def_property("l_retry", CopyOf(&ContinuationLeg::l_retry),
-                    AssignTo(&ContinuationLeg::l_retry));
+                    AssignTo(&ContinuationLeg::l_retry), kCopyDoc);
 
   py::class_<ContinuationPath>(m, "ContinuationPath",
                                "A start and its legs (read as a copy: assign `legs` whole).")
@@ -309,8 +311,9 @@ void BindContinuation(py::module_& m) {
       .def_readwrite("start", &ContinuationPath::start)
       .def_readwrite("start_kind", &ContinuationPath::start_kind)
       .def_property("start_landing", CopyOf(&ContinuationPath::start_landing),
-                    AssignTo(&ContinuationPath::start_landing))
-      .def_property("legs", CopyOf(&ContinuationPath::legs), AssignTo(&ContinuationPath::legs))
+                    AssignTo(&ContinuationPath::start_landing), kCopyDoc)
+      .def_property("legs", CopyOf(&ContinuationPath::legs), AssignTo(&ContinuationPath::legs),
+                    kCopyDoc)
       .def("end", &ContinuationPath::End, "Where the legs lead.")
       .def("describe", &ContinuationPath::Describe);
 
@@ -319,7 +322,8 @@ void BindContinuation(py::module_& m) {
                                "budgets of each solve and the end's excursion and round trip. "
                                "`paths` and `end_round_trip` read as copies: assign whole lists.")
       .def(py::init<>())
-      .def_property("paths", CopyOf(&ContinuationPlan::paths), AssignTo(&ContinuationPlan::paths))
+      .def_property("paths", CopyOf(&ContinuationPlan::paths), AssignTo(&ContinuationPlan::paths),
+                    kCopyDoc)
       .def_readwrite("max_iterations_per_solve", &ContinuationPlan::max_iterations_per_solve)
       .def_readwrite("stall_iterations_per_step", &ContinuationPlan::stall_iterations_per_step)
       .def_readwrite("max_iterations_to_exact_per_step",
@@ -330,7 +334,7 @@ void BindContinuation(py::module_& m) {
                      &ContinuationPlan::second_order_correction_infeasibility_per_step)
       .def_readwrite("end_excursion_wind", &ContinuationPlan::end_excursion_wind)
       .def_property("end_round_trip", CopyOf(&ContinuationPlan::end_round_trip),
-                    AssignTo(&ContinuationPlan::end_round_trip))
+                    AssignTo(&ContinuationPlan::end_round_trip), kCopyDoc)
       .def("describe", &ContinuationPlan::Describe)
       .def(
           "validate",
@@ -486,12 +490,13 @@ void BindGeneration(py::module_& m) {
   py::class_<GenerationOptions>(m, "GenerationOptions")
       .def(py::init<>())
       .def_property("cold_start_paths", CopyOf(&GenerationOptions::cold_start_paths),
-                    AssignTo(&GenerationOptions::cold_start_paths))
+                    AssignTo(&GenerationOptions::cold_start_paths), kCopyDoc)
       .def_readwrite("threads", &GenerationOptions::threads)
       .def_readwrite("horizon_continuation", &GenerationOptions::horizon_continuation)
       .def_property("continuation_plan", CopyOf(&GenerationOptions::continuation_plan),
                     AssignTo(&GenerationOptions::continuation_plan),
-                    "A ContinuationPlan to run before the cold start (None: none)")
+                    "A ContinuationPlan to run before the cold start (None: none). Read as a "
+                    "copy: change it and assign it back.")
       .def_readwrite("cold_start_after_continuation",
                      &GenerationOptions::cold_start_after_continuation)
       .def_readwrite("restore_feasibility", &GenerationOptions::restore_feasibility)
@@ -518,8 +523,14 @@ void BindGeneration(py::module_& m) {
         CheckScenario(s);
         std::string error;
         if (!o.Validate(&error)) throw std::invalid_argument(error);
-        py::gil_scoped_release release;
-        return GenerateLanding(a, s, o);
+        GenerationResult r;
+        {
+          py::gil_scoped_release release;
+          r = GenerateLanding(a, s, o);
+        }
+        // Invalid input raises, as the module promises (e.g. a guess on another horizon).
+        if (r.status == GenerationStatus::kInvalidInput) throw std::invalid_argument(r.reason);
+        return r;
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("options"));
 }

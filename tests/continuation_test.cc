@@ -358,7 +358,6 @@ TEST(ContinuationPlan, ValidateNamesARoundTripThatDoesNotReturn) {
       << error;
 }
 
-// The default plans, as data: what a -1 and a -6 m/s scenario get.
 TEST(ContinuationPlan, ValidateNeedsAPositiveTfAtEveryStartAndLegEnd) {
   ContinuationPlan plan;
   ContinuationPath path;
@@ -380,6 +379,29 @@ TEST(ContinuationPlan, ValidateNeedsAPositiveTfAtEveryStartAndLegEnd) {
       << error;
   plan.paths[0].legs[0].tf_per_wind = -10.0;
   EXPECT_TRUE(plan.Validate(&error)) << error;
+}
+
+TEST(ContinuationPlan, ValidateNeedsTheStartLandingsTfAtTheStart) {
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {0.0, 29.0};
+  path.start_kind = ContinuationStartKind::kGivenLanding;
+  Trajectory landing;
+  landing.states = StateMatrix::Zero(246, kStateSize);
+  landing.inputs = InputMatrix::Zero(245, kInputSize);
+  landing.tf_index = 240;  // 24 s, not the start's 29 s
+  path.start_landing = landing;
+  plan.paths.push_back(path);
+  std::string error;
+  EXPECT_FALSE(plan.Validate(&error));
+  EXPECT_NE(error.find("path 0: the start_landing needs a grid (dt > 0, N >= 1 arcs, N + 1 states) "
+                       "with its t_f node at the start's t_f = 29 s"),
+            std::string::npos)
+      << error;
+  plan.paths[0].start.tf = 24.0;
+  EXPECT_TRUE(plan.Validate(&error)) << error;
+  plan.paths[0].start_landing->tf_index = 0;  // no t_f node
+  EXPECT_FALSE(plan.Validate(&error));
 }
 
 // A landing spanning `seconds` on a 0.1 s grid, its tf_index left at the last node.
@@ -418,6 +440,7 @@ TEST(FitLandingToWind, SetsTheTfOfTheLandingsWindAndRefusesWhatDoesNotFit) {
   EXPECT_FALSE(FitLandingToWind(s, std::nan(""), &calm, &error));
 }
 
+// The default plans, as data: what a -1 and a -6 m/s scenario get.
 TEST(ContinuationPlan, DefaultHeadwindPlans) {
   Scenario s;
   s.tf = 24.0;

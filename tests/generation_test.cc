@@ -288,6 +288,36 @@ TEST(GenerateLanding, RefusesAContinuationPlanThatEndsElsewhere) {
       << r.reason;
 }
 
+TEST(GenerateLanding, APlanPointUnderAStepFailsItsStepInsteadOfAborting) {
+  // t_f 24 -> 0.04 s from the calm landing (and back): 0.04 rounds to no arc at all; that step
+  // fails as invalid input, the halved one (t_f 12.02 s) is solved and fails, then min_step
+  // ends the path.
+  ContinuationPath path;
+  path.start = {0.0, 24.0};
+  path.start_kind = ContinuationStartKind::kGivenLanding;
+  path.start_landing = NominalResult().trajectory;
+  ContinuationLeg leg;
+  leg.quantity = ContinuationQuantity::kFinalTime;
+  leg.from = 24.0;
+  leg.to = 0.04;
+  leg.rule = {23.96, 11.0, 0.0};
+  path.legs.push_back(leg);
+  std::swap(leg.from, leg.to);  // and back: the plan ends at the scenario
+  path.legs.push_back(leg);
+  ContinuationPlan plan;
+  plan.paths.push_back(path);
+  plan.max_iterations_per_solve = 5;
+  ASSERT_TRUE(plan.Validate());
+  GenerationOptions o;
+  o.log_progress = false;
+  o.continuation_plan = plan;
+  o.cold_start_after_continuation = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInfeasible);
+  ASSERT_EQ(r.stages.size(), 1u);
+  EXPECT_EQ(r.stages[0].stage, GenerationStage::kHorizonContinuation);
+}
+
 TEST(GenerateLanding, RefusesAGuessOnAnotherHorizon) {
   // The calm landing's 24.5 s for a -0.5 m/s scenario of 29.5 s: an input error, no solve.
   GenerationOptions o;

@@ -150,6 +150,14 @@ bool ContinuationPlan::Validate(std::string* error) const {
       os << "path " << i << ": a start_landing goes with (and only with) kGivenLanding";
       break;
     }
+    if (const Trajectory* l = paths[i].start_landing ? &*paths[i].start_landing : nullptr;
+        l && !(l->dt > 0.0 && l->NumArcs() >= 1 && l->states.rows() == l->NumArcs() + 1 &&
+               l->tf_index >= 1 && l->tf_index <= l->NumArcs() &&
+               std::abs(l->tf_index * l->dt - at.tf) <= 0.5 * l->dt)) {
+      os << "path " << i << ": the start_landing needs a grid (dt > 0, N >= 1 arcs, N + 1 "
+         << "states) with its t_f node at the start's t_f = " << at.tf << " s";
+      break;
+    }
     if (!LegsChain(paths[i].legs, "path " + std::to_string(i), &at, &os)) break;
     if (i > 0) {
       const ContinuationPoint a = paths[0].End(), b = paths[i].End();
@@ -503,7 +511,9 @@ bool FitLandingToWind(const Scenario& scenario, double from_wind_us, Trajectory*
   } else if (from_wind_us == scenario.wind_us) {
     os << "the landing is at the scenario's own wind (" << from_wind_us
        << " m/s): a warm start (GenerationOptions::initial_guess), not a continuation";
-  } else if (!(landing->dt > 0.0) || std::abs(span - (tf + scenario.Tp)) > 0.5 * landing->dt) {
+  } else if (!(tf >= landing->dt)) {
+    os << "at " << from_wind_us << " m/s t_f would be " << tf << " s, under a step";
+  } else if (!landing->SpansHorizon(tf + scenario.Tp)) {
     os << "the landing spans " << span << " s; at " << from_wind_us
        << " m/s it should span t_f + T_p = " << tf + scenario.Tp << " s";
   }

@@ -252,6 +252,13 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
     Scenario s = scenario;
     s.wind_us = p.wind_us;
     s.tf = s.dt * std::round(p.tf / s.dt);
+    // A point the scenario cannot hold (t_f under a step) fails its step, before any grid.
+    if (const std::vector<std::string> problems = ValidateScenario(s); !problems.empty()) {
+      GenerationResult bad;
+      bad.status = GenerationStatus::kInvalidInput;
+      bad.reason = problems.front();
+      return bad;
+    }
     if (start == ContinuationStartKind::kColdStart) return GenerateLanding(aircraft, s, cold);
     // A step (from the previous landing stretched onto its grid) or the direct start: one
     // direct solve and no feasibility restoration, whose certificate a failed step does not
@@ -543,11 +550,11 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   // A guess on another horizon would be resampled node by node onto this one, its t_f elsewhere.
   if (options.initial_guess) {
     const Trajectory& g = *options.initial_guess;
-    const double span = g.NumArcs() * g.dt, horizon = scenario.tf + scenario.Tp;
-    if (!(std::abs(span - horizon) <= 0.5 * g.dt)) {
+    const double horizon = scenario.tf + scenario.Tp;
+    if (!g.SpansHorizon(horizon)) {
       std::ostringstream os;
-      os << "GenerationOptions::initial_guess spans " << span << " s; this scenario's t_f + T_p is "
-         << horizon << " s";
+      os << "GenerationOptions::initial_guess spans " << g.NumArcs() * g.dt
+         << " s; this scenario's t_f + T_p is " << horizon << " s";
       res.status = GenerationStatus::kInvalidInput;
       res.reason = os.str();
       return done();

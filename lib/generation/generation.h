@@ -59,8 +59,9 @@ std::vector<ColdStartPath> DefaultColdStartPaths();
 
 struct GenerationOptions {
   // Where to start. Empty: the linear guess of docs/method.md, "Generation OCP". A user guess
-  // (another planner's trajectory; on another grid of the same horizon it is resampled) replaces
-  // it. With `warm_start_multipliers` as well (a previous solution of a neighbouring problem, e.g.
+  // (another planner's trajectory; on another grid of the same horizon it is resampled; on
+  // another horizon, t_f + T_p, it is refused with kInvalidInput) replaces it. With
+  // `warm_start_multipliers` as well (a previous solution of a neighbouring problem, e.g.
   // GenerationResult::multipliers) the solver starts from its primal-dual point; if that fails it
   // falls back to a cold start from the linear guess.
   std::optional<Trajectory> initial_guess;

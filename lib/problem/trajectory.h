@@ -22,6 +22,13 @@ struct Trajectory {
   double Time(int k) const { return k * dt; }
   State StateAt(int k) const { return states.row(k).transpose(); }
   Input InputAt(int k) const { return inputs.row(k).transpose(); }
+
+  // True when the grid spans `horizon` [s] as a landing's grid of this step does: to within
+  // half a step below, and less than a step above (the part past t_f rounds up to whole arcs).
+  bool SpansHorizon(double horizon) const {
+    const double span = NumArcs() * dt;
+    return dt > 0.0 && span >= horizon - 0.5 * dt - 1e-9 && span < horizon + dt - 1e-9;
+  }
 };
 
 }  // namespace perchland

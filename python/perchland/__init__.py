@@ -13,6 +13,9 @@ with the NMPC under Dryden gusts, as the C++ library and its apps do::
 
 Units are SI, z points down, angles are radians. Bad input raises ValueError with the
 library's message. The solves release the GIL, so threads can run several at once.
+The list and optional fields of the option and plan objects (GenerationOptions.cold_start_paths
+and .continuation_plan, ContinuationPlan.paths, ContinuationPath.legs, ...) read as copies:
+change one and assign it back (`legs = path.legs; legs.append(leg); path.legs = legs`).
 """
 import json as _json
 import os as _os

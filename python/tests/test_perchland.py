@@ -294,3 +294,13 @@ def test_lists_and_optionals_of_a_plan_read_as_copies(scenario, landing):
     assert retry.step == 0.5 and leg.l_retry is None
     path.legs = path.legs + [leg]  # lists are assigned whole
     assert path.legs[-1].to == -1.0
+
+
+def test_a_guess_or_start_landing_that_does_not_fit_is_refused(aircraft, scenario, landing):
+    with pytest.raises(ValueError, match="initial_guess spans 24.5 s"):
+        perchland.generate(aircraft, scenario.with_wind(-0.5), initial_guess=landing)
+    plan = perchland.plan_from_landing(scenario.with_wind(-1.0), landing, 0.0)
+    path = plan.paths[0]
+    path.start_landing = perchland.Trajectory(landing.states, landing.inputs, scenario.dt, 0)
+    plan.paths = [path]
+    assert "start_landing needs a grid" in plan.validate()
