@@ -633,7 +633,11 @@ TEST(GenerationOptions, ValidateNamesTheBadField) {
   GenerationOptions o;
   std::string error;
   EXPECT_TRUE(o.Validate(&error)) << error;
-  o.continuation_plan = PlanFromLanding(WithSteadyWind(Nominal(), -1.0), Trajectory(), -2.0);
+  Trajectory at_minus_two;  // the grid of a -2 m/s landing (t_f 44 s); its values do not matter
+  at_minus_two.states = StateMatrix::Zero(446, kStateSize);
+  at_minus_two.inputs = InputMatrix::Zero(445, kInputSize);
+  at_minus_two.tf_index = 440;
+  o.continuation_plan = PlanFromLanding(WithSteadyWind(Nominal(), -1.0), at_minus_two, -2.0);
   o.continuation_plan->paths[0].legs[0].rule.min_step = 0.0;  // would never end a failing leg
   o.solver.kappa_tau = 1.5;
   o.cold_start_paths.push_back(ColdStartPath{0.5, std::nullopt, 0});
