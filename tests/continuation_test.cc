@@ -381,14 +381,22 @@ TEST(ContinuationPlan, ValidateNeedsAPositiveTfAtEveryStartAndLegEnd) {
   EXPECT_TRUE(plan.Validate(&error)) << error;
 }
 
+// A landing spanning `seconds` on a 0.1 s grid, its tf_index left at the last node.
+Trajectory LandingSpanning(double seconds) {
+  Trajectory t;
+  const int n = static_cast<int>(std::lround(seconds / t.dt));
+  t.states = StateMatrix::Zero(n + 1, kStateSize);
+  t.inputs = InputMatrix::Zero(n, kInputSize);
+  t.tf_index = n;
+  return t;
+}
+
 TEST(ContinuationPlan, ValidateNeedsTheStartLandingsTfAtTheStart) {
   ContinuationPlan plan;
   ContinuationPath path;
   path.start = {0.0, 29.0};
   path.start_kind = ContinuationStartKind::kGivenLanding;
-  Trajectory landing;
-  landing.states = StateMatrix::Zero(246, kStateSize);
-  landing.inputs = InputMatrix::Zero(245, kInputSize);
+  Trajectory landing = LandingSpanning(24.5);
   landing.tf_index = 240;  // 24 s, not the start's 29 s
   path.start_landing = landing;
   plan.paths.push_back(path);
@@ -402,16 +410,6 @@ TEST(ContinuationPlan, ValidateNeedsTheStartLandingsTfAtTheStart) {
   EXPECT_TRUE(plan.Validate(&error)) << error;
   plan.paths[0].start_landing->tf_index = 0;  // no t_f node
   EXPECT_FALSE(plan.Validate(&error));
-}
-
-// A landing spanning `seconds` on a 0.1 s grid, its tf_index left at the last node.
-Trajectory LandingSpanning(double seconds) {
-  Trajectory t;
-  const int n = static_cast<int>(std::lround(seconds / t.dt));
-  t.states = StateMatrix::Zero(n + 1, kStateSize);
-  t.inputs = InputMatrix::Zero(n, kInputSize);
-  t.tf_index = n;
-  return t;
 }
 
 TEST(FitLandingToWind, SetsTheTfOfTheLandingsWindAndRefusesWhatDoesNotFit) {

@@ -94,6 +94,100 @@ void EvaluateArcSecondOrder(const ShootingDefect& d, const double* z, const doub
   std::copy(v[0], v[0] + kStateSize, value);
 }
 
+namespace {
+
+// The pieces of arcs k in [begin, end): Jacobians (and curvature), defects.
+void EvaluateArcPieces(const ShootingTranscription& ocp, const Trajectory& t, const Multipliers& m,
+                       bool second_order, int begin, int end, Pieces* pc) {
+  const ShootingDefect& d = *ocp.defect;
+  // Four arcs per pass, one per lane (a last, partial group repeats its last arc): each
+  // arc's numbers are its own lane's, whatever the split.
+  for (int g = begin; g < end; g += 4) {
+    const int lanes = std::min(4, end - g);
+    double z[4][kArc], w[4][kStateSize], f[4][kStateSize];
+    for (int l = 0; l < 4; ++l) {
+      const int k = g + std::min(l, lanes - 1);
+      for (int j = 0; j < kStateSize; ++j) z[l][j] = t.states(k, j);
+      for (int j = 0; j < kInputSize; ++j) z[l][kStateSize + j] = t.inputs(k, j);
+      if (second_order)
+        for (int i = 0; i < kStateSize; ++i) w[l][i] = -m.lambda[kStateSize * k + i];
+    }
+    const ArcLanes arcs = {z[0], z[1], z[2], z[3]};
+    if (second_order) {
+      EvaluateArcsSecondOrder(d, arcs, w, lanes, f, &pc->A[g], &pc->HA[g]);
+    } else {
+      EvaluateArcsFirstOrder(d, arcs, lanes, f, &pc->A[g]);
+    }
+    for (int l = 0; l < lanes; ++l)
+      for (int i = 0; i < kStateSize; ++i)
+        pc->c[kStateSize * (g + l) + i] = t.states(g + l + 1, i) - f[l][i];
+  }
+}
+
+// The pieces of nodes k in [begin + 1, end]: the rows' values, the air-data rows' Jacobians
+// (and curvature).
+void EvaluateNodePieces(const ShootingTranscription& ocp, const Trajectory& t, const Multipliers& m,
+                        bool second_order, int begin, int end, Pieces* pc) {
+  // Nodes four per pass where consecutive ones share their constraints (a shorter run repeats
+  // its last node): each node's numbers are its own lane's.
+  for (int k = begin + 1; k <= end;) {
+    const auto& fn = ocp.node_constraints[k];
+    const int run = ocp.NodeRun(k, end, 4);
+    if (fn) {
+      CHECK_LE(fn->Size(), kMaxNodeRows);
+      // The state rows' values (their gradients are sign e_state, no curvature).
+      for (int node = k; node < k + run; ++node) {
+        const int off = ocp.NodeRowOffset(node);
+        for (int i = 0; i < fn->Size(); ++i) {
+          const StateConstraints::RowGradient& r = fn->row_gradients()[i];
+          if (r.state >= 0)
+            pc->g[off + i] = BoundResidual(fn->bounds()[i], t.states(node, r.state));
+        }
+      }
+    }
+    // The air-data rows (airspeed, AoA) differentiated: row i of pc->G is air-data row i.
+    const std::vector<int> none;
+    const std::vector<int>& air = fn ? fn->air_data_rows() : none;
+    const int rows = static_cast<int>(air.size());
+    if (rows == 0) {
+      // No curvature (zeroed here rather than all nodes first, serially).
+      if (second_order)
+        for (int l = 0; l < run; ++l) pc->HG[k + l].setZero();
+      k += run;
+      continue;
+    }
+    const double* x[4];
+    double w[4][kMaxNodeRows], v[4][kMaxNodeRows];
+    for (int l = 0; l < 4; ++l) {
+      const int node = k + std::min(l, run - 1);
+      x[l] = t.states.row(node).data();
+      if (second_order)
+        for (int i = 0; i < rows; ++i) w[l][i] = m.mu[ocp.NodeRowOffset(node) + air[i]];
+    }
+    auto eval = [&fn](const auto* xs, auto* out) { fn->EvaluateAirDataRows(xs, out); };
+    double* const value[4] = {v[0], v[1], v[2], v[3]};
+    NodeJacobian* const jacobian[4] = {&pc->G[k], &pc->G[k + std::min(1, run - 1)],
+                                       &pc->G[k + std::min(2, run - 1)],
+                                       &pc->G[k + std::min(3, run - 1)]};
+    if (second_order) {
+      NodeHessian* const hessian[4] = {&pc->HG[k], &pc->HG[k + std::min(1, run - 1)],
+                                       &pc->HG[k + std::min(2, run - 1)],
+                                       &pc->HG[k + std::min(3, run - 1)]};
+      EvaluateSecondOrderExactLanes<kStateSize, kMaxNodeRows>(
+          eval, x, run, rows, {w[0], w[1], w[2], w[3]}, value, jacobian, hessian);
+    } else {
+      EvaluateFirstOrderLanes<kStateSize, kMaxNodeRows>(eval, x, run, rows, value, jacobian);
+    }
+    for (int l = 0; l < run; ++l) {
+      const int off = ocp.NodeRowOffset(k + l);
+      for (int i = 0; i < rows; ++i) pc->g[off + air[i]] = v[l][i];
+    }
+    k += run;
+  }
+}
+
+}  // namespace
+
 void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                     const Multipliers& m, bool second_order, Pieces* pc, WorkerTeam* team) {
   const int n = ocp.num_arcs;
@@ -106,87 +200,10 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
     pc->HG.resize(n + 1);
     pc->HG[0].setZero();
   }
-  const ShootingDefect& d = *ocp.defect;
   // Stages k in [begin, end): arc k, node k + 1 and the input rows of arc k + 1.
   auto stages = [&](int begin, int end) {
-    // Four arcs per pass, one per lane (a last, partial group repeats its last arc): each
-    // arc's numbers are its own lane's, whatever the split.
-    for (int g = begin; g < end; g += 4) {
-      const int lanes = std::min(4, end - g);
-      double z[4][kArc], w[4][kStateSize], f[4][kStateSize];
-      for (int l = 0; l < 4; ++l) {
-        const int k = g + std::min(l, lanes - 1);
-        for (int j = 0; j < kStateSize; ++j) z[l][j] = t.states(k, j);
-        for (int j = 0; j < kInputSize; ++j) z[l][kStateSize + j] = t.inputs(k, j);
-        if (second_order)
-          for (int i = 0; i < kStateSize; ++i) w[l][i] = -m.lambda[kStateSize * k + i];
-      }
-      const ArcLanes arcs = {z[0], z[1], z[2], z[3]};
-      if (second_order) {
-        EvaluateArcsSecondOrder(d, arcs, w, lanes, f, &pc->A[g], &pc->HA[g]);
-      } else {
-        EvaluateArcsFirstOrder(d, arcs, lanes, f, &pc->A[g]);
-      }
-      for (int l = 0; l < lanes; ++l)
-        for (int i = 0; i < kStateSize; ++i)
-          pc->c[kStateSize * (g + l) + i] = t.states(g + l + 1, i) - f[l][i];
-    }
-    // Nodes four per pass where consecutive ones share their constraints (a shorter run repeats
-    // its last node): each node's numbers are its own lane's.
-    for (int k = begin + 1; k <= end;) {
-      const auto& fn = ocp.node_constraints[k];
-      const int run = ocp.NodeRun(k, end, 4);
-      if (fn) {
-        CHECK_LE(fn->Size(), kMaxNodeRows);
-        // The state rows' values (their gradients are sign e_state, no curvature).
-        for (int node = k; node < k + run; ++node) {
-          const int off = ocp.NodeRowOffset(node);
-          for (int i = 0; i < fn->Size(); ++i) {
-            const StateConstraints::RowGradient& r = fn->row_gradients()[i];
-            if (r.state >= 0)
-              pc->g[off + i] = BoundResidual(fn->bounds()[i], t.states(node, r.state));
-          }
-        }
-      }
-      // The air-data rows (airspeed, AoA) differentiated: row i of pc->G is air-data row i.
-      const std::vector<int> none;
-      const std::vector<int>& air = fn ? fn->air_data_rows() : none;
-      const int rows = static_cast<int>(air.size());
-      if (rows == 0) {
-        // No curvature (zeroed here rather than all nodes first, serially).
-        if (second_order)
-          for (int l = 0; l < run; ++l) pc->HG[k + l].setZero();
-        k += run;
-        continue;
-      }
-      const double* x[4];
-      double w[4][kMaxNodeRows], v[4][kMaxNodeRows];
-      for (int l = 0; l < 4; ++l) {
-        const int node = k + std::min(l, run - 1);
-        x[l] = t.states.row(node).data();
-        if (second_order)
-          for (int i = 0; i < rows; ++i) w[l][i] = m.mu[ocp.NodeRowOffset(node) + air[i]];
-      }
-      auto eval = [&fn](const auto* xs, auto* out) { fn->EvaluateAirDataRows(xs, out); };
-      double* const value[4] = {v[0], v[1], v[2], v[3]};
-      NodeJacobian* const jacobian[4] = {&pc->G[k], &pc->G[k + std::min(1, run - 1)],
-                                         &pc->G[k + std::min(2, run - 1)],
-                                         &pc->G[k + std::min(3, run - 1)]};
-      if (second_order) {
-        NodeHessian* const hessian[4] = {&pc->HG[k], &pc->HG[k + std::min(1, run - 1)],
-                                         &pc->HG[k + std::min(2, run - 1)],
-                                         &pc->HG[k + std::min(3, run - 1)]};
-        EvaluateSecondOrderExactLanes<kStateSize, kMaxNodeRows>(
-            eval, x, run, rows, {w[0], w[1], w[2], w[3]}, value, jacobian, hessian);
-      } else {
-        EvaluateFirstOrderLanes<kStateSize, kMaxNodeRows>(eval, x, run, rows, value, jacobian);
-      }
-      for (int l = 0; l < run; ++l) {
-        const int off = ocp.NodeRowOffset(k + l);
-        for (int i = 0; i < rows; ++i) pc->g[off + air[i]] = v[l][i];
-      }
-      k += run;
-    }
+    EvaluateArcPieces(ocp, t, m, second_order, begin, end, pc);
+    EvaluateNodePieces(ocp, t, m, second_order, begin, end, pc);
     if (ocp.input_constraints) {
       for (int k = begin + 1; k <= std::min(end, n - 1); ++k)
         (*ocp.input_constraints)(t.inputs.row(k).data(), pc->g.data() + ocp.InputRowOffset(k));
