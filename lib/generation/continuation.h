@@ -141,7 +141,8 @@ ContinuationPlan PlanFromLanding(const Scenario& scenario, const Trajectory& lan
 // Readies a landing of unknown t_f (read from a file, given as arrays) for PlanFromLanding:
 // sets its tf_index at the t_f of `from_wind_us` (the scenario's t_f with its headwind stretch
 // moved to that wind). False, with *error saying why, when a wind is a tailwind, the two winds
-// are equal, or the landing does not span that t_f plus T_p (within half a step).
+// are equal, t_f there is under a step, or the landing does not span that t_f plus T_p
+// (Trajectory::SpansHorizon).
 bool FitLandingToWind(const Scenario& scenario, double from_wind_us, Trajectory* landing,
                       std::string* error);
 
