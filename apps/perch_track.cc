@@ -35,15 +35,9 @@ DEFINE_int32(threads, 0, "worker threads (0: all cores)");
 DEFINE_string(out_dir, "out/track", "output directory");
 DEFINE_double(time_budget_ms, 50.0, "NMPC wall-clock budget per step [ms]");
 DEFINE_int32(horizon, 0, "NMPC horizon N' in arcs (0: the scenario's, 5)");
-DEFINE_string(nmpc_method, "sqp",
-              "NMPC inner solver: sqp (to a KKT point) or penalty (augmented-Lagrangian "
-              "penalty over Ceres LM, the earlier tracker)");
-DEFINE_int32(sqp_iterations, 0, "sqp: iterations per step at most (0: the library default, 20)");
-DEFINE_double(kkt_tolerance, 0.0, "sqp: relative KKT tolerance (0: the library default, 1e-7)");
-DEFINE_int32(nmpc_updates, 0, "penalty: multiplier updates per step (0: the library default, 1)");
-DEFINE_int32(nmpc_iterations, 0,
-             "penalty: Levenberg-Marquardt iterations per update (0: the library default, 10)");
-DEFINE_double(nmpc_penalty, 0.0, "penalty: rho (0: the library default, 1e5)");
+DEFINE_int32(sqp_iterations, 0,
+             "NMPC SQP iterations per step at most (0: the library default, 20)");
+DEFINE_double(kkt_tolerance, 0.0, "NMPC relative KKT tolerance (0: the library default, 1e-7)");
 DEFINE_bool(resume, false,
             "keep the complete runs of an earlier study in --out_dir with the same settings "
             "(run_NNN.json and run_NNN.csv), compute only the missing ones");
@@ -73,15 +67,9 @@ int main(int argc, char** argv) {
     if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
     if (FLAGS_horizon < 0) throw InputError("--horizon: must not be negative");
     if (FLAGS_horizon > 0) scenario.nmpc.horizon = FLAGS_horizon;
-    if (FLAGS_nmpc_updates < 0) throw InputError("--nmpc_updates: must not be negative");
-    if (FLAGS_nmpc_iterations < 0) throw InputError("--nmpc_iterations: must not be negative");
-    if (FLAGS_nmpc_method != "sqp" && FLAGS_nmpc_method != "penalty")
-      throw InputError("--nmpc_method: must be sqp or penalty, not '" + FLAGS_nmpc_method + "'");
     if (FLAGS_sqp_iterations < 0) throw InputError("--sqp_iterations: must not be negative");
     app::RequireFinite("kkt_tolerance", FLAGS_kkt_tolerance);
     if (FLAGS_kkt_tolerance < 0) throw InputError("--kkt_tolerance: must not be negative");
-    app::RequireFinite("nmpc_penalty", FLAGS_nmpc_penalty);
-    if (FLAGS_nmpc_penalty < 0) throw InputError("--nmpc_penalty: must not be negative");
     app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     app::MakeDirectories(FLAGS_out_dir);
@@ -98,13 +86,8 @@ int main(int argc, char** argv) {
   mo.simulation.gusts = FLAGS_gusts;
   mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   NmpcOptions& nmpc = mo.simulation.nmpc;
-  nmpc.method =
-      FLAGS_nmpc_method == "sqp" ? NmpcMethod::kSqp : NmpcMethod::kPenaltyLevenbergMarquardt;
   if (FLAGS_sqp_iterations > 0) nmpc.max_sqp_iterations = FLAGS_sqp_iterations;
   if (FLAGS_kkt_tolerance > 0) nmpc.kkt_tolerance = FLAGS_kkt_tolerance;
-  if (FLAGS_nmpc_updates > 0) mo.simulation.nmpc.max_outer_iterations = FLAGS_nmpc_updates;
-  if (FLAGS_nmpc_iterations > 0) mo.simulation.nmpc.max_inner_iterations = FLAGS_nmpc_iterations;
-  if (FLAGS_nmpc_penalty > 0) mo.simulation.nmpc.penalty = FLAGS_nmpc_penalty;
   mo.ignore_time_budget = !FLAGS_realtime;
   mo.shard_index = shard_index;
   mo.shard_count = shard_count;

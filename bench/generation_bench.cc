@@ -109,24 +109,25 @@ BENCHMARK(BM_GenerateHorizon)
 
 // Cost of one interior-point iteration against N on the wind cases' own grids (dt = 0.1 s):
 // u_s = 0 / -2 / -4 / -6 m/s have N = 245 / 445 / 645 / 845 arcs (t_f = 24 - 10 u_s). The
-// first 40 iterations of SolveInteriorPoint from the linear guess, with the exact Hessian
+// first 40 iterations of the interior point from the linear guess, with the exact Hessian
 // (range(1) = 1) or Gauss-Newton steps (0), on range(2) threads (the same iterates either
 // way); backtracking included. The time per iteration is the benchmark's own.
 void BM_IterationCost(benchmark::State& state) {
   constexpr int kIterations = 40;
   const Scenario s = WithSteadyWind(Nominal(), -static_cast<double>(state.range(0)));
   const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
-  const ShootingTranscription ocp = BuildLandingTranscription(Aircraft(), s, trim);
+  const ShootingTranscription ocp = BuildLandingOcp(Aircraft(), s, TrimmedStart(s, trim));
   const Trajectory guess = LinearInitialGuess(ocp, s, trim);
   InteriorPointOptions o;
   o.max_iterations = kIterations;
   o.exact_hessian_after_error = state.range(1) == 1 ? 0.0 : -1.0;
   o.log_progress = false;
   o.threads = static_cast<int>(state.range(2));
+  InteriorPoint solver;  // its workspace and threads kept from one solve to the next
   for (auto _ : state) {
     Trajectory t = guess;
     Multipliers m;
-    const InteriorPointSummary sum = SolveInteriorPoint(ocp, o, &t, &m);
+    const InteriorPointSummary sum = solver.Solve(ocp, o, &t, &m);
     if (sum.iterations != kIterations) state.SkipWithError("the solve stopped early");
   }
   state.counters["arcs"] = ocp.num_arcs;
@@ -170,7 +171,7 @@ BENCHMARK(BM_Rk4StepJacobian);
 void BM_TrialDefects(benchmark::State& state) {
   const Scenario s = WithSteadyWind(Nominal(), -6.0);
   const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
-  const ShootingTranscription ocp = BuildLandingTranscription(Aircraft(), s, trim);
+  const ShootingTranscription ocp = BuildLandingOcp(Aircraft(), s, TrimmedStart(s, trim));
   const Trajectory t = LinearInitialGuess(ocp, s, trim);
   Eigen::VectorXd c, g;
   for (auto _ : state) {
@@ -186,7 +187,7 @@ BENCHMARK(BM_TrialDefects)->Unit(benchmark::kMicrosecond);
 void BM_TrialDefectsScalar(benchmark::State& state) {
   const Scenario s = WithSteadyWind(Nominal(), -6.0);
   const TrimResult trim = ComputeTrim(Aircraft(), s.airspeed0, s.SteadyWind());
-  const ShootingTranscription ocp = BuildLandingTranscription(Aircraft(), s, trim);
+  const ShootingTranscription ocp = BuildLandingOcp(Aircraft(), s, TrimmedStart(s, trim));
   const Trajectory t = LinearInitialGuess(ocp, s, trim);
   Eigen::VectorXd c(kStateSize * ocp.num_arcs);
   for (auto _ : state) {

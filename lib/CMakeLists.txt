@@ -9,6 +9,8 @@ add_library(perchland
   model/aircraft_params.cc
   model/trim.cc
   problem/scenario.cc
+  ocp/costs.cc
+  ocp/ocp_factory.cc
   ocp/transcription.cc
   ocp/kkt_pieces.cc
   ocp/riccati.cc

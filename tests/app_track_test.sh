@@ -21,19 +21,12 @@ for key in '"runs": 2' '"horizon": 5' '"method": "sqp"' '"sqp_iterations": 15' \
   '"kkt_tolerance": 1e-06' '"time_budget_ms": null' '"p99"' '"not_converged_steps"'; do
   grep -q -- "$key" "$s" || { echo "FAIL two_runs: no $key in summary.json"; fail=1; }
 done
-check penalty_runs 0 "1 runs" -- --reference="$ref" --runs=1 --nmpc_method=penalty \
-  --nmpc_updates=2 --nmpc_iterations=8 --nmpc_penalty=1e6
-s=$tmp/penalty_runs/summary.json
-for key in '"method": "penalty_lm"' '"multiplier_updates": 2' '"iterations_per_update": 8' \
-  '"penalty": 1000000.0'; do
-  grep -q -- "$key" "$s" || { echo "FAIL penalty_runs: no $key in summary.json"; fail=1; }
-done
 head -1 "$tmp/two_runs/run_001.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha' ||
   { echo "FAIL two_runs: run_001.csv header"; fail=1; }
 
-check bad_method 2 "nmpc_method: must be sqp or penalty" -- --reference="$ref" --nmpc_method=ipopt
+# The penalty tracker and its flags were removed (docs/nmpc.md has its last figures).
+check removed_method 1 "unknown command line flag 'nmpc_method'" -- --reference="$ref" --nmpc_method=penalty
 check nan_tolerance 2 "kkt_tolerance: must be a finite number" -- --reference="$ref" --kkt_tolerance=nan
-check nan_penalty 2 "nmpc_penalty: must be a finite number" -- --reference="$ref" --nmpc_penalty=nan
 check negative_horizon 2 "horizon: must not be negative" -- --reference="$ref" --horizon=-1
 check zero_runs 2 "runs: must be at least 1" -- --reference="$ref" --runs=0
 cut -d, -f1-5 "$ref" > "$tmp/missing_columns.csv"

@@ -370,7 +370,7 @@ TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
 InteriorPointSummary SolveMinusTwoFromTheGuess(const InteriorPointOptions& o) {
   const Scenario s = WithSteadyWind(Nominal(), -2.0);
   const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
-  const ShootingTranscription ocp = BuildLandingTranscription(Aerosonde(), s, trim);
+  const ShootingTranscription ocp = BuildLandingOcp(Aerosonde(), s, TrimmedStart(s, trim));
   Trajectory t = LinearInitialGuess(ocp, s, trim);
   Multipliers m;
   return SolveInteriorPoint(ocp, o, &t, &m);

@@ -13,14 +13,16 @@
 #include <utility>
 #include <vector>
 
+#include "perchland/internal/hessian_jet.h"
+#include "perchland/internal/second_order.h"
 #include "perchland/internal/worker_team.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
-#include "perchland/ocp/internal/hessian_jet.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
 #include "perchland/ocp/internal/riccati.h"
-#include "perchland/ocp/internal/second_order.h"
+#include "perchland/ocp/ocp_factory.h"
+#include "perchland/ocp/optimality.h"
 #include "perchland/ocp/transcription.h"
 
 namespace perchland {
@@ -34,8 +36,7 @@ ShootingTranscription SmallOcp() {
   ocp.num_arcs = 20;
   ocp.tf_index = 20;
   ocp.defect = std::make_shared<ShootingDefect>(a, Wind(), 0.1);
-  ocp.thrust_scale = std::sqrt(0.1 * 1000);
-  ocp.rate_scale = std::sqrt(0.1 * 4000);
+  ocp.cost = std::make_shared<InputEffortCost>(std::sqrt(0.1 * 1000), std::sqrt(0.1 * 4000));
   StateConstraintSet set;
   set.theta = {-0.02, 0.3};
   set.alpha = {-0.2, 0.5};
@@ -332,15 +333,22 @@ TEST(EvaluatePieces, NodeRowsSplitByCurvatureMatchTheFunctorsJacobian) {
   const Wind wind{-3.0, 0.5, 0.0, 0.0};
   auto mixed = std::make_shared<StateConstraints>(BoundsOf(all), wind);
   auto linear = std::make_shared<StateConstraints>(BoundsOf(states_only), wind);
-  ASSERT_EQ(mixed->air_data_rows().size(), 4u);
-  ASSERT_TRUE(linear->air_data_rows().empty());
-  for (int k = 1; k <= ocp.num_arcs; ++k) ocp.node_constraints[k] = k % 7 < 5 ? mixed : linear;
+  // The NMPC's node: X_MPC's rows and the line-of-sight corridor (curved, piecewise in x).
+  auto corridor = std::make_shared<StateConstraints>(BoundsOf(states_only), wind,
+                                                     LineOfSightCorridor(NmpcSpec(), wind));
+  ASSERT_EQ(mixed->curved_rows().size(), 4u);
+  ASSERT_TRUE(linear->curved_rows().empty());
+  ASSERT_EQ(corridor->curved_rows().size(), 3u);
+  for (int k = 1; k <= ocp.num_arcs; ++k)
+    ocp.node_constraints[k] = k % 7 < 4 ? mixed : (k % 7 < 6 ? corridor : linear);
   ocp.Finalize();
   Trajectory t = TrimTrajectory(ocp);
   std::mt19937 rng(5);
   std::normal_distribution<double> nd(0, 0.1);
-  for (int k = 1; k <= ocp.num_arcs; ++k)
+  for (int k = 1; k <= ocp.num_arcs; ++k) {
     for (int j = 0; j < kStateSize; ++j) t.states(k, j) += nd(rng);
+    if (k % 2 == 1) t.states(k, kX) -= 40.0;  // both branches of the corridor: x < 0 and x >= 0
+  }
   const internal::Layout lay(ocp);
   const Multipliers m{Eigen::VectorXd::Zero(lay.nl), Eigen::VectorXd::Ones(lay.nm)};
   for (bool second_order : {false, true}) {
@@ -353,14 +361,15 @@ TEST(EvaluatePieces, NodeRowsSplitByCurvatureMatchTheFunctorsJacobian) {
       for (int j = 0; j < kStateSize; ++j) x[j] = J(t.states(k, j), j);
       fn(x, g);
       for (int i = 0; i < fn.Size(); ++i) {
-        // A state row exactly; an air-data row to rounding (the lanes' atan2 is libmvec's,
-        // the HessianJet's quotient its own rule).
+        // A state row exactly; an air-data or corridor row to rounding (the lanes' atan2 is
+        // libmvec's, the HessianJet's quotient its own rule).
         const StateConstraints::RowGradient& r = fn.row_gradients()[i];
         const double tol = r.state >= 0 ? 0.0 : 1e-13;
         EXPECT_NEAR(pc.g[ocp.NodeRowOffset(k) + i], g[i].a, tol * (1 + std::abs(g[i].a)))
             << "node " << k << " row " << i;
         for (int j = 0; j < kStateSize; ++j) {
-          const double d = r.state >= 0 ? (j == r.state ? r.sign : 0.0) : pc.G[k](r.air_index, j);
+          const double d =
+              r.state >= 0 ? (j == r.state ? r.sign : 0.0) : pc.G[k](r.curved_index, j);
           EXPECT_NEAR(d, g[i].v[j], tol * (1 + std::abs(g[i].v[j])))
               << "node " << k << " row " << i << " column " << j;
         }
@@ -414,7 +423,7 @@ TEST(InteriorPoint, SolvesSmallProblemToKktPoint) {
   ASSERT_TRUE(s.converged) << s.BriefReport();
   EXPECT_LT(s.max_defect, 1e-9);
   EXPECT_LT(s.max_violation, 1e-9);
-  EXPECT_LT(internal::LagrangianGradientNorm(ocp, t, m), 1e-6);
+  EXPECT_LT(LagrangianGradientNorm(ocp, t, m), 1e-6);
   // The optimum cuts thrust (the trim's 0.33 costs more than the rate of cutting it).
   EXPECT_LT(t.inputs(ocp.num_arcs - 1, kDeltaT), 0.01);
   // Tightening the tolerance does not find a lower objective.
@@ -422,7 +431,8 @@ TEST(InteriorPoint, SolvesSmallProblemToKktPoint) {
   Multipliers m2 = m;
   InteriorPointOptions tight = o;
   tight.tolerance = 1e-11;
-  const InteriorPointSummary s2 = SolveInteriorPoint(ocp, tight, &t2, &m2, true);
+  const InteriorPointSummary s2 =
+      SolveInteriorPoint(ocp, tight, &t2, &m2, MultiplierStart::kWarmStart);
   EXPECT_GE(s2.objective, s.objective * (1 - 1e-6));
 }
 
@@ -689,6 +699,104 @@ TEST(InteriorPoint, SameIteratesOnAnyThreadCount) {
   EXPECT_TRUE(a.t.states == b.t.states);
   EXPECT_TRUE(a.t.inputs == b.t.inputs);
   EXPECT_TRUE(a.m.lambda == b.m.lambda && a.m.mu == b.m.mu);
+}
+
+}  // namespace
+}  // namespace perchland
+
+namespace perchland {
+namespace {
+
+// The cost slot's gradient (of J / 2) against central differences of its value, and its
+// constant Hessian entries against differences of the gradient, for both costs.
+TEST(ShootingCost, GradientAndHessianMatchDifferences) {
+  const int n = 6;
+  TrackingErrorCost tracking(n, {200, 200, 10, 10, 1, 1}, {2000, 2000, 100, 100, 10, 10}, {20, 20});
+  InputEffortCost effort(std::sqrt(0.1 * 1000), std::sqrt(0.1 * 4000));
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0, 1);
+  StateMatrix x(n + 1, kStateSize), xr(n + 1, kStateSize);
+  InputMatrix u(n, kInputSize), ur(n, kInputSize);
+  for (int i = 0; i < x.size(); ++i) x.data()[i] = nd(rng), xr.data()[i] = nd(rng);
+  for (int i = 0; i < u.size(); ++i) u.data()[i] = nd(rng), ur.data()[i] = nd(rng);
+  tracking.SetReference(xr, ur);
+  for (const ShootingCost* c :
+       {static_cast<const ShootingCost*>(&tracking), static_cast<const ShootingCost*>(&effort)}) {
+    // grad and Hessian of J / 2 as dense matrices over (x_0..x_N, u_0..u_{N-1}).
+    const int nx = kStateSize * (n + 1), nv = nx + kInputSize * n;
+    auto var = [&](const CostVariable& v) {
+      return v.input ? nx + kInputSize * v.node + v.index : kStateSize * v.node + v.index;
+    };
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nv, nv);
+    for (const CostHessianEntry& e : c->HessianEntries(n)) H(var(e.row), var(e.col)) += e.value;
+    auto gradient = [&](const StateMatrix& xs, const InputMatrix& us) {
+      Eigen::VectorXd g(nv);
+      for (int k = 0; k <= n; ++k)
+        c->NodeGradient(xs, us, k, g.data() + kStateSize * k,
+                        k < n ? g.data() + nx + kInputSize * k : nullptr);
+      return g;
+    };
+    const Eigen::VectorXd g = gradient(x, u);
+    for (int v = 0; v < nv; ++v) {
+      StateMatrix xp = x, xm = x;
+      InputMatrix up = u, um = u;
+      const double h = 1e-5;
+      if (v < nx) {
+        xp.data()[v] += h, xm.data()[v] -= h;
+      } else {
+        up.data()[v - nx] += h, um.data()[v - nx] -= h;
+      }
+      if (v < kStateSize) continue;  // x_0 is fixed: no gradient entry is asked of it
+      const double fd = 0.5 * (c->Value(xp, up) - c->Value(xm, um)) / (2 * h);
+      EXPECT_NEAR(g[v], fd, 1e-6 * (1 + std::abs(fd))) << "variable " << v;
+      const Eigen::VectorXd dg = (gradient(xp, up) - gradient(xm, um)) / (2 * h);
+      for (int w = kStateSize; w < nv; ++w)
+        EXPECT_NEAR(H(w, v), dg[w], 1e-6 * (1 + std::abs(dg[w]))) << "entry " << w << ", " << v;
+    }
+  }
+}
+
+// The factory's NMPC problem: u_0 free, X_MPC and the corridor at every node; the interior
+// point, which solves problems with a fixed u_0, refuses it and says why.
+TEST(OcpFactory, BuildsTheNmpcProblemWhichTheInteriorPointRefuses) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  const TrackingOcp t = BuildTrackingOcp(a, s);
+  EXPECT_EQ(t.ocp.num_arcs, s.nmpc.horizon);
+  EXPECT_FALSE(t.ocp.fixed_initial_input);
+  EXPECT_EQ(t.ocp.cost.get(), t.cost.get());
+  ASSERT_TRUE(t.ocp.node_constraints[1]);
+  EXPECT_TRUE(t.ocp.node_constraints[1]->has_corridor());
+  EXPECT_EQ(
+      t.ocp.node_constraints[1]->Size(),
+      static_cast<int>(BoundsOf(StateConstraintSet{
+                                    {}, {}, {}, {}, {}, s.nmpc.alpha, s.nmpc.theta, s.nmpc.omega_y})
+                           .size()) +
+          3);
+  EXPECT_EQ(t.ocp.NumInequalities(), t.ocp.node_constraints[1]->Size() * s.nmpc.horizon +
+                                         t.ocp.input_constraints->Size() * s.nmpc.horizon);
+  Trajectory traj = t.ocp.EmptyTrajectory();
+  Multipliers m;
+  const InteriorPointSummary r = SolveInteriorPoint(t.ocp, InteriorPointOptions(), &traj, &m);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("u_0 is free"), std::string::npos) << r.message;
+}
+
+// A landing from a state in flight (a re-plan): the problem starts at that state and input.
+TEST(OcpFactory, LandingFromAnyStartKeepsItsStateAndInput) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  LandingStart start;
+  start.state << -150, -120, 22, 3, 0.2, 0.05;
+  start.input << -0.2, 0.4;
+  const ShootingTranscription ocp = BuildLandingOcp(a, s, start);
+  EXPECT_EQ(ocp.x0, start.state);
+  EXPECT_EQ(ocp.u0, start.input);
+  EXPECT_TRUE(ocp.fixed_initial_input);
+  EXPECT_EQ(ocp.tf_index, s.ArcsToTf());
+  const Trajectory t = ocp.EmptyTrajectory();
+  EXPECT_EQ(t.StateAt(0), start.state);
+  EXPECT_EQ(t.InputAt(0), start.input);
 }
 
 }  // namespace

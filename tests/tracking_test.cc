@@ -234,12 +234,10 @@ TEST(NmpcTracker, TimeBudgetIsHonouredWithASafeInput) {
   EXPECT_TRUE(s.delta_t.Contains(r.input[kDeltaT]));
 }
 
-// The cause of the misses of the penalty tracker, pinned on the state where it went wrong:
-// seed 33 at t = 19.0 s, 2.7 m below the reference in the pull-up. The penalty method's
-// plan (one multiplier update of 10 LM iterations) breaks the dynamics by centimetres per
-// arc and so claims a cost below the feasible optimum; the SQP stops at a KKT point, which
-// the same functors' penalty problem solved to convergence confirms.
-TEST(NmpcTracker, SolvesToAKktPointWhereTheShortPenaltySolveStopsInfeasible) {
+// The state where the removed penalty tracker went wrong (docs/nmpc.md): seed 33 at
+// t = 19.0 s, 2.7 m below the reference in the pull-up. The SQP stops at a KKT point whose
+// plan, re-integrated independently, meets every row of X_MPC and U.
+TEST(NmpcTracker, SolvesToAKktPointOnTheHardPullUpState) {
   const AircraftParams a = Aerosonde();
   const Scenario s = Nominal();
   SimulationOptions so;
@@ -288,29 +286,10 @@ TEST(NmpcTracker, SolvesToAKktPointWhereTheShortPenaltySolveStopsInfeasible) {
       cost += w * s.nmpc.Qx[i] * std::pow(x[i] - Reference().states(k + j + 1, i), 2);
   }
   EXPECT_NEAR(cost, r.objective, 1e-6 * r.objective);
-
-  // The short penalty solve: far from feasible, and "cheaper" than the feasible optimum.
-  NmpcOptions po = o;
-  po.method = NmpcMethod::kPenaltyLevenbergMarquardt;
-  NmpcTracker penalty(a, s, Reference(), po);
-  const NmpcStepReport p = penalty.Step(k, measured);
-  EXPECT_GT(p.max_defect, 1e-2);
-  EXPECT_LT(p.objective, 0.9 * r.objective);
-  // The same penalty problem solved to convergence reaches the SQP's KKT point.
-  po.max_outer_iterations = 30;
-  po.max_inner_iterations = 100;
-  po.penalty = 1e6;
-  NmpcTracker converged(a, s, Reference(), po);
-  const NmpcStepReport c = converged.Step(k, measured);
-  EXPECT_LE(c.max_defect, 1e-4);
-  EXPECT_NEAR(c.objective, r.objective, 1e-3 * r.objective);
-  EXPECT_NEAR(c.input[kDeltaE], r.input[kDeltaE], 1e-3);
-  EXPECT_NEAR(c.input[kDeltaT], r.input[kDeltaT], 1e-3);
 }
 
 // A closed-loop regression on a fixed sample: seeds 21-40, on which the interior-point
-// (IPOPT) NMPC of the same formulation meets 19 (it misses seed 27) and the penalty tracker
-// met 14.
+// (IPOPT) NMPC of the same formulation meets 19 (it misses seed 27).
 TEST(RunMonteCarlo, MeetsTheRequirementsOnNineteenOfTwentySeeds) {
   MonteCarloOptions o;
   o.runs = 20;

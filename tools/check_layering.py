@@ -7,7 +7,9 @@ Rules, each violation printed as FILE:LINE: what is wrong; exit status 1 when th
   1. A file of lib/<module>/ includes "perchland/<other>/..." only for a module below it.
   2. A public header (not under an internal/ folder) includes no internal header: the
      internal folders are not installed, so such a header would not compile for a user.
-  3. apps/ and bench/ use the public API only.
+  3. A module includes no other module's internal/ headers: a module's internals are its own
+     (lib/internal/, the shared helpers, is every module's).
+  4. apps/ and bench/ use the public API only.
 """
 import pathlib
 import re
@@ -57,6 +59,10 @@ def main(root):
             if public_header and "/internal/" in "/" + header:
                 problems.append(
                     f"{path}:{number}: public header includes the internal {header}")
+            if (target != module and target != "internal" and
+                    "/internal/" in "/" + header):
+                problems.append(
+                    f"{path}:{number}: {module} includes {target}'s internal {header}")
     for folder in ("apps", "bench"):
         for path in sorted((root / folder).rglob("*")):
             if path.suffix not in (".h", ".cc"):

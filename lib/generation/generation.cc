@@ -12,7 +12,7 @@
 #include "perchland/internal/parallel_for.h"
 #include "perchland/model/aircraft_params.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/ocp/internal/kkt_pieces.h"
+#include "perchland/ocp/optimality.h"
 
 namespace perchland {
 
@@ -142,34 +142,6 @@ const char* GenerationStatusName(GenerationStatus s) {
   return "?";
 }
 
-ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft, const Scenario& s,
-                                                const TrimResult& trim, int factor) {
-  ShootingTranscription ocp;
-  ocp.dt = s.dt * factor;
-  // A coarse grid keeps t_f on a node; its horizon past t_f rounds up to whole coarse arcs.
-  ocp.tf_index = s.ArcsToTf() / factor;
-  ocp.num_arcs = ocp.tf_index + (s.TotalArcs() - s.ArcsToTf() + factor - 1) / factor;
-  const Wind wind = s.SteadyWind();
-  ocp.defect = std::make_shared<ShootingDefect>(aircraft, wind, ocp.dt);
-  ocp.thrust_scale = std::sqrt(ocp.dt * s.generation.thrust_weight);
-  // The rate cost penalises differences per fine step; on a grid `factor` times coarser the
-  // same input history has `factor` times larger differences over `factor` times fewer arcs.
-  ocp.rate_scale = std::sqrt(ocp.dt * s.generation.input_rate_weight) / factor;
-  auto before = std::make_shared<StateConstraints>(BoundsOf(s.generation.before_tf), wind);
-  auto at = std::make_shared<StateConstraints>(BoundsOf(s.generation.at_tf), wind);
-  auto after = std::make_shared<StateConstraints>(BoundsOf(s.generation.after_tf), wind);
-  ocp.node_constraints.assign(ocp.num_arcs + 1, nullptr);
-  for (int k = 1; k <= ocp.num_arcs; ++k)
-    ocp.node_constraints[k] = k < ocp.tf_index ? before : (k == ocp.tf_index ? at : after);
-  ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
-  ocp.x0 = trim.state;
-  ocp.x0[kX] = s.x0;
-  ocp.x0[kZ] = s.z0;
-  ocp.u0 = trim.input;
-  ocp.Finalize();
-  return ocp;
-}
-
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& s,
                               const TrimResult& trim) {
   const Wind wind = s.SteadyWind();
@@ -191,9 +163,11 @@ namespace {
 
 // GenerateLanding's pipeline with the deadline already in options.solver.deadline; without the
 // final feasibility restoration when restore_feasibility is false.
+// `solver` runs every solve of this thread (the continuation's steps included), so that its
+// workspace is allocated once.
 GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
                                        const GenerationOptions& options, Clock::time_point start,
-                                       bool restore_feasibility = true);
+                                       InteriorPoint* solver, bool restore_feasibility = true);
 
 // The stage report of one interior-point solve.
 StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
@@ -217,7 +191,7 @@ StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
 // or (kDirectSolve) the direct solve from it with that budget. Appends the stage to res->stages; a
 // landing at the scenario's wind and t_f replaces *res, else the reason is extended.
 void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
-             const GenerationOptions& options, const ContinuationPlan& plan,
+             const GenerationOptions& options, const ContinuationPlan& plan, InteriorPoint* solver,
              GenerationResult* res) {
   const ContinuationPoint end = plan.paths.empty() ? ContinuationPoint() : plan.paths[0].End();
   if (plan.paths.empty() || std::abs(end.wind_us - scenario.wind_us) > 1e-9 ||
@@ -266,9 +240,9 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
     GenerationOptions o = guess ? step : direct;
     if (guess) {
       o.initial_guess =
-          TimeStretchedGuess(*guess, BuildLandingTranscription(aircraft, s, res->trim));
+          TimeStretchedGuess(*guess, BuildLandingOcp(aircraft, s, TrimmedStart(s, res->trim)));
     }
-    return GenerateLandingWithin(aircraft, s, o, Clock::now(), false);
+    return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver, false);
   };
   const ContinuationOutcome out =
       RunContinuationPlan(plan, solve, options.solver.deadline, options.log_progress);
@@ -360,10 +334,10 @@ InteriorPointOptions StageSolverOptions(const GenerationOptions& options,
 // two may run at once on separate results.
 void SolveStage(const AircraftParams& aircraft, const Scenario& scenario,
                 const GenerationOptions& options, const ShootingTranscription& ocp,
-                GenerationStage stage, Trajectory t, Multipliers m, bool warm,
-                GenerationResult* res) {
+                GenerationStage stage, Trajectory t, Multipliers m, MultiplierStart start,
+                InteriorPoint* solver, GenerationResult* res) {
   const InteriorPointSummary s =
-      SolveInteriorPoint(ocp, StageSolverOptions(options, ocp), &t, &m, warm);
+      solver->Solve(ocp, StageSolverOptions(options, ocp), &t, &m, start);
   if (options.log_progress) LOG(INFO) << GenerationStageName(stage) << ": " << s.BriefReport();
   res->stages.push_back(StageOf(stage, s));
   res->found_by = stage;
@@ -371,7 +345,7 @@ void SolveStage(const AircraftParams& aircraft, const Scenario& scenario,
   res->multipliers = std::move(m);
   res->kkt_error = s.kkt_error;
   res->objective = ocp.Objective(res->trajectory);
-  res->stationarity = internal::LagrangianGradientNorm(ocp, res->trajectory, res->multipliers);
+  res->stationarity = LagrangianGradientNorm(ocp, res->trajectory, res->multipliers);
   res->verification = VerifyLanding(aircraft, scenario, ocp.x0, res->trajectory);
   res->phases = SegmentPhases(aircraft, res->trajectory, scenario.SteadyWind());
   const bool feasible = res->verification.Passed(options.feasibility_tolerance);
@@ -410,24 +384,25 @@ Trajectory PrepareGuess(const ShootingTranscription& ocp, const Trajectory& gues
 void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenario,
                          const GenerationOptions& options, double factor,
                          const ShootingTranscription& ocp, const Trajectory& guess,
-                         GenerationResult* res) {
+                         InteriorPoint* solver, GenerationResult* res) {
   Scenario heavy = scenario;
   heavy.generation.thrust_weight *= factor;
-  const ShootingTranscription hocp = BuildLandingTranscription(aircraft, heavy, res->trim);
+  const ShootingTranscription hocp =
+      BuildLandingOcp(aircraft, heavy, TrimmedStart(heavy, res->trim));
   InteriorPointOptions so = StageSolverOptions(options, hocp);
   // Only the basin matters here: the warm start does the accuracy.
   so.tolerance = std::max(so.tolerance, options.homotopy_tolerance);
   so.constraint_tolerance = std::max(so.constraint_tolerance, options.homotopy_tolerance);
   Trajectory t = guess;
   Multipliers m;
-  const InteriorPointSummary hs = SolveInteriorPoint(hocp, so, &t, &m, false);
+  const InteriorPointSummary hs = solver->Solve(hocp, so, &t, &m);
   if (options.log_progress) LOG(INFO) << "thrust_homotopy x" << factor << ": " << hs.BriefReport();
   StageReport r = StageOf(GenerationStage::kThrustHomotopy, hs);
   r.objective = ocp.Objective(t);  // the true J, not the heavier one solved
   res->stages.push_back(r);
   if (hs.converged)
     SolveStage(aircraft, scenario, options, ocp, GenerationStage::kHomotopyWarmStart, std::move(t),
-               std::move(m), true, res);
+               std::move(m), MultiplierStart::kWarmStart, solver, res);
 }
 
 // The cold start from `guess`: every path of options.cold_start_paths on its own result
@@ -436,7 +411,7 @@ void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenari
 // the lowest converged landing, else the lowest feasible one, else the nearest to feasible.
 void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
                const GenerationOptions& options, const ShootingTranscription& ocp,
-               const Trajectory& guess, GenerationResult* res) {
+               const Trajectory& guess, InteriorPoint* solver, GenerationResult* res) {
   const std::vector<ColdStartPath>& paths = options.cold_start_paths;
   const int n = static_cast<int>(paths.size());
   std::vector<GenerationResult> out(n, *res);
@@ -444,6 +419,8 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
   // The threads go to the paths first; what is left over splits each path's solves.
   const int threads = ResolvedThreads(options.threads);
   const int per_path = std::max(1, threads / std::min(n, threads));
+  // Paths side by side solve with solvers of their own; one after the other, with this thread's.
+  const bool side_by_side = std::min(n, threads) > 1;
   // Started last path first: the homotopies (listed after the direct solve) take longer.
   internal::ParallelFor(n, threads, [&](int started) {
     const int i = n - 1 - started;
@@ -454,13 +431,15 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
       po.solver.exact_hessian_after_error = *path.exact_hessian_after_error;
     if (path.max_iterations > 0) po.solver.max_iterations = path.max_iterations;
     const ShootingTranscription path_ocp = ocp;
+    InteriorPoint own;
+    InteriorPoint* path_solver = side_by_side ? &own : solver;
     out[i].stages.clear();
     if (path.thrust_weight_factor > 1.0) {
       SolveThrustHomotopy(aircraft, scenario, po, path.thrust_weight_factor, path_ocp, guess,
-                          &out[i]);
+                          path_solver, &out[i]);
     } else {
       SolveStage(aircraft, scenario, po, path_ocp, GenerationStage::kColdStart, guess,
-                 Multipliers(), false, &out[i]);
+                 Multipliers(), MultiplierStart::kInitialize, path_solver, &out[i]);
     }
     for (StageReport& st : out[i].stages) st.thrust_weight_factor = path.thrust_weight_factor;
     const GenerationStage last =
@@ -499,7 +478,7 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
 // a local minimiser of the infeasibility is the reason of the kInfeasible status.
 void RestoreFeasibility(const AircraftParams& aircraft, const Scenario& scenario,
                         const GenerationOptions& options, const ShootingTranscription& ocp,
-                        GenerationResult* res) {
+                        InteriorPoint* solver, GenerationResult* res) {
   const auto start = Clock::now();
   Trajectory t = res->trajectory.NumArcs() == ocp.num_arcs
                      ? PrepareGuess(ocp, res->trajectory)
@@ -523,7 +502,7 @@ void RestoreFeasibility(const AircraftParams& aircraft, const Scenario& scenario
   if (rep.feasible) {
     GenerationResult again = *res;
     SolveStage(aircraft, scenario, options, ocp, GenerationStage::kFeasibilityRestoration,
-               std::move(t), Multipliers(), false, &again);
+               std::move(t), Multipliers(), MultiplierStart::kInitialize, solver, &again);
     stages.push_back(again.stages.back());
     if (again.Feasible()) {
       again.stages = stages;
@@ -540,7 +519,7 @@ void RestoreFeasibility(const AircraftParams& aircraft, const Scenario& scenario
 // The stages of the header's pipeline, each returning as soon as it has a feasible landing.
 GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Scenario& scenario,
                                        const GenerationOptions& options, Clock::time_point start,
-                                       bool restore_feasibility) {
+                                       InteriorPoint* solver, bool restore_feasibility) {
   GenerationResult res;
   auto done = [&]() {
     res.solve_seconds = Seconds(start);
@@ -560,12 +539,13 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
       return done();
     }
   }
-  const ShootingTranscription ocp = BuildLandingTranscription(aircraft, scenario, res.trim);
+  const ShootingTranscription ocp =
+      BuildLandingOcp(aircraft, scenario, TrimmedStart(scenario, res.trim));
 
   // A given plan (e.g. a study's next headwind from the previous landing) runs first.
   std::string continuation_reason;  // why that failed, kept for the final reason
   if (options.continuation_plan) {
-    RunPlan(aircraft, scenario, options, *options.continuation_plan, &res);
+    RunPlan(aircraft, scenario, options, *options.continuation_plan, solver, &res);
     if (res.Feasible()) return done();
     if (!options.cold_start_after_continuation) {
       res.status = GenerationStatus::kInfeasible;
@@ -577,25 +557,25 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
 
   if (options.initial_guess && options.warm_start_multipliers) {
     SolveStage(aircraft, scenario, options, ocp, GenerationStage::kWarmStart,
-               PrepareGuess(ocp, *options.initial_guess), *options.warm_start_multipliers, true,
-               &res);
+               PrepareGuess(ocp, *options.initial_guess), *options.warm_start_multipliers,
+               MultiplierStart::kWarmStart, solver, &res);
     if (res.Feasible()) return done();
     if (options.log_progress) LOG(INFO) << "warm start failed (" << res.reason << "); cold start";
   }
   const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
                                ? PrepareGuess(ocp, *options.initial_guess)
                                : LinearInitialGuess(ocp, scenario, res.trim);
-  SolveCold(aircraft, scenario, options, ocp, guess, &res);
+  SolveCold(aircraft, scenario, options, ocp, guess, solver, &res);
   if (res.Feasible()) return done();
   if (options.horizon_continuation) {
     const ContinuationPlan plan = DefaultHeadwindPlan(scenario);
-    if (!plan.paths.empty()) RunPlan(aircraft, scenario, options, plan, &res);
+    if (!plan.paths.empty()) RunPlan(aircraft, scenario, options, plan, solver, &res);
   }
   if (!res.Feasible() && !continuation_reason.empty())
     res.reason += continuation_reason;  // "; continuation: ... from the given landing ..."
   if (restore_feasibility && options.restore_feasibility && !res.Feasible() &&
       Clock::now() < options.solver.deadline)
-    RestoreFeasibility(aircraft, scenario, options, ocp, &res);
+    RestoreFeasibility(aircraft, scenario, options, ocp, solver, &res);
   return done();
 }
 
@@ -619,7 +599,8 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
         std::chrono::duration<double>(options.max_seconds));
     options.solver.deadline = std::min(options.solver.deadline, start + limit);
   }
-  GenerationResult res = GenerateLandingWithin(aircraft, scenario, options, start);
+  InteriorPoint solver;  // this call's solves on this thread
+  GenerationResult res = GenerateLandingWithin(aircraft, scenario, options, start, &solver);
   if (res.status != GenerationStatus::kConverged && res.status != GenerationStatus::kInvalidInput &&
       Clock::now() >= options.solver.deadline) {
     res.time_limit_reached = true;

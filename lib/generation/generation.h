@@ -33,6 +33,7 @@
 #include "perchland/model/trim.h"
 #include "perchland/ocp/interior_point.h"
 #include "perchland/ocp/multipliers.h"
+#include "perchland/ocp/ocp_factory.h"
 #include "perchland/ocp/transcription.h"
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
@@ -103,13 +104,6 @@ struct GenerationOptions {
   // GenerateLanding returns kInvalidInput with that message.
   bool Validate(std::string* error = nullptr) const;
 };
-
-// The transcription of the landing OCP on the scenario's grid (or a grid with arc length
-// scenario.dt * grid_factor, t_f on a node, the horizon past t_f rounded up), the fixed
-// start being `trim` placed at (x0, z0).
-ShootingTranscription BuildLandingTranscription(const AircraftParams& aircraft,
-                                                const Scenario& scenario, const TrimResult& trim,
-                                                int grid_factor = 1);
 
 // The linear initial guess of docs/method.md, "Generation OCP" on the transcription's grid.
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,

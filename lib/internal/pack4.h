@@ -8,8 +8,8 @@
 // depends only on that lane's inputs, not on what the other lanes hold. libmvec's functions
 // may differ from the scalar libm's in the last bit (4 ulp at most, glibc's manual).
 // Supports what the model uses: + - * / with doubles and with each other, sqrt, sin, cos, exp,
-// atan2, and AddBelow (functors.h) for the one choice the functors make on a value. No
-// comparisons: a lane-wise test has no single answer.
+// atan2, and AddBelow and MinWithZero (functors.h) for the choices the functors make on a value.
+// No comparisons: a lane-wise test has no single answer.
 #ifndef PERCHLAND_INTERNAL_PACK4_H_
 #define PERCHLAND_INTERNAL_PACK4_H_
 
@@ -75,7 +75,7 @@ inline Pack4 cos(const Pack4& a) { return Pack4(_ZGVdN4v_cos(a.v)); }
 inline Pack4 exp(const Pack4& a) { return Pack4(_ZGVdN4v_exp(a.v)); }
 inline Pack4 atan2(const Pack4& y, const Pack4& x) { return Pack4(_ZGVdN4vv_atan2(y.v, x.v)); }
 // a b + c and c - a b, fused (one rounding) where the CPU has FMA: HessianJet's products and
-// quotients are made of these (ocp/internal/hessian_jet.h).
+// quotients are made of these (internal/hessian_jet.h).
 inline Pack4 MulAdd(const Pack4& a, const Pack4& b, const Pack4& c) {
 #ifdef __FMA__
   return Pack4(_mm256_fmadd_pd(a.v, b.v, c.v));
@@ -94,6 +94,11 @@ inline Pack4 NegMulAdd(const Pack4& a, const Pack4& b, const Pack4& c) {
 inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
   const __m256d below = _mm256_cmp_pd(a.v, _mm256_set1_pd(threshold), _CMP_LT_OQ);
   return Pack4(_mm256_blendv_pd(a.v, _mm256_add_pd(a.v, _mm256_set1_pd(shift)), below));
+}
+// v in the lanes where test < 0, +0 elsewhere (functors.h's MinWithZero).
+inline Pack4 WhereNegative(const Pack4& test, const Pack4& v) {
+  const __m256d negative = _mm256_cmp_pd(test.v, _mm256_setzero_pd(), _CMP_LT_OQ);
+  return Pack4(_mm256_and_pd(v.v, negative));
 }
 
 #else  // a loop over the lanes
@@ -168,6 +173,9 @@ inline Pack4 atan2(const Pack4& y, const Pack4& x) {
 inline Pack4 AddBelow(const Pack4& a, double threshold, double shift) {
   return Pack4::Map(a, [=](double x) { return x < threshold ? x + shift : x; });
 }
+inline Pack4 WhereNegative(const Pack4& test, const Pack4& v) {
+  return Pack4::Map(test, v, [](double t, double x) { return t < 0.0 ? x : 0.0; });
+}
 inline Pack4 MulAdd(const Pack4& a, const Pack4& b, const Pack4& c) { return a * b + c; }
 inline Pack4 NegMulAdd(const Pack4& a, const Pack4& b, const Pack4& c) { return c - a * b; }
 
@@ -182,6 +190,14 @@ template <int N>
 ceres::Jet<Pack4, N> AddBelow(const ceres::Jet<Pack4, N>& a, double threshold, double shift) {
   ceres::Jet<Pack4, N> r = a;
   r.a = AddBelow(a.a, threshold, shift);
+  return r;
+}
+inline Pack4 MinWithZero(const Pack4& a) { return WhereNegative(a, a); }
+template <int N>
+ceres::Jet<Pack4, N> MinWithZero(const ceres::Jet<Pack4, N>& a) {
+  ceres::Jet<Pack4, N> r;
+  r.a = WhereNegative(a.a, a.a);
+  for (int j = 0; j < N; ++j) r.v[j] = WhereNegative(a.a, a.v[j]);
   return r;
 }
 template <int N>

@@ -95,16 +95,12 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                   {"total_runs", m.total_runs}};
   }
   const NmpcOptions& n = m.nmpc;
-  const bool sqp = n.method == NmpcMethod::kSqp;
-  j["nmpc"] = {{"method", sqp ? "sqp" : "penalty_lm"},
+  j["nmpc"] = {{"method", "sqp"},
                {"horizon", s.nmpc.horizon},
                {"sqp_iterations", n.max_sqp_iterations},
                {"kkt_tolerance", n.kkt_tolerance},
                {"exact_hessian", n.exact_hessian},
                {"soft_weight", n.soft_weight},
-               {"multiplier_updates", n.max_outer_iterations},
-               {"iterations_per_update", n.max_inner_iterations},
-               {"penalty", n.penalty},
                {"time_budget_ms", std::isfinite(n.time_budget) ? nlohmann::json(1e3 * n.time_budget)
                                                                : nlohmann::json(nullptr)}};
   j["scenario"] = {
@@ -137,10 +133,11 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
        {o.simulation.gusts, s.gusts.noise_std, s.gusts.clip, s.gusts.sigma_u, s.gusts.sigma_w}},
       {"seed", o.seed},
       {"substeps", o.simulation.substeps},
+      // 0, 1, 10, 1e5: the method (SQP) and the settings of the penalty tracker it replaced,
+      // kept so that a study started before that tracker was removed resumes.
       {"nmpc",
-       {static_cast<int>(n.method), n.max_sqp_iterations, n.kkt_tolerance, n.constraint_tolerance,
-        n.exact_hessian, n.soft_weight, n.max_outer_iterations, n.max_inner_iterations, n.penalty,
-        o.ignore_time_budget ? -1.0 : n.time_budget}}};
+       {0, n.max_sqp_iterations, n.kkt_tolerance, n.constraint_tolerance, n.exact_hessian,
+        n.soft_weight, 1, 10, 1e5, o.ignore_time_budget ? -1.0 : n.time_budget}}};
   return j.dump();
 }
 

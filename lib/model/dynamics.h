@@ -140,7 +140,7 @@ StateT<T> Dynamics(const AircraftParams& p, const StateT<T>& x, const InputT<T>&
 }
 
 // x + s y. The solvers' second-order derivative type overloads it with one pass over its
-// entries and the same arithmetic (ocp/internal/hessian_jet.h): the RK4 stage sums are most of
+// entries and the same arithmetic (internal/hessian_jet.h): the RK4 stage sums are most of
 // that type's copies otherwise.
 template <typename T>
 T AddScaled(const T& x, double s, const T& y) {

@@ -1,7 +1,9 @@
-// Autodiff functors of the multiple-shooting transcription (docs/method.md). Each one is a
-// templated function of its parameter blocks, usable as a Ceres AutoDiffCostFunction, by
-// the penalty wrappers (ocp/internal/penalty.h), by the first- and second-order evaluations of
-// the interior point (ocp/internal/second_order.h) and by the NMPC tracker's SQP.
+// Autodiff functors of the multiple-shooting transcription (docs/method.md): the dynamics
+// (ShootingDefect) and the constraints of a node (StateConstraints, with the line-of-sight
+// corridors of X_MPC) and of an arc's input (InputConstraints). Each one is a templated function
+// of its parameter blocks, usable as a Ceres AutoDiffCostFunction, by the feasibility
+// restoration's penalty residuals, by the interior point's first- and second-order evaluations
+// and by the NMPC's SQP.
 #ifndef PERCHLAND_OCP_FUNCTORS_H_
 #define PERCHLAND_OCP_FUNCTORS_H_
 
@@ -106,6 +108,13 @@ T AddBelow(const T& a, double threshold, double shift) {
   return a < threshold ? a + shift : a;
 }
 
+// min(a, 0): a where its value is negative (with its derivatives), zero elsewhere. The lane
+// types overload it lane by lane, as AddBelow.
+template <typename T>
+T MinWithZero(const T& a) {
+  return a < 0.0 ? a : T(0.0);
+}
+
 // AoA with the branch cut moved: atan2 jumps at +-180 deg; a trajectory pushed past the perch
 // band (alpha > 180 deg) must see a large positive AoA, not a large negative one, or the
 // bound pulls it the wrong way. Moving the cut to -90 deg keeps alpha continuous over every
@@ -138,20 +147,54 @@ T QuantityOf(Quantity q, const T* x, const AirData<T>& air) {
   }
 }
 
-// State inequalities g(x_k) <= 0 of one node (one phase column of docs/method.md, "Generation OCP",
-// or the AoA/pitch limits of X_MPC). Block x_k (6); Size() outputs.
+// The two line-of-sight corridors of X_MPC (docs/method.md, "NMPC tracking"), three rows g <= 0:
+//   z_floor + z_slope x - z   (x < 0; z_floor - z once x >= 0)
+//   z - z_ceiling
+//   Va - (va_max + va_slope x) (x < 0; Va - va_max once x >= 0)
+// Each is piecewise in x; the branch is the one of the current x (docs/method.md, "Choices where
+// the paper is silent"), written as min(x, 0) so that the lane types evaluate it too.
+class LineOfSightCorridor {
+ public:
+  static constexpr int kRows = 3;
+  LineOfSightCorridor(const NmpcSpec& spec, const Wind& wind) : s_(spec), wind_(wind) {}
+
+  template <typename T>
+  bool operator()(const T* x, T* g) const {
+    const Eigen::Map<const StateT<T>> state(x);
+    const AirData<T> air = ComputeAirData<T>(state, wind_);
+    const T before_net = MinWithZero(x[kX]);  // x before the net, 0 past it
+    const T floor = T(s_.corridor_z_floor) + s_.corridor_z_slope * before_net;
+    const T va_max = T(s_.corridor_va_max) + s_.corridor_va_slope * before_net;
+    g[0] = floor - x[kZ];
+    g[1] = x[kZ] - s_.corridor_z_ceiling;
+    g[2] = air.Va - va_max;
+    return true;
+  }
+  int Size() const { return kRows; }
+  static const char* RowName(int row);  // "z >= corridor floor", ...
+
+ private:
+  NmpcSpec s_;
+  Wind wind_;
+};
+
+// The inequalities g(x_k) <= 0 of one node: bounds on state quantities (one phase column of
+// docs/method.md, "Generation OCP", or the AoA/pitch limits of X_MPC), then, optionally, the
+// line-of-sight corridor rows of X_MPC. Block x_k (6); Size() outputs.
 class StateConstraints {
  public:
   // How row i depends on the state: a bound on one state component is linear, its gradient
-  // sign e_state (sign +1 upper, -1 lower); an airspeed or AoA row (state = -1) is curved,
-  // through the air data: row air_index of EvaluateAirDataRows.
+  // sign e_state (sign +1 upper, -1 lower); an airspeed, AoA or corridor row (state = -1) is
+  // curved: row curved_index of EvaluateCurvedRows.
   struct RowGradient {
     int state;
     double sign;
-    int air_index;
+    int curved_index;
   };
 
   StateConstraints(std::vector<Bound> bounds, const Wind& wind);
+  StateConstraints(std::vector<Bound> bounds, const Wind& wind,
+                   const LineOfSightCorridor& corridor);
 
   template <typename T>
   bool operator()(const T* x, T* g) const {
@@ -162,40 +205,55 @@ class StateConstraints {
       const Bound& b = bounds_[i];
       g[i] = BoundResidual(b, QuantityOf(b.quantity, x, air));
     }
+    if (has_corridor_) corridor_(x, g + bounds_.size());
     return true;
   }
 
-  // The rows by their curvature: the solvers differentiate only the air-data rows (2 of the
-  // 12 rows of a landing's node) and use the state rows' constant gradients.
+  // The rows by their curvature: the solvers differentiate only the curved rows (the air-data
+  // rows, 2 of the 12 rows of a landing's node, and the corridor's) and use the state rows'
+  // constant gradients.
   const std::vector<RowGradient>& row_gradients() const { return row_gradients_; }
-  const std::vector<int>& air_data_rows() const { return air_data_rows_; }  // air_index -> row
-  // g of the air-data rows only, g[i] for row air_data_rows()[i]; the same numbers as
-  // operator()'s rows.
+  const std::vector<int>& curved_rows() const { return curved_rows_; }  // curved_index -> row
+  // g of the curved rows only, g[i] for row curved_rows()[i]; the same numbers as operator()'s
+  // rows.
   template <typename T>
-  void EvaluateAirDataRows(const T* x, T* g) const {
+  void EvaluateCurvedRows(const T* x, T* g) const {
     const AirData<T> air = ComputeAirData<T>(Eigen::Map<const StateT<T>>(x), wind_);
-    for (size_t i = 0; i < air_data_rows_.size(); ++i) {
-      const Bound& b = bounds_[air_data_rows_[i]];
+    for (size_t i = 0; i < num_air_data_rows_; ++i) {
+      const Bound& b = bounds_[curved_rows_[i]];
       g[i] = BoundResidual(b, QuantityOf(b.quantity, x, air));
     }
+    if (has_corridor_) corridor_(x, g + num_air_data_rows_);
   }
 
-  int Size() const { return static_cast<int>(bounds_.size()); }
+  int Size() const { return static_cast<int>(bounds_.size()) + (has_corridor_ ? 3 : 0); }
+  // The bound rows (rows 0 .. bounds().size() - 1); the corridor rows follow them.
   const std::vector<Bound>& bounds() const { return bounds_; }
+  bool has_corridor() const { return has_corridor_; }
+  std::string DescribeRow(int row) const;  // "alpha >= 1.5708", "corridor: z <= ceiling"
   const Wind& wind() const { return wind_; }
 
  private:
   std::vector<Bound> bounds_;
   Wind wind_;
   bool needs_air_data_ = false;
+  bool has_corridor_ = false;
+  LineOfSightCorridor corridor_{NmpcSpec(), Wind()};
   std::vector<RowGradient> row_gradients_;
-  std::vector<int> air_data_rows_;
+  std::vector<int> curved_rows_;
+  size_t num_air_data_rows_ = 0;
 };
 
-// Input inequalities g(u_k) <= 0 (the box U). Block u_k (2).
+// Input inequalities g(u_k) <= 0 (the box U). Block u_k (2). Every row is linear in one
+// input: its gradient is sign e_input.
 class InputConstraints {
  public:
-  explicit InputConstraints(std::vector<Bound> bounds) : bounds_(std::move(bounds)) {}
+  struct RowGradient {
+    int input;
+    double sign;
+  };
+
+  explicit InputConstraints(std::vector<Bound> bounds);
 
   template <typename T>
   bool operator()(const T* u, T* g) const {
@@ -208,9 +266,11 @@ class InputConstraints {
 
   int Size() const { return static_cast<int>(bounds_.size()); }
   const std::vector<Bound>& bounds() const { return bounds_; }
+  const std::vector<RowGradient>& row_gradients() const { return row_gradients_; }
 
  private:
   std::vector<Bound> bounds_;
+  std::vector<RowGradient> row_gradients_;
 };
 
 }  // namespace perchland

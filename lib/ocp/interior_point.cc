@@ -78,37 +78,44 @@ double PushInside(double v, const Interval& iv) {
   return v;
 }
 
-Interval IntervalOf(const std::vector<Bound>& bounds, Quantity q) {
+int VariableOf(const StateConstraints::RowGradient& r) { return r.state; }
+int VariableOf(const InputConstraints::RowGradient& r) { return r.input; }
+
+// The interval of variable `index` that the one-variable rows (gradient sign e_index) of a
+// constraint set give: rows(i) = {variable, sign}, value(i) the bound of row i.
+template <typename Rows, typename Value>
+Interval IntervalOfVariable(const Rows& rows, const Value& value, int index) {
   Interval iv;
-  for (const Bound& b : bounds) {
-    if (b.quantity != q) continue;
-    if (b.upper)
-      iv.hi = std::min(iv.hi, b.value);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].sign == 0.0 || VariableOf(rows[i]) != index) continue;
+    if (rows[i].sign > 0)
+      iv.hi = std::min(iv.hi, value(i));
     else
-      iv.lo = std::max(iv.lo, b.value);
+      iv.lo = std::max(iv.lo, value(i));
   }
   return iv;
 }
 
 // Pushes every variable with a simple bound strictly inside it, as an interior point treats
-// variable bounds; air-data bounds (alpha, Va) keep their slacks.
+// variable bounds; curved rows (alpha, Va, corridors) keep their slacks.
 void PushIntoSimpleBounds(const ShootingTranscription& ocp, Trajectory* t) {
-  const Quantity states[] = {Quantity::kX, Quantity::kZ,     Quantity::kU,
-                             Quantity::kW, Quantity::kTheta, Quantity::kOmegaY};
   for (int k = 1; k <= ocp.num_arcs; ++k) {
-    if (!ocp.node_constraints[k]) continue;
-    for (Quantity q : states) {
-      const Interval iv = IntervalOf(ocp.node_constraints[k]->bounds(), q);
-      if (iv.IsBounded())
-        t->states(k, StateIndexOf(q)) = PushInside(t->states(k, StateIndexOf(q)), iv);
+    const auto& fn = ocp.node_constraints[k];
+    if (!fn) continue;
+    auto value = [&fn](size_t i) { return fn->bounds()[i].value; };
+    for (int j = 0; j < kStateSize; ++j) {
+      const Interval iv = IntervalOfVariable(fn->row_gradients(), value, j);
+      if (iv.IsBounded()) t->states(k, j) = PushInside(t->states(k, j), iv);
     }
   }
   if (!ocp.input_constraints) return;
-  const Interval de = IntervalOf(ocp.input_constraints->bounds(), Quantity::kDeltaE);
-  const Interval dt = IntervalOf(ocp.input_constraints->bounds(), Quantity::kDeltaT);
+  const InputConstraints& in = *ocp.input_constraints;
+  auto value = [&in](size_t i) { return in.bounds()[i].value; };
+  const Interval iv[kInputSize] = {IntervalOfVariable(in.row_gradients(), value, 0),
+                                   IntervalOfVariable(in.row_gradients(), value, 1)};
   for (int k = 1; k < ocp.num_arcs; ++k) {
-    t->inputs(k, kDeltaE) = PushInside(t->inputs(k, kDeltaE), de);
-    t->inputs(k, kDeltaT) = PushInside(t->inputs(k, kDeltaT), dt);
+    t->inputs(k, kDeltaE) = PushInside(t->inputs(k, kDeltaE), iv[kDeltaE]);
+    t->inputs(k, kDeltaT) = PushInside(t->inputs(k, kDeltaT), iv[kDeltaT]);
   }
 }
 
@@ -125,7 +132,7 @@ std::string InteriorPointSummary::BriefReport() const {
   return os.str();
 }
 
-namespace {
+namespace internal {
 
 // The solver's fixed numbers, IPOPT's defaults where it has them (Waechter & Biegler 2006).
 constexpr double kTauMinFactor = 10.0;         // tau stops at tolerance / this
@@ -159,76 +166,22 @@ struct StepLimit {
   int blocking = -1;
 };
 
-// The vectors and stage blocks of a solve, kept by each thread from one solve to the next:
-// the first touch of fresh memory costs a page fault per 4 KB (14 us measured on the 2-core
-// VM), some 10 ms for the few MB of a solve at N = 845, and a continuation runs hundreds of
-// solves of one size. Every entry is written before it is read in each solve.
-struct SolverBuffers {
-  std::vector<InequalityRow> rows;
-  Pieces pc;
-  Eigen::VectorXd s, rd, rg, rhs, sigma, dp, dl, ds, dmu;
-  Trajectory trial;
-  Eigen::VectorXd s_trial;
-  Merit trial_merit, merit;
-  Eigen::VectorXd grad_f, solution, c_soc, rg_soc, rhs_soc, dp0, dl0, ds0, dmu0;
-  std::optional<RiccatiKktSolver> stages;
-  std::optional<RiccatiKktSolver::Blocks> objective_blocks;
-  std::vector<StepLimit> limits;
-  bool in_use = false;  // a solve holds them (a nested solve gets its own)
-};
-
-// One solve: the state of the iteration and its phases, in the order Solve() runs them.
+// The interior point's iteration, its phases in the order Solve() runs them, and every vector
+// and stage block it uses: kept from one solve to the next (InteriorPoint owns one), so that a
+// solve of a size solved before allocates nothing and touches no fresh memory (the first
+// touch of fresh memory costs a page fault per 4 KB; a continuation runs hundreds of solves
+// of one size). Every entry is written before it is read in each solve.
 class InteriorPointSolver {
  public:
-  InteriorPointSolver(const ShootingTranscription& ocp, const InteriorPointOptions& o,
-                      Trajectory* t, Multipliers* m, SolverBuffers* buffers)
-      : ocp_(ocp),
-        o_(o),
-        t_(*t),
-        m_(*m),
-        lay_(ocp),
-        np_(lay_.np),
-        nl_(lay_.nl),
-        nm_(lay_.nm),
-        rows_(buffers->rows),
-        pc_(buffers->pc),
-        s_(buffers->s),
-        rd_(buffers->rd),
-        rg_(buffers->rg),
-        rhs_(buffers->rhs),
-        sigma_(buffers->sigma),
-        dp_(buffers->dp),
-        dl_(buffers->dl),
-        ds_(buffers->ds),
-        dmu_(buffers->dmu),
-        trial_(buffers->trial),
-        s_trial_(buffers->s_trial),
-        trial_merit_(buffers->trial_merit),
-        merit_(buffers->merit),
-        grad_f_(buffers->grad_f),
-        solution_(buffers->solution),
-        c_soc_(buffers->c_soc),
-        rg_soc_(buffers->rg_soc),
-        rhs_soc_(buffers->rhs_soc),
-        dp0_(buffers->dp0),
-        dl0_(buffers->dl0),
-        ds0_(buffers->ds0),
-        dmu0_(buffers->dmu0),
-        riccati_(o.linear_solver == InteriorPointOptions::LinearSolver::kRiccati),
-        stages_(buffers->stages),
-        limits_(buffers->limits),
-        objective_blocks_(buffers->objective_blocks),
-        k_(np_ + nl_, np_ + nl_) {
-    InequalityRows(ocp, lay_, &rows_);
-    rd_.resize(np_);
-    if (riccati_ && (!stages_ || stages_->num_stages() != lay_.n)) stages_.emplace(lay_);
-    if (o.threads > 1) team_.emplace(o.threads);
-    ObjectiveHessian(ocp_, lay_, &objective_hessian_);
-  }
-
-  InteriorPointSummary Solve(bool use_multipliers);
+  // One solve of `ocp` from (*t, *m); the pointers are held for its length only.
+  InteriorPointSummary Solve(const ShootingTranscription& ocp, const InteriorPointOptions& o,
+                             Trajectory* t, Multipliers* m, MultiplierStart start);
 
  private:
+  // Points the solver at one problem and resets the iteration's scalars.
+  void Bind(const ShootingTranscription& ocp, const InteriorPointOptions& o, Trajectory* t,
+            Multipliers* m);
+  InteriorPointSummary Iterate(bool use_multipliers);
   void Initialize(bool use_multipliers);
   // Evaluates the pieces at the iterate; false when the KKT error is not finite.
   bool Evaluate();
@@ -282,25 +235,25 @@ class InteriorPointSolver {
   }
   double GRow(int i, const Eigen::VectorXd& dp) const;  // row i of G dp
 
-  const ShootingTranscription& ocp_;
-  const InteriorPointOptions& o_;
-  Trajectory& t_;
-  Multipliers& m_;
-  const Layout lay_;
-  const int np_, nl_, nm_;
-  std::vector<InequalityRow>& rows_;  // where each row of g lives in p
+  // The solve's problem, options and in/out arguments (Bind).
+  const ShootingTranscription* ocp_ = nullptr;
+  const InteriorPointOptions* o_ = nullptr;
+  Trajectory* t_ = nullptr;
+  Multipliers* m_ = nullptr;
+  Layout lay_;
+  int np_ = 0, nl_ = 0, nm_ = 0;
+  std::vector<InequalityRow> rows_;  // where each row of g lives in p
   InteriorPointSummary sum_;
 
-  // Members from here to objective_blocks_ but the scalars live in the thread's SolverBuffers.
-  Pieces& pc_;
-  Eigen::VectorXd& s_;        // slacks of g + s = 0
+  Pieces pc_;
+  Eigen::VectorXd s_;         // slacks of g + s = 0
   double tau_ = 0.0;          // barrier parameter
   double nu_ = 1.0;           // l1 penalty of the merit
   double prev_error_ = kInf;  // primal infeasibility at the last iterate
   double dw_ = 0.0;           // this iteration's regularisation
   double dw_last_ = 0.0;      // last successful regularisation
   bool exact_ = false;        // this iteration uses the exact Hessian
-  Eigen::VectorXd &rd_, &rg_, &rhs_, &sigma_, &dp_, &dl_, &ds_, &dmu_;
+  Eigen::VectorXd rd_, rg_, rhs_, sigma_, dp_, dl_, ds_, dmu_;
   double primal_ = 0.0, sd_ = 1.0, sc_ = 1.0;  // infeasibility and the error's scalings
   // Step of the line search: the accepted length, the boundary limits and the blocking row.
   double alpha_ = 0.0, alpha_p_ = 1.0, alpha_d_ = 1.0;
@@ -309,25 +262,68 @@ class InteriorPointSolver {
 
   // The line search's trial point and the merit there; the iterate's merit; scratch of the
   // right-hand side and the solution (no allocation per iteration).
-  Trajectory& trial_;
-  Eigen::VectorXd& s_trial_;
-  Merit &trial_merit_, &merit_;
-  Eigen::VectorXd &grad_f_, &solution_, &c_soc_, &rg_soc_, &rhs_soc_;
-  Eigen::VectorXd &dp0_, &dl0_, &ds0_, &dmu0_;
+  Trajectory trial_;
+  Eigen::VectorXd s_trial_;
+  Merit trial_merit_, merit_;
+  Eigen::VectorXd grad_f_, solution_, c_soc_, rg_soc_, rhs_soc_;
+  Eigen::VectorXd dp0_, dl0_, ds0_, dmu0_;
 
-  const bool riccati_;
-  std::optional<RiccatiKktSolver>& stages_;
-  std::vector<StepLimit>& limits_;                             // FractionToBoundary's, per chunk
-  std::optional<RiccatiKktSolver::Blocks>& objective_blocks_;  // the objective's part of W
+  bool riccati_ = true;
+  std::optional<RiccatiKktSolver> stages_;
+  std::vector<StepLimit> limits_;                             // FractionToBoundary's, per chunk
+  std::optional<RiccatiKktSolver::Blocks> objective_blocks_;  // the objective's part of W
   bool objective_built_ = false;            // objective_blocks_ hold this solve's objective
   std::vector<Triplet> objective_hessian_;  // constant: the costs are quadratic in the inputs
-  std::optional<WorkerTeam> team_;          // options.threads > 1
+  std::optional<WorkerTeam> team_;          // options.threads > 1, kept while the count is
   std::vector<Triplet> trip_;
   Eigen::SparseMatrix<double> k_;
   std::vector<int> diagonal_;  // position in k_'s values of (i, i), i < np
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
   bool analyzed_ = false;
+  bool in_use_ = false;  // a solve is running (InteriorPoint is not reentrant)
 };
+
+void InteriorPointSolver::Bind(const ShootingTranscription& ocp, const InteriorPointOptions& o,
+                               Trajectory* t, Multipliers* m) {
+  ocp_ = &ocp;
+  o_ = &o;
+  t_ = t;
+  m_ = m;
+  lay_ = Layout(ocp);
+  np_ = lay_.np;
+  nl_ = lay_.nl;
+  nm_ = lay_.nm;
+  sum_ = InteriorPointSummary();
+  tau_ = 0.0;
+  nu_ = 1.0;
+  prev_error_ = kInf;
+  dw_ = dw_last_ = 0.0;
+  exact_ = false;
+  primal_ = 0.0;
+  sd_ = sc_ = 1.0;
+  alpha_ = 0.0;
+  alpha_p_ = alpha_d_ = 1.0;
+  blocking_ = -1;
+  accepted_ = false;
+  riccati_ = o.linear_solver == InteriorPointOptions::LinearSolver::kRiccati;
+  objective_built_ = false;
+  InequalityRows(ocp, lay_, &rows_);
+  rd_.resize(np_);
+  if (riccati_ && (!stages_ || stages_->num_stages() != lay_.n)) stages_.emplace(lay_);
+  if (o.threads <= 1) {
+    team_.reset();
+  } else if (!team_ || team_->size() != o.threads) {
+    team_.reset();
+    team_.emplace(o.threads);
+  }
+  objective_hessian_.clear();
+  ObjectiveHessian(ocp, lay_, &objective_hessian_);
+  if (!riccati_) {
+    k_.resize(np_ + nl_, np_ + nl_);
+    diagonal_.clear();
+    analyzed_ = false;
+  }
+}
 
 double InteriorPointSolver::GRow(int i, const Eigen::VectorXd& dp) const {
   const InequalityRow& r = rows_[i];
@@ -339,51 +335,51 @@ double InteriorPointSolver::GRow(int i, const Eigen::VectorXd& dp) const {
 
 template <typename Body>
 void InteriorPointSolver::ForRowsOfNode(int k, const Body& body) const {
-  for (int i = ocp_.NodeRowOffset(k); i < ocp_.NodeRowOffset(k + 1); ++i) body(i);
-  if (k == lay_.n || !ocp_.input_constraints) return;
-  const int begin = ocp_.InputRowOffset(k);
-  for (int i = begin; i < begin + ocp_.input_constraints->Size(); ++i) body(i);
+  for (int i = ocp_->NodeRowOffset(k); i < ocp_->NodeRowOffset(k + 1); ++i) body(i);
+  if (k == lay_.n || !ocp_->input_constraints) return;
+  const int begin = ocp_->InputRowOffset(k);
+  for (int i = begin; i < begin + ocp_->input_constraints->Size(); ++i) body(i);
 }
 
 // Start: the bound push, slacks off zero, and the multipliers (given or initial).
 void InteriorPointSolver::Initialize(bool use_multipliers) {
-  const bool warm = use_multipliers && m_.lambda.size() == nl_ && m_.mu.size() == nm_;
-  if (!warm) PushIntoSimpleBounds(ocp_, &t_);
-  EvaluatePieces(ocp_, lay_, t_,
+  const bool warm = use_multipliers && m_->lambda.size() == nl_ && m_->mu.size() == nm_;
+  if (!warm) PushIntoSimpleBounds(*ocp_, t_);
+  EvaluatePieces(*ocp_, lay_, *t_,
                  Multipliers{Eigen::VectorXd::Zero(nl_), Eigen::VectorXd::Zero(nm_)}, false, &pc_);
-  s_ = (-pc_.g).cwiseMax(o_.slack_push);
-  trial_ = t_;  // the shape; EvaluateTrial writes every entry
+  s_ = (-pc_.g).cwiseMax(o_->slack_push);
+  trial_ = *t_;  // the shape; EvaluateTrial writes every entry
   s_trial_.resize(nm_);
-  tau_ = o_.initial_tau;
+  tau_ = o_->initial_tau;
   if (warm) {
     // A neighbouring solution: restart the barrier at warm_start_tau with the slacks and
     // multipliers pushed off zero so that complementarity s mu is about tau (a too small
     // tau pins the iterates to the old active set and the steps to the boundary).
-    tau_ = o_.warm_start_tau;
+    tau_ = o_->warm_start_tau;
     s_ = (-pc_.g).cwiseMax(std::sqrt(tau_) * 1e-2);
-    for (int i = 0; i < nm_; ++i) m_.mu[i] = std::max(m_.mu[i], tau_ / s_[i]);
+    for (int i = 0; i < nm_; ++i) m_->mu[i] = std::max(m_->mu[i], tau_ / s_[i]);
   } else {
-    m_.lambda = Eigen::VectorXd::Zero(nl_);
-    m_.mu = Eigen::VectorXd::Constant(nm_, o_.initial_bound_multiplier);
+    m_->lambda = Eigen::VectorXd::Zero(nl_);
+    m_->mu = Eigen::VectorXd::Constant(nm_, o_->initial_bound_multiplier);
   }
 }
 
 bool InteriorPointSolver::Evaluate() {
   const auto t_eval = Clock::now();
-  exact_ = o_.exact_hessian_after_error > 0 ? prev_error_ <= o_.exact_hessian_after_error
-                                            : o_.exact_hessian_after_error == 0;
-  EvaluatePieces(ocp_, lay_, t_, m_, exact_, &pc_, team_ ? &*team_ : nullptr);
+  exact_ = o_->exact_hessian_after_error > 0 ? prev_error_ <= o_->exact_hessian_after_error
+                                             : o_->exact_hessian_after_error == 0;
+  EvaluatePieces(*ocp_, lay_, *t_, *m_, exact_, &pc_, team_ ? &*team_ : nullptr);
   // Gauss-Newton (!exact_): the constraint curvature pc_.HA, pc_.HG is dropped (not
   // evaluated, and the assembly leaves it out); the reduced Hessian is then the (convex) cost
   // Hessian plus barrier terms.
   if (exact_) ++sum_.exact_iterations;
   ForStages(lay_.n, [this](int, int begin, int end) {
-    StationarityOfNodes(ocp_, lay_, t_, m_, pc_, begin, end, rd_.data());
+    StationarityOfNodes(*ocp_, lay_, *t_, *m_, pc_, begin, end, rd_.data());
   });
   sum_.evaluation_seconds += Seconds(t_eval);
   rg_ = pc_.g + s_;
-  const double mu_norm = m_.mu.lpNorm<1>();
-  const double mult_norm = (m_.lambda.lpNorm<1>() + mu_norm) / std::max(1, nl_ + nm_);
+  const double mu_norm = m_->mu.lpNorm<1>();
+  const double mult_norm = (m_->lambda.lpNorm<1>() + mu_norm) / std::max(1, nl_ + nm_);
   sd_ = std::max(kScalingThreshold, mult_norm) / kScalingThreshold;
   sc_ = std::max(kScalingThreshold, mu_norm / std::max(1, nm_)) / kScalingThreshold;
   primal_ = std::max(pc_.c.cwiseAbs().maxCoeff(), rg_.cwiseAbs().maxCoeff());
@@ -394,16 +390,16 @@ bool InteriorPointSolver::Evaluate() {
 
 // Scaled KKT error of the barrier problem at mu_target (IPOPT eq. 5).
 double InteriorPointSolver::KktError(double mu_target) const {
-  const double comp = (s_.cwiseProduct(m_.mu).array() - mu_target).abs().maxCoeff();
+  const double comp = (s_.cwiseProduct(m_->mu).array() - mu_target).abs().maxCoeff();
   return std::max({rd_.cwiseAbs().maxCoeff() / sd_, primal_, comp / sc_});
 }
 
 // Fiacco-McCormick: tau decreases, possibly several times at one point, once the barrier
 // problem is solved to kappa_eps * tau.
 void InteriorPointSolver::UpdateBarrier() {
-  const double tau_min = o_.tolerance / kTauMinFactor;
-  while (tau_ > tau_min && KktError(tau_) <= o_.kappa_eps * tau_) {
-    tau_ = std::max(tau_min, std::min(o_.kappa_tau * tau_, std::pow(tau_, o_.theta_tau)));
+  const double tau_min = o_->tolerance / kTauMinFactor;
+  while (tau_ > tau_min && KktError(tau_) <= o_->kappa_eps * tau_) {
+    tau_ = std::max(tau_min, std::min(o_->kappa_tau * tau_, std::pow(tau_, o_->theta_tau)));
   }
 }
 
@@ -421,7 +417,7 @@ void InteriorPointSolver::AssembleKkt() {
   }
   ForStages(lay_.n, [&](int, int begin, int end) {
     for (int k = begin + 1; k <= end; ++k) {
-      ForRowsOfNode(k, [this](int i) { sigma_[i] = m_.mu[i] / s_[i]; });
+      ForRowsOfNode(k, [this](int i) { sigma_[i] = m_->mu[i] / s_[i]; });
       RightHandSideOfNode(k, pc_.c, rg_, &rhs_);
       if (riccati_) StageBlocksOfNode(k);
     }
@@ -445,7 +441,7 @@ void InteriorPointSolver::AssembleKkt() {
         const int col = lay_.Arc(k, j);
         if (col >= 0) trip_.emplace_back(row, col, -pc_.A[k](i, j));
       }
-      trip_.emplace_back(row, row, -o_.constraint_regularization);
+      trip_.emplace_back(row, row, -o_->constraint_regularization);
     }
   }
   for (int k = 1; k <= lay_.n; ++k) {
@@ -459,9 +455,9 @@ void InteriorPointSolver::AssembleKkt() {
 // Node k's block of W: the constraint curvature plus the barrier term G' Sigma G.
 NodeHessian InteriorPointSolver::NodeBlock(int k) const {
   NodeHessian h = exact_ ? pc_.HG[k] : NodeHessian::Zero();
-  const auto& fn = ocp_.node_constraints[k];
+  const auto& fn = ocp_->node_constraints[k];
   if (!fn) return h;
-  const int off = ocp_.NodeRowOffset(k);
+  const int off = ocp_->NodeRowOffset(k);
   // Row by row in fixed size (a dynamic-size product would go through Eigen's GEMM kernels,
   // which cost more than the arithmetic for these few rows).
   for (int i = 0; i < fn->Size(); ++i) {
@@ -470,7 +466,7 @@ NodeHessian InteriorPointSolver::NodeBlock(int k) const {
       h(r.state, r.state) += (sigma_[off + i] * r.sign) * r.sign;
       continue;
     }
-    const Eigen::Matrix<double, kStateSize, 1> g = pc_.G[k].row(r.air_index).transpose();
+    const Eigen::Matrix<double, kStateSize, 1> g = pc_.G[k].row(r.curved_index).transpose();
     h.noalias() += (sigma_[off + i] * g) * g.transpose();
   }
   return h;
@@ -507,7 +503,7 @@ void InteriorPointSolver::StageBlocksOfNode(int k) {
   }
   b.Hxx[k] += NodeBlock(k);
   if (!arc) return;
-  for (int i = ocp_.InputRowOffset(k); i < ocp_.InputRowOffset(k + 1); ++i) {
+  for (int i = ocp_->InputRowOffset(k); i < ocp_->InputRowOffset(k + 1); ++i) {
     const int j = rows_[i].p_index - lay_.U(k);
     b.Huu[k](j, j) += sigma_[i];
   }
@@ -524,7 +520,7 @@ void InteriorPointSolver::RightHandSideOfNode(int k, const Eigen::VectorXd& c,
     for (int j = 0; j < kInputSize; ++j) out[lay_.U(k) + j] = -rd_[lay_.U(k) + j];
   ForRowsOfNode(k, [&](int i) {
     // G^T (mu - tau / s - Sigma (g + s)) row by row.
-    const double v = m_.mu[i] - tau_ * (1.0 / s_[i]) - sigma_[i] * rg[i];
+    const double v = m_->mu[i] - tau_ * (1.0 / s_[i]) - sigma_[i] * rg[i];
     const InequalityRow& r = rows_[i];
     if (r.local >= 0) {
       for (int j = 0; j < kStateSize; ++j) out[r.p_index + j] += pc_.G[r.node](r.local, j) * v;
@@ -618,7 +614,7 @@ void InteriorPointSolver::SolveDirection(const Eigen::VectorXd& rhs, const Eigen
   ForStages(nm_, [&](int, int begin, int end) {
     for (int i = begin; i < end; ++i) {
       ds_[i] = -rg[i] - GRow(i, dp_);
-      dmu_[i] = (tau_ * (1.0 / s_[i]) - m_.mu[i]) - sigma_[i] * ds_[i];
+      dmu_[i] = (tau_ * (1.0 / s_[i]) - m_->mu[i]) - sigma_[i] * ds_[i];
     }
   });
 }
@@ -638,7 +634,7 @@ void InteriorPointSolver::FractionToBoundary(double ftb) {
         l.alpha_p = -ftb * s_[i] / ds_[i];
         l.blocking = i;
       }
-      if (dmu_[i] < 0) l.alpha_d = std::min(l.alpha_d, -ftb * m_.mu[i] / dmu_[i]);
+      if (dmu_[i] < 0) l.alpha_d = std::min(l.alpha_d, -ftb * m_->mu[i] / dmu_[i]);
     }
     limits_[chunk] = l;
   });
@@ -677,7 +673,7 @@ bool InteriorPointSolver::TrySecondOrderCorrections(double ftb, double phi0, dou
     FractionToBoundary(ftb);
     if (!EvaluateTrial(alpha_p_)) break;
     const Merit& mt = trial_merit_;
-    if (mt.barrier + nu_ * mt.violation <= phi0 + o_.armijo * alpha_first * decrease) {
+    if (mt.barrier + nu_ * mt.violation <= phi0 + o_->armijo * alpha_first * decrease) {
       alpha_ = alpha_p_;
       ++sum_.second_order_corrections;
       return true;
@@ -708,14 +704,14 @@ double NextBacktrack(double alpha, double phi0, double slope, double phi) {
 
 void InteriorPointSolver::MeritAtIterate() {
   grad_f_.resize(np_);
-  ObjectiveGradientOfNodes(ocp_, lay_, t_, 0, lay_.n, grad_f_.data());
+  ObjectiveGradientOfNodes(*ocp_, lay_, *t_, 0, lay_.n, grad_f_.data());
   // The iterate's own defects and inequalities are the ones Evaluate() computed.
-  FinishMerit(ocp_, t_, pc_.c, pc_.g, s_, tau_, &merit_);
+  FinishMerit(*ocp_, *t_, pc_.c, pc_.g, s_, tau_, &merit_);
 }
 
 // Fraction to the boundary, backtracking on the l1 merit, and the step of (p, s, lambda, mu).
 void InteriorPointSolver::LineSearchAndStep() {
-  const double ftb = std::max(o_.min_fraction_to_boundary, 1.0 - tau_);
+  const double ftb = std::max(o_->min_fraction_to_boundary, 1.0 - tau_);
   FractionToBoundary(ftb);
   const Merit& m0 = merit_;  // MeritAtIterate's
   const double dbarrier = grad_f_.dot(dp_) - tau_ * ds_.cwiseQuotient(s_).sum();
@@ -727,23 +723,23 @@ void InteriorPointSolver::LineSearchAndStep() {
   alpha_ = alpha_p_;
   accepted_ = false;
   const double decrease = std::min(slope, 0.0);
-  for (int b = 0; b < o_.max_backtracks; ++b) {
+  for (int b = 0; b < o_->max_backtracks; ++b) {
     if (!EvaluateTrial(alpha_)) {
       alpha_ *= kBacktrackFactor;
       continue;
     }
     const double phi = trial_merit_.barrier + nu_ * trial_merit_.violation;
-    if (phi <= phi0 + o_.armijo * alpha_ * decrease) {
+    if (phi <= phi0 + o_->armijo * alpha_ * decrease) {
       accepted_ = true;
       break;
     }
-    if (b == 0 && o_.second_order_corrections &&
-        (exact_ || primal_ <= o_.second_order_correction_infeasibility) &&
+    if (b == 0 && o_->second_order_corrections &&
+        (exact_ || primal_ <= o_->second_order_correction_infeasibility) &&
         TrySecondOrderCorrections(ftb, phi0, decrease)) {
       accepted_ = true;
       break;
     }
-    alpha_ = o_.backtracking == InteriorPointOptions::Backtracking::kInterpolation
+    alpha_ = o_->backtracking == InteriorPointOptions::Backtracking::kInterpolation
                  ? NextBacktrack(alpha_, phi0, decrease, phi)
                  : kBacktrackFactor * alpha_;
   }
@@ -755,19 +751,19 @@ void InteriorPointSolver::LineSearchAndStep() {
     ++sum_.rejected_steps;
   }
   // The trial point becomes the iterate (swapped: trial_ is rewritten by the next trial).
-  t_.states.swap(trial_.states);
-  t_.inputs.swap(trial_.inputs);
+  t_->states.swap(trial_.states);
+  t_->inputs.swap(trial_.inputs);
   s_.swap(s_trial_);
-  m_.lambda += alpha_ * dl_;
+  m_->lambda += alpha_ * dl_;
   ForStages(nm_, [&](int, int begin, int end) {
     for (int i = begin; i < end; ++i) {
       // A constraint satisfied with more margin than its slack claims gets that margin as
       // slack: keeps slacks (and so the barrier's view of the boundary) from collapsing.
-      if (o_.slack_reset) s_[i] = std::max(s_[i], -trial_merit_.g[i]);
+      if (o_->slack_reset) s_[i] = std::max(s_[i], -trial_merit_.g[i]);
       // Keep mu within a factor of the barrier's complementarity (IPOPT eq. 16).
-      const double mu = m_.mu[i] + alpha_d_ * dmu_[i];
-      m_.mu[i] = std::max(std::min(mu, kMultiplierSafeguard * tau_ / s_[i]),
-                          tau_ / (kMultiplierSafeguard * s_[i]));
+      const double mu = m_->mu[i] + alpha_d_ * dmu_[i];
+      m_->mu[i] = std::max(std::min(mu, kMultiplierSafeguard * tau_ / s_[i]),
+                           tau_ / (kMultiplierSafeguard * s_[i]));
     }
   });
 }
@@ -776,50 +772,50 @@ bool InteriorPointSolver::EvaluateTrial(double a) {
   const auto t_eval = Clock::now();
   // (p, s) + a (dp, ds), node by node (x_0 and u_0 fixed), then the defects and inequalities
   // there (arc k reads node k + 1, which another chunk may write: a second loop).
-  trial_.states.row(0) = t_.states.row(0);
-  trial_.inputs.row(0) = t_.inputs.row(0);
+  trial_.states.row(0) = t_->states.row(0);
+  trial_.inputs.row(0) = t_->inputs.row(0);
   ForStages(lay_.n, [this, a](int, int begin, int end) {
     for (int k = begin + 1; k <= end; ++k) {
       for (int j = 0; j < kStateSize; ++j)
-        trial_.states(k, j) = t_.states(k, j) + a * dp_[lay_.X(k) + j];
+        trial_.states(k, j) = t_->states(k, j) + a * dp_[lay_.X(k) + j];
       if (k < lay_.n)
         for (int j = 0; j < kInputSize; ++j)
-          trial_.inputs(k, j) = t_.inputs(k, j) + a * dp_[lay_.U(k) + j];
+          trial_.inputs(k, j) = t_->inputs(k, j) + a * dp_[lay_.U(k) + j];
       ForRowsOfNode(k, [&](int i) { s_trial_[i] = s_[i] + a * ds_[i]; });
     }
   });
   trial_merit_.c.resize(nl_);
   trial_merit_.g.resize(nm_);
   ForStages(lay_.n, [this](int, int begin, int end) {
-    ocp_.DefectsOfArcs(trial_, begin, end, trial_merit_.c.data());
-    ocp_.InequalitiesOfStages(trial_, begin, end, trial_merit_.g.data());
+    ocp_->DefectsOfArcs(trial_, begin, end, trial_merit_.c.data());
+    ocp_->InequalitiesOfStages(trial_, begin, end, trial_merit_.g.data());
   });
-  FinishMerit(ocp_, trial_, trial_merit_.c, trial_merit_.g, s_trial_, tau_, &trial_merit_);
+  FinishMerit(*ocp_, trial_, trial_merit_.c, trial_merit_.g, s_trial_, tau_, &trial_merit_);
   ++sum_.trial_points;
   sum_.line_search_seconds += Seconds(t_eval);
   return std::isfinite(trial_merit_.barrier) && std::isfinite(trial_merit_.violation);
 }
 
 void InteriorPointSolver::LogIteration() const {
-  if (!o_.log_progress || !VLOG_IS_ON(1)) return;
+  if (!o_->log_progress || !VLOG_IS_ON(1)) return;
   // Every iteration with --v=1; the default output is one line per stage (generation.cc).
   std::ostringstream line;
-  line << "  IP " << sum_.iterations + 1 << ": J = " << ocp_.Objective(t_) << ", tau " << tau_
+  line << "  IP " << sum_.iterations + 1 << ": J = " << ocp_->Objective(*t_) << ", tau " << tau_
        << ", KKT error " << sum_.kkt_error << ", infeasibility " << primal_ << ", dw " << dw_
        << ", step " << alpha_ << " (max " << alpha_p_ << ", dual " << alpha_d_ << ")"
-       << (blocking_ >= 0 ? ", boundary: " + ocp_.DescribeInequality(blocking_) : std::string())
+       << (blocking_ >= 0 ? ", boundary: " + ocp_->DescribeInequality(blocking_) : std::string())
        << (accepted_ ? "" : " (forced)") << (exact_ ? "" : ", Gauss-Newton");
   VLOG(1) << line.str();
 }
 
-InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
+InteriorPointSummary InteriorPointSolver::Iterate(bool use_multipliers) {
   const auto start = Clock::now();
   Initialize(use_multipliers);
   int acceptable_run = 0;      // iterations in a row at the acceptable level
   int last_tau_decrease = 0;   // iteration of the last barrier decrease (stall_iterations)
   bool reached_exact = false;  // an exact-Hessian iteration so far (max_iterations_to_exact)
-  for (sum_.iterations = 0; sum_.iterations < o_.max_iterations; ++sum_.iterations) {
-    if (Clock::now() >= o_.deadline) {
+  for (sum_.iterations = 0; sum_.iterations < o_->max_iterations; ++sum_.iterations) {
+    if (Clock::now() >= o_->deadline) {
       sum_.message = "time limit";
       break;
     }
@@ -827,27 +823,28 @@ InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
       sum_.message = "non-finite KKT error";
       break;
     }
-    if (sum_.kkt_error <= o_.tolerance && primal_ <= o_.constraint_tolerance) {
+    if (sum_.kkt_error <= o_->tolerance && primal_ <= o_->constraint_tolerance) {
       sum_.converged = true;
       break;
     }
-    acceptable_run = sum_.kkt_error <= o_.acceptable_tolerance && primal_ <= o_.constraint_tolerance
-                         ? acceptable_run + 1
-                         : 0;
-    if (o_.acceptable_iterations > 0 && acceptable_run >= o_.acceptable_iterations) {
+    acceptable_run =
+        sum_.kkt_error <= o_->acceptable_tolerance && primal_ <= o_->constraint_tolerance
+            ? acceptable_run + 1
+            : 0;
+    if (o_->acceptable_iterations > 0 && acceptable_run >= o_->acceptable_iterations) {
       sum_.acceptable = true;
       std::ostringstream os;
-      os << "acceptable level: KKT error <= " << o_.acceptable_tolerance << " for "
+      os << "acceptable level: KKT error <= " << o_->acceptable_tolerance << " for "
          << acceptable_run << " iterations";
       sum_.message = os.str();
       break;
     }
     reached_exact = reached_exact || exact_;
-    if (o_.max_iterations_to_exact > 0 && o_.exact_hessian_after_error > 0 && !reached_exact &&
-        sum_.iterations >= o_.max_iterations_to_exact) {
+    if (o_->max_iterations_to_exact > 0 && o_->exact_hessian_after_error > 0 && !reached_exact &&
+        sum_.iterations >= o_->max_iterations_to_exact) {
       sum_.stalled = true;
       std::ostringstream os;
-      os << "stalled: infeasibility " << primal_ << " not below " << o_.exact_hessian_after_error
+      os << "stalled: infeasibility " << primal_ << " not below " << o_->exact_hessian_after_error
          << " in " << sum_.iterations << " iterations";
       sum_.message = os.str();
       break;
@@ -855,7 +852,7 @@ InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
     const double tau_before = tau_;
     UpdateBarrier();
     if (tau_ != tau_before) last_tau_decrease = sum_.iterations;
-    if (o_.stall_iterations > 0 && sum_.iterations - last_tau_decrease >= o_.stall_iterations) {
+    if (o_->stall_iterations > 0 && sum_.iterations - last_tau_decrease >= o_->stall_iterations) {
       sum_.stalled = true;
       std::ostringstream os;
       os << "stalled: tau " << tau_ << " for " << sum_.iterations - last_tau_decrease
@@ -879,35 +876,76 @@ InteriorPointSummary InteriorPointSolver::Solve(bool use_multipliers) {
   }
   if (!sum_.converged && sum_.message.empty()) sum_.message = "iteration limit";
   sum_.tau = tau_;
-  const Eigen::VectorXd c = ocp_.Defects(t_), g = ocp_.Inequalities(t_);
+  const Eigen::VectorXd c = ocp_->Defects(*t_), g = ocp_->Inequalities(*t_);
   sum_.max_defect = c.cwiseAbs().maxCoeff();
   sum_.max_violation = std::max(0.0, g.maxCoeff());
-  sum_.objective = ocp_.Objective(t_);
+  sum_.objective = ocp_->Objective(*t_);
   sum_.seconds = Seconds(start);
   return sum_;
 }
 
-}  // namespace
+// Why a problem or a call cannot be solved, or empty.
+std::string Unsolvable(const ShootingTranscription& ocp, const Trajectory* t,
+                       const Multipliers* m) {
+  std::ostringstream os;
+  if (t == nullptr || m == nullptr) {
+    os << "null trajectory or multipliers";
+  } else if (!ocp.fixed_initial_input) {
+    os << "the problem's u_0 is free; the interior point solves problems with a fixed u_0";
+  } else if (t->NumArcs() != ocp.num_arcs || t->states.rows() != ocp.num_arcs + 1) {
+    os << "the trajectory has " << t->NumArcs() << " arcs, the problem " << ocp.num_arcs;
+  } else {
+    for (int k = 1; k <= ocp.num_arcs; ++k) {
+      if (ocp.node_constraints[k] && ocp.node_constraints[k]->Size() > kMaxNodeRows) {
+        os << "node " << k << " has " << ocp.node_constraints[k]->Size()
+           << " constraint rows, more than " << kMaxNodeRows;
+        break;
+      }
+    }
+  }
+  return os.str();
+}
+
+InteriorPointSummary InteriorPointSolver::Solve(const ShootingTranscription& ocp,
+                                                const InteriorPointOptions& o, Trajectory* t,
+                                                Multipliers* m, MultiplierStart start) {
+  InteriorPointSummary refused;
+  refused.message = Unsolvable(ocp, t, m);
+  if (refused.message.empty() && in_use_)
+    refused.message = "InteriorPoint::Solve called during a solve of the same solver";
+  if (!refused.message.empty()) {
+    refused.message = "InteriorPoint: " + refused.message;
+    return refused;
+  }
+  in_use_ = true;
+  Bind(ocp, o, t, m);
+  InteriorPointSummary sum = Iterate(start == MultiplierStart::kWarmStart);
+  ocp_ = nullptr;
+  o_ = nullptr;
+  t_ = nullptr;
+  m_ = nullptr;
+  in_use_ = false;
+  return sum;
+}
+
+}  // namespace internal
+
+InteriorPoint::InteriorPoint() : solver_(std::make_unique<internal::InteriorPointSolver>()) {}
+InteriorPoint::~InteriorPoint() = default;
+InteriorPoint::InteriorPoint(InteriorPoint&&) noexcept = default;
+InteriorPoint& InteriorPoint::operator=(InteriorPoint&&) noexcept = default;
+
+InteriorPointSummary InteriorPoint::Solve(const ShootingTranscription& ocp,
+                                          const InteriorPointOptions& options,
+                                          Trajectory* trajectory, Multipliers* multipliers,
+                                          MultiplierStart start) {
+  return solver_->Solve(ocp, options, trajectory, multipliers, start);
+}
 
 InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
                                         const InteriorPointOptions& options, Trajectory* t,
-                                        Multipliers* m, bool use_multipliers) {
-  CHECK(t != nullptr && m != nullptr);
-  CHECK_EQ(t->NumArcs(), ocp.num_arcs) << "SolveInteriorPoint: the trajectory's grid";
-  // The thread's buffers, or fresh ones for a solve nested in another on this thread.
-  thread_local SolverBuffers thread_buffers;
-  std::unique_ptr<SolverBuffers> own;
-  SolverBuffers* buffers = &thread_buffers;
-  if (buffers->in_use) {
-    own = std::make_unique<SolverBuffers>();
-    buffers = own.get();
-  }
-  buffers->in_use = true;
-  struct Release {
-    SolverBuffers* b;
-    ~Release() { b->in_use = false; }
-  } release{buffers};
-  return InteriorPointSolver(ocp, options, t, m, buffers).Solve(use_multipliers);
+                                        Multipliers* m, MultiplierStart start) {
+  return InteriorPoint().Solve(ocp, options, t, m, start);
 }
 
 }  // namespace perchland

@@ -12,11 +12,12 @@
 //   [ W + G^T S^-1 M G + dw I    C^T   ] [dp]   [ -grad L + G^T (mu - tau/s - S^-1 M (g+s)) ]
 //   [ C                         -dc I  ] [dl] = [ -c                                       ]
 // with W the exact Hessian of the Lagrangian (the defect curvature lambda^T d2F that
-// Gauss-Newton drops, by second-order forward-mode AD: ocp/internal/hessian_jet.h),
-// factorised by a sparse LDL^T. The regularised
-// matrix is quasi-definite when W + G^T S^-1 M G + dw I > 0, so the LDL^T exists for any
-// ordering and its pivot signs give the inertia: dw grows until there are exactly np
-// positive pivots (inertia correction), which makes every step a descent direction.
+// Gauss-Newton drops, by second-order forward-mode AD: internal/hessian_jet.h), solved stage
+// by stage by a Riccati recursion (the default) or by a sparse LDL^T of the whole matrix
+// (InteriorPointOptions::linear_solver). The regularised matrix is quasi-definite when
+// W + G^T S^-1 M G + dw I > 0, and the factorisation's pivot signs give the inertia: dw grows
+// until there are exactly np positive pivots (inertia correction), which makes every step a
+// descent direction.
 // Steps keep s, mu > 0 (fraction to the boundary) and are accepted by backtracking on the
 // l1 merit phi + nu theta (barrier objective phi = f - tau sum ln s, infeasibility
 // theta = |c|_1 + |g + s|_1, nu raised until the step is a descent direction); a rejected
@@ -33,6 +34,7 @@
 
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "perchland/ocp/multipliers.h"
@@ -136,11 +138,46 @@ struct InteriorPointSummary {
   std::string BriefReport() const;
 };
 
-// Solves from `trajectory` (in/out). `multipliers` (in/out): used as the start when their
-// sizes match and `use_multipliers` is set (warm start), else initialised.
+// How a solve starts its multipliers.
+enum class MultiplierStart {
+  kInitialize,  // lambda = 0, mu = initial_bound_multiplier (a cold start)
+  kWarmStart,   // the given ones, when their sizes match (a neighbouring solution); else
+                // initialised as kInitialize
+};
+
+namespace internal {
+class InteriorPointSolver;
+}
+
+// The interior point as an object that owns its workspace (every vector, stage block and the
+// worker threads of options.threads), as acados' and OCS2's solvers do: a solve of a size
+// solved before allocates nothing and touches no fresh memory. Keep one per thread that solves
+// many problems (a continuation, a study); not reentrant, not for two threads at once.
+class InteriorPoint {
+ public:
+  InteriorPoint();
+  ~InteriorPoint();
+  InteriorPoint(InteriorPoint&&) noexcept;
+  InteriorPoint& operator=(InteriorPoint&&) noexcept;
+
+  // Solves `ocp` from `trajectory` (in/out, on the problem's grid) with `multipliers` (in/out).
+  // The problem must have a fixed u_0 (fixed_initial_input) and at most
+  // ShootingTranscription::kMaxNodeRows rows per node; a problem or call that breaks this
+  // returns at once, not converged, its message naming why. `options` is assumed valid
+  // (InteriorPointOptions::Validate).
+  InteriorPointSummary Solve(const ShootingTranscription& ocp, const InteriorPointOptions& options,
+                             Trajectory* trajectory, Multipliers* multipliers,
+                             MultiplierStart start = MultiplierStart::kInitialize);
+
+ private:
+  std::unique_ptr<internal::InteriorPointSolver> solver_;
+};
+
+// One solve with a solver of its own (its workspace allocated for this solve only).
 InteriorPointSummary SolveInteriorPoint(const ShootingTranscription& ocp,
                                         const InteriorPointOptions& options, Trajectory* trajectory,
-                                        Multipliers* multipliers, bool use_multipliers = false);
+                                        Multipliers* multipliers,
+                                        MultiplierStart start = MultiplierStart::kInitialize);
 
 }  // namespace perchland
 

@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <type_traits>
 
+#include "perchland/internal/hessian_jet.h"
 #include "perchland/internal/pack4.h"
-#include "perchland/ocp/internal/hessian_jet.h"
-#include "perchland/ocp/internal/second_order.h"
+#include "perchland/internal/second_order.h"
+#include "perchland/ocp/optimality.h"
 
 namespace perchland {
 namespace internal {
@@ -145,9 +146,9 @@ void EvaluateNodePieces(const ShootingTranscription& ocp, const Trajectory& t, c
         }
       }
     }
-    // The air-data rows (airspeed, AoA) differentiated: row i of pc->G is air-data row i.
+    // The curved rows (airspeed, AoA, corridor) differentiated: row i of pc->G is curved row i.
     const std::vector<int> none;
-    const std::vector<int>& air = fn ? fn->air_data_rows() : none;
+    const std::vector<int>& air = fn ? fn->curved_rows() : none;
     const int rows = static_cast<int>(air.size());
     if (rows == 0) {
       // No curvature (zeroed here rather than all nodes first, serially).
@@ -164,7 +165,7 @@ void EvaluateNodePieces(const ShootingTranscription& ocp, const Trajectory& t, c
       if (second_order)
         for (int i = 0; i < rows; ++i) w[l][i] = m.mu[ocp.NodeRowOffset(node) + air[i]];
     }
-    auto eval = [&fn](const auto* xs, auto* out) { fn->EvaluateAirDataRows(xs, out); };
+    auto eval = [&fn](const auto* xs, auto* out) { fn->EvaluateCurvedRows(xs, out); };
     double* const value[4] = {v[0], v[1], v[2], v[3]};
     NodeJacobian* const jacobian[4] = {&pc->G[k], &pc->G[k + std::min(1, run - 1)],
                                        &pc->G[k + std::min(2, run - 1)],
@@ -216,17 +217,11 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
   }
 }
 
-// d g_row / d u for an input bound row: +-1 on one input.
-void InputBoundGradient(const Bound& b, int* input_index, double* sign) {
-  *input_index = b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT;
-  *sign = b.upper ? 1.0 : -1.0;
-}
-
 void StationarityOfNodes(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                          const Multipliers& m, const Pieces& pc, int begin, int end, double* r) {
   ObjectiveGradientOfNodes(ocp, lay, t, begin, end, r);
   const int n = lay.n;
-  const auto* bounds = ocp.input_constraints ? &ocp.input_constraints->bounds() : nullptr;
+  const auto* inputs = ocp.input_constraints ? &ocp.input_constraints->row_gradients() : nullptr;
   for (int k = begin + 1; k <= end; ++k) {
     // x_k: the end of arc k - 1 (+lambda_{k-1}), the start of arc k (-A_k^T lambda_k), then
     // node k's rows; u_k: the start of arc k, then its bound rows.
@@ -247,21 +242,17 @@ void StationarityOfNodes(const ShootingTranscription& ocp, const Layout& lay, co
         if (r.state >= 0) {
           rx[r.state] += r.sign * m.mu[off + i];
         } else {
-          for (int j = 0; j < kStateSize; ++j) rx[j] += pc.G[k](r.air_index, j) * m.mu[off + i];
+          for (int j = 0; j < kStateSize; ++j) rx[j] += pc.G[k](r.curved_index, j) * m.mu[off + i];
         }
       }
     }
     if (k == n) continue;
     double* ru = r + lay.U(k);
     for (int j = 0; j < kInputSize; ++j) ru[j] += at[kStateSize + j];
-    if (!bounds) continue;
+    if (!inputs) continue;
     const int off = ocp.InputRowOffset(k);
-    for (size_t i = 0; i < bounds->size(); ++i) {
-      int j;
-      double s;
-      InputBoundGradient((*bounds)[i], &j, &s);
-      ru[j] += s * m.mu[off + i];
-    }
+    for (size_t i = 0; i < inputs->size(); ++i)
+      ru[(*inputs)[i].input] += (*inputs)[i].sign * m.mu[off + i];
   }
 }
 
@@ -272,20 +263,8 @@ void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Tra
 
 void ObjectiveGradientOfNodes(const ShootingTranscription& ocp, const Layout& lay,
                               const Trajectory& t, int begin, int end, double* r) {
-  const double st = ocp.thrust_scale * ocp.thrust_scale;
-  const double sr = ocp.rate_scale * ocp.rate_scale;
-  for (int k = begin + 1; k <= end; ++k) {
-    std::fill(r + lay.X(k), r + lay.X(k) + kStateSize, 0.0);
-    if (k == lay.n) continue;
-    // u_k: its thrust cost, then the rate costs of arcs k (u_k - u_{k-1}) and k + 1.
-    double* ru = r + lay.U(k);
-    std::fill(ru, ru + kInputSize, 0.0);
-    ru[kDeltaT] += st * t.inputs(k, kDeltaT);
-    for (int j = 0; j < kInputSize; ++j) ru[j] += sr * (t.inputs(k, j) - t.inputs(k - 1, j));
-    if (k + 1 < lay.n) {
-      for (int j = 0; j < kInputSize; ++j) ru[j] -= sr * (t.inputs(k + 1, j) - t.inputs(k, j));
-    }
-  }
+  for (int k = begin + 1; k <= end; ++k)
+    ocp.cost->NodeGradient(t.states, t.inputs, k, r + lay.X(k), k < lay.n ? r + lay.U(k) : nullptr);
 }
 
 void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
@@ -294,19 +273,14 @@ void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, cons
 }
 
 void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
-                      std::vector<Triplet>* jac) {
-  const double st = ocp.thrust_scale * ocp.thrust_scale;
-  const double sr = ocp.rate_scale * ocp.rate_scale;
-  for (int k = 1; k < lay.n; ++k) {
-    jac->emplace_back(lay.U(k) + kDeltaT, lay.U(k) + kDeltaT, st);
-    for (int j = 0; j < kInputSize; ++j) {
-      jac->emplace_back(lay.U(k) + j, lay.U(k) + j, sr);
-      if (lay.U(k - 1) >= 0) {
-        jac->emplace_back(lay.U(k - 1) + j, lay.U(k - 1) + j, sr);
-        jac->emplace_back(lay.U(k) + j, lay.U(k - 1) + j, -sr);
-        jac->emplace_back(lay.U(k - 1) + j, lay.U(k) + j, -sr);
-      }
-    }
+                      std::vector<Triplet>* trip) {
+  auto index = [&lay](const CostVariable& v) {
+    return v.input ? (lay.U(v.node) < 0 ? -1 : lay.U(v.node) + v.index)
+                   : (lay.X(v.node) < 0 ? -1 : lay.X(v.node) + v.index);
+  };
+  for (const CostHessianEntry& e : ocp.cost->HessianEntries(lay.n)) {
+    const int a = index(e.row), b = index(e.col);
+    if (a >= 0 && b >= 0) trip->emplace_back(a, b, e.value);  // fixed variables dropped
   }
 }
 
@@ -327,28 +301,22 @@ void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
       const StateConstraints::RowGradient& g = fn->row_gradients()[i];
       InequalityRow& r = rows[ocp.NodeRowOffset(k) + i];
       r.node = k;
-      r.local = g.air_index;
+      r.local = g.curved_index;
       r.p_index = lay.X(k) + std::max(g.state, 0);
       r.sign = g.sign;
     }
   }
   if (ocp.input_constraints) {
-    const auto& bounds = ocp.input_constraints->bounds();
+    const auto& inputs = ocp.input_constraints->row_gradients();
     for (int k = 1; k < lay.n; ++k) {
-      for (size_t i = 0; i < bounds.size(); ++i) {
+      for (size_t i = 0; i < inputs.size(); ++i) {
         InequalityRow& r = rows[ocp.InputRowOffset(k) + i];
         r.local = -1;
-        int j;
-        InputBoundGradient(bounds[i], &j, &r.sign);
-        r.p_index = lay.U(k) + j;
+        r.sign = inputs[i].sign;
+        r.p_index = lay.U(k) + inputs[i].input;
       }
     }
   }
-}
-
-double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
-                              const Multipliers& m) {
-  return LagrangianGradient(ocp, t, m).cwiseAbs().maxCoeff();
 }
 
 Eigen::VectorXd LagrangianGradient(const ShootingTranscription& ocp, const Trajectory& t,
@@ -384,4 +352,10 @@ Eigen::MatrixXd LagrangianHessian(const ShootingTranscription& ocp, const Trajec
 }
 
 }  // namespace internal
+
+double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
+                              const Multipliers& m) {
+  return internal::LagrangianGradient(ocp, t, m).cwiseAbs().maxCoeff();
+}
+
 }  // namespace perchland

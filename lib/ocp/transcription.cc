@@ -14,9 +14,11 @@ void ShootingTranscription::Finalize() {
   CHECK_GT(dt, 0.0) << "ShootingTranscription::dt";
   CHECK(tf_index >= 1 && tf_index <= num_arcs) << "ShootingTranscription::tf_index " << tf_index;
   CHECK(defect) << "ShootingTranscription::defect";
+  CHECK(cost) << "ShootingTranscription::cost";
   CHECK_EQ(static_cast<int>(node_constraints.size()), num_arcs + 1)
       << "ShootingTranscription::node_constraints: one entry per node 0..N";
-  CHECK(input_constraints || num_arcs == 1) << "ShootingTranscription::input_constraints";
+  CHECK(input_constraints || num_arcs == FirstFreeInput())
+      << "ShootingTranscription::input_constraints";
   node_offsets_.assign(num_arcs + 2, 0);
   int row = 0;
   for (int k = 1; k <= num_arcs; ++k) {
@@ -40,26 +42,15 @@ std::string ShootingTranscription::DescribeInequality(int row) const {
     int k = 1;
     while (k < num_arcs && node_offsets_[k + 1] <= row) ++k;
     os << "node " << k << " (t = " << k * dt
-       << " s): " << node_constraints[k]->bounds()[row - node_offsets_[k]].Describe();
+       << " s): " << node_constraints[k]->DescribeRow(row - node_offsets_[k]);
   } else {
     const int per_arc = input_constraints->Size();
     const int local = row - node_offsets_[num_arcs + 1];
-    const int k = 1 + local / per_arc;
+    const int k = FirstFreeInput() + local / per_arc;
     os << "arc " << k << " (t = " << k * dt
        << " s): " << input_constraints->bounds()[local % per_arc].Describe();
   }
   return os.str();
-}
-
-double ShootingTranscription::Objective(const Trajectory& t) const {
-  double j = 0.0;
-  for (int k = 1; k < num_arcs; ++k) {
-    const double th = thrust_scale * t.inputs(k, kDeltaT);
-    const double de = rate_scale * (t.inputs(k, 0) - t.inputs(k - 1, 0));
-    const double dd = rate_scale * (t.inputs(k, 1) - t.inputs(k - 1, 1));
-    j += th * th + de * de + dd * dd;
-  }
-  return j;
 }
 
 Eigen::VectorXd ShootingTranscription::Defects(const Trajectory& t) const {
@@ -143,7 +134,9 @@ void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin,
     }
     k += run;
   }
-  for (int k = begin + 1; k <= std::min(end, num_arcs - 1); ++k) {
+  // Stage k's input rows are arc k + 1's; a free u_0's rows go with the first stage.
+  const int first = begin == 0 ? FirstFreeInput() : begin + 1;
+  for (int k = first; k <= std::min(end, num_arcs - 1); ++k) {
     (*input_constraints)(t.inputs.row(k).data(), g + InputRowOffset(k));
   }
 }
@@ -162,7 +155,7 @@ Trajectory ShootingTranscription::EmptyTrajectory() const {
 Trajectory ShootingTranscription::Simulate(const InputMatrix& inputs) const {
   Trajectory t = EmptyTrajectory();
   t.inputs = inputs;
-  t.inputs.row(0) = u0.transpose();
+  if (fixed_initial_input) t.inputs.row(0) = u0.transpose();
   for (int k = 0; k < num_arcs; ++k) {
     t.states.row(k + 1) =
         defect->Propagate(t.states.row(k).data(), t.inputs.row(k).data()).transpose();
@@ -217,15 +210,53 @@ int StateIndexOf(Quantity q) {
 
 StateConstraints::StateConstraints(std::vector<Bound> bounds, const Wind& wind)
     : bounds_(std::move(bounds)), wind_(wind) {
-  for (int i = 0; i < Size(); ++i) {
+  for (size_t i = 0; i < bounds_.size(); ++i) {
     const Bound& b = bounds_[i];
     CHECK(NeedsAirData(b.quantity) || StateIndexOf(b.quantity) >= 0)
         << "a state constraint on an input: " << b.Describe();
     needs_air_data_ = needs_air_data_ || NeedsAirData(b.quantity);
     const bool air = NeedsAirData(b.quantity);
     row_gradients_.push_back({StateIndexOf(b.quantity), b.upper ? 1.0 : -1.0,
-                              air ? static_cast<int>(air_data_rows_.size()) : -1});
-    if (air) air_data_rows_.push_back(i);
+                              air ? static_cast<int>(curved_rows_.size()) : -1});
+    if (air) curved_rows_.push_back(static_cast<int>(i));
+  }
+  num_air_data_rows_ = curved_rows_.size();
+}
+
+StateConstraints::StateConstraints(std::vector<Bound> bounds, const Wind& wind,
+                                   const LineOfSightCorridor& corridor)
+    : StateConstraints(std::move(bounds), wind) {
+  has_corridor_ = true;
+  corridor_ = corridor;
+  for (int r = 0; r < corridor.Size(); ++r) {
+    row_gradients_.push_back({-1, 0.0, static_cast<int>(curved_rows_.size())});
+    curved_rows_.push_back(static_cast<int>(bounds_.size()) + r);
+  }
+}
+
+std::string StateConstraints::DescribeRow(int row) const {
+  const int nb = static_cast<int>(bounds_.size());
+  if (row < nb) return bounds_[row].Describe();
+  return std::string("corridor: ") + LineOfSightCorridor::RowName(row - nb);
+}
+
+const char* LineOfSightCorridor::RowName(int row) {
+  switch (row) {
+    case 0:
+      return "z >= floor";
+    case 1:
+      return "z <= ceiling";
+    default:
+      return "Va <= va_max";
+  }
+}
+
+InputConstraints::InputConstraints(std::vector<Bound> bounds) : bounds_(std::move(bounds)) {
+  for (const Bound& b : bounds_) {
+    CHECK(b.quantity == Quantity::kDeltaE || b.quantity == Quantity::kDeltaT)
+        << "an input constraint on a state: " << b.Describe();
+    row_gradients_.push_back(
+        {b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT, b.upper ? 1.0 : -1.0});
   }
 }
 

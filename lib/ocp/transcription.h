@@ -1,12 +1,13 @@
-// Direct multiple shooting of an input-cost OCP on a uniform grid (docs/method.md, "Generation
-// OCP"):
-//   min  J = sum_{k>=1} [ (sqrt(dt w_t) delta_t,k)^2 + |sqrt(dt w_r) (u_k - u_{k-1})|^2 ]
+// Direct multiple shooting of an OCP on a uniform grid: the one problem description that the
+// interior point (interior_point.h) and the NMPC's SQP solve, and that ocp_factory.h builds for
+// the landing, the re-plan and the NMPC from a scenario (docs/method.md, "Generation OCP",
+// "NMPC tracking"):
+//   min  J(x_0..x_N, u_0..u_{N-1})               (the cost slot: costs.h)
 //   s.t. x_{k+1} - F(x_k, u_k) = 0            k = 0..N-1  (ShootingDefect)
-//        g_node,k(x_k) <= 0                    k = 1..N    (StateConstraints by phase)
-//        g_input(u_k) <= 0                     k = 1..N-1  (InputConstraints)
-//        x_0, u_0 fixed.
-// It knows nothing about landings: generation.cc fills it from a Scenario, and the interior
-// point (interior_point.h) solves it.
+//        g_node,k(x_k) <= 0                    k = 1..N    (StateConstraints, per node)
+//        g_input(u_k) <= 0                     the free inputs (InputConstraints)
+//        x_0 fixed; u_0 fixed (fixed_initial_input, the landing) or free (the NMPC).
+// It knows nothing about landings: the factory fills it, the solvers read it.
 #ifndef PERCHLAND_OCP_TRANSCRIPTION_H_
 #define PERCHLAND_OCP_TRANSCRIPTION_H_
 
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "perchland/ocp/costs.h"
 #include "perchland/ocp/functors.h"
 #include "perchland/problem/trajectory.h"
 
@@ -28,13 +30,17 @@ struct ShootingTranscription {
   double dt = 0.1;
   int tf_index = 0;  // node reported as t_f
   std::shared_ptr<const ShootingDefect> defect;
-  double thrust_scale = 0.0;  // sqrt(dt w_t)
-  double rate_scale = 0.0;    // sqrt(dt w_r)
-  // node_constraints[k] for k = 1..N (entry 0 unused: x_0 is fixed).
+  std::shared_ptr<const ShootingCost> cost;
+  // node_constraints[k] for k = 1..N (entry 0 unused: x_0 is fixed); null: none at node k.
   std::vector<std::shared_ptr<const StateConstraints>> node_constraints;
-  std::shared_ptr<const InputConstraints> input_constraints;  // arcs 1..N-1
+  // The rows of every free input: arcs FirstFreeInput()..N-1.
+  std::shared_ptr<const InputConstraints> input_constraints;
   State x0 = State::Zero();
   Input u0 = Input::Zero();
+  // u_0 = u0 is fixed (the landing and the re-plan start from a flown input); false: u_0 is a
+  // decision (the NMPC decides the input it applies now).
+  bool fixed_initial_input = true;
+  int FirstFreeInput() const { return fixed_initial_input ? 1 : 0; }
 
   // Checks the fields against each other (sizes, shared pieces present) and computes the row
   // offsets of g. Must be called again after a field changes; the methods CHECK that it was
@@ -42,7 +48,7 @@ struct ShootingTranscription {
   void Finalize();
 
   // Rows of the stacked inequality vector g: node constraints of nodes 1..N in order,
-  // then input constraints of arcs 1..N-1.
+  // then input constraints of arcs FirstFreeInput()..N-1.
   int NumInequalities() const;
   int NodeRowOffset(int k) const {  // first row of node k
     CheckFinalized();
@@ -51,17 +57,18 @@ struct ShootingTranscription {
   int InputRowOffset(int k) const {  // first row of arc k
     CheckFinalized();
     const int per_arc = input_constraints ? input_constraints->Size() : 0;
-    return node_offsets_[num_arcs + 1] + (k - 1) * per_arc;
+    return node_offsets_[num_arcs + 1] + (k - FirstFreeInput()) * per_arc;
   }
   std::string DescribeInequality(int row) const;  // "node 240 (t = 24 s): alpha >= 1.5708"
 
-  // J of the header comment.
-  double Objective(const Trajectory& t) const;
+  // J of the header comment (the cost slot's value).
+  double Objective(const Trajectory& t) const { return cost->Value(t.states, t.inputs); }
   // Stacked defects, 6 N (arc-major). The second form writes into *c, reusing its storage
   // (the solvers' line searches call it at every trial point).
   Eigen::VectorXd Defects(const Trajectory& t) const;
   void Defects(const Trajectory& t, Eigen::VectorXd* c) const;
   // Stacked inequalities g (<= 0 is feasible); the second form as above.
+  // (The node rows in lanes: a node with corridor rows is not supported here.)
   Eigen::VectorXd Inequalities(const Trajectory& t) const;
   void Inequalities(const Trajectory& t, Eigen::VectorXd* g) const;
   // The residuals of the arcs k in [begin, end) into c (sized 6 N), and the inequalities of
@@ -86,7 +93,7 @@ struct ShootingTranscription {
   }
 
   // Builds the piecewise-constant-input trajectory of `inputs` by integrating from x0
-  // (single shooting), keeping u_0 = u0.
+  // (single shooting), keeping u_0 = u0 when it is fixed.
   Trajectory Simulate(const InputMatrix& inputs) const;
 
   // A trajectory of the right shape (states/inputs zero except x_0, u_0).

@@ -21,22 +21,14 @@ double StepToBoundary(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, doubl
   return a;
 }
 
+}  // namespace
+
 // The interior point's iterate and its phases: start, residuals, Newton system (factorised
-// once per iteration, solved for the predictor and the corrector), step.
-class QpInteriorPoint {
+// once per iteration, solved for the predictor and the corrector), step. Sized once; Bind
+// points it at one QP's data.
+class DenseQpSolver::Iterate {
  public:
-  QpInteriorPoint(const Eigen::MatrixXd& H, const Eigen::VectorXd& h, const Eigen::MatrixXd& A,
-                  const Eigen::VectorXd& b, const Eigen::VectorXd& w)
-      : H_(H),
-        h_(h),
-        A_(A),
-        b_(b),
-        w_(w),
-        n_(static_cast<int>(h.size())),
-        m_(static_cast<int>(b.size())),
-        soft_(m_) {
-    for (int i = 0; i < m_; ++i) soft_[i] = std::isfinite(w_[i]);
-    pairs_ = m_ + static_cast<int>(soft_.count());
+  Iterate(int n, int m) : n_(n), m_(m), soft_(m), llt_(n) {
     for (Eigen::VectorXd* v :
          {&s_, &z_, &t_, &y_, &rp_, &rw_, &rsz_, &rty_, &D_, &rhs_, &ds_, &dz_, &dt_, &dy_})
       v->setZero(m_);
@@ -47,9 +39,23 @@ class QpInteriorPoint {
     AtDinv_.resize(n_, m_);
   }
 
+  void Bind(const Eigen::MatrixXd& H, const Eigen::VectorXd& h, const Eigen::MatrixXd& A,
+            const Eigen::VectorXd& b, const Eigen::VectorXd& w) {
+    H_ = &H;
+    h_ = &h;
+    A_ = &A;
+    b_ = &b;
+    w_ = &w;
+    for (int i = 0; i < m_; ++i) soft_[i] = std::isfinite(w[i]);
+    pairs_ = m_ + static_cast<int>(soft_.count());
+    v_.setZero();
+  }
+
   // v = 0, unit slacks and multipliers (hard rows); on a soft row the elastic slack covers
   // any violation at v = 0 and y = w - z, so the dual box residual starts at zero.
   void Start() {
+    const Eigen::VectorXd& b_ = *this->b_;
+    const Eigen::VectorXd& w_ = *this->w_;
     t_.setZero();
     y_.setOnes();
     for (int i = 0; i < m_; ++i) {
@@ -67,8 +73,15 @@ class QpInteriorPoint {
 
   // The residuals at the iterate; returns the duality measure mu.
   double Residuals() {
-    rd_ = H_ * v_ + h_ + A_.transpose() * z_;
-    rp_ = A_ * v_ + s_ - t_ - b_;
+    const Eigen::VectorXd& w_ = *this->w_;
+    // Term by term into the vectors (no temporaries), as Eigen evaluates the sums.
+    rd_.noalias() = *H_ * v_;
+    rd_ += *h_;
+    rd_.noalias() += A_->transpose() * z_;
+    rp_.noalias() = *A_ * v_;
+    rp_ += s_;
+    rp_ -= t_;
+    rp_ -= *b_;
     for (int i = 0; i < m_; ++i) rw_[i] = soft_[i] ? w_[i] - z_[i] - y_[i] : 0.0;
     double sum = s_.dot(z_);
     for (int i = 0; i < m_; ++i)
@@ -77,8 +90,8 @@ class QpInteriorPoint {
   }
 
   bool Converged(double mu, double tolerance) const {
-    const double scale_d = 1.0 + h_.lpNorm<Eigen::Infinity>();
-    const double scale_p = 1.0 + (m_ ? b_.lpNorm<Eigen::Infinity>() : 0.0);
+    const double scale_d = 1.0 + h_->lpNorm<Eigen::Infinity>();
+    const double scale_p = 1.0 + (m_ ? b_->lpNorm<Eigen::Infinity>() : 0.0);
     return rd_.lpNorm<Eigen::Infinity>() <= tolerance * scale_d &&
            (m_ == 0 || rp_.lpNorm<Eigen::Infinity>() <= tolerance * scale_p) && mu <= tolerance;
   }
@@ -86,10 +99,10 @@ class QpInteriorPoint {
   // H + A^T D^-1 A, D = s / z + t / y; false when even a regularised one is not SPD.
   bool Factorise() {
     for (int i = 0; i < m_; ++i) D_[i] = s_[i] / z_[i] + (soft_[i] ? t_[i] / y_[i] : 0.0);
-    AtDinv_ = A_.transpose() * D_.cwiseInverse().asDiagonal();
+    AtDinv_ = A_->transpose() * D_.cwiseInverse().asDiagonal();
     // (Coefficient-wise: at n = 10, m = 65 Eigen's blocked GEMM costs more.)
-    M_ = H_;
-    M_.noalias() += AtDinv_.lazyProduct(A_);
+    M_ = *H_;
+    M_.noalias() += AtDinv_.lazyProduct(*A_);
     llt_.compute(M_);
     if (llt_.info() == Eigen::Success) return true;
     M_.diagonal().array() += 1e-10 * (1.0 + M_.diagonal().cwiseAbs().maxCoeff());
@@ -113,8 +126,12 @@ class QpInteriorPoint {
       rhs_[i] = -rp_[i] + rsz_[i] / z_[i];
       if (soft_[i]) rhs_[i] -= (rty_[i] + t_[i] * rw_[i]) / y_[i];
     }
-    dv_ = llt_.solve(-rd_ + AtDinv_ * rhs_);
-    dz_ = (A_ * dv_ - rhs_).cwiseQuotient(D_);
+    dv_ = -rd_;
+    dv_.noalias() += AtDinv_ * rhs_;
+    llt_.solveInPlace(dv_);
+    dz_.noalias() = *A_ * dv_;
+    dz_ -= rhs_;
+    dz_.array() /= D_.array();
     ds_ = (-rsz_ - s_.cwiseProduct(dz_)).cwiseQuotient(z_);
     for (int i = 0; i < m_; ++i) {
       dy_[i] = soft_[i] ? rw_[i] - dz_[i] : 0.0;
@@ -160,11 +177,11 @@ class QpInteriorPoint {
   }
 
  private:
-  const Eigen::MatrixXd& H_;
-  const Eigen::VectorXd& h_;
-  const Eigen::MatrixXd& A_;
-  const Eigen::VectorXd& b_;
-  const Eigen::VectorXd& w_;
+  const Eigen::MatrixXd* H_ = nullptr;
+  const Eigen::VectorXd* h_ = nullptr;
+  const Eigen::MatrixXd* A_ = nullptr;
+  const Eigen::VectorXd* b_ = nullptr;
+  const Eigen::VectorXd* w_ = nullptr;
   const int n_, m_;
   Eigen::Array<bool, Eigen::Dynamic, 1> soft_;
   int pairs_ = 0;  // complementarity pairs: s z on every row, t y on the soft ones
@@ -175,27 +192,41 @@ class QpInteriorPoint {
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 
-}  // namespace
+DenseQpSolver::DenseQpSolver(int num_variables, int num_rows)
+    : n_(num_variables), m_(num_rows), ip_(std::make_unique<Iterate>(num_variables, num_rows)) {}
+DenseQpSolver::~DenseQpSolver() = default;
 
-DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
-                           const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                           const Eigen::VectorXd& soft_weight, const DenseQpOptions& options) {
-  const int n = static_cast<int>(h.size()), m = static_cast<int>(b.size());
-  CHECK_EQ(H.rows(), n);
-  CHECK_EQ(H.cols(), n);
-  CHECK_EQ(A.rows(), m);
-  CHECK_EQ(A.cols(), n);
-  CHECK_EQ(soft_weight.size(), m);
-  QpInteriorPoint ip(H, h, A, b, soft_weight);
-  ip.Start();
+DenseQpResult DenseQpSolver::MakeResult() const {
   DenseQpResult r;
+  r.v = Eigen::VectorXd::Zero(n_);
+  r.z = Eigen::VectorXd::Zero(m_);
+  r.t = Eigen::VectorXd::Zero(m_);
+  return r;
+}
+
+void DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
+                          const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                          const Eigen::VectorXd& soft_weight, const DenseQpOptions& options,
+                          DenseQpResult* r) {
+  CHECK_EQ(h.size(), n_);
+  CHECK_EQ(b.size(), m_);
+  CHECK_EQ(H.rows(), n_);
+  CHECK_EQ(H.cols(), n_);
+  CHECK_EQ(A.rows(), m_);
+  CHECK_EQ(A.cols(), n_);
+  CHECK_EQ(soft_weight.size(), m_);
+  Iterate& ip = *ip_;
+  ip.Bind(H, h, A, b, soft_weight);
+  ip.Start();
+  r->converged = false;
+  r->iterations = 0;
   bool mehrotra = true;
   double mu_history[2] = {0.0, 0.0};
   for (int it = 0; it < options.max_iterations; ++it) {
     const double mu = ip.Residuals();
-    r.iterations = it;
+    r->iterations = it;
     if (ip.Converged(mu, options.tolerance)) {
-      r.converged = true;
+      r->converged = true;
       break;
     }
     if (!ip.Factorise()) break;
@@ -204,16 +235,24 @@ DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
     const double mu_aff = ip.DualityAfter(ip.StepLength(1.0));
     // Mehrotra's corrector (centring plus the predictor's second-order term) until the
     // duality measure stalls: on degenerate QPs (several input bounds active at once) it can
-    // cycle (measured: a 4-iteration cycle at mu ~ 1e-4), so from then on plain centring
-    // with a fixed sigma, which is the convergent path-following method.
+    // cycle (a 4-iteration cycle at mu ~ 1e-4), so from then on plain centring with a fixed
+    // sigma, which is the convergent path-following method.
     if (it >= 15 && mu > 0.9 * mu_history[it % 2]) mehrotra = false;
     mu_history[it % 2] = mu;
     const double sigma = mehrotra ? std::pow(mu_aff / mu, 3) : 0.2;
     ip.Direction(sigma * mu, mehrotra ? 1.0 : 0.0);
     ip.Step(ip.StepLength(0.995));
-    r.iterations = it + 1;
+    r->iterations = it + 1;
   }
-  ip.Result(&r);
+  ip.Result(r);
+}
+
+DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
+                           const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                           const Eigen::VectorXd& soft_weight, const DenseQpOptions& options) {
+  DenseQpSolver solver(static_cast<int>(h.size()), static_cast<int>(b.size()));
+  DenseQpResult r = solver.MakeResult();
+  solver.Solve(H, h, A, b, soft_weight, options, &r);
   return r;
 }
 

@@ -1,7 +1,5 @@
 #include "perchland/tracking/nmpc.h"
 
-#include <ceres/ceres.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,10 +7,7 @@
 #include <stdexcept>
 
 #include "perchland/internal/option_checks.h"
-#include "perchland/model/dynamics.h"
-#include "perchland/ocp/functors.h"
-#include "perchland/ocp/internal/penalty.h"
-#include "perchland/tracking/internal/tracking_functors.h"
+#include "perchland/ocp/ocp_factory.h"
 #include "perchland/tracking/internal/tracking_sqp.h"
 
 namespace perchland {
@@ -24,10 +19,6 @@ bool NmpcOptions::Validate(std::string* error) const {
       .Above("kkt_tolerance", kkt_tolerance, 0.0)
       .Above("constraint_tolerance", constraint_tolerance, 0.0)
       .Above("soft_weight", soft_weight, 0.0)
-      .AtLeast("max_outer_iterations", max_outer_iterations, 1)
-      .AtLeast("max_inner_iterations", max_inner_iterations, 1)
-      .Above("penalty", penalty, 0.0)
-      .Above("violation_tolerance", violation_tolerance, 0.0)
       .Done(error);
 }
 
@@ -56,118 +47,32 @@ struct NmpcTracker::Impl {
   Impl(const AircraftParams& aircraft, const Scenario& s, const Trajectory& ref,
        const NmpcOptions& o)
       : scenario(s), reference(ref), options(o), n(s.nmpc.horizon) {
-    const Wind wind = s.SteadyWind();
-    defect = std::make_shared<ShootingDefect>(aircraft, wind, s.dt);
-    StateConstraintSet set;
-    set.alpha = s.nmpc.alpha;
-    set.theta = s.nmpc.theta;
-    set.omega_y = s.nmpc.omega_y;
-    state_bounds = std::make_shared<StateConstraints>(BoundsOf(set), wind);
-    corridor = std::make_shared<LineOfSightCorridor>(s.nmpc, wind);
-    input_bounds = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
-    ns = state_bounds->Size();
-    nc = corridor->Size();
-    ni = input_bounds->Size();
+    TrackingOcp tocp = BuildTrackingOcp(aircraft, s);
+    defect = tocp.ocp.defect;
+    cost = tocp.cost;
+    sqp = std::make_unique<internal::TrackingSqp>(std::move(tocp.ocp));
     x = StateMatrix::Zero(n + 1, kStateSize);
     u = InputMatrix::Zero(n, kInputSize);
     xr = StateMatrix::Zero(n + 1, kStateSize);
     ur = InputMatrix::Zero(n, kInputSize);
-    lambda = Eigen::VectorXd::Zero(kStateSize * n);
-    mu_state = Eigen::VectorXd::Zero(ns * (n + 1));
-    mu_corridor = Eigen::VectorXd::Zero(nc * (n + 1));
-    mu_input = Eigen::VectorXd::Zero(ni * n);
-    rho = o.penalty;
-    internal::TrackingOcp tocp;
-    tocp.horizon = n;
-    tocp.defect = defect;
-    tocp.state_bounds = state_bounds;
-    tocp.corridor = corridor;
-    tocp.input_bounds = input_bounds;
-    for (int i = 0; i < kStateSize; ++i) {
-      tocp.qx[i] = s.nmpc.Qx[i];
-      tocp.qxf[i] = s.nmpc.terminal_factor * s.nmpc.Qx[i];
-    }
-    for (int i = 0; i < kInputSize; ++i) tocp.qu[i] = s.nmpc.Qu[i];
-    sqp = std::make_unique<internal::TrackingSqp>(std::move(tocp));
-    if (o.method == NmpcMethod::kPenaltyLevenbergMarquardt) Build();
+    u_start = InputMatrix::Zero(n, kInputSize);
+    sqp_options.max_iterations = o.max_sqp_iterations;
+    sqp_options.tolerance = o.kkt_tolerance;
+    sqp_options.constraint_tolerance = o.constraint_tolerance;
+    sqp_options.exact_hessian = o.exact_hessian;
+    sqp_options.soft_weight = o.soft_weight;
+    sqp_options.time_limit = o.time_budget;
   }
 
   double* X(int j) { return x.data() + kStateSize * j; }
   double* U(int j) { return u.data() + kInputSize * j; }
-
-  void Build() {
-    for (int j = 0; j <= n; ++j) problem.AddParameterBlock(X(j), kStateSize);
-    for (int j = 0; j < n; ++j) problem.AddParameterBlock(U(j), kInputSize);
-    problem.SetParameterBlockConstant(X(0));  // the measured state
-    std::array<double, 6> qx, qxf;
-    for (int i = 0; i < 6; ++i) {
-      qx[i] = scenario.nmpc.Qx[i];
-      qxf[i] = scenario.nmpc.terminal_factor * scenario.nmpc.Qx[i];
-    }
-    const std::array<double, 2> qu = {scenario.nmpc.Qu[0], scenario.nmpc.Qu[1]};
-    for (int j = 0; j < n; ++j) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PenalizedDefect, kStateSize, kStateSize, kInputSize,
-                                          kStateSize>(
-              new PenalizedDefect(defect, lambda.data() + kStateSize * j, &rho)),
-          nullptr, X(j), U(j), X(j + 1));
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<WeightedError<2>, 2, kInputSize>(
-                                   new WeightedError<2>(qu, ur.data() + kInputSize * j)),
-                               nullptr, U(j));
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PenalizedInequality<InputConstraints>, ceres::DYNAMIC,
-                                          kInputSize>(
-              new PenalizedInequality<InputConstraints>(input_bounds, mu_input.data() + ni * j,
-                                                        &rho),
-              ni),
-          nullptr, U(j));
-    }
-    for (int j = 1; j <= n; ++j) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<WeightedError<6>, 6, kStateSize>(
-              new WeightedError<6>(j == n ? qxf : qx, xr.data() + kStateSize * j)),
-          nullptr, X(j));
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PenalizedInequality<StateConstraints>, ceres::DYNAMIC,
-                                          kStateSize>(
-              new PenalizedInequality<StateConstraints>(state_bounds, mu_state.data() + ns * j,
-                                                        &rho),
-              ns),
-          nullptr, X(j));
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PenalizedInequality<LineOfSightCorridor>, ceres::DYNAMIC,
-                                          kStateSize>(
-              new PenalizedInequality<LineOfSightCorridor>(corridor, mu_corridor.data() + nc * j,
-                                                           &rho),
-              nc),
-          nullptr, X(j));
-    }
-  }
-
-  // Max |defect| and max positive inequality at the current arrays.
-  void Violations(double* max_defect, double* max_violation, Eigen::VectorXd* c,
-                  Eigen::VectorXd* gs, Eigen::VectorXd* gc, Eigen::VectorXd* gi) {
-    c->resize(kStateSize * n);
-    gs->setZero(ns * (n + 1));
-    gc->setZero(nc * (n + 1));
-    gi->resize(ni * n);
-    for (int j = 0; j < n; ++j) {
-      (*defect)(X(j), U(j), X(j + 1), c->data() + kStateSize * j);
-      (*input_bounds)(U(j), gi->data() + ni * j);
-    }
-    for (int j = 1; j <= n; ++j) {
-      (*state_bounds)(X(j), gs->data() + ns * j);
-      (*corridor)(X(j), gc->data() + nc * j);
-    }
-    *max_defect = c->cwiseAbs().maxCoeff();
-    *max_violation = std::max({0.0, gs->maxCoeff(), gc->maxCoeff(), gi->maxCoeff()});
-  }
 
   // The reference window of step k (held at the reference's last node past its end).
   void SetWindow(int k) {
     const int last_node = static_cast<int>(reference.states.rows()) - 1;
     for (int j = 0; j <= n; ++j) xr.row(j) = reference.states.row(std::min(k + j, last_node));
     for (int j = 0; j < n; ++j) ur.row(j) = reference.inputs.row(std::min(k + j, last_node - 1));
+    cost->SetReference(xr, ur);
   }
 
   // The previous plan's inputs one arc on, the last one from the reference window.
@@ -177,10 +82,6 @@ struct NmpcTracker::Impl {
   }
 
   NmpcStepReport Step(int k, const State& measured) {
-    return options.method == NmpcMethod::kSqp ? SqpStep(k, measured) : PenaltyStep(k, measured);
-  }
-
-  NmpcStepReport SqpStep(int k, const State& measured) {
     const auto start = Clock::now();
     NmpcStepReport rep;
     SetWindow(k);
@@ -195,15 +96,8 @@ struct NmpcTracker::Impl {
     }
     x.row(0) = measured.transpose();
     for (int j = 0; j < n; ++j) x.row(j + 1) = defect->Propagate(X(j), U(j)).transpose();
-    const InputMatrix u_start = u;
-    internal::TrackingSqpOptions so;
-    so.max_iterations = options.max_sqp_iterations;
-    so.tolerance = options.kkt_tolerance;
-    so.constraint_tolerance = options.constraint_tolerance;
-    so.exact_hessian = options.exact_hessian;
-    so.soft_weight = options.soft_weight;
-    so.time_limit = options.time_budget;
-    const internal::TrackingSqpSummary sum = sqp->Solve(xr, ur, so, &x, &u);
+    u_start = u;
+    const internal::TrackingSqpSummary sum = sqp->Solve(sqp_options, &x, &u);
     rep.converged = sum.converged;
     rep.softened = sum.softened;
     rep.outer_iterations = sum.iterations;
@@ -223,21 +117,6 @@ struct NmpcTracker::Impl {
     return rep;
   }
 
-  // The tracking cost of the current plan (docs/method.md, "NMPC tracking", as the SQP's
-  // objective).
-  double PlanCost() const {
-    double f = 0.0;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < kInputSize; ++i)
-        f += scenario.nmpc.Qu[i] * std::pow(u(j, i) - ur(j, i), 2);
-    for (int j = 1; j <= n; ++j) {
-      const double w = j == n ? scenario.nmpc.terminal_factor : 1.0;
-      for (int i = 0; i < kStateSize; ++i)
-        f += w * scenario.nmpc.Qx[i] * std::pow(x(j, i) - xr(j, i), 2);
-    }
-    return f;
-  }
-
   // Clamps the input to U, stamps the time and the status.
   void Finish(Clock::time_point start, NmpcStepReport* rep) {
     rep->input = u.row(0).transpose();
@@ -251,103 +130,17 @@ struct NmpcTracker::Impl {
                                      : NmpcStepStatus::kNotConverged;
   }
 
-  NmpcStepReport PenaltyStep(int k, const State& measured) {
-    const auto start = Clock::now();
-    NmpcStepReport rep;
-    SetWindow(k);
-    // Warm start: the previous inputs shifted by one arc (the last one from the reference),
-    // multipliers shifted alike; states re-simulated from the measurement so that the start
-    // has no defects.
-    if (warm) {
-      ShiftInputs();
-      for (int j = 0; j + 1 < n; ++j)
-        lambda.segment<kStateSize>(kStateSize * j) =
-            lambda.segment<kStateSize>(kStateSize * (j + 1));
-      lambda.tail<kStateSize>().setZero();
-      Shift(&mu_state, ns, n + 1);
-      Shift(&mu_corridor, nc, n + 1);
-      Shift(&mu_input, ni, n);
-    } else {
-      u = ur;
-      lambda.setZero();
-      mu_state.setZero();
-      mu_corridor.setZero();
-      mu_input.setZero();
-    }
-    x.row(0) = measured.transpose();
-    for (int j = 0; j < n; ++j) x.row(j + 1) = defect->Propagate(X(j), U(j)).transpose();
-    const InputMatrix u_start = u;
-
-    ceres::Solver::Options so;
-    so.linear_solver_type = options.linear_solver;
-    so.max_num_iterations = options.max_inner_iterations;
-    so.logging_type = ceres::SILENT;
-    so.num_threads = 1;
-    so.function_tolerance = 1e-10;
-    so.gradient_tolerance = 1e-12;
-    so.parameter_tolerance = 1e-10;
-    Eigen::VectorXd c, gs, gc, gi;
-    bool failed = false;
-    for (int outer = 0; outer < options.max_outer_iterations; ++outer) {
-      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      if (elapsed >= options.time_budget) {
-        rep.over_budget = true;
-        break;
-      }
-      so.max_solver_time_in_seconds = options.time_budget - elapsed;
-      ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
-      rep.outer_iterations = outer + 1;
-      rep.inner_iterations += static_cast<int>(summary.iterations.size()) - 1;
-      if (summary.termination_type == ceres::FAILURE || !x.allFinite() || !u.allFinite()) {
-        failed = true;
-        break;
-      }
-      Violations(&rep.max_defect, &rep.max_violation, &c, &gs, &gc, &gi);
-      lambda += rho * c;
-      mu_state = (mu_state + rho * gs).cwiseMax(0.0);
-      mu_corridor = (mu_corridor + rho * gc).cwiseMax(0.0);
-      mu_input = (mu_input + rho * gi).cwiseMax(0.0);
-      if (std::max(rep.max_defect, rep.max_violation) <= options.violation_tolerance) {
-        rep.converged = true;
-        break;
-      }
-    }
-    if (failed) {
-      // The best input known to be sane: the shifted previous plan.
-      u = u_start;
-      rep.fallback = true;
-      warm = false;
-    } else {
-      warm = true;
-    }
-    rep.objective = PlanCost();
-    Finish(start, &rep);
-    return rep;
-  }
-
-  static void Shift(Eigen::VectorXd* v, int block, int count) {
-    for (int j = 0; j + 1 < count; ++j)
-      v->segment(block * j, block) = v->segment(block * (j + 1), block);
-    v->segment(block * (count - 1), block).setZero();
-  }
-
   Scenario scenario;
   Trajectory reference;
   NmpcOptions options;
   int n;
-  std::shared_ptr<ShootingDefect> defect;
-  std::shared_ptr<StateConstraints> state_bounds;
-  std::shared_ptr<LineOfSightCorridor> corridor;
-  std::shared_ptr<InputConstraints> input_bounds;
-  int ns = 0, nc = 0, ni = 0;
+  std::shared_ptr<const ShootingDefect> defect;
+  std::shared_ptr<TrackingErrorCost> cost;  // the problem's, its window moved each step
   StateMatrix x, xr;
-  InputMatrix u, ur;
-  Eigen::VectorXd lambda, mu_state, mu_corridor, mu_input;
-  double rho = 1.0;
+  InputMatrix u, ur, u_start;
+  internal::TrackingSqpOptions sqp_options;
   bool warm = false;
   std::unique_ptr<internal::TrackingSqp> sqp;
-  ceres::Problem problem;
 };
 
 const char* NmpcStepStatusName(NmpcStepStatus status) {

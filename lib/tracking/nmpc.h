@@ -1,13 +1,12 @@
 // NMPC tracking of a landing reference (docs/method.md, paper section III-C): every 0.1 s,
 // N' = 5 arcs of RK4 shooting over the reference window, the error-state cost Qx / Qxf / Qu,
 // X_MPC (AoA, pitch, pitch-rate limits, the line-of-sight corridors) and U; the steady wind
-// known, the gusts not. Each step is solved to a KKT point by an SQP on the generation's
-// functors (ShootingDefect, StateConstraints, InputConstraints) and LineOfSightCorridor,
-// warm-started from the previous plan shifted by one arc (docs/nmpc.md).
+// known, the gusts not. The problem is the factory's (ocp/ocp_factory.h, BuildTrackingOcp):
+// the generation's functors and problem type. Each step is solved to a KKT point by an SQP,
+// warm-started from the previous plan shifted by one arc (docs/nmpc.md). The tracker owns
+// its solver and workspace: a step after the first allocates nothing.
 #ifndef PERCHLAND_NMPC_H_
 #define PERCHLAND_NMPC_H_
-
-#include <ceres/types.h>
 
 #include <memory>
 #include <string>
@@ -19,25 +18,13 @@
 
 namespace perchland {
 
-// The inner solver of one NMPC step.
-enum class NmpcMethod {
-  // SQP to a KKT point (stationarity, defects, violation and complementarity tested): the
-  // states condensed out of each QP, a dense interior-point QP, an l1-merit line search.
-  kSqp,
-  // The penalty formulation over Ceres Levenberg-Marquardt: augmented-Lagrangian residual
-  // wrappers around the same functors, a fixed number of multiplier updates and LM
-  // iterations, stopped on feasibility alone. Kept as the comparison the SQP replaced: its
-  // plans can stop far from the optimum (tracking_test pins one such step).
-  kPenaltyLevenbergMarquardt,
-};
-
 struct NmpcOptions {
-  NmpcMethod method = NmpcMethod::kSqp;
-  // Wall-clock budget of one step [s], checked between iterations (and passed to Ceres in
-  // the penalty method), with the iteration counts bounded too.
+  // Wall-clock budget of one step [s], checked between SQP iterations, with the iteration
+  // count bounded too.
   double time_budget = 0.05;
 
-  // kSqp.
+  // SQP to a KKT point (stationarity, defects, violation and complementarity tested): the
+  // states condensed out of each QP, a dense interior-point QP, an l1-merit line search.
   int max_sqp_iterations = 20;
   double kkt_tolerance = 1e-7;         // stationarity and complementarity, relative
   double constraint_tolerance = 1e-8;  // max |defect| [state units]
@@ -48,20 +35,13 @@ struct NmpcOptions {
   // solution; exact (the hard solution) while the multipliers stay below it.
   double soft_weight = 1e5;
 
-  // kPenaltyLevenbergMarquardt.
-  int max_outer_iterations = 1;   // augmented-Lagrangian updates per step
-  int max_inner_iterations = 10;  // Levenberg-Marquardt iterations per update
-  double penalty = 1e5;           // rho of defects and inequalities
-  double violation_tolerance = 1e-4;
-  ceres::LinearSolverType linear_solver = ceres::DENSE_NORMAL_CHOLESKY;
-
   // True when every field is usable; else *error names each bad field and why.
   bool Validate(std::string* error = nullptr) const;
 };
 
 // How one NMPC step ended.
 enum class NmpcStepStatus {
-  kConverged,     // kSqp: a KKT point; penalty: violation_tolerance met
+  kConverged,     // a KKT point
   kNotConverged,  // the iteration limit came first; the last iterate's input is applied
   kOverBudget,    // the time budget came first
   kFallback,      // the solve failed; the shifted previous input is applied
@@ -71,15 +51,15 @@ const char* NmpcStepStatusName(NmpcStepStatus status);
 
 struct NmpcStepReport {
   Input input = Input::Zero();  // to apply now (inside U)
-  bool converged = false;       // kSqp: a KKT point; penalty: violation_tolerance met
-  bool softened = false;        // kSqp: converged with a state row of X_MPC violated
+  bool converged = false;       // a KKT point
+  bool softened = false;        // converged with a state row of X_MPC violated
   bool over_budget = false;     // stopped by the time budget
   bool fallback = false;        // the solve failed: the shifted previous input is returned
-  int outer_iterations = 0;     // SQP iterations (QP solves), or multiplier updates
-  int inner_iterations = 0;     // QP interior-point iterations, or LM iterations
+  int outer_iterations = 0;     // SQP iterations (QP solves)
+  int inner_iterations = 0;     // QP interior-point iterations
   double solve_seconds = 0.0;
   double objective = 0.0;     // tracking cost of the plan (docs/method.md, "NMPC tracking", no 1/2)
-  double stationarity = 0.0;  // kSqp: max |grad_u L|
+  double stationarity = 0.0;  // max |grad_u L|
   double max_defect = 0.0;
   double max_violation = 0.0;
   NmpcStepStatus status = NmpcStepStatus::kNotConverged;

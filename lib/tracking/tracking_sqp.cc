@@ -7,15 +7,17 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <stdexcept>
 
-#include "perchland/ocp/internal/second_order.h"
+#include "perchland/internal/second_order.h"
 
 namespace perchland {
 namespace internal {
 namespace {
 
 constexpr int kArcSize = kStateSize + kInputSize;
-constexpr int kMaxNodeRows = 16;
+constexpr int kMaxNodeRows = TrackingSqp::kMaxNodeRows;
 using ArcJacobian = Eigen::Matrix<double, kStateSize, kArcSize>;
 using ArcHessian = Eigen::Matrix<double, kArcSize, kArcSize>;
 using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize>;
@@ -34,53 +36,138 @@ struct TrackingSqp::Linearisation {
   Eigen::MatrixXd G_input;          // dg_U/du (ni x 2), constant
 };
 
-TrackingSqp::TrackingSqp(TrackingOcp ocp) : ocp_(std::move(ocp)) {
-  CHECK(ocp_.defect && ocp_.state_bounds && ocp_.corridor && ocp_.input_bounds);
-  CHECK_GE(ocp_.horizon, 1);
-  CHECK_LE(ocp_.state_bounds->Size() + ocp_.corridor->Size(), kMaxNodeRows);
-  n_ = ocp_.horizon;
-  ns_ = ocp_.state_bounds->Size();
-  nr_ = ns_ + ocp_.corridor->Size();
-  ni_ = ocp_.input_bounds->Size();
+namespace {
+
+// The problem's shape the SQP needs, as std::invalid_argument.
+void CheckTrackingProblem(const ShootingTranscription& ocp) {
+  std::ostringstream os;
+  if (!ocp.defect || !ocp.cost || !ocp.input_constraints) {
+    os << "the problem needs a defect, a cost and input constraints";
+  } else if (ocp.fixed_initial_input) {
+    os << "u_0 must be free (fixed_initial_input false): the SQP decides the input to apply";
+  } else if (ocp.num_arcs < 1 ||
+             static_cast<int>(ocp.node_constraints.size()) != ocp.num_arcs + 1) {
+    os << "needs at least one arc and a constraint entry per node";
+  } else {
+    for (int j = 1; j <= ocp.num_arcs; ++j) {
+      const auto& fn = ocp.node_constraints[j];
+      if (!fn || fn->Size() != ocp.node_constraints[1]->Size() || fn->Size() > kMaxNodeRows) {
+        os << "node " << j << ": every node 1..N needs the same constraint rows (at most "
+           << kMaxNodeRows << ")";
+        break;
+      }
+    }
+  }
+  if (!os.str().empty()) throw std::invalid_argument("TrackingSqp: " + os.str());
+}
+
+}  // namespace
+
+// The dense arrays of the solves, sized once (a solve allocates nothing).
+struct TrackingSqp::Workspace {
+  Workspace(int n, int nr, int ni)
+      : nu_vars(kInputSize * n),
+        nw(nu_vars + kStateSize * n),
+        m(nr * n + ni * n),
+        grad(nw),
+        t0(nw),
+        hc(nu_vars),
+        b(m),
+        soft(m),
+        w(nw),
+        w_grad(nw),
+        lambda(kStateSize * n),
+        trial_rows(nr * n),
+        b_soc(m),
+        node_rows(kMaxNodeRows),
+        W(nw, nw),
+        W_cost(nw, nw),
+        T(nw, nu_vars),
+        WT(nw, nu_vars),
+        Hc(nu_vars, nu_vars),
+        VD(nu_vars, nu_vars),
+        Vd(nu_vars, nu_vars),
+        A(m, nu_vars),
+        floored_hessian(nu_vars, nu_vars),
+        eigenvalues(nu_vars),
+        subdiagonal(std::max(nu_vars - 1, 1)),
+        householder(std::max(nu_vars - 1, 1)),
+        householder_workspace(nu_vars),
+        floored(nu_vars),
+        qp_solver(nu_vars, m),
+        qp(qp_solver.MakeResult()),
+        soc(qp_solver.MakeResult()) {
+    lin.F_jac.resize(n);
+    lin.F_hess.resize(n);
+    lin.G.resize(n + 1);
+    lin.G_hess.resize(n + 1);
+    lin.c.resize(kStateSize * n);
+    lin.g.resize(m);
+    lin.G_input.setZero(ni, kInputSize);
+    x_start.resize(n + 1, kStateSize);
+    u_start.resize(n, kInputSize);
+  }
+  int nu_vars, nw, m;
+  Linearisation lin;
+  Eigen::VectorXd grad, t0, hc, b, soft, w, w_grad, lambda, trial_rows, b_soc, node_rows;
+  Eigen::MatrixXd W, W_cost, T, WT, Hc, VD, Vd, A;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> floored_hessian;
+  // FloorCurvature's: the eigen-decomposition of Hc (SelfAdjointEigenSolver's steps).
+  Eigen::VectorXd eigenvalues, subdiagonal, householder, householder_workspace, floored;
+  DenseQpSolver qp_solver;
+  DenseQpResult qp, soc;  // the QP's solution and its second-order correction's
+  StateMatrix x_start;    // the line search's start
+  InputMatrix u_start;
+};
+
+TrackingSqp::TrackingSqp(ShootingTranscription ocp) : ocp_(std::move(ocp)) {
+  CheckTrackingProblem(ocp_);
+  n_ = ocp_.num_arcs;
+  nr_ = ocp_.node_constraints[1]->Size();
+  ni_ = ocp_.input_constraints->Size();
+  ws_ = std::make_unique<Workspace>(n_, nr_, ni_);
+  // The cost's (constant) Hessian over w, of J = 2 (J / 2).
+  ws_->W_cost.setZero();
+  for (const CostHessianEntry& e : ocp_.cost->HessianEntries(n_)) {
+    auto index = [this](const CostVariable& v) {
+      return v.input ? U(v.node) + v.index : (v.node >= 1 ? X(v.node) + v.index : -1);
+    };
+    const int a = index(e.row), b = index(e.col);
+    if (a >= 0 && b >= 0) ws_->W_cost(a, b) += 2.0 * e.value;
+  }
+  const std::vector<InputConstraints::RowGradient>& rows = ocp_.input_constraints->row_gradients();
+  for (int r = 0; r < ni_; ++r) ws_->lin.G_input(r, rows[r].input) = rows[r].sign;
   ResetMultipliers();
 }
 
+TrackingSqp::~TrackingSqp() = default;
+
 void TrackingSqp::ResetMultipliers() {
-  lambda_ = Eigen::VectorXd::Zero(kStateSize * n_);
-  z_ = Eigen::VectorXd::Zero(nr_ * n_ + ni_ * n_);
+  lambda_.setZero(kStateSize * n_);
+  z_.setZero(nr_ * n_ + ni_ * n_);
   have_multipliers_ = false;
 }
 
 void TrackingSqp::ShiftMultipliers() {
-  const int nl = kStateSize * n_;
-  lambda_.head(nl - kStateSize) = lambda_.tail(nl - kStateSize).eval();
+  // One arc forward in place (a forward copy: each entry moves to a lower index); the last
+  // node's and the last arc's inequality multipliers stay as they were, the last defect's are 0.
+  auto shift = [](double* v, int block, int blocks) {
+    for (int i = 0; i < block * (blocks - 1); ++i) v[i] = v[i + block];
+  };
+  shift(lambda_.data(), kStateSize, n_);
   lambda_.tail(kStateSize).setZero();
-  Eigen::VectorXd nodes = z_.head(nr_ * n_), inputs = z_.tail(ni_ * n_);
-  nodes.head(nr_ * (n_ - 1)) = nodes.tail(nr_ * (n_ - 1)).eval();
-  inputs.head(ni_ * (n_ - 1)) = inputs.tail(ni_ * (n_ - 1)).eval();
-  z_ << nodes, inputs;
+  shift(z_.data(), nr_, n_);
+  shift(z_.data() + nr_ * n_, ni_, n_);
 }
 
 void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                             Linearisation* lin) const {
-  lin->F_jac.resize(n_);
-  lin->F_hess.resize(n_);
-  lin->G.resize(n_ + 1);
-  lin->G_hess.resize(n_ + 1);
-  lin->c.resize(kStateSize * n_);
-  lin->g.resize(nr_ * n_ + ni_ * n_);
   const ShootingDefect& defect = *ocp_.defect;
   auto propagate = [&defect](const auto* z, auto* out) {
     const auto next = defect.Propagate(z, z + kStateSize);
     for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
   };
-  const StateConstraints& bounds = *ocp_.state_bounds;
-  const LineOfSightCorridor& corridor = *ocp_.corridor;
-  const int ns = ns_;
-  auto node_rows = [&bounds, &corridor, ns](const auto* xj, auto* g) {
-    bounds(xj, g);
-    corridor(xj, g + ns);
-  };
+
   for (int j = 0; j < n_; ++j) {
     double arc[kArcSize], next[kStateSize];
     for (int i = 0; i < kStateSize; ++i) arc[i] = x(j, i);
@@ -97,6 +184,8 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
     for (int i = 0; i < kStateSize; ++i) lin->c[kStateSize * j + i] = x(j + 1, i) - next[i];
   }
   for (int j = 1; j <= n_; ++j) {
+    const StateConstraints& fn = *ocp_.node_constraints[j];
+    auto node_rows = [&fn](const auto* xj, auto* g) { fn(xj, g); };
     double xj[kStateSize];
     for (int i = 0; i < kStateSize; ++i) xj[i] = x(j, i);
     double* g = lin->g.data() + nr_ * (j - 1);
@@ -108,12 +197,8 @@ void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool sec
       lin->G_hess[j].setZero();
     }
   }
-  lin->G_input.setZero(ni_, kInputSize);
-  const std::vector<Bound>& ib = ocp_.input_bounds->bounds();
-  for (int r = 0; r < ni_; ++r)
-    lin->G_input(r, ib[r].quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT) =
-        ib[r].upper ? 1.0 : -1.0;
-  for (int j = 0; j < n_; ++j) (*ocp_.input_bounds)(&u(j, 0), lin->g.data() + nr_ * n_ + ni_ * j);
+  for (int j = 0; j < n_; ++j)
+    (*ocp_.input_constraints)(&u(j, 0), lin->g.data() + nr_ * n_ + ni_ * j);
 }
 
 void TrackingSqp::BackwardDefectMultipliers(const Eigen::VectorXd& grad, const Linearisation& lin,
@@ -131,80 +216,53 @@ void TrackingSqp::BackwardDefectMultipliers(const Eigen::VectorXd& grad, const L
   }
 }
 
-double TrackingSqp::SimulateAndMerit(const StateMatrix& xr, const InputMatrix& ur,
-                                     double soft_weight, StateMatrix* x, const InputMatrix& u,
+double TrackingSqp::SimulateAndMerit(double soft_weight, StateMatrix* x, const InputMatrix& u,
                                      Eigen::VectorXd* node_rows) const {
-  double f = 0.0, violation = 0.0;
-  for (int j = 0; j < n_; ++j) {
-    for (int i = 0; i < kInputSize; ++i) f += ocp_.qu[i] * std::pow(u(j, i) - ur(j, i), 2);
+  for (int j = 0; j < n_; ++j)
     x->row(j + 1) = ocp_.defect->Propagate(&(*x)(j, 0), &u(j, 0)).transpose();
-  }
-  node_rows->resize(nr_ * n_);
+  const double f = ocp_.cost->Value(*x, u);
+  double violation = 0.0;
   for (int j = 1; j <= n_; ++j) {
-    const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
-    for (int i = 0; i < kStateSize; ++i) f += q[i] * std::pow((*x)(j, i) - xr(j, i), 2);
     double* g = node_rows->data() + nr_ * (j - 1);
-    (*ocp_.state_bounds)(&(*x)(j, 0), g);
-    (*ocp_.corridor)(&(*x)(j, 0), g + ns_);
+    (*ocp_.node_constraints[j])(&(*x)(j, 0), g);
     for (int r = 0; r < nr_; ++r) violation += std::max(g[r], 0.0);
   }
   return f + soft_weight * violation;
 }
 
-// The dense arrays of one solve, sized once.
-struct TrackingSqp::Workspace {
-  Workspace(int nu_vars, int nw, int m)
-      : grad(nw),
-        t0(nw),
-        hc(nu_vars),
-        b(m),
-        soft(m),
-        w(nw),
-        W(nw, nw),
-        T(nw, nu_vars),
-        Hc(nu_vars, nu_vars),
-        A(m, nu_vars) {}
-  Linearisation lin;
-  Eigen::VectorXd grad, t0, hc, b, soft, w, trial_rows;
-  Eigen::MatrixXd W, T, Hc, A;
-};
-
 double TrackingSqp::CostAndGradient(const StateMatrix& x, const InputMatrix& u,
-                                    const StateMatrix& xr, const InputMatrix& ur,
                                     Eigen::VectorXd* grad) const {
-  grad->setZero();
-  double f = 0.0;
-  for (int j = 0; j < n_; ++j)
-    for (int i = 0; i < kInputSize; ++i) {
-      const double e = u(j, i) - ur(j, i);
-      f += ocp_.qu[i] * e * e;
-      (*grad)[U(j) + i] = 2.0 * ocp_.qu[i] * e;
-    }
-  for (int j = 1; j <= n_; ++j) {
-    const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
-    for (int i = 0; i < kStateSize; ++i) {
-      const double e = x(j, i) - xr(j, i);
-      f += q[i] * e * e;
-      (*grad)[X(j) + i] = 2.0 * q[i] * e;
-    }
+  // The slot's gradient is of J / 2; doubling it is exact.
+  double g[kStateSize];
+  for (int j = 0; j < n_; ++j) {
+    ocp_.cost->NodeGradient(x, u, j, nullptr, g);
+    for (int i = 0; i < kInputSize; ++i) (*grad)[U(j) + i] = 2.0 * g[i];
   }
-  return f;
+  for (int j = 1; j <= n_; ++j) {
+    ocp_.cost->NodeGradient(x, u, j, g, nullptr);
+    for (int i = 0; i < kStateSize; ++i) (*grad)[X(j) + i] = 2.0 * g[i];
+  }
+  return ocp_.cost->Value(x, u);
 }
 
-bool TrackingSqp::KktPoint(const Workspace& ws, const TrackingSqpOptions& o,
-                           TrackingSqpSummary* sum) {
+bool TrackingSqp::KktPoint(const TrackingSqpOptions& o, TrackingSqpSummary* sum) {
   // With the inequality multipliers of the last QP, the defect multipliers solve the x-rows
   // of grad L = 0 exactly (backward); the residual left is on the input rows.
+  const Workspace& ws = *ws_;
   const Linearisation& lin = ws.lin;
   const int m_nodes = nr_ * n_, m = m_nodes + ni_ * n_;
-  Eigen::VectorXd lam(kStateSize * n_);
+  Eigen::VectorXd& lam = ws_->lambda;
   BackwardDefectMultipliers(ws.grad, lin, &lam);
+  const std::vector<InputConstraints::RowGradient>& rows = ocp_.input_constraints->row_gradients();
   double stat = 0.0;
   for (int j = 0; j < n_; ++j) {
+    // G_U^T z_j: one signed multiplier per row (its gradient is sign e_input).
+    Eigen::Vector2d gz = Eigen::Vector2d::Zero();
+    for (int r = 0; r < ni_; ++r) gz[rows[r].input] += rows[r].sign * z_[m_nodes + ni_ * j + r];
     const Eigen::Vector2d r =
         ws.grad.segment<kInputSize>(U(j)) -
         lin.F_jac[j].rightCols<kInputSize>().transpose() * lam.segment<kStateSize>(kStateSize * j) +
-        lin.G_input.transpose() * z_.segment(m_nodes + ni_ * j, ni_);
+        gz;
     stat = std::max(stat, r.cwiseAbs().maxCoeff());
   }
   double comp = 0.0;
@@ -227,21 +285,50 @@ bool TrackingSqp::KktPoint(const Workspace& ws, const TrackingSqpOptions& o,
   return false;
 }
 
-void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& o,
-                                   Workspace* ws) const {
+void TrackingSqp::FloorCurvature(double min_curvature) {
+  // SelfAdjointEigenSolver::compute's steps on the workspace (it allocates the Householder
+  // workspace itself): scale to [-1, 1], tridiagonalise, accumulate Q, QR on the tridiagonal.
+  Workspace& ws = *ws_;
+  const int n = ws.nu_vars;
+  Eigen::MatrixXd& V = ws.VD;  // the eigenvectors
+  Eigen::VectorXd& ev = ws.eigenvalues;
+  if (n == 1) {
+    ev[0] = ws.Hc(0, 0);
+    V.setOnes();
+  } else {
+    V = ws.Hc.triangularView<Eigen::Lower>();
+    double scale = V.cwiseAbs().maxCoeff();
+    if (scale == 0.0) scale = 1.0;
+    V.triangularView<Eigen::Lower>() /= scale;
+    Eigen::internal::tridiagonalization_inplace(V, ws.householder);
+    ev = V.diagonal();
+    ws.subdiagonal = V.diagonal<-1>();
+    Eigen::Tridiagonalization<Eigen::MatrixXd>::HouseholderSequenceType(V, ws.householder)
+        .setLength(n - 1)
+        .setShift(1)
+        .evalTo(V, ws.householder_workspace);
+    Eigen::internal::computeFromTridiagonal_impl(ev, ws.subdiagonal, 30, true, V);
+    ev *= scale;
+  }
+  if (!(ev.minCoeff() < min_curvature)) return;
+  ws.floored = ev.cwiseMax(min_curvature);
+  // Hc = V diag(floored) V^T, as Eigen evaluates the product (V D first, then the GEMM).
+  // Hc = V diag(floored) V^T as Eigen evaluates that expression, without its temporaries: V D
+  // into a matrix, the product into a row-major one (the expression's plain type), copied.
+  ws.Vd.noalias() = V * ws.floored.asDiagonal();
+  ws.floored_hessian.noalias() = ws.Vd * V.transpose();
+  ws.Hc = ws.floored_hessian;
+}
+
+void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& o) {
+  Workspace* ws = ws_.get();
   const Linearisation& lin = ws->lin;
   const int nu_vars = kInputSize * n_, m_nodes = nr_ * n_;
   Eigen::MatrixXd& W = ws->W;
   Eigen::MatrixXd& T = ws->T;
   Eigen::VectorXd& t0 = ws->t0;
   // Full-space Hessian of the Lagrangian (or of the cost alone).
-  W.setZero();
-  for (int j = 0; j < n_; ++j)
-    for (int i = 0; i < kInputSize; ++i) W(U(j) + i, U(j) + i) = 2.0 * ocp_.qu[i];
-  for (int j = 1; j <= n_; ++j) {
-    const auto& q = j == n_ ? ocp_.qxf : ocp_.qx;
-    for (int i = 0; i < kStateSize; ++i) W(X(j) + i, X(j) + i) = 2.0 * q[i];
-  }
+  W = ws->W_cost;
   if (second_order) {
     for (int j = 0; j < n_; ++j) {
       const ArcHessian& H = lin.F_hess[j];
@@ -263,28 +350,26 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
     const auto Bj = lin.F_jac[j].rightCols<kInputSize>();
     const int row = X(j + 1);
     if (j >= 1) {
-      T.middleRows<kStateSize>(row) = Aj * T.middleRows<kStateSize>(X(j));
+      T.middleRows<kStateSize>(row).noalias() = Aj * T.middleRows<kStateSize>(X(j));
       t0.segment<kStateSize>(row) = Aj * t0.segment<kStateSize>(X(j));
     }
     T.block<kStateSize, kInputSize>(row, U(j)) += Bj;
     t0.segment<kStateSize>(row) -= lin.c.segment<kStateSize>(kStateSize * j);
   }
   // (Small products: coefficient-wise, Eigen's blocked GEMM costs more at these sizes.)
-  const Eigen::MatrixXd WT = W.lazyProduct(T);
-  ws->Hc.noalias() = T.transpose().lazyProduct(WT);
-  ws->hc.noalias() = T.transpose() * (W * t0 + ws->grad);
-  if (second_order) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(ws->Hc);
-    const Eigen::VectorXd ev = eig.eigenvalues().cwiseMax(o.min_curvature);
-    if (eig.eigenvalues().minCoeff() < o.min_curvature)
-      ws->Hc = eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
-  }
+  ws->WT.noalias() = W.lazyProduct(T);
+  ws->Hc.noalias() = T.transpose().lazyProduct(ws->WT);
+  ws->w_grad.noalias() = W * t0;
+  ws->w_grad += ws->grad;
+  ws->hc.noalias() = T.transpose() * ws->w_grad;
+  if (second_order) FloorCurvature(o.min_curvature);
   // Linearised inequalities in du: node rows (soft), input rows (hard).
   for (int j = 1; j <= n_; ++j) {
     const auto Gj = lin.G[j].topRows(nr_);
-    ws->A.middleRows(nr_ * (j - 1), nr_) = Gj * T.middleRows<kStateSize>(X(j));
+    ws->A.middleRows(nr_ * (j - 1), nr_).noalias() = Gj * T.middleRows<kStateSize>(X(j));
+    ws->node_rows.head(nr_).noalias() = Gj * t0.segment<kStateSize>(X(j));
     ws->b.segment(nr_ * (j - 1), nr_) =
-        -lin.g.segment(nr_ * (j - 1), nr_) - Gj * t0.segment<kStateSize>(X(j));
+        -lin.g.segment(nr_ * (j - 1), nr_) - ws->node_rows.head(nr_);
   }
   ws->A.bottomRows(ni_ * n_).setZero();
   for (int j = 0; j < n_; ++j) {
@@ -295,25 +380,27 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
   ws->soft.tail(ni_ * n_).setConstant(std::numeric_limits<double>::infinity());
 }
 
-void TrackingSqp::LineSearch(const DenseQpResult& qp, const StateMatrix& xr, const InputMatrix& ur,
-                             const TrackingSqpOptions& o, Workspace* ws, StateMatrix* x,
-                             InputMatrix* u, double* phi, TrackingSqpSummary* sum) const {
+void TrackingSqp::LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& o, StateMatrix* x,
+                             InputMatrix* u, double* phi, TrackingSqpSummary* sum) {
   // Armijo backtracking on the exact-penalty merit f + w |g_X^+|_1 of the inputs; a full step
   // that fails gets one second-order correction (the QP again with the node rows shifted by
   // their values at the trial point) before it is shortened.
+  Workspace* ws = ws_.get();
   const int m_nodes = nr_ * n_;
   double violation0 = 0.0;
   for (int r = 0; r < m_nodes; ++r) violation0 += std::max(ws->lin.g[r], 0.0);
   const double slack_sum = qp.t.head(m_nodes).sum();
   const double slope =
       std::min(0.0, ws->hc.dot(qp.v) - o.soft_weight * std::max(violation0 - slack_sum, 0.0));
-  const InputMatrix u0 = *u;
-  const StateMatrix x0 = *x;
+  const InputMatrix& u0 = ws->u_start;
+  const StateMatrix& x0 = ws->x_start;
+  ws->u_start = *u;
+  ws->x_start = *x;
   const double phi0 = *phi;
   auto try_inputs = [&](const Eigen::VectorXd& du, double step) {
     for (int j = 0; j < n_; ++j)
       u->row(j) = u0.row(j) + step * du.segment<kInputSize>(U(j)).transpose();
-    *phi = SimulateAndMerit(xr, ur, o.soft_weight, x, *u, &ws->trial_rows);
+    *phi = SimulateAndMerit(o.soft_weight, x, *u, &ws->trial_rows);
     // The round-off allowance lets through the last, tiny steps of the local convergence,
     // whose decrease the merit cannot resolve.
     return std::isfinite(*phi) &&
@@ -327,9 +414,12 @@ void TrackingSqp::LineSearch(const DenseQpResult& qp, const StateMatrix& xr, con
   bool accepted = try_inputs(qp.v, 1.0) || v_norm <= 1e-7 ||
                   (v_norm <= 1e-4 && -slope <= 1e-10 * (1.0 + std::abs(phi0)));
   if (!accepted) {
-    Eigen::VectorXd b_soc = ws->b;
-    b_soc.head(m_nodes) = -ws->trial_rows + ws->A.topRows(m_nodes) * qp.v;
-    const DenseQpResult soc = SolveDenseQp(ws->Hc, ws->hc, ws->A, b_soc, ws->soft, o.qp);
+    Eigen::VectorXd& b_soc = ws->b_soc;
+    b_soc = ws->b;
+    b_soc.head(m_nodes) = -ws->trial_rows;
+    b_soc.head(m_nodes).noalias() += ws->A.topRows(m_nodes) * qp.v;
+    DenseQpResult& soc = ws->soc;
+    ws->qp_solver.Solve(ws->Hc, ws->hc, ws->A, b_soc, ws->soft, o.qp, &soc);
     sum->qp_iterations += soc.iterations;
     if (soc.v.allFinite()) accepted = try_inputs(soc.v, 1.0);
     if (accepted) ++sum->second_order_corrections;
@@ -346,44 +436,44 @@ void TrackingSqp::LineSearch(const DenseQpResult& qp, const StateMatrix& xr, con
   }
 }
 
-TrackingSqpSummary TrackingSqp::Solve(const StateMatrix& xr, const InputMatrix& ur,
-                                      const TrackingSqpOptions& o, StateMatrix* x, InputMatrix* u) {
+TrackingSqpSummary TrackingSqp::Solve(const TrackingSqpOptions& o, StateMatrix* x, InputMatrix* u) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   CHECK_EQ(x->rows(), n_ + 1);
   CHECK_EQ(u->rows(), n_);
-  CHECK_EQ(xr.rows(), n_ + 1);
-  CHECK_EQ(ur.rows(), n_);
-  const int nu_vars = kInputSize * n_, nw = nu_vars + kStateSize * n_;
-  const int m_nodes = nr_ * n_, m = m_nodes + ni_ * n_;
+  const int m_nodes = nr_ * n_;
   TrackingSqpSummary sum;
-  Workspace ws(nu_vars, nw, m);
+  Workspace& ws = *ws_;
   // The iterates are kept dynamically feasible: states are the simulation of the inputs from
   // x_0. The multiple-shooting QP of each iteration then is the condensed Newton step of the
   // inputs, and the merit needs no defect term (so the second-order growth of the defects
   // along a step cannot make the line search reject it, the Maratos effect).
-  double phi = SimulateAndMerit(xr, ur, o.soft_weight, x, *u, &ws.trial_rows);
+  double phi = SimulateAndMerit(o.soft_weight, x, *u, &ws.trial_rows);
   for (int it = 0;; ++it) {
     const bool second_order = o.exact_hessian && have_multipliers_;
     Linearise(*x, *u, second_order, &ws.lin);
-    sum.objective = CostAndGradient(*x, *u, xr, ur, &ws.grad);
+    sum.objective = CostAndGradient(*x, *u, &ws.grad);
     sum.max_defect = ws.lin.c.cwiseAbs().maxCoeff();
     sum.max_violation = std::max(0.0, ws.lin.g.head(m_nodes).maxCoeff());
-    if (have_multipliers_ && KktPoint(ws, o, &sum)) break;
+    if (have_multipliers_ && KktPoint(o, &sum)) break;
     if (it >= o.max_iterations ||
         std::chrono::duration<double>(Clock::now() - start).count() >= o.time_limit)
       break;
-    BuildCondensedQp(second_order, o, &ws);
-    const DenseQpResult qp = SolveDenseQp(ws.Hc, ws.hc, ws.A, ws.b, ws.soft, o.qp);
+    BuildCondensedQp(second_order, o);
+    DenseQpResult& qp = ws.qp;
+    ws.qp_solver.Solve(ws.Hc, ws.hc, ws.A, ws.b, ws.soft, o.qp, &qp);
     sum.iterations = it + 1;
     sum.qp_iterations += qp.iterations;
     if (!qp.v.allFinite()) break;
-    ws.w = ws.T * qp.v + ws.t0;
+    ws.w.noalias() = ws.T * qp.v;
+    ws.w += ws.t0;
     z_ = qp.z;
     // The QP's defect multipliers, backward over its x-rows (for the next exact Hessian).
-    BackwardDefectMultipliers(ws.W * ws.w + ws.grad, ws.lin, &lambda_);
+    ws.w_grad.noalias() = ws.W * ws.w;
+    ws.w_grad += ws.grad;
+    BackwardDefectMultipliers(ws.w_grad, ws.lin, &lambda_);
     have_multipliers_ = true;
-    LineSearch(qp, xr, ur, o, &ws, x, u, &phi, &sum);
+    LineSearch(qp, o, x, u, &phi, &sum);
   }
   return sum;
 }

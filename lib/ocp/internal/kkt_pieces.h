@@ -31,6 +31,7 @@ inline double Seconds(Clock::time_point since) {
 
 // Index layout of z = (p, lambda, mu): p holds x_1..x_N then u_1..u_{N-1}.
 struct Layout {
+  Layout() = default;
   explicit Layout(const ShootingTranscription& ocp)
       : n(ocp.num_arcs),
         np(kStateSize * n + kInputSize * (n - 1)),
@@ -46,7 +47,7 @@ struct Layout {
     const int base = j < kStateSize ? X(k) : U(k);
     return base < 0 ? -1 : base + (j < kStateSize ? j : j - kStateSize);
   }
-  int n, np, nl, nm, nz;
+  int n = 0, np = 0, nl = 0, nm = 0, nz = 0;
 };
 
 // First (and optionally second) order pieces of the transcription at one point.
@@ -86,9 +87,6 @@ void EvaluatePieces(const ShootingTranscription& ocp, const Layout& lay, const T
                     const Multipliers& m, bool second_order, Pieces* pc,
                     WorkerTeam* team = nullptr);
 
-// d g_row / d u for an input bound row: +-1 on one input.
-void InputBoundGradient(const Bound& b, int* input_index, double* sign);
-
 // Stationarity grad_p L into r[0..np).
 void Stationarity(const ShootingTranscription& ocp, const Layout& lay, const Trajectory& t,
                   const Multipliers& m, const Pieces& pc, double* r);
@@ -103,7 +101,8 @@ void ObjectiveGradient(const ShootingTranscription& ocp, const Layout& lay, cons
 void ObjectiveGradientOfNodes(const ShootingTranscription& ocp, const Layout& lay,
                               const Trajectory& t, int begin, int end, double* r);
 
-// Triplets of the objective Hessian (constant: the costs are quadratic in the inputs).
+// Triplets of the objective Hessian (constant: the cost slot's HessianEntries, in their order,
+// the fixed variables dropped).
 void ObjectiveHessian(const ShootingTranscription& ocp, const Layout& lay,
                       std::vector<Triplet>* trip);
 
@@ -124,9 +123,6 @@ std::vector<InequalityRow> InequalityRows(const ShootingTranscription& ocp, cons
 void InequalityRows(const ShootingTranscription& ocp, const Layout& lay,
                     std::vector<InequalityRow>* rows);  // into *rows (its storage reused)
 
-// ||grad_p L||_inf at (t, m): the first-order optimality measure generation reports.
-double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory& t,
-                              const Multipliers& m);
 // grad_p L and the exact Hessian of the Lagrangian in p (the interior point's W), dense: for
 // tests that check the one against differences of the other.
 Eigen::VectorXd LagrangianGradient(const ShootingTranscription& ocp, const Trajectory& t,

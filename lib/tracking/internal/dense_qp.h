@@ -13,6 +13,7 @@
 #define PERCHLAND_SRC_DENSE_QP_H_
 
 #include <Eigen/Core>
+#include <memory>
 
 namespace perchland {
 namespace internal {
@@ -30,7 +31,31 @@ struct DenseQpResult {
   Eigen::VectorXd t;  // elastic slacks (0 on hard rows)
 };
 
-// H (n x n) must be symmetric positive definite. soft_weight[i] = +inf makes row i hard.
+// The QP's interior point with its workspace: sized once for n variables and m rows, it solves
+// any number of QPs of those sizes without allocating (the NMPC solves two per SQP iteration).
+class DenseQpSolver {
+ public:
+  DenseQpSolver(int num_variables, int num_rows);
+  ~DenseQpSolver();
+  DenseQpSolver(const DenseQpSolver&) = delete;
+  DenseQpSolver& operator=(const DenseQpSolver&) = delete;
+
+  // A result whose vectors have this solver's sizes (Solve writes into it without allocating).
+  DenseQpResult MakeResult() const;
+
+  // H (n x n) must be symmetric positive definite. soft_weight[i] = +inf makes row i hard.
+  // Every argument has the construction sizes (CHECKed). Writes *result.
+  void Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h, const Eigen::MatrixXd& A,
+             const Eigen::VectorXd& b, const Eigen::VectorXd& soft_weight,
+             const DenseQpOptions& options, DenseQpResult* result);
+
+ private:
+  class Iterate;
+  int n_, m_;
+  std::unique_ptr<Iterate> ip_;
+};
+
+// One QP with a solver of its own (allocates: for tests and one-off solves).
 DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
                            const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                            const Eigen::VectorXd& soft_weight,

@@ -1,8 +1,8 @@
-// Internal to the NMPC: sequential quadratic programming on the tracking OCP of
-// docs/method.md, "NMPC tracking", built on the generation functors (ShootingDefect,
-// StateConstraints, InputConstraints) and LineOfSightCorridor, differentiated by ceres::Jet.
+// Internal to the NMPC: sequential quadratic programming on a multiple-shooting problem
+// (ocp/transcription.h) with a free u_0, the NMPC's of docs/method.md, "NMPC tracking"
+// (ocp/ocp_factory.h, BuildTrackingOcp), its functors differentiated by ceres::Jet:
 //
-//   min  sum_{j=1..N} |x_j - xr_j|^2_{Q_j} + sum_{j=0..N-1} |u_j - ur_j|^2_{Qu}
+//   min  J(x, u)  (the problem's cost slot)
 //   s.t. x_{j+1} - F(x_j, u_j) = 0,  g_X(x_j) <= 0 (j = 1..N),  g_U(u_j) <= 0,  x_0 fixed.
 //
 // Each iteration linearises the defects and constraints, condenses the states out of the
@@ -13,6 +13,7 @@
 // The loop stops at a KKT point: stationarity of the Lagrangian (the x-multipliers follow
 // exactly from the x-rows, so the test is on the input rows), defects, violation and
 // complementarity, all tested at the iterate.
+// The solver owns its workspace, sized at construction: a solve allocates nothing.
 #ifndef PERCHLAND_SRC_TRACKING_SQP_H_
 #define PERCHLAND_SRC_TRACKING_SQP_H_
 
@@ -21,23 +22,12 @@
 #include <memory>
 #include <vector>
 
-#include "perchland/ocp/functors.h"
+#include "perchland/ocp/transcription.h"
 #include "perchland/problem/trajectory.h"
 #include "perchland/tracking/internal/dense_qp.h"
-#include "perchland/tracking/internal/tracking_functors.h"
 
 namespace perchland {
 namespace internal {
-
-struct TrackingOcp {
-  int horizon = 5;  // N arcs
-  std::shared_ptr<const ShootingDefect> defect;
-  std::shared_ptr<const StateConstraints> state_bounds;  // nodes 1..N
-  std::shared_ptr<const LineOfSightCorridor> corridor;   // nodes 1..N
-  std::shared_ptr<const InputConstraints> input_bounds;  // arcs 0..N-1 (hard)
-  std::array<double, kStateSize> qx{}, qxf{};            // Q_j (j < N) and Q_N
-  std::array<double, kInputSize> qu{};
-};
 
 struct TrackingSqpOptions {
   int max_iterations = 20;
@@ -68,15 +58,22 @@ struct TrackingSqpSummary {
 
 class TrackingSqp {
  public:
-  explicit TrackingSqp(TrackingOcp ocp);
+  // `ocp`: a problem with a free u_0 and the same number of constraint rows (at most
+  // kMaxNodeRows) at every node 1..N, every input row linear (InputConstraints). Throws
+  // std::invalid_argument otherwise. The cost's reference (a TrackingErrorCost's window) may
+  // change between solves; nothing else may.
+  explicit TrackingSqp(ShootingTranscription ocp);
+  ~TrackingSqp();
+  TrackingSqp(const TrackingSqp&) = delete;
+  TrackingSqp& operator=(const TrackingSqp&) = delete;
 
+  static constexpr int kMaxNodeRows = 16;
   int NumNodeRows() const { return nr_; }   // rows of g_X per node
   int NumInputRows() const { return ni_; }  // rows of g_U per arc
 
-  // Solves from (x, u) (in/out; x row 0 is the measured state and stays). The multipliers
-  // held by the solver are the start (see ShiftMultipliers / ResetMultipliers).
-  TrackingSqpSummary Solve(const StateMatrix& xr, const InputMatrix& ur,
-                           const TrackingSqpOptions& options, StateMatrix* x, InputMatrix* u);
+  // Solves from (x, u) (in/out; N + 1 and N rows; x row 0 is the measured state and stays).
+  // The multipliers held by the solver are the start (see ShiftMultipliers / ResetMultipliers).
+  TrackingSqpSummary Solve(const TrackingSqpOptions& options, StateMatrix* x, InputMatrix* u);
 
   // Moves the multipliers one arc forward (the warm start of the next control step).
   void ShiftMultipliers();
@@ -92,17 +89,15 @@ class TrackingSqp {
   int U(int j) const { return kInputSize * j; }
   int X(int j) const { return kInputSize * n_ + kStateSize * (j - 1); }
   // The tracking cost at (x, u) and its gradient over w.
-  double CostAndGradient(const StateMatrix& x, const InputMatrix& u, const StateMatrix& xr,
-                         const InputMatrix& ur, Eigen::VectorXd* grad) const;
+  double CostAndGradient(const StateMatrix& x, const InputMatrix& u, Eigen::VectorXd* grad) const;
   // The KKT test at the iterate (fills the summary's residuals; updates the defect
   // multipliers); true at a KKT point.
-  bool KktPoint(const Workspace& ws, const TrackingSqpOptions& o, TrackingSqpSummary* sum);
+  bool KktPoint(const TrackingSqpOptions& o, TrackingSqpSummary* sum);
   // The condensed QP in du of the linearisation in ws (Hc, hc, A, b, soft; W, T, t0 too).
-  void BuildCondensedQp(bool second_order, const TrackingSqpOptions& o, Workspace* ws) const;
+  void BuildCondensedQp(bool second_order, const TrackingSqpOptions& o);
   // Takes a step along the QP's solution (or its correction), updating x, u and the merit.
-  void LineSearch(const DenseQpResult& qp, const StateMatrix& xr, const InputMatrix& ur,
-                  const TrackingSqpOptions& o, Workspace* ws, StateMatrix* x, InputMatrix* u,
-                  double* phi, TrackingSqpSummary* sum) const;
+  void LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& o, StateMatrix* x,
+                  InputMatrix* u, double* phi, TrackingSqpSummary* sum);
   void Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                  Linearisation* lin) const;
   // The defect multipliers (6N) that zero the x-rows of grad L for the cost gradient `grad`
@@ -110,13 +105,16 @@ class TrackingSqp {
   void BackwardDefectMultipliers(const Eigen::VectorXd& grad, const Linearisation& lin,
                                  Eigen::VectorXd* lambda) const;
   // Simulates x (rows 1..N) from u and returns f + soft_weight |g_X^+|_1; node_rows gets g_X.
-  double SimulateAndMerit(const StateMatrix& xr, const InputMatrix& ur, double soft_weight,
-                          StateMatrix* x, const InputMatrix& u, Eigen::VectorXd* node_rows) const;
+  double SimulateAndMerit(double soft_weight, StateMatrix* x, const InputMatrix& u,
+                          Eigen::VectorXd* node_rows) const;
+  // The floored eigen-decomposition of the condensed Hessian, in place, without allocating.
+  void FloorCurvature(double min_curvature);
 
-  TrackingOcp ocp_;
-  int n_, nr_, ni_, ns_;
+  ShootingTranscription ocp_;
+  int n_, nr_, ni_;
   Eigen::VectorXd lambda_, z_;
   bool have_multipliers_ = false;
+  std::unique_ptr<Workspace> ws_;
 };
 
 }  // namespace internal

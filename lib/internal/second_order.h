@@ -6,8 +6,8 @@
 // three exactly by one HessianJet pass (the interior point's exact-Hessian steps). The interior
 // point needs the constraint curvature that Gauss-Newton drops; these get it from the same
 // templated functors Ceres differentiates.
-#ifndef PERCHLAND_OCP_SECOND_ORDER_H_
-#define PERCHLAND_OCP_SECOND_ORDER_H_
+#ifndef PERCHLAND_INTERNAL_SECOND_ORDER_H_
+#define PERCHLAND_INTERNAL_SECOND_ORDER_H_
 
 #include <ceres/jet.h>
 
@@ -17,8 +17,8 @@
 #include <new>
 #include <type_traits>
 
+#include "perchland/internal/hessian_jet.h"
 #include "perchland/internal/pack4.h"
-#include "perchland/ocp/internal/hessian_jet.h"
 
 namespace perchland {
 
@@ -155,4 +155,4 @@ void EvaluateSecondOrderExactLanes(const F& f, const double* const (&z)[4], int 
 
 }  // namespace perchland
 
-#endif  // PERCHLAND_OCP_SECOND_ORDER_H_
+#endif  // PERCHLAND_INTERNAL_SECOND_ORDER_H_

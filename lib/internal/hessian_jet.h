@@ -2,7 +2,7 @@
 // respect to N variables, i.e. second-order forward-mode automatic differentiation. One pass
 // of a templated function over HessianJets gives the exact value, Jacobian and Hessian of
 // every output; the interior point's exact-Hessian steps use it in place of differences of
-// Jacobians (ocp/internal/second_order.h). It supports what the templated model and the
+// Jacobians (internal/second_order.h). It supports what the templated model and the
 // functors use: + - * / with doubles and with each other, sin, cos, exp, sqrt, atan2 and
 // comparisons (on the value).
 //
@@ -10,8 +10,8 @@
 // four arcs in one pass, one per lane (no comparisons then). The Hessian is packed (the upper
 // triangle): over Pack4 each entry is one vector operation, so the triangle costs 21 of the 36
 // a full matrix would at N = 6.
-#ifndef PERCHLAND_OCP_INTERNAL_HESSIAN_JET_H_
-#define PERCHLAND_OCP_INTERNAL_HESSIAN_JET_H_
+#ifndef PERCHLAND_INTERNAL_HESSIAN_JET_H_
+#define PERCHLAND_INTERNAL_HESSIAN_JET_H_
 
 #include <Eigen/Core>
 #include <cmath>
@@ -299,6 +299,18 @@ HessianJet<N, S> AddBelow(const HessianJet<N, S>& a, double threshold, double sh
   return r;
 }
 
+// min(a, 0) (functors.h's MinWithZero): a with its derivatives where its value is negative,
+// zero elsewhere; lane by lane for S = Pack4.
+inline double WhereNegative(double test, double v) { return test < 0.0 ? v : 0.0; }
+template <int N, typename S>
+HessianJet<N, S> MinWithZero(const HessianJet<N, S>& a) {
+  HessianJet<N, S> r = a;
+  r.a = WhereNegative(a.a, a.a);
+  for (int j = 0; j < N; ++j) r.v[j] = WhereNegative(a.a, a.v[j]);
+  for (int k = 0; k < HessianJet<N, S>::kPacked; ++k) r.h[k] = WhereNegative(a.a, a.h[k]);
+  return r;
+}
+
 #define PERCHLAND_HESSIAN_JET_COMPARISON(op)                               \
   template <int N, typename S>                                             \
   bool operator op(const HessianJet<N, S>& x, const HessianJet<N, S>& y) { \
@@ -349,4 +361,4 @@ struct NumTraits<perchland::internal::HessianJet<N, S>> {
 
 #undef PERCHLAND_HJ_OUT_OF_LINE
 
-#endif  // PERCHLAND_OCP_INTERNAL_HESSIAN_JET_H_
+#endif  // PERCHLAND_INTERNAL_HESSIAN_JET_H_

@@ -1,0 +1,76 @@
+#include "perchland/ocp/ocp_factory.h"
+
+#include <cmath>
+
+namespace perchland {
+
+LandingStart TrimmedStart(const Scenario& s, const TrimResult& trim) {
+  LandingStart start;
+  start.state = trim.state;
+  start.state[kX] = s.x0;
+  start.state[kZ] = s.z0;
+  start.input = trim.input;
+  return start;
+}
+
+ShootingTranscription BuildLandingOcp(const AircraftParams& aircraft, const Scenario& s,
+                                      const LandingStart& start, int factor) {
+  ShootingTranscription ocp;
+  ocp.dt = s.dt * factor;
+  // A coarse grid keeps t_f on a node; its horizon past t_f rounds up to whole coarse arcs.
+  ocp.tf_index = s.ArcsToTf() / factor;
+  ocp.num_arcs = ocp.tf_index + (s.TotalArcs() - s.ArcsToTf() + factor - 1) / factor;
+  const Wind wind = s.SteadyWind();
+  ocp.defect = std::make_shared<ShootingDefect>(aircraft, wind, ocp.dt);
+  // The rate cost penalises differences per fine step; on a grid `factor` times coarser the
+  // same input history has `factor` times larger differences over `factor` times fewer arcs.
+  ocp.cost = std::make_shared<InputEffortCost>(
+      std::sqrt(ocp.dt * s.generation.thrust_weight),
+      std::sqrt(ocp.dt * s.generation.input_rate_weight) / factor);
+  auto before = std::make_shared<StateConstraints>(BoundsOf(s.generation.before_tf), wind);
+  auto at = std::make_shared<StateConstraints>(BoundsOf(s.generation.at_tf), wind);
+  auto after = std::make_shared<StateConstraints>(BoundsOf(s.generation.after_tf), wind);
+  ocp.node_constraints.assign(ocp.num_arcs + 1, nullptr);
+  for (int k = 1; k <= ocp.num_arcs; ++k)
+    ocp.node_constraints[k] = k < ocp.tf_index ? before : (k == ocp.tf_index ? at : after);
+  ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
+  ocp.x0 = start.state;
+  ocp.u0 = start.input;
+  ocp.fixed_initial_input = true;
+  ocp.Finalize();
+  return ocp;
+}
+
+TrackingOcp BuildTrackingOcp(const AircraftParams& aircraft, const Scenario& s) {
+  const NmpcSpec& spec = s.nmpc;
+  const int n = spec.horizon;
+  const Wind wind = s.SteadyWind();
+  std::array<double, kStateSize> qx, qxf;
+  for (int i = 0; i < kStateSize; ++i) {
+    qx[i] = spec.Qx[i];
+    qxf[i] = spec.terminal_factor * spec.Qx[i];
+  }
+  TrackingOcp t;
+  t.cost = std::make_shared<TrackingErrorCost>(
+      n, qx, qxf, std::array<double, kInputSize>{spec.Qu[0], spec.Qu[1]});
+  ShootingTranscription& ocp = t.ocp;
+  ocp.num_arcs = n;
+  ocp.dt = s.dt;
+  ocp.tf_index = n;
+  ocp.defect = std::make_shared<ShootingDefect>(aircraft, wind, s.dt);
+  ocp.cost = t.cost;
+  StateConstraintSet x_mpc;
+  x_mpc.alpha = spec.alpha;
+  x_mpc.theta = spec.theta;
+  x_mpc.omega_y = spec.omega_y;
+  auto node =
+      std::make_shared<StateConstraints>(BoundsOf(x_mpc), wind, LineOfSightCorridor(spec, wind));
+  ocp.node_constraints.assign(n + 1, node);
+  ocp.node_constraints[0] = nullptr;
+  ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
+  ocp.fixed_initial_input = false;
+  ocp.Finalize();
+  return t;
+}
+
+}  // namespace perchland
