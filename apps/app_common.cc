@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "perchland/generation/generation.h"
 #include "perchland/io/simulation_io.h"
@@ -48,6 +49,29 @@ void ParseShard(const std::string& flag, int runs, int* index, int* count) {
 void RequireFinite(const char* name, double value) {
   if (!std::isfinite(value))
     throw InputError(std::string("--") + name + ": must be a finite number");
+}
+
+std::vector<double> ParseNumbers(const char* name, const std::string& value, size_t count) {
+  std::vector<double> out;
+  std::stringstream in(value);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos || !std::isfinite(v))
+      throw InputError(std::string("--") + name + ": '" + item + "' is not a finite number");
+    out.push_back(v);
+  }
+  if (out.size() != count) {
+    throw InputError(std::string("--") + name + ": needs " + std::to_string(count) +
+                     " comma-separated numbers, got " + std::to_string(out.size()));
+  }
+  return out;
 }
 
 bool FlagSet(const char* name) { return !gflags::GetCommandLineFlagInfoOrDie(name).is_default; }

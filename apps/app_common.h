@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "perchland/model/aircraft_params.h"
 #include "perchland/problem/scenario.h"
@@ -22,6 +23,10 @@ Scenario LoadScenarioOrDefault(const std::string& path);
 
 // Throws InputError when the flag `name` holds a non-finite value.
 void RequireFinite(const char* name, double value);
+
+// A flag holding `count` comma-separated finite numbers ("1.5,-2,0"). Throws InputError naming
+// the flag otherwise.
+std::vector<double> ParseNumbers(const char* name, const std::string& value, size_t count);
 
 // --shard: "" is the whole study (0 of 1); "i/n" is shard i (0-based) of n, n <= runs.
 // Throws InputError naming the flag otherwise.

@@ -15,6 +15,7 @@
 
 #include "app_common.h"
 #include "perchland/generation/generation.h"
+#include "perchland/generation/replan.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
@@ -39,6 +40,10 @@ DEFINE_double(guess_wind, 0.0,
               "stretched as this scenario's; the generator continues from it to --wind (the "
               "wind study's chain, PlanFromLanding), then cold-starts if that falls short; at "
               "this scenario's own wind it is a warm start");
+DEFINE_string(initial_state, "",
+              "start from this state instead of trimmed level flight at (x0, z0): "
+              "x,z,u,w,theta,omega_y [m, m/s, rad, rad/s], with --initial_input");
+DEFINE_string(initial_input, "", "the input flown at the start: delta_e,delta_t [rad, -]");
 DEFINE_string(out_dir, "out/generate", "output directory");
 
 namespace {
@@ -92,6 +97,18 @@ int main(int argc, char** argv) {
         guess.tf_index = static_cast<int>(std::lround(scenario.tf / guess.dt));
         options.initial_guess = std::move(guess);
       }
+    }
+    if (FLAGS_initial_state.empty() != FLAGS_initial_input.empty())
+      throw InputError("--initial_state and --initial_input: give both or neither");
+    if (!FLAGS_initial_state.empty()) {
+      const std::vector<double> x = app::ParseNumbers("initial_state", FLAGS_initial_state, 6);
+      const std::vector<double> u = app::ParseNumbers("initial_input", FLAGS_initial_input, 2);
+      State state;
+      Input input;
+      for (int i = 0; i < kStateSize; ++i) state[i] = x[i];
+      for (int i = 0; i < kInputSize; ++i) input[i] = u[i];
+      // The input held for the recovery's second (the bounds its response breaks are widened).
+      options.start = RecoveringStart(aircraft, scenario, state, input, input.transpose(), 1.0);
     }
     app::MakeDirectories(FLAGS_out_dir);
   } catch (const std::exception& e) {

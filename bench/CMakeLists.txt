@@ -1,4 +1,4 @@
-foreach(name generation_bench nmpc_bench)
+foreach(name generation_bench nmpc_bench replan_bench)
   add_executable(${name} ${name}.cc bench_main.cc)
   target_link_libraries(${name} PRIVATE perchland::perchland benchmark::benchmark)
   target_compile_options(${name} PRIVATE -Wall -Wextra)

@@ -20,6 +20,7 @@ add_library(perchland
   generation/phases.cc
   generation/continuation.cc
   generation/generation.cc
+  generation/replan.cc
   tracking/dense_qp.cc
   tracking/tracking_sqp.cc
   tracking/nmpc.cc

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -13,6 +14,7 @@
 #include <string>
 
 #include "perchland/generation/generation.h"
+#include "perchland/generation/replan.h"
 #include "perchland/io/monte_carlo_study.h"
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/trajectory_csv.h"
@@ -512,6 +514,17 @@ void BindGeneration(py::module_& m) {
           [](GenerationOptions& o, double v) { o.solver.tolerance = v; })
       .def("set_initial_guess",
            [](GenerationOptions& o, const Trajectory& t) { o.initial_guess = t; })
+      .def(
+          "set_start",
+          [](GenerationOptions& o, const std::array<double, kStateSize>& state,
+             const std::array<double, kInputSize>& input) {
+            LandingStart start;
+            for (int i = 0; i < kStateSize; ++i) start.state[i] = state[i];
+            for (int i = 0; i < kInputSize; ++i) start.input[i] = input[i];
+            o.start = start;
+          },
+          py::arg("state"), py::arg("input"),
+          "Plan from this state (x, z, u, w, theta, omega_y) and input (delta_e, delta_t).")
       .def("validate", [](const GenerationOptions& o) {
         std::string error;
         return o.Validate(&error) ? std::string() : error;
@@ -533,6 +546,34 @@ void BindGeneration(py::module_& m) {
         return r;
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("options"));
+
+  m.def(
+      "_replan",
+      [](const AircraftParams& a, const Scenario& s, const GenerationResult& previous, double now,
+         const std::array<double, kStateSize>& state, const std::array<double, kInputSize>& input,
+         double wind_us, double wind_ws, double recovery_time, const GenerationOptions& o) {
+        CheckScenario(s);
+        std::string error;
+        if (!o.Validate(&error)) throw std::invalid_argument(error);
+        ReplanStart start;
+        start.now = now;
+        for (int i = 0; i < kStateSize; ++i) start.state[i] = state[i];
+        for (int i = 0; i < kInputSize; ++i) start.input[i] = input[i];
+        start.wind = Wind{wind_us, wind_ws, 0.0, 0.0};
+        ReplanOptions ro;
+        ro.generation = o;
+        ro.recovery_time = recovery_time;
+        GenerationResult r;
+        {
+          py::gil_scoped_release release;
+          r = Replan(a, s, start, previous, ro);
+        }
+        if (r.status == GenerationStatus::kInvalidInput) throw std::invalid_argument(r.reason);
+        return r;
+      },
+      py::arg("aircraft"), py::arg("scenario"), py::arg("previous"), py::arg("now"),
+      py::arg("state"), py::arg("input"), py::arg("wind_us"), py::arg("wind_ws"),
+      py::arg("recovery_time"), py::arg("options"));
 }
 
 void BindTracking(py::module_& m) {

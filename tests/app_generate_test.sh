@@ -43,6 +43,18 @@ check own_output 1 "is this run's output" -- --initial_guess="$tmp/own/reference
 [ -e "$tmp/own/reference.csv" ] || { echo "FAIL own_output: the input was removed"; fail=1; }
 printf 't,x,z\n0,1\n' > "$tmp/bad.csv"
 check malformed_guess 1 "bad.csv" -- --initial_guess="$tmp/bad.csv"
+# From a state in flight (a re-plan's start): that state and input at t = 0.
+state=-280,-200,24.7,2.3,0.07,0.01
+check from_state 0 "converged" -- --initial_state=$state --initial_input=-0.10932,0.33352
+head -2 "$tmp/from_state/reference.csv" | tail -1 | grep -q '^0,-280,-200,24.69' ||
+  { echo "FAIL from_state: the plan does not start at the state given"; fail=1; }
+check state_without_input 1 "give both or neither" -- --initial_state=$state
+check short_state 1 "needs 6 comma-separated numbers, got 2" -- --initial_state=1,2 \
+  --initial_input=0,0.3
+check nan_state 1 "'nan' is not a finite number" -- --initial_state=-280,-200,nan,2,0,0 \
+  --initial_input=0,0.3
+check state_past_net 1 "is not before the net" -- --initial_state=5,-3,7,1,0,0 \
+  --initial_input=0,0.3
 check nan_wind 1 "wind: must be a finite number" -- --wind=nan
 check nan_x0 1 "x0: must be a finite number" -- --x0=nan
 check unreachable 1 "net unreachable" -- --tf=4

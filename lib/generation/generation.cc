@@ -142,11 +142,14 @@ const char* GenerationStatusName(GenerationStatus s) {
   return "?";
 }
 
-Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& s,
-                              const TrimResult& trim) {
+namespace {
+
+// The linear guess from a = (x, z, Va, alpha, theta, q) at t = 0 to the scenario's terminal
+// point.
+Trajectory LinearGuessFrom(const ShootingTranscription& ocp, const Scenario& s,
+                           const double (&a)[6]) {
   const Wind wind = s.SteadyWind();
   const GenerationSpec& g = s.generation;
-  const double a[6] = {s.x0, s.z0, s.airspeed0, trim.alpha, trim.theta, 0.0};
   const double b[6] = {g.guess_x,     g.guess_z,     g.guess_airspeed,
                        g.guess_alpha, g.guess_theta, g.guess_omega_y};
   Trajectory t = ocp.EmptyTrajectory();
@@ -159,7 +162,34 @@ Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& 
   return t;
 }
 
+}  // namespace
+
+Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& s,
+                              const TrimResult& trim) {
+  const double a[6] = {s.x0, s.z0, s.airspeed0, trim.alpha, trim.theta, 0.0};
+  return LinearGuessFrom(ocp, s, a);
+}
+
+Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& s,
+                              const LandingStart& start) {
+  const State& x = start.state;
+  const AirData<double> air = ComputeAirData<double>(x, s.SteadyWind());
+  const double a[6] = {x[kX], x[kZ], air.Va, air.alpha, x[kTheta], x[kOmegaY]};
+  return LinearGuessFrom(ocp, s, a);
+}
+
 namespace {
+
+// The landing's start: the given one, or the scenario's trimmed level flight.
+LandingStart StartOf(const Scenario& s, const GenerationOptions& o, const TrimResult& trim) {
+  return o.start ? *o.start : TrimmedStart(s, trim);
+}
+
+// The linear guess from the landing's start.
+Trajectory StartGuess(const ShootingTranscription& ocp, const Scenario& s,
+                      const GenerationOptions& o, const TrimResult& trim) {
+  return o.start ? LinearInitialGuess(ocp, s, *o.start) : LinearInitialGuess(ocp, s, trim);
+}
 
 // GenerateLanding's pipeline with the deadline already in options.solver.deadline; without the
 // final feasibility restoration when restore_feasibility is false.
@@ -240,7 +270,7 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
     GenerationOptions o = guess ? step : direct;
     if (guess) {
       o.initial_guess =
-          TimeStretchedGuess(*guess, BuildLandingOcp(aircraft, s, TrimmedStart(s, res->trim)));
+          TimeStretchedGuess(*guess, BuildLandingOcp(aircraft, s, StartOf(s, options, res->trim)));
     }
     return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver, false);
   };
@@ -275,9 +305,19 @@ namespace {
 // no trim at the start (kInvalidInput), or a net out of reach in the time allowed
 // (kInfeasible). Fills res->trim; true when res holds such a verdict.
 bool RejectBeforeSolving(const AircraftParams& aircraft, const Scenario& scenario,
-                         GenerationResult* res) {
+                         const std::optional<LandingStart>& start, GenerationResult* res) {
   std::vector<std::string> problems = ValidateAircraft(aircraft);
   for (const std::string& p : ValidateScenario(scenario)) problems.push_back(p);
+  if (start) {
+    if (!start->state.allFinite() || !start->input.allFinite()) {
+      problems.push_back("GenerationOptions::start: the state and input must be finite");
+    } else if (!(start->state[kX] < scenario.net_x)) {
+      std::ostringstream os;
+      os << "GenerationOptions::start: x = " << start->state[kX]
+         << " m is not before the net (x = " << scenario.net_x << " m)";
+      problems.push_back(os.str());
+    }
+  }
   if (!problems.empty()) {
     res->status = GenerationStatus::kInvalidInput;
     res->reason = problems.front();
@@ -285,7 +325,7 @@ bool RejectBeforeSolving(const AircraftParams& aircraft, const Scenario& scenari
     return true;
   }
   res->trim = ComputeTrim(aircraft, scenario.airspeed0, scenario.SteadyWind());
-  if (!res->trim.success) {
+  if (!start && !res->trim.success) {  // a given start needs no trim
     res->status = GenerationStatus::kInvalidInput;
     res->reason = "start: " + res->trim.message;
     return true;
@@ -296,8 +336,10 @@ bool RejectBeforeSolving(const AircraftParams& aircraft, const Scenario& scenari
   const double umax = std::max(std::abs(u.lo), std::abs(u.hi));
   const double wmax = std::max(std::abs(w.lo), std::abs(w.hi));
   const double vmax = std::sqrt(umax * umax + wmax * wmax);
-  const double distance = std::hypot(scenario.net_x - scenario.x0,
-                                     0.5 * (scenario.net_z.lo + scenario.net_z.hi) - scenario.z0);
+  const double x0 = start ? start->state[kX] : scenario.x0;
+  const double z0 = start ? start->state[kZ] : scenario.z0;
+  const double distance =
+      std::hypot(scenario.net_x - x0, 0.5 * (scenario.net_z.lo + scenario.net_z.hi) - z0);
   if (std::isfinite(vmax) && distance > vmax * scenario.tf) {
     res->status = GenerationStatus::kInfeasible;
     std::ostringstream os;
@@ -346,7 +388,8 @@ void SolveStage(const AircraftParams& aircraft, const Scenario& scenario,
   res->kkt_error = s.kkt_error;
   res->objective = ocp.Objective(res->trajectory);
   res->stationarity = LagrangianGradientNorm(ocp, res->trajectory, res->multipliers);
-  res->verification = VerifyLanding(aircraft, scenario, ocp.x0, res->trajectory);
+  res->verification = VerifyLanding(aircraft, scenario, ocp.x0, res->trajectory,
+                                    options.start ? options.start->held : std::vector<State>());
   res->phases = SegmentPhases(aircraft, res->trajectory, scenario.SteadyWind());
   const bool feasible = res->verification.Passed(options.feasibility_tolerance);
   if (feasible && s.converged) {
@@ -388,7 +431,7 @@ void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenari
   Scenario heavy = scenario;
   heavy.generation.thrust_weight *= factor;
   const ShootingTranscription hocp =
-      BuildLandingOcp(aircraft, heavy, TrimmedStart(heavy, res->trim));
+      BuildLandingOcp(aircraft, heavy, LandingStart{ocp.x0, ocp.u0, {}});
   InteriorPointOptions so = StageSolverOptions(options, hocp);
   // Only the basin matters here: the warm start does the accuracy.
   so.tolerance = std::max(so.tolerance, options.homotopy_tolerance);
@@ -482,7 +525,7 @@ void RestoreFeasibility(const AircraftParams& aircraft, const Scenario& scenario
   const auto start = Clock::now();
   Trajectory t = res->trajectory.NumArcs() == ocp.num_arcs
                      ? PrepareGuess(ocp, res->trajectory)
-                     : LinearInitialGuess(ocp, scenario, res->trim);
+                     : StartGuess(ocp, scenario, options, res->trim);
   InfeasibilityOptions io;
   io.feasible_violation = 0.1 * options.feasibility_tolerance;
   io.max_seconds =
@@ -525,7 +568,7 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
     res.solve_seconds = Seconds(start);
     return res;
   };
-  if (RejectBeforeSolving(aircraft, scenario, &res)) return done();
+  if (RejectBeforeSolving(aircraft, scenario, options.start, &res)) return done();
   // A guess on another horizon would be resampled node by node onto this one, its t_f elsewhere.
   if (options.initial_guess) {
     const Trajectory& g = *options.initial_guess;
@@ -540,7 +583,7 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
     }
   }
   const ShootingTranscription ocp =
-      BuildLandingOcp(aircraft, scenario, TrimmedStart(scenario, res.trim));
+      BuildLandingOcp(aircraft, scenario, StartOf(scenario, options, res.trim));
 
   // A given plan (e.g. a study's next headwind from the previous landing) runs first.
   std::string continuation_reason;  // why that failed, kept for the final reason
@@ -564,7 +607,7 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   }
   const Trajectory guess = options.initial_guess && !options.warm_start_multipliers
                                ? PrepareGuess(ocp, *options.initial_guess)
-                               : LinearInitialGuess(ocp, scenario, res.trim);
+                               : StartGuess(ocp, scenario, options, res.trim);
   SolveCold(aircraft, scenario, options, ocp, guess, solver, &res);
   if (res.Feasible()) return done();
   if (options.horizon_continuation) {

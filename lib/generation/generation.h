@@ -59,6 +59,11 @@ struct ColdStartPath {
 std::vector<ColdStartPath> DefaultColdStartPaths();
 
 struct GenerationOptions {
+  // The state and input flown at t = 0 (both fixed in the OCP): a landing planned from any
+  // state, e.g. a re-plan in flight (replan.h). Empty: the scenario's start, trimmed level
+  // flight at (x0, z0) and airspeed0. A given start must be finite and before the net
+  // (x < net_x), else kInvalidInput; the scenario's x0, z0 and airspeed0 are then not used.
+  std::optional<LandingStart> start;
   // Where to start. Empty: the linear guess of docs/method.md, "Generation OCP". A user guess
   // (another planner's trajectory; on another grid of the same horizon it is resampled; on
   // another horizon, t_f + T_p, it is refused with kInvalidInput) replaces it. With
@@ -105,9 +110,13 @@ struct GenerationOptions {
   bool Validate(std::string* error = nullptr) const;
 };
 
-// The linear initial guess of docs/method.md, "Generation OCP" on the transcription's grid.
+// The linear initial guess of docs/method.md, "Generation OCP" on the transcription's grid:
+// from the trimmed start (x0, z0, airspeed0, the trim's AoA and pitch, no pitch rate), or
+// from a given start's position and air data, to the scenario's guess terminal point.
 Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,
                               const TrimResult& trim);
+Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& scenario,
+                              const LandingStart& start);
 
 // A guess for a scenario with another t_f from a solved landing (the continuation of
 // docs/method.md, "Choices where the paper is silent"): the target's node at time t' takes

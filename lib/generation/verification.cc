@@ -25,7 +25,7 @@ void Check(const char* name, double v, const Interval& iv, int k, double t, doub
 }  // namespace
 
 VerificationReport VerifyLanding(const AircraftParams& p, const Scenario& s, const State& start,
-                                 const Trajectory& traj) {
+                                 const Trajectory& traj, const std::vector<State>& held) {
   VerificationReport r;
   const Wind wind = s.SteadyWind();
   const int n = traj.NumArcs();
@@ -47,11 +47,11 @@ VerificationReport VerifyLanding(const AircraftParams& p, const Scenario& s, con
   }
   double worst = 0.0;
   std::string what;
-  const GenerationSpec& g = s.generation;
   for (int k = 1; k <= n; ++k) {
-    const StateConstraintSet& set =
-        k < traj.tf_index ? g.before_tf : (k == traj.tf_index ? g.at_tf : g.after_tf);
     const State& xk = reint[k];
+    // Node 1 is fixed by the start and its input, the held nodes passed whatever the plan:
+    // checked against the bounds widened to hold them, as the OCP has them (BuildLandingOcp).
+    const StateConstraintSet set = LandingNodeBounds(s, k, traj.tf_index, reint[1], held);
     const AirData<double> air = ComputeAirData(xk, wind);
     const double t = traj.Time(k);
     Check("x", xk[kX], set.x, k, t, &worst, &what);

@@ -6,6 +6,7 @@
 #define PERCHLAND_VERIFICATION_H_
 
 #include <string>
+#include <vector>
 
 #include "perchland/model/aircraft_params.h"
 #include "perchland/model/state.h"
@@ -31,8 +32,11 @@ struct VerificationReport {
   }
 };
 
+// `held`: the states the aircraft passes through at nodes 1, 2, ... whatever the plan
+// (LandingStart::held); their bounds, and node 1's, are those of LandingNodeBounds.
 VerificationReport VerifyLanding(const AircraftParams& aircraft, const Scenario& scenario,
-                                 const State& start, const Trajectory& trajectory);
+                                 const State& start, const Trajectory& trajectory,
+                                 const std::vector<State>& held = {});
 
 }  // namespace perchland
 

@@ -1,6 +1,10 @@
 #include "perchland/ocp/ocp_factory.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "perchland/model/dynamics.h"
 
 namespace perchland {
 
@@ -33,6 +37,22 @@ ShootingTranscription BuildLandingOcp(const AircraftParams& aircraft, const Scen
   ocp.node_constraints.assign(ocp.num_arcs + 1, nullptr);
   for (int k = 1; k <= ocp.num_arcs; ++k)
     ocp.node_constraints[k] = k < ocp.tf_index ? before : (k == ocp.tf_index ? at : after);
+  // Node 1 is F(x_0, u_0), both fixed, and start.held's nodes are passed whatever the plan:
+  // bounds they break (a re-plan from a state pushed across one) are widened to hold them, as
+  // VerifyLanding checks them; every other node keeps its phase's set.
+  const State x1 = Rk4Step<double>(aircraft, start.state, start.input, wind, ocp.dt);
+  const std::vector<State> none;
+  const std::vector<State>& held = factor == 1 ? start.held : none;
+  const int last_held = std::min(ocp.num_arcs, std::max(1, static_cast<int>(held.size())));
+  for (int k = 1; k <= last_held; ++k) {
+    const StateConstraintSet set = LandingNodeBounds(s, k, ocp.tf_index, x1, held);
+    const std::vector<Bound> bounds = BoundsOf(set);
+    const std::vector<Bound>& phase = ocp.node_constraints[k]->bounds();
+    bool widened = bounds.size() != phase.size();
+    for (size_t i = 0; !widened && i < bounds.size(); ++i)
+      widened = bounds[i].value != phase[i].value;
+    if (widened) ocp.node_constraints[k] = std::make_shared<StateConstraints>(bounds, wind);
+  }
   ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
   ocp.x0 = start.state;
   ocp.u0 = start.input;

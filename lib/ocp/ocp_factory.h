@@ -16,21 +16,16 @@
 
 namespace perchland {
 
-// Where a landing starts: the state x_0 and the input u_0 flown at t = 0 (both fixed in the
-// landing OCP).
-struct LandingStart {
-  State state = State::Zero();
-  Input input = Input::Zero();
-};
-
 // The scenario's start: trimmed level flight (`trim`, at the scenario's airspeed and steady
 // wind) placed at (x0, z0).
 LandingStart TrimmedStart(const Scenario& scenario, const TrimResult& trim);
 
 // The landing OCP of docs/method.md, "Generation OCP", from `start`: the scenario's grid (or
 // one `factor` times coarser, t_f kept on a node), its steady wind, the InputEffortCost of its
-// weights, the phase constraint sets before, at and after t_f, the input box. Preconditions:
-// a scenario that passes ValidateScenario, factor >= 1.
+// weights, the phase constraint sets before, at and after t_f (node 1 and start.held's nodes
+// widened to hold the states the aircraft passes through there: LandingNodeBounds), the input
+// box. Preconditions: a scenario that passes ValidateScenario, factor >= 1 (start.held is used
+// on the scenario's grid only, factor 1).
 ShootingTranscription BuildLandingOcp(const AircraftParams& aircraft, const Scenario& scenario,
                                       const LandingStart& start, int factor = 1);
 

@@ -6,7 +6,43 @@
 #include <utility>
 #include <vector>
 
+#include "perchland/model/dynamics.h"
+
 namespace perchland {
+
+namespace {
+Interval WidenedInterval(Interval iv, double v, double margin) {
+  if (v < iv.lo) iv.lo = v - margin;
+  if (v > iv.hi) iv.hi = v + margin;
+  return iv;
+}
+}  // namespace
+
+StateConstraintSet WidenedToHold(const StateConstraintSet& set, const State& x, const Wind& wind,
+                                 double margin) {
+  const AirData<double> air = ComputeAirData<double>(x, Wind{wind.us, wind.ws, 0.0, 0.0});
+  StateConstraintSet w = set;
+  w.x = WidenedInterval(set.x, x[kX], margin);
+  w.z = WidenedInterval(set.z, x[kZ], margin);
+  w.u = WidenedInterval(set.u, x[kU], margin);
+  w.w = WidenedInterval(set.w, x[kW], margin);
+  w.airspeed = WidenedInterval(set.airspeed, air.Va, margin);
+  w.alpha = WidenedInterval(set.alpha, air.alpha, margin);
+  w.theta = WidenedInterval(set.theta, x[kTheta], margin);
+  w.omega_y = WidenedInterval(set.omega_y, x[kOmegaY], margin);
+  return w;
+}
+
+StateConstraintSet LandingNodeBounds(const Scenario& s, int k, int tf_index, const State& x1,
+                                     const std::vector<State>& held) {
+  const GenerationSpec& g = s.generation;
+  StateConstraintSet set = k < tf_index ? g.before_tf : (k == tf_index ? g.at_tf : g.after_tf);
+  const Wind wind = s.SteadyWind();
+  if (k == 1) set = WidenedToHold(set, x1, wind, kCommittedNodeMargin);
+  if (k >= 1 && k - 1 < static_cast<int>(held.size()))
+    set = WidenedToHold(set, held[k - 1], wind, kCommittedNodeMargin);
+  return set;
+}
 
 int Scenario::ArcsToTf() const { return static_cast<int>(std::lround(tf / dt)); }
 int Scenario::TotalArcs() const { return static_cast<int>(std::lround((tf + Tp) / dt)); }

@@ -29,6 +29,25 @@ struct StateConstraintSet {
   Interval x, z, u, w, airspeed, alpha, theta, omega_y;
 };
 
+// `set` widened just enough to hold the state x (its airspeed and AoA in the steady part of
+// `wind`), each side it violates moved `margin` past x's value; unchanged when x satisfies it.
+// For node 1 of a landing, which the plan cannot move: x_1 = F(x_0, u_0) with both fixed
+// (a re-plan from a state a gust has pushed across a bound).
+StateConstraintSet WidenedToHold(const StateConstraintSet& set, const State& x, const Wind& wind,
+                                 double margin);
+// The margin the landing OCP and its verification widen held nodes' bounds by.
+constexpr double kCommittedNodeMargin = 1e-4;
+
+// Where a landing starts: the state x_0 and the input u_0 flown at t = 0 (both fixed in the
+// landing OCP), and the states the aircraft passes through at nodes 1, 2, ... whatever the
+// plan does (a re-plan's recovery: replan.h). The bounds of those nodes are widened to hold
+// them; node 1, which is F(x_0, u_0), is always held.
+struct LandingStart {
+  State state = State::Zero();
+  Input input = Input::Zero();
+  std::vector<State> held;  // held[j] at node j + 1
+};
+
 // The generation OCP of docs/method.md, "Generation OCP".
 struct GenerationSpec {
   StateConstraintSet before_tf;       // X_g1, t0 < t < t_f
@@ -104,6 +123,12 @@ struct Scenario {
 
 // Sets the steady wind and, for a headwind, stretches t_f as docs/method.md, "Choices where the
 // paper is silent" says.
+// The state bounds of node k (1..N) of a landing with t_f at node tf_index: the phase's set
+// (before, at or after t_f), widened at node 1 to hold x1 = F(x_0, u_0) and at node j + 1 to
+// hold held[j]. The OCP (BuildLandingOcp) and the independent check (VerifyLanding) both use it.
+StateConstraintSet LandingNodeBounds(const Scenario& scenario, int k, int tf_index, const State& x1,
+                                     const std::vector<State>& held);
+
 Scenario WithSteadyWind(Scenario scenario, double us, bool stretch_for_headwind = true);
 
 // Consistency of a scenario: finite values, lo <= hi in every interval, positive dt, t_f

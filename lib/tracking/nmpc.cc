@@ -24,11 +24,8 @@ bool NmpcOptions::Validate(std::string* error) const {
 
 namespace {
 
-// The tracker's preconditions, as std::invalid_argument.
-void CheckTrackerInputs(const Scenario& s, const Trajectory& ref, const NmpcOptions& o) {
-  std::string error;
-  if (!o.Validate(&error)) throw std::invalid_argument(error);
-  if (s.nmpc.horizon < 1) throw std::invalid_argument("NmpcTracker: horizon below one arc");
+// A reference's preconditions, as std::invalid_argument.
+void CheckReference(const Scenario& s, const Trajectory& ref) {
   if (ref.NumArcs() < 1 || ref.states.rows() != ref.NumArcs() + 1)
     throw std::invalid_argument("NmpcTracker: the reference has no arcs, or not one node more");
   if (std::abs(ref.dt - s.dt) > 1e-9 * s.dt) {
@@ -37,6 +34,14 @@ void CheckTrackerInputs(const Scenario& s, const Trajectory& ref, const NmpcOpti
        << " s";
     throw std::invalid_argument(os.str());
   }
+}
+
+// The tracker's preconditions, as std::invalid_argument.
+void CheckTrackerInputs(const Scenario& s, const Trajectory& ref, const NmpcOptions& o) {
+  std::string error;
+  if (!o.Validate(&error)) throw std::invalid_argument(error);
+  if (s.nmpc.horizon < 1) throw std::invalid_argument("NmpcTracker: horizon below one arc");
+  CheckReference(s, ref);
 }
 
 }  // namespace
@@ -67,11 +72,13 @@ struct NmpcTracker::Impl {
   double* X(int j) { return x.data() + kStateSize * j; }
   double* U(int j) { return u.data() + kInputSize * j; }
 
-  // The reference window of step k (held at the reference's last node past its end).
+  // The reference window of step k (held at the reference's first node before its start and
+  // its last node past its end).
   void SetWindow(int k) {
     const int last_node = static_cast<int>(reference.states.rows()) - 1;
-    for (int j = 0; j <= n; ++j) xr.row(j) = reference.states.row(std::min(k + j, last_node));
-    for (int j = 0; j < n; ++j) ur.row(j) = reference.inputs.row(std::min(k + j, last_node - 1));
+    auto node = [&](int j, int last) { return std::clamp(k - first_step + j, 0, last); };
+    for (int j = 0; j <= n; ++j) xr.row(j) = reference.states.row(node(j, last_node));
+    for (int j = 0; j < n; ++j) ur.row(j) = reference.inputs.row(node(j, last_node - 1));
     cost->SetReference(xr, ur);
   }
 
@@ -132,6 +139,7 @@ struct NmpcTracker::Impl {
 
   Scenario scenario;
   Trajectory reference;
+  int first_step = 0;  // the step of the reference's node 0
   NmpcOptions options;
   int n;
   std::shared_ptr<const ShootingDefect> defect;
@@ -163,6 +171,12 @@ NmpcTracker::NmpcTracker(const AircraftParams& aircraft, const Scenario& scenari
              std::make_unique<Impl>(aircraft, scenario, reference, options))) {}
 NmpcTracker::~NmpcTracker() = default;
 NmpcStepReport NmpcTracker::Step(int k, const State& measured) { return impl_->Step(k, measured); }
+void NmpcTracker::SetReference(const Trajectory& reference, int first_step) {
+  CheckReference(impl_->scenario, reference);
+  if (first_step < 0) throw std::invalid_argument("NmpcTracker::SetReference: first_step < 0");
+  impl_->reference = reference;
+  impl_->first_step = first_step;
+}
 void NmpcTracker::Reset() { impl_->warm = false; }
 const StateMatrix& NmpcTracker::PredictedStates() const { return impl_->x; }
 const InputMatrix& NmpcTracker::PredictedInputs() const { return impl_->u; }

@@ -77,8 +77,14 @@ class NmpcTracker {
   NmpcTracker(const NmpcTracker&) = delete;
   NmpcTracker& operator=(const NmpcTracker&) = delete;
 
-  // One control step at reference node k (time k dt) from the measured state.
+  // One control step at step k (time k dt) from the measured state.
   NmpcStepReport Step(int k, const State& measured);
+  // Hands over to a new reference in flight (a re-plan, replan.h): its node 0 is step
+  // `first_step` (time first_step dt), so Step(k) tracks its node k - first_step from then on.
+  // The warm start (the plan and multipliers of the last step) is kept, so the input does not
+  // jump at the hand-over beyond what the new reference asks. Throws std::invalid_argument for
+  // a reference on another grid, without arcs, or first_step < 0.
+  void SetReference(const Trajectory& reference, int first_step);
   // Forgets the warm start (the next step starts from the reference window).
   void Reset();
 

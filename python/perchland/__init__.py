@@ -54,7 +54,8 @@ __all__ = [
     "InteriorPointOptions", "Interval",
     "Scenario", "TrackResult", "Trajectory", "default_data_dir", "default_headwind_plan",
     "generate", "load_aircraft",
-    "load_scenario", "merge_shards", "monte_carlo", "plan_from_landing", "read_reference", "track",
+    "load_scenario", "merge_shards", "monte_carlo", "plan_from_landing", "read_reference", "replan",
+    "track",
 ]
 
 _OPTION_NAMES = (
@@ -63,6 +64,18 @@ _OPTION_NAMES = (
     "feasibility_tolerance", "max_seconds", "log_progress", "max_iterations", "tolerance",
     "solver",
 )
+
+
+def _generation_options(caller, options):
+    """GenerationOptions (quiet) with the named fields set; ValueError naming an unknown one."""
+    o = GenerationOptions()
+    o.log_progress = False
+    for name, value in options.items():
+        if name not in _OPTION_NAMES:
+            raise ValueError(f"{caller}: unknown option '{name}' (known: "
+                             f"{', '.join(_OPTION_NAMES)})")
+        setattr(o, name, value)
+    return o
 
 
 def _trajectory(value, scenario, what):
@@ -100,16 +113,28 @@ def generate(aircraft, scenario, initial_guess=None, **options):
     `status` and `reason`. Invalid input (a bad scenario, an unknown or bad option) raises
     ValueError.
     """
-    o = GenerationOptions()
-    o.log_progress = False
-    for name, value in options.items():
-        if name not in _OPTION_NAMES:
-            raise ValueError(f"generate: unknown option '{name}' (known: "
-                             f"{', '.join(_OPTION_NAMES)})")
-        setattr(o, name, value)
+    o = _generation_options("generate", options)
     if initial_guess is not None:
         o.set_initial_guess(_trajectory(initial_guess, scenario, "initial_guess"))
     return _perchland._generate(aircraft, scenario, o)
+
+
+def replan(aircraft, scenario, previous, now, state, input, wind_us=None, wind_ws=None,
+           recovery_time=1.0, **options):
+    """The rest of the landing `previous` (a GenerationResult) from a state in flight.
+
+    now: the time [s] of `previous` the aircraft is at (on its grid, before its t_f);
+    state: (x, z, u, w, theta, omega_y) there; input: (delta_e, delta_t) being flown;
+    wind_us, wind_ws: the steady wind now believed (default: the scenario's);
+    recovery_time: the seconds over which bounds the previous inputs' response breaks are
+    widened (generation/replan.h). options: as generate's. The result's trajectory starts at
+    `now` (its node k at now + k dt). Invalid input raises ValueError.
+    """
+    o = _generation_options("replan", options)
+    us = scenario.wind_us if wind_us is None else wind_us
+    ws = scenario.wind_ws if wind_ws is None else wind_ws
+    return _perchland._replan(aircraft, scenario, previous, float(now), list(state), list(input),
+                              float(us), float(ws), float(recovery_time), o)
 
 
 def plan_from_landing(scenario, landing, from_wind_us):

@@ -304,3 +304,23 @@ def test_a_guess_or_start_landing_that_does_not_fit_is_refused(aircraft, scenari
     path.start_landing = perchland.Trajectory(landing.states, landing.inputs, scenario.dt, 0)
     plan.paths = [path]
     assert "start_landing needs a grid" in plan.validate()
+
+
+def test_replan_from_a_state_in_flight_starts_there_and_lands(aircraft, scenario, landing):
+    k = 50
+    state = np.array(landing.states[k])
+    state[1] += 0.5  # half a metre low
+    plan = perchland.replan(aircraft, scenario, landing, now=k * scenario.dt, state=state,
+                            input=landing.inputs[k], wind_us=-0.25)
+    assert plan.feasible, plan.reason
+    assert np.allclose(plan.states[0], state, rtol=0, atol=0)
+    assert plan.trajectory.tf_index == landing.trajectory.tf_index - k
+
+
+def test_replan_refuses_bad_input(aircraft, scenario, landing):
+    with pytest.raises(ValueError, match="not before the plan's t_f"):
+        perchland.replan(aircraft, scenario, landing, now=40.0, state=landing.states[0],
+                         input=landing.inputs[0])
+    with pytest.raises(ValueError, match="must be finite"):
+        perchland.replan(aircraft, scenario, landing, now=1.0,
+                         state=[float("nan")] * 6, input=landing.inputs[10])

@@ -1,0 +1,83 @@
+// Re-planning in flight (Release, one thread): the rest of the nominal landing from the states
+// of gusty closed-loop runs at t = 2, 5, 10, 15 and 19 s, in the steady wind the plan had or
+// changed by range(1) / 10 m/s. Each Replan is timed on its own; the counters give the
+// distribution (median, p95, max) and how the re-plans ended.
+//   build/bench/replan_bench --benchmark_filter=BM_Replan/20/0
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "perchland/generation/replan.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/tracking/simulation.h"
+
+namespace perchland {
+namespace {
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
+}
+
+// range(0): closed-loop runs (seeds 1..); range(1): the wind change in tenths of m/s.
+void BM_Replan(benchmark::State& state) {
+  const AircraftParams aircraft = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario scenario = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  GenerationOptions go;
+  go.log_progress = false;
+  go.threads = 1;
+  const GenerationResult plan = GenerateLanding(aircraft, scenario, go);
+  const int runs = static_cast<int>(state.range(0));
+  const double change = 0.1 * static_cast<double>(state.range(1));
+  std::vector<ReplanStart> starts;
+  for (int seed = 1; seed <= runs; ++seed) {
+    SimulationOptions so;
+    so.seed = seed;
+    so.nmpc.time_budget = 1e30;
+    const SimulationLog log = SimulateLanding(aircraft, scenario, plan.trajectory, so);
+    for (double t : {2.0, 5.0, 10.0, 15.0, 19.0}) {
+      const int k = static_cast<int>(t / scenario.dt + 0.5);
+      if (k >= static_cast<int>(log.steps.size())) continue;
+      ReplanStart s;
+      s.now = k * scenario.dt;
+      s.state = log.steps[k].state;
+      s.input = log.steps[k].input;
+      s.wind = Wind{scenario.wind_us + change, scenario.wind_ws, 0.0, 0.0};
+      starts.push_back(s);
+    }
+  }
+  ReplanOptions ro;
+  ro.generation = go;
+  std::vector<double> ms;
+  int converged = 0, feasible = 0, infeasible = 0;
+  for (auto _ : state) {
+    ms.clear();
+    converged = feasible = infeasible = 0;
+    for (const ReplanStart& s : starts) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const GenerationResult r = Replan(aircraft, scenario, s, plan, ro);
+      ms.push_back(1e3 *
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (r.status == GenerationStatus::kConverged) ++converged;
+      if (r.Feasible()) ++feasible;
+      if (!r.Feasible()) ++infeasible;
+    }
+  }
+  state.counters["replans"] = static_cast<double>(starts.size());
+  state.counters["converged"] = converged;
+  state.counters["feasible"] = feasible;
+  state.counters["infeasible"] = infeasible;
+  state.counters["median_ms"] = Percentile(ms, 0.5);
+  state.counters["p95_ms"] = Percentile(ms, 0.95);
+  state.counters["max_ms"] = Percentile(ms, 1.0);
+}
+BENCHMARK(BM_Replan)
+    ->ArgsProduct({{20}, {0, -10, -5, 5}})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace perchland

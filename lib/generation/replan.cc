@@ -1,0 +1,137 @@
+#include "perchland/generation/replan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "perchland/model/dynamics.h"
+#include "perchland/ocp/ocp_factory.h"
+
+namespace perchland {
+namespace {
+
+// The arcs of `previous` flown by `now`, or -1 (with *error) when `now` is off its grid or not
+// before its t_f.
+int ArcsFlown(const Trajectory& previous, double now, std::string* error) {
+  std::ostringstream os;
+  const double k = now / previous.dt;
+  const int k0 = static_cast<int>(std::lround(k));
+  if (!std::isfinite(now) || now < 0.0) {
+    os << "Replan: now = " << now << " s must be finite and >= 0";
+  } else if (std::abs(k - k0) > 1e-6) {
+    os << "Replan: now = " << now << " s is not on the plan's grid of " << previous.dt << " s";
+  } else if (k0 >= previous.tf_index) {
+    os << "Replan: now = " << now
+       << " s is not before the plan's t_f = " << previous.tf_index * previous.dt << " s";
+  }
+  *error = os.str();
+  return error->empty() ? k0 : -1;
+}
+
+// `m` of the problem `from` as multipliers of `to`, whose node j is node j + k0 of `from` and
+// whose arc j is arc j + k0: false when the two do not match row for row.
+bool ShiftMultipliers(const ShootingTranscription& from, const ShootingTranscription& to, int k0,
+                      const Multipliers& m, Multipliers* out) {
+  if (m.lambda.size() != kStateSize * from.num_arcs || m.mu.size() != from.NumInequalities())
+    return false;
+  out->lambda = m.lambda.tail(kStateSize * to.num_arcs);
+  out->mu.resize(to.NumInequalities());
+  for (int j = 1; j <= to.num_arcs; ++j) {
+    const auto& a = to.node_constraints[j];
+    const auto& b = from.node_constraints[j + k0];
+    const int rows = a ? a->Size() : 0;
+    if (rows != (b ? b->Size() : 0)) return false;
+    for (int i = 0; i < rows; ++i)
+      out->mu[to.NodeRowOffset(j) + i] = m.mu[from.NodeRowOffset(j + k0) + i];
+  }
+  const int per_arc = to.input_constraints ? to.input_constraints->Size() : 0;
+  for (int j = to.FirstFreeInput(); j < to.num_arcs; ++j)
+    for (int i = 0; i < per_arc; ++i)
+      out->mu[to.InputRowOffset(j) + i] = m.mu[from.InputRowOffset(j + k0) + i];
+  return true;
+}
+
+}  // namespace
+
+LandingStart RecoveringStart(const AircraftParams& aircraft, const Scenario& scenario,
+                             const State& state, const Input& input, const InputMatrix& next,
+                             double recovery_time) {
+  LandingStart start{state, input, {}};
+  const int arcs =
+      std::min(static_cast<int>(std::lround(std::max(0.0, recovery_time) / scenario.dt)),
+               scenario.TotalArcs());
+  State x = state;
+  for (int j = 0; j < arcs && next.rows() > 0; ++j) {
+    const Input u = next.row(std::min<Eigen::Index>(j, next.rows() - 1)).transpose();
+    x = Rk4Step<double>(aircraft, x, u, scenario.SteadyWind(), scenario.dt);
+    if (!x.allFinite()) break;
+    start.held.push_back(x);
+  }
+  return start;
+}
+
+Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start) {
+  Scenario s = scenario;
+  const int k0 = static_cast<int>(std::lround(start.now / scenario.dt));
+  s.tf = (previous_tf_index - k0) * scenario.dt;
+  s.wind_us = start.wind.us;
+  s.wind_ws = start.wind.ws;
+  s.x0 = start.state[kX];
+  s.z0 = start.state[kZ];
+  return s;
+}
+
+GenerationResult Replan(const AircraftParams& aircraft, const Scenario& scenario,
+                        const ReplanStart& start, const GenerationResult& previous,
+                        const ReplanOptions& replan) {
+  const Trajectory& plan = previous.trajectory;
+  GenerationResult bad;
+  bad.status = GenerationStatus::kInvalidInput;
+  if (plan.NumArcs() < 1 || std::abs(plan.dt - scenario.dt) > 1e-9 * scenario.dt) {
+    std::ostringstream os;
+    os << "Replan: the previous plan has " << plan.NumArcs() << " arcs of " << plan.dt
+       << " s; the scenario's dt is " << scenario.dt << " s";
+    bad.reason = os.str();
+    return bad;
+  }
+  if (!(replan.recovery_time >= 0.0) || !std::isfinite(replan.recovery_time)) {
+    bad.reason = "ReplanOptions::recovery_time: must be finite and >= 0";
+    return bad;
+  }
+  const int k0 = ArcsFlown(plan, start.now, &bad.reason);
+  if (k0 < 0) return bad;
+  const Scenario s = ReplanScenario(scenario, plan.tf_index, start);
+  GenerationOptions options = replan.generation;
+  // The recovery: the previous plan's inputs flown from the state.
+  InputMatrix next = plan.inputs.bottomRows(plan.NumArcs() - k0);
+  next.row(0) = start.input.transpose();
+  options.start =
+      RecoveringStart(aircraft, s, start.state, start.input, next, replan.recovery_time);
+  options.initial_guess.reset();
+  options.warm_start_multipliers.reset();
+  // The remaining part of the plan, node k0 on as node 0 on (the start replaced by the state
+  // flown), when it spans the re-plan's horizon (it does when it spanned the scenario's).
+  Trajectory rest;
+  rest.dt = plan.dt;
+  rest.tf_index = plan.tf_index - k0;
+  rest.states = plan.states.bottomRows(plan.states.rows() - k0);
+  rest.inputs = plan.inputs.bottomRows(plan.NumArcs() - k0);
+  rest.states.row(0) = start.state.transpose();
+  rest.inputs.row(0) = start.input.transpose();
+  if (rest.SpansHorizon(s.tf + s.Tp)) {
+    options.initial_guess = rest;
+    // Its multipliers too, row for row, when the plan was solved on this scenario's grid.
+    const LandingStart any;
+    Scenario flown = scenario;
+    flown.tf = plan.tf_index * plan.dt;
+    const ShootingTranscription from = BuildLandingOcp(aircraft, flown, any);
+    const ShootingTranscription to = BuildLandingOcp(aircraft, s, any);
+    Multipliers m;
+    if (from.num_arcs == plan.NumArcs() && to.num_arcs == rest.NumArcs() &&
+        ShiftMultipliers(from, to, k0, previous.multipliers, &m))
+      options.warm_start_multipliers = m;
+  }
+  return GenerateLanding(aircraft, s, options);
+}
+
+}  // namespace perchland
