@@ -64,6 +64,9 @@ void BM_GenerateWarm(benchmark::State& state) {
   GenerationOptions o = Quiet();
   o.initial_guess = nominal.trajectory;
   o.warm_start_multipliers = nominal.multipliers;
+  // range(1) = 1: the caller keeps the interior point's workspace from call to call.
+  InteriorPoint kept;
+  if (state.range(1) == 1) o.workspace = &kept;
   int iterations = 0;
   for (auto _ : state) {
     const GenerationResult r = GenerateLanding(Aircraft(), s, o);
@@ -72,11 +75,11 @@ void BM_GenerateWarm(benchmark::State& state) {
     for (const StageReport& st : r.stages) iterations += st.iterations;
   }
   state.counters["ip_iterations"] = iterations;
-  state.SetLabel(state.range(0) == 0 ? "x0 + 5 m" : "wind -0.5 m/s");
+  state.SetLabel(std::string(state.range(0) == 0 ? "x0 + 5 m" : "wind -0.5 m/s") +
+                 (state.range(1) == 1 ? ", kept workspace" : ""));
 }
 BENCHMARK(BM_GenerateWarm)
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgsProduct({{0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);

@@ -475,7 +475,9 @@ TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
   for (size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(none[i].objective, cold[i].objective);
 }
 
-TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {
+// Fewer iterations, not less wall-clock time: a timed comparison in a unit test fails on a
+// busy machine (speed is bench/'s).
+TEST(GenerateLanding, WarmStartFromNeighbourTakesFewerIterationsThanCold) {
   const GenerationResult& nominal = NominalResult();
   Scenario s = Nominal();
   s.x0 += 5.0;
@@ -492,7 +494,6 @@ TEST(GenerateLanding, WarmStartFromNeighbourIsFasterThanCold) {
   int cold_iterations = 0;
   for (const StageReport& st : c.stages) cold_iterations += st.iterations;
   EXPECT_LT(w.stages[0].iterations, cold_iterations);
-  EXPECT_LT(w.solve_seconds, c.solve_seconds);
 }
 
 TEST(GenerateLanding, AcceptsAUserGuessOnAnotherGrid) {

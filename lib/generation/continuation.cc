@@ -397,7 +397,7 @@ ContinuationLeg WindLeg(const Scenario& s, double from, double to, double step) 
 // Legs from `from` to the stronger headwind `to` as L steps: each wind step (wind_step
 // m/s) at a fixed t_f, then t_f over to the new wind's stretched value. A stronger headwind at
 // the same t_f lowers J, a longer t_f raises it; moving one at a time keeps the path in the
-// lower basins that the diagonal step (both at once) leaves (README, "Known limits").
+// lower basins that the diagonal step (both at once) leaves (docs/results.md, "Known limits").
 void AppendLSteps(const Scenario& s, double tf_calm, double from, double to, double wind_step,
                   ContinuationPath* path) {
   for (double w = from; w > to + 1e-9;) {

@@ -91,7 +91,7 @@ struct ContinuationPlan {
   // InteriorPointOptions::exact_hessian_after_error of each step. A step starts at a
   // neighbour's landing, where the exact Hessian from an infeasibility of 0.1 on converges in
   // far fewer iterations than Gauss-Newton to 1e-3 (the start from the linear guess needs the
-  // latter; README, "Known limits").
+  // latter; docs/results.md, "Known limits").
   double exact_hessian_after_error_per_step = 0.1;
   // InteriorPointOptions::second_order_correction_infeasibility of each step; 0: corrections
   // in the exact-Hessian iterations only (in a failing step's Gauss-Newton iterations they
@@ -100,7 +100,7 @@ struct ContinuationPlan {
   // When > 0: once a path reaches its end, one step to a headwind this much stronger [m/s] at
   // the same t_f and one back; the lower of the two landings at the end is kept. A stronger
   // headwind at a fixed t_f lowers J, and the way back often keeps a lower basin than the
-  // path reached (README, "Known limits").
+  // path reached (docs/results.md, "Known limits").
   double end_excursion_wind = 0.0;
   // When not empty: after the excursion, these legs from the end out and back to it (they
   // must end where they start); the lower of the two landings at the end is kept. The default

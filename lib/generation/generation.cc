@@ -642,8 +642,9 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
         std::chrono::duration<double>(options.max_seconds));
     options.solver.deadline = std::min(options.solver.deadline, start + limit);
   }
-  InteriorPoint solver;  // this call's solves on this thread
-  GenerationResult res = GenerateLandingWithin(aircraft, scenario, options, start, &solver);
+  InteriorPoint own;  // this call's solves on this thread, unless the caller keeps one
+  InteriorPoint* solver = options.workspace ? options.workspace : &own;
+  GenerationResult res = GenerateLandingWithin(aircraft, scenario, options, start, solver);
   if (res.status != GenerationStatus::kConverged && res.status != GenerationStatus::kInvalidInput &&
       Clock::now() >= options.solver.deadline) {
     res.time_limit_reached = true;

@@ -76,7 +76,7 @@ struct GenerationOptions {
   InteriorPointOptions solver;
   // The cold start: each path solves from the start above on its own (on up to `threads`
   // threads); the lowest converged landing is kept (ties: the earlier path). Over the start
-  // grid no single path finds the lowest optimum at every start (README, "Known limits").
+  // grid no single path finds the lowest optimum at every start (docs/results.md, "Known limits").
   std::vector<ColdStartPath> cold_start_paths = DefaultColdStartPaths();
   double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of a homotopy's first solve
   // Threads of the generator: 0 = one per core, 1 = this thread only (e.g. inside a study that
@@ -104,6 +104,11 @@ struct GenerationOptions {
   // GenerationResult::time_limit_reached says so and the reason names the limit.
   double max_seconds = std::numeric_limits<double>::infinity();
   bool log_progress = true;  // glog lines per barrier level
+  // The interior point whose workspace this call's solves on this thread use (a caller that
+  // generates many landings on one thread keeps one: a solve of a size solved before then
+  // allocates nothing and touches no fresh memory). Null: one of the call's own. Not for two
+  // calls at once; nested calls (a continuation's) pass it on.
+  InteriorPoint* workspace = nullptr;
 
   // True when every field (the solver's too) is usable; else *error names each bad field.
   // GenerateLanding returns kInvalidInput with that message.

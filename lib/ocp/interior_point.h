@@ -58,11 +58,11 @@ struct InteriorPointOptions {
   // this many iterations in a row: the barrier problem is not being solved, which on this OCP
   // means the iterates are not getting feasible or the steps have shrunk to nothing (failed
   // continuation steps sit at one tau for any budget, while steps that succeed have waited up
-  // to ~3000 iterations: README, "Known limits"). 0 turns it off.
+  // to ~3000 iterations: docs/results.md, "Known limits"). 0 turns it off.
   int stall_iterations = 0;
   // Stops (not converged, `stalled` set) when the infeasibility has not once been below
   // exact_hessian_after_error (> 0) within this many iterations: a continuation step that
-  // has not come near feasibility by then is failing (README, "Known limits"). 0 turns it off.
+  // has not come near feasibility by then is failing (docs/results.md, "Known limits"). 0 turns it off.
   int max_iterations_to_exact = 0;
   double initial_tau = 0.1;
   double warm_start_tau = 1e-2;  // barrier parameter of a warm start
@@ -91,7 +91,7 @@ struct InteriorPointOptions {
   // exact-Hessian iteration, and in a Gauss-Newton one when its primal infeasibility is at
   // most second_order_correction_infeasibility (the default: always). The continuation's
   // steps set 0: in their failing Gauss-Newton iterations a correction is rarely accepted and
-  // costs a solve and trial points (ContinuationPlan, README "Known limits").
+  // costs a solve and trial points (ContinuationPlan, docs/results.md "Known limits").
   bool second_order_corrections = true;
   double second_order_correction_infeasibility = std::numeric_limits<double>::infinity();
   // Hessian of the Lagrangian: < 0 Gauss-Newton throughout (cost curvature and barrier

@@ -1,6 +1,6 @@
-// Internal to the solvers of ocp/: the index layout of the primal-dual vector of a
-// ShootingTranscription and the first/second-order pieces (defect Jacobians, constraint
-// Jacobians, Lagrangian curvature) that the KKT Newton and interior-point solvers share.
+// Internal to the interior point (and the feasibility restoration) of ocp/: the index layout
+// of the primal-dual vector of a ShootingTranscription with a fixed u_0 and the first/second-
+// order pieces (defect Jacobians, constraint Jacobians, Lagrangian curvature) at a point.
 #ifndef PERCHLAND_SRC_KKT_PIECES_H_
 #define PERCHLAND_SRC_KKT_PIECES_H_
 

@@ -1,0 +1,130 @@
+// The NMPC's inner solvers on problems whose solutions are known in closed form: the dense QP
+// (tracking/internal/dense_qp.h) and the SQP (tracking/internal/tracking_sqp.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "perchland/io/yaml_loader.h"
+#include "perchland/model/trim.h"
+#include "perchland/ocp/ocp_factory.h"
+#include "perchland/tracking/internal/dense_qp.h"
+#include "perchland/tracking/internal/tracking_sqp.h"
+
+namespace perchland {
+namespace {
+
+using internal::DenseQpOptions;
+using internal::DenseQpResult;
+using internal::DenseQpSolver;
+using internal::SolveDenseQp;
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+
+// min 1/2 |v|^2 - c^T v  s.t.  lo <= v <= hi: v = clamp(c), the multipliers of the active
+// sides |c - v|.
+TEST(DenseQp, BoxConstrainedQuadraticIsTheClampedMinimum) {
+  const int n = 4;
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::Vector4d c(2.0, -3.0, 0.25, 0.9);
+  const Eigen::VectorXd h = -c;
+  Eigen::MatrixXd A(2 * n, n);
+  A << Eigen::MatrixXd::Identity(n, n), -Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd b(2 * n);
+  b << 1, 1, 1, 1, 1, 1, 1, 1;  // -1 <= v <= 1
+  const Eigen::VectorXd hard = Eigen::VectorXd::Constant(2 * n, kUnbounded);
+  const DenseQpResult r = SolveDenseQp(H, h, A, b, hard);
+  ASSERT_TRUE(r.converged);
+  const Eigen::Vector4d expected(1.0, -1.0, 0.25, 0.9);
+  EXPECT_LE((r.v - expected).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_NEAR(r.z[0], 1.0, 1e-7);      // v_0 <= 1 holds c_0 = 2 back by 1
+  EXPECT_NEAR(r.z[n + 1], 2.0, 1e-7);  // -v_1 <= 1 holds c_1 = -3 back by 2
+  EXPECT_LE(r.z[2], 1e-7);
+  EXPECT_LE(r.t.cwiseAbs().maxCoeff(), 0.0);  // hard rows: no elastic slack
+}
+
+// A soft row is an exact l1 penalty: with weight w below the multiplier the hard row would
+// need, the solution is the unconstrained one moved until the marginal cost equals w.
+TEST(DenseQp, SoftRowIsAnExactPenalty) {
+  // min 1/2 v^2 - 3 v  s.t.  v <= 1 (soft, weight w): hard solution v = 1 with multiplier 2.
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::VectorXd h = Eigen::VectorXd::Constant(1, -3.0);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(1);
+  for (double w : {5.0, 0.5}) {
+    const DenseQpResult r = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, w));
+    ASSERT_TRUE(r.converged) << "w = " << w;
+    // w >= 2: the hard solution; w < 2: v - 3 + w = 0, so v = 3 - w, slack t = v - 1.
+    const double v = w >= 2.0 ? 1.0 : 3.0 - w;
+    EXPECT_NEAR(r.v[0], v, 1e-8) << "w = " << w;
+    EXPECT_NEAR(r.t[0], std::max(0.0, v - 1.0), 1e-8) << "w = " << w;
+    EXPECT_LE(r.z[0], w + 1e-9);
+  }
+}
+
+// A solver sized once solves QPs of its size again and again with the same answers as a
+// fresh one.
+TEST(DenseQp, TheSolverObjectRepeatsAFreshSolve) {
+  const Eigen::MatrixXd H = 2.0 * Eigen::MatrixXd::Identity(2, 2);
+  Eigen::MatrixXd A(3, 2);
+  A << 1, 1, -1, 0, 0, -1;
+  const Eigen::Vector3d b(1.0, 0.0, 0.0);
+  const Eigen::VectorXd w = Eigen::VectorXd::Constant(3, kUnbounded);
+  DenseQpSolver solver(2, 3);
+  DenseQpResult r = solver.MakeResult();
+  for (double c : {1.0, -2.0, 4.0}) {
+    const Eigen::VectorXd h = Eigen::Vector2d(-c, -2.0 * c);
+    solver.Solve(H, h, A, b, w, DenseQpOptions(), &r);
+    const DenseQpResult fresh = SolveDenseQp(H, h, A, b, w);
+    EXPECT_EQ(r.v, fresh.v) << "c = " << c;
+    EXPECT_EQ(r.iterations, fresh.iterations);
+  }
+}
+
+// The SQP on the NMPC's problem with a reference the dynamics fly exactly (trimmed flight
+// and its trim input, every row of X_MPC and the corridors inactive): the optimum is the
+// reference itself, J = 0, reached from inputs off it.
+TEST(TrackingSqp, ReachesAReferenceTheDynamicsFly) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  // Wide corridors and limits: only the dynamics and the cost act.
+  s.nmpc.corridor_z_floor = -1e4;
+  s.nmpc.corridor_z_slope = 0.0;
+  s.nmpc.corridor_z_ceiling = 1e4;
+  s.nmpc.corridor_va_max = 1e3;
+  s.nmpc.corridor_va_slope = 0.0;
+  TrackingOcp t = BuildTrackingOcp(a, s);
+  const TrimResult trim = ComputeTrim(a, s.airspeed0, s.SteadyWind());
+  ASSERT_TRUE(trim.success);
+  const int n = t.ocp.num_arcs;
+  StateMatrix xr(n + 1, kStateSize);
+  InputMatrix ur(n, kInputSize);
+  xr.row(0) = TrimmedStart(s, trim).state.transpose();
+  for (int j = 0; j < n; ++j) {
+    ur.row(j) = trim.input.transpose();
+    xr.row(j + 1) = t.ocp.defect->Propagate(xr.row(j).data(), ur.row(j).data()).transpose();
+  }
+  t.cost->SetReference(xr, ur);
+  internal::TrackingSqp sqp(t.ocp);
+  StateMatrix x = xr;
+  InputMatrix u = ur;
+  u.col(kDeltaE).array() += 0.05;  // off the reference
+  u.col(kDeltaT).array() -= 0.1;
+  internal::TrackingSqpOptions o;
+  const internal::TrackingSqpSummary sum = sqp.Solve(o, &x, &u);
+  ASSERT_TRUE(sum.converged);
+  EXPECT_LE((u - ur).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LE((x - xr).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LE(sum.objective, 1e-9);
+  EXPECT_LE(sum.max_defect, 1e-8);
+}
+
+TEST(TrackingSqp, RefusesAProblemWithAFixedFirstInput) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  TrackingOcp t = BuildTrackingOcp(a, s);
+  t.ocp.fixed_initial_input = true;
+  EXPECT_THROW(internal::TrackingSqp sqp(t.ocp), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace perchland
