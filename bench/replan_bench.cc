@@ -1,7 +1,8 @@
 // Re-planning in flight (Release, one thread): the rest of the nominal landing from the states
 // of gusty closed-loop runs at t = 2, 5, 10, 15 and 19 s, in the steady wind the plan had or
 // changed by range(1) / 10 m/s. Each Replan is timed on its own; the counters give the
-// distribution (median, p95, max) and how the re-plans ended.
+// distribution (median, p95, max) and how the re-plans ended; with range(2) = 1, how their J
+// compares with the cold multi-start of the same problem.
 //   build/bench/replan_bench --benchmark_filter=BM_Replan/20/0
 #include <benchmark/benchmark.h>
 
@@ -51,10 +52,12 @@ void BM_Replan(benchmark::State& state) {
   ReplanOptions ro;
   ro.generation = go;
   std::vector<double> ms;
-  int converged = 0, feasible = 0, infeasible = 0;
+  int converged = 0, feasible = 0, infeasible = 0, above_cold = 0, cold_only = 0;
+  double worst_gap = 0.0;
   for (auto _ : state) {
     ms.clear();
-    converged = feasible = infeasible = 0;
+    converged = feasible = infeasible = above_cold = cold_only = 0;
+    worst_gap = 0.0;
     for (const ReplanStart& s : starts) {
       const auto t0 = std::chrono::steady_clock::now();
       const GenerationResult r = Replan(aircraft, scenario, s, plan, ro);
@@ -63,6 +66,24 @@ void BM_Replan(benchmark::State& state) {
       if (r.status == GenerationStatus::kConverged) ++converged;
       if (r.Feasible()) ++feasible;
       if (!r.Feasible()) ++infeasible;
+      if (state.range(2) == 0) continue;
+      // Against the cold multi-start (the default cold-start paths from the linear guess) of
+      // the same problem: the same start and recovery, no warm start (not timed).
+      state.PauseTiming();
+      const int k0 = static_cast<int>(s.now / scenario.dt + 0.5);
+      InputMatrix next = plan.trajectory.inputs.bottomRows(plan.trajectory.NumArcs() - k0);
+      next.row(0) = s.input.transpose();
+      const Scenario rest = ReplanScenario(scenario, plan.trajectory.tf_index, s);
+      GenerationOptions cold = go;
+      cold.start = RecoveringStart(aircraft, rest, s.state, s.input, next, ro.recovery_time);
+      const GenerationResult c = GenerateLanding(aircraft, rest, cold);
+      if (c.Feasible() && !r.Feasible()) ++cold_only;
+      if (c.Feasible() && r.Feasible()) {
+        const double gap = (r.objective - c.objective) / c.objective;
+        worst_gap = std::max(worst_gap, gap);
+        if (gap > 0.01) ++above_cold;
+      }
+      state.ResumeTiming();
     }
   }
   state.counters["replans"] = static_cast<double>(starts.size());
@@ -72,9 +93,15 @@ void BM_Replan(benchmark::State& state) {
   state.counters["median_ms"] = Percentile(ms, 0.5);
   state.counters["p95_ms"] = Percentile(ms, 0.95);
   state.counters["max_ms"] = Percentile(ms, 1.0);
+  if (state.range(2) == 1) {
+    state.counters["above_cold_1pct"] = above_cold;   // landed more than 1 % above the cold J
+    state.counters["worst_gap_to_cold"] = worst_gap;  // (J - J_cold) / J_cold, largest
+    state.counters["cold_only"] = cold_only;          // the cold start lands, the re-plan not
+  }
 }
+// range(2) = 1 also solves each problem by the cold multi-start, untimed, to compare J.
 BENCHMARK(BM_Replan)
-    ->ArgsProduct({{20}, {0, -10, -5, 5}})
+    ->ArgsProduct({{20}, {0, -10, -5, 5}, {0, 1}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
