@@ -58,10 +58,9 @@ endif()
 # Copies and zero-fills of known size as inline vector loops instead of calls to libc's
 # memcpy / memset: a HessianJet<6> is 224 bytes, the model's templated code copies and
 # default-constructs one at every step of an expression, and the calls were 21 % (memmove) and
-# 2.5 % (memset) of an exact-Hessian iteration (perf). Measured at N = 845, the two builds
-# alternated: exact 6.9-7.0 -> 5.0 ms on one thread, 4.0-4.1 -> 3.7 ms on two; Gauss-Newton
-# 2.6 -> 2.2 / 2.11 -> 2.05 ms. Only the library's own objects; the results are bit for bit the
-# same (copies only).
+# 2.5 % (memset) of an exact-Hessian iteration (perf; the gain in docs/results.md, "Measurements
+# behind code choices"). Only the library's own objects; the results are bit for bit the same
+# (copies only).
 # glibc's vector math library (libmvec): with AVX2, the trial points of the line searches
 # integrate four arcs per pass of the model (internal/pack4.h), its sin, cos, exp and atan2 on
 # the four lanes at once. Without it (or without AVX2) the lanes are a loop.

@@ -357,8 +357,7 @@ int ResolvedThreads(int threads) {
 }
 
 // Below this many arcs a solve's loops stay on one thread: the hand-over per loop costs more
-// than half the loop (bench/, BM_IterationCost: N = 245 Gauss-Newton 0.53 ms on one thread,
-// 0.57 on two; N = 445 1.33 / 1.26).
+// than half the loop (BM_IterationCost; docs/results.md, "Measurements behind code choices").
 constexpr int kMinArcsForThreads = 400;
 
 // A solve's options: its loops over the stages split over GenerationOptions::threads (a cold

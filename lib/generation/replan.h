@@ -43,8 +43,8 @@ struct ReplanOptions {
   // the previous plan's inputs, flown from the start, pass through (LandingStart::held). A
   // state a gust has pushed across a bound the plan rides (the approach holds pitch >= 0 with
   // the elevator at its limit) cannot be steered back in one step, and the hard bounds made
-  // such re-plans infeasible at node 2 (docs/results.md, "Known limits"). Bounds that response keeps
-  // are not touched; 0: node 1 only.
+  // such re-plans infeasible at node 2 (docs/results.md, "Known limits"). Bounds that response
+  // keeps are not touched; 0: node 1 only.
   double recovery_time = 1.0;
 };
 

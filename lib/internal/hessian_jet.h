@@ -21,8 +21,8 @@
 // How these operators compile matters as much as their arithmetic: every loop over the
 // entries is unrolled (each entry one vector operation at a fixed offset), and the products,
 // quotients and chain rules stay out of line (GCC inlined them into the model's functions,
-// whose frames then grew). Measured at N = 845 with Pack4: the exact pieces of an iteration on
-// one thread 1.65 -> 1.24 ms, with Pack4's uninitialised default (internal/pack4.h).
+// whose frames then grew; the gain, with Pack4's uninitialised default (internal/pack4.h), is in
+// docs/results.md, "Measurements behind code choices").
 #if defined(__GNUC__)
 #define PERCHLAND_HJ_OUT_OF_LINE __attribute__((noinline))
 #else

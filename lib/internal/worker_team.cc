@@ -14,8 +14,8 @@ constexpr auto kSpin = std::chrono::microseconds(1000);
 // The first part of the wait spins on the CPU's pause hint, without a system call: a helper
 // yielding in a loop slowed the serial work of the thread beside it by 5-20 % on this VM (a
 // helper computing, 5 %), and most waits between two loops of an iteration are shorter than
-// this. Measured at N = 845 on two threads: Gauss-Newton 1.54 -> 1.19-1.25 ms per iteration,
-// exact 2.44 -> 2.11-2.26 ms. Longer waits yield, so that a busy machine's threads still run.
+// this (docs/results.md, "Measurements behind code choices"). Longer waits yield, so that a busy
+// machine's threads still run.
 constexpr auto kPause = std::chrono::microseconds(200);
 
 inline void CpuRelax() {

@@ -1,6 +1,7 @@
-// Internal: a fixed team of threads kept for the length of one solve, for the loops over arcs
-// and nodes that run several times per iteration (starting threads per loop costs more than
-// the loop: measured 3.3 -> 3.8 ms per iteration at N = 845 with std::thread per loop).
+// Internal: a fixed team of threads kept by a solver (InteriorPoint keeps one from solve to
+// solve), for the loops over arcs and nodes that run several times per iteration: starting
+// threads per loop costs more than the loop (docs/results.md, "Measurements behind code
+// choices").
 #ifndef PERCHLAND_SRC_WORKER_TEAM_H_
 #define PERCHLAND_SRC_WORKER_TEAM_H_
 

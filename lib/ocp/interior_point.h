@@ -62,7 +62,8 @@ struct InteriorPointOptions {
   int stall_iterations = 0;
   // Stops (not converged, `stalled` set) when the infeasibility has not once been below
   // exact_hessian_after_error (> 0) within this many iterations: a continuation step that
-  // has not come near feasibility by then is failing (docs/results.md, "Known limits"). 0 turns it off.
+  // has not come near feasibility by then is failing (docs/results.md, "Known limits"). 0 turns it
+  // off.
   int max_iterations_to_exact = 0;
   double initial_tau = 0.1;
   double warm_start_tau = 1e-2;  // barrier parameter of a warm start
