@@ -60,6 +60,9 @@ TEST(Replan, FromAPerturbedStateLandsAndVerifiesByReintegration) {
     EXPECT_EQ(r.trajectory.StateAt(0), start.state);
     EXPECT_EQ(r.trajectory.InputAt(0), start.input);
     EXPECT_EQ(r.trajectory.tf_index, NominalLanding().trajectory.tf_index - k);
+    // The first solve is the primal-dual warm start from the plan's remaining part.
+    ASSERT_FALSE(r.stages.empty());
+    EXPECT_EQ(r.stages.front().stage, GenerationStage::kWarmStart) << "k = " << k;
     const Scenario rest = ReplanScenario(s, NominalLanding().trajectory.tf_index, start);
     // The recovery's held states, as Replan computes them: the plan's inputs from the state.
     std::vector<State> held;

@@ -120,12 +120,13 @@ GenerationResult Replan(const AircraftParams& aircraft, const Scenario& scenario
   rest.inputs.row(0) = start.input.transpose();
   if (rest.SpansHorizon(s.tf + s.Tp)) {
     options.initial_guess = rest;
-    // Its multipliers too, row for row, when the plan was solved on this scenario's grid.
-    const LandingStart any;
+    // Its multipliers too, row for row, when the plan was solved on this scenario's grid (the
+    // row layouts of the plan's problem and of this one).
     Scenario flown = scenario;
     flown.tf = plan.tf_index * plan.dt;
-    const ShootingTranscription from = BuildLandingOcp(aircraft, flown, any);
-    const ShootingTranscription to = BuildLandingOcp(aircraft, s, any);
+    const ShootingTranscription from =
+        BuildLandingOcp(aircraft, flown, LandingStart{plan.StateAt(0), plan.InputAt(0), {}});
+    const ShootingTranscription to = BuildLandingOcp(aircraft, s, *options.start);
     Multipliers m;
     if (from.num_arcs == plan.NumArcs() && to.num_arcs == rest.NumArcs() &&
         ShiftMultipliers(from, to, k0, previous.multipliers, &m))
