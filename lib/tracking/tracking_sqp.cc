@@ -85,8 +85,8 @@ struct TrackingSqp::Workspace {
         T(nw, nu_vars),
         WT(nw, nu_vars),
         Hc(nu_vars, nu_vars),
-        VD(nu_vars, nu_vars),
-        Vd(nu_vars, nu_vars),
+        eigenvectors(nu_vars, nu_vars),
+        scaled_eigenvectors(nu_vars, nu_vars),
         A(m, nu_vars),
         floored_hessian(nu_vars, nu_vars),
         eigenvalues(nu_vars),
@@ -110,7 +110,7 @@ struct TrackingSqp::Workspace {
   int nu_vars, nw, m;
   Linearisation lin;
   Eigen::VectorXd grad, t0, hc, b, soft, w, w_grad, lambda, trial_rows, b_soc, node_rows;
-  Eigen::MatrixXd W, W_cost, T, WT, Hc, VD, Vd, A;
+  Eigen::MatrixXd W, W_cost, T, WT, Hc, eigenvectors, scaled_eigenvectors, A;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> floored_hessian;
   // FloorCurvature's: the eigen-decomposition of Hc (SelfAdjointEigenSolver's steps).
   Eigen::VectorXd eigenvalues, subdiagonal, householder, householder_workspace, floored;
@@ -290,7 +290,7 @@ void TrackingSqp::FloorCurvature(double min_curvature) {
   // workspace itself): scale to [-1, 1], tridiagonalise, accumulate Q, QR on the tridiagonal.
   Workspace& ws = *ws_;
   const int n = ws.nu_vars;
-  Eigen::MatrixXd& V = ws.VD;  // the eigenvectors
+  Eigen::MatrixXd& V = ws.eigenvectors;
   Eigen::VectorXd& ev = ws.eigenvalues;
   if (n == 1) {
     ev[0] = ws.Hc(0, 0);
@@ -315,8 +315,8 @@ void TrackingSqp::FloorCurvature(double min_curvature) {
   // Hc = V diag(floored) V^T, as Eigen evaluates the product (V D first, then the GEMM).
   // Hc = V diag(floored) V^T as Eigen evaluates that expression, without its temporaries: V D
   // into a matrix, the product into a row-major one (the expression's plain type), copied.
-  ws.Vd.noalias() = V * ws.floored.asDiagonal();
-  ws.floored_hessian.noalias() = ws.Vd * V.transpose();
+  ws.scaled_eigenvectors.noalias() = V * ws.floored.asDiagonal();
+  ws.floored_hessian.noalias() = ws.scaled_eigenvectors * V.transpose();
   ws.Hc = ws.floored_hessian;
 }
 
