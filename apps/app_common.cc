@@ -3,6 +3,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -72,6 +73,24 @@ std::vector<double> ParseNumbers(const char* name, const std::string& value, siz
                      " comma-separated numbers, got " + std::to_string(out.size()));
   }
   return out;
+}
+
+void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {
+  if (tf.empty() && tf_range.empty()) return;
+  if (!tf.empty() && tf != "free") {
+    if (!tf_range.empty()) throw InputError("--tf_range: needs --tf=free, not --tf=" + tf);
+    s->tf = ParseNumbers("tf", tf, 1)[0];
+    s->tf_range.reset();
+    return;
+  }
+  Interval range = s->tf_range.value_or(Interval{15.0, 90.0});
+  if (!tf_range.empty()) {
+    const std::vector<double> v = ParseNumbers("tf_range", tf_range, 2);
+    if (v[0] > v[1]) throw InputError("--tf_range: " + tf_range + " has lo above hi");
+    range = Interval{v[0], v[1]};
+  }
+  s->tf_range = range;
+  s->tf = std::clamp(s->tf, range.lo, range.hi);
 }
 
 bool FlagSet(const char* name) { return !gflags::GetCommandLineFlagInfoOrDie(name).is_default; }

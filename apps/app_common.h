@@ -28,6 +28,11 @@ void RequireFinite(const char* name, double value);
 // the flag otherwise.
 std::vector<double> ParseNumbers(const char* name, const std::string& value, size_t count);
 
+// --tf and --tf_range: tf "" keeps the scenario's timing; a number fixes t_f (the interval
+// dropped); "free" (or a tf_range "lo,hi") makes t_f a decision within tf_range, else the
+// scenario's interval, else [15, 90] s. Throws InputError naming the flag.
+void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* scenario);
+
 // --shard: "" is the whole study (0 of 1); "i/n" is shard i (0-based) of n, n <= runs.
 // Throws InputError naming the flag otherwise.
 void ParseShard(const std::string& flag, int runs, int* index, int* count);

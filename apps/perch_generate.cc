@@ -1,5 +1,6 @@
 // perch_generate: the optimal deep-stall + perch landing of a scenario.
 //   perch_generate [--scenario=...] [--wind=-2] [--x0=-285 --z0=-195] [--out_dir=out/gen]
+//                  [--tf=30 | --tf=free [--tf_range=15,90]]
 //                  [--initial_guess=out/gen/reference.csv [--guess_wind=-1]]
 // Writes reference.csv and summary.json; exit 0 only for a converged, feasible landing.
 #include <gflags/gflags.h>
@@ -27,7 +28,12 @@ DEFINE_double(wind, 0.0,
               "a headwind stretches t_f by headwind_stretch * |u_s| unless --tf is given");
 DEFINE_double(x0, 0.0, "start x [m] (default: the scenario's)");
 DEFINE_double(z0, 0.0, "start z [m], z down (default: the scenario's)");
-DEFINE_double(tf, 0.0, "time at the net [s] (default: the scenario's)");
+DEFINE_string(tf, "",
+              "time at the net [s], or 'free': a decision within --tf_range (default: the "
+              "scenario's timing.tf)");
+DEFINE_string(tf_range, "",
+              "with a free t_f: lo,hi [s] (default: the scenario's interval, else 15,90); "
+              "implies --tf=free");
 DEFINE_double(max_seconds, 0.0,
               "wall-clock limit [s]: then the best feasible landing found so far is returned "
               "(0: none)");
@@ -65,13 +71,12 @@ int main(int argc, char** argv) {
     app::RequireFinite("wind", FLAGS_wind);
     app::RequireFinite("x0", FLAGS_x0);
     app::RequireFinite("z0", FLAGS_z0);
-    app::RequireFinite("tf", FLAGS_tf);
     app::RequireFinite("max_seconds", FLAGS_max_seconds);
     if (FLAGS_max_seconds < 0) throw InputError("--max_seconds: must not be negative");
     if (app::FlagSet("x0")) scenario.x0 = FLAGS_x0;
     if (app::FlagSet("z0")) scenario.z0 = FLAGS_z0;
+    app::ApplyArrivalTimeFlags(FLAGS_tf, FLAGS_tf_range, &scenario);
     if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
-    if (app::FlagSet("tf")) scenario.tf = FLAGS_tf;
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     app::RequireFinite("guess_wind", FLAGS_guess_wind);
     if (app::FlagSet("guess_wind") && FLAGS_initial_guess.empty())
@@ -84,10 +89,10 @@ int main(int argc, char** argv) {
                          "another --out_dir");
       Trajectory guess = ReadTrajectoryCsv(FLAGS_initial_guess);
       if (app::FlagSet("guess_wind") && FLAGS_guess_wind != scenario.wind_us) {
-        if (app::FlagSet("tf"))
+        if (app::FlagSet("tf") || scenario.tf_range)
           throw InputError(
-              "--guess_wind: continues over the headwind-stretched t_f, not a given "
-              "--tf");
+              "--guess_wind: continues over the headwind-stretched t_f, not a given or free "
+              "t_f");
         std::string error;
         if (!FitLandingToWind(scenario, FLAGS_guess_wind, &guess, &error))
           throw InputError("--initial_guess: " + FLAGS_initial_guess + ": " + error);

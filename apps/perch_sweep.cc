@@ -1,5 +1,5 @@
 // perch_sweep: feasibility studies of the landing generator, and the tracking margin.
-//   perch_sweep --study=wind  [--wind_from=2 --wind_to=-6 --wind_step=1]
+//   perch_sweep --study=wind  [--wind_from=2 --wind_to=-6 --wind_step=1] [--tf=free]
 //   perch_sweep --study=start [--x_lo=-290 --x_hi=-270 --z_lo=-210 --z_hi=-190 --spacing=2]
 //   perch_sweep --study=turbulence [--reference=CSV --runs=200 --seed=1]
 // Writes cases/<label>/reference.csv (feasible cases), study.csv and summary.json (the
@@ -36,6 +36,10 @@ DEFINE_int32(runs, 200, "turbulence study: gusty runs per level");
 DEFINE_uint64(seed, 1, "turbulence study: seed of the first run of each level");
 DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
 DEFINE_string(scenario, "", "scenario YAML (default: data/scenarios/nominal.yaml)");
+DEFINE_string(tf, "",
+              "wind and start studies: time at the net [s], or 'free' (a decision within "
+              "--tf_range; headwinds are then not stretched) (default: the scenario's)");
+DEFINE_string(tf_range, "", "with a free t_f: lo,hi [s] (default 15,90); implies --tf=free");
 DEFINE_double(wind_from, 2.0, "wind study: first u_s [m/s]");
 DEFINE_double(wind_to, -6.0, "wind study: last u_s [m/s]");
 DEFINE_double(wind_step, 1.0, "wind study: step [m/s]");
@@ -288,7 +292,8 @@ int main(int argc, char** argv) {
   RunRange shard_range;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
-    const Scenario base = app::LoadScenarioOrDefault(FLAGS_scenario);
+    Scenario base = app::LoadScenarioOrDefault(FLAGS_scenario);
+    app::ApplyArrivalTimeFlags(FLAGS_tf, FLAGS_tf_range, &base);
     const std::pair<const char*, double> numeric[] = {
         {"wind_from", FLAGS_wind_from}, {"wind_to", FLAGS_wind_to}, {"wind_step", FLAGS_wind_step},
         {"x_lo", FLAGS_x_lo},           {"x_hi", FLAGS_x_hi},       {"z_lo", FLAGS_z_lo},
@@ -345,11 +350,12 @@ int main(int argc, char** argv) {
         FLAGS_study == "start"
             ? nlohmann::json{FLAGS_x_lo, FLAGS_x_hi, FLAGS_z_lo, FLAGS_z_hi, FLAGS_spacing}
             : nlohmann::json();
-    return nlohmann::json{{"study", FLAGS_study}, {"grid", grid},
-                          {"key", key},           {"x0", sc.x0},
-                          {"z0", sc.z0},          {"wind_us", sc.wind_us},
-                          {"tf", sc.tf},          {"case_seconds", FLAGS_case_seconds}}
-        .dump();
+    nlohmann::json fp{{"study", FLAGS_study}, {"grid", grid},
+                      {"key", key},           {"x0", sc.x0},
+                      {"z0", sc.z0},          {"wind_us", sc.wind_us},
+                      {"tf", sc.tf},          {"case_seconds", FLAGS_case_seconds}};
+    if (sc.tf_range) fp["tf_range"] = {sc.tf_range->lo, sc.tf_range->hi};
+    return fp.dump();
   };
   std::string write_error;
   StudyHooks hooks;
@@ -408,8 +414,11 @@ int main(int argc, char** argv) {
   }
 
   std::ostringstream csv;
+  // tf: the landing's (with a free t_f the one chosen); max_pitch_deg, max_flown_away_m:
+  // MeasureExtent of the landing.
   csv << "label,x0,z0,wind_us,tf,status,objective,solve_seconds,iterations,max_defect,"
-         "max_violation,deep_stall_alpha_deg,z_tf,Va_tf,found_by\n";
+         "max_violation,deep_stall_alpha_deg,z_tf,Va_tf,found_by,max_pitch_deg,"
+         "max_flown_away_m\n";
   nlohmann::json infeasible = nlohmann::json::array();
   int feasible = 0;
   double seconds = 0.0;
@@ -417,13 +426,16 @@ int main(int argc, char** argv) {
     for (const StudyCaseResult& r : results) {
       if (NotRun(r)) continue;
       const Scenario& s = r.study_case.scenario;
-      char line[512];
-      std::snprintf(line, sizeof(line),
-                    "%s,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.6g,%d,%.6g,%.6g,%.10g,%.17g,%.17g,%s\n",
-                    r.study_case.label.c_str(), s.x0, s.z0, s.wind_us, s.tf,
-                    GenerationStatusName(r.status), r.objective, r.solve_seconds, r.iterations,
-                    r.max_defect, r.max_violation, r.deep_stall_alpha * 180 / M_PI, r.z_tf,
-                    r.airspeed_tf, GenerationStageName(r.found_by));
+      const double tf = r.Feasible() ? r.trajectory.tf_index * r.trajectory.dt : s.tf;
+      const LandingExtent extent = r.Feasible() ? MeasureExtent(r.trajectory) : LandingExtent();
+      char line[640];
+      std::snprintf(
+          line, sizeof(line),
+          "%s,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.6g,%d,%.6g,%.6g,%.10g,%.17g,%.17g,%s,%.6g,%.6g\n",
+          r.study_case.label.c_str(), s.x0, s.z0, s.wind_us, tf, GenerationStatusName(r.status),
+          r.objective, r.solve_seconds, r.iterations, r.max_defect, r.max_violation,
+          r.deep_stall_alpha * 180 / M_PI, r.z_tf, r.airspeed_tf, GenerationStageName(r.found_by),
+          extent.max_pitch * 180 / M_PI, extent.max_flown_away);
       csv << line;
       seconds += r.solve_seconds;
       if (r.Feasible()) {

@@ -18,6 +18,7 @@ add_library(perchland
   ocp/interior_point.cc
   generation/verification.cc
   generation/phases.cc
+  generation/arrival_time.cc
   generation/continuation.cc
   generation/generation.cc
   generation/replan.cc

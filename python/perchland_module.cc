@@ -17,6 +17,7 @@
 #include "perchland/generation/replan.h"
 #include "perchland/io/monte_carlo_study.h"
 #include "perchland/io/simulation_io.h"
+#include "perchland/io/summary_json.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/tracking/simulation.h"
@@ -184,7 +185,23 @@ void BindData(py::module_& m) {
       .def_readwrite("airspeed0", &Scenario::airspeed0, "trimmed start airspeed [m/s]")
       .def_readwrite("net_x", &Scenario::net_x, "net plane x [m]")
       .def_readwrite("net_z", &Scenario::net_z, "net opening in z [m]")
-      .def_readwrite("tf", &Scenario::tf, "time at the net [s]")
+      .def_readwrite("tf", &Scenario::tf,
+                     "time at the net [s] (with tf_range set: where the search starts)")
+      .def_property(
+          "tf_range",
+          [](const Scenario& s) -> py::object {
+            if (!s.tf_range) return py::none();
+            return py::make_tuple(s.tf_range->lo, s.tf_range->hi);
+          },
+          [](Scenario& s, py::object v) {
+            if (v.is_none()) {
+              s.tf_range.reset();
+              return;
+            }
+            const auto pair = v.cast<std::pair<double, double>>();
+            s.tf_range = Interval{pair.first, pair.second};
+          },
+          "a free arrival time: (lo, hi) [s], t_f chosen within it; None: t_f = tf fixed")
       .def_readwrite("Tp", &Scenario::Tp, "prediction horizon past t_f [s]")
       .def_readwrite("dt", &Scenario::dt, "shooting step [s]")
       .def_readwrite("wind_us", &Scenario::wind_us, "steady inertial wind, + tailwind [m/s]")
@@ -384,16 +401,25 @@ void BindGeneration(py::module_& m) {
                              [](const GenerationResult& r) { return ToArray(r.trajectory.inputs); })
       .def_property_readonly("phases",
                              [](const GenerationResult& r) { return PhasesDict(r.phases); })
-      .def_property_readonly("verification",
-                             [](const GenerationResult& r) {
-                               py::dict d;
-                               d["max_defect"] = r.verification.max_defect;
-                               d["max_violation"] = r.verification.max_violation;
-                               d["worst_constraint"] = r.verification.worst_constraint;
-                               d["max_reintegration_error"] =
-                                   r.verification.max_reintegration_error;
-                               return d;
-                             })
+      .def_property_readonly(
+          "arrival_time",
+          [](const GenerationResult& r) -> py::object {
+            if (!r.arrival_time) return py::none();
+            return py::module_::import("json").attr("loads")(ArrivalTimeJson(*r.arrival_time));
+          },
+          "a free t_f's search (the keys of summary.json's arrival_time: tf, range, samples, "
+          "...), or None for a fixed t_f")
+      .def_property_readonly(
+          "verification",
+          [](const GenerationResult& r) {
+            py::dict d;
+            d["max_defect"] = r.verification.max_defect;
+            d["max_violation"] = r.verification.max_violation;
+            d["worst_constraint"] = r.verification.worst_constraint;
+            d["max_reintegration_error"] = r.verification.max_reintegration_error;
+            d["max_window_reintegration_error"] = r.verification.max_window_reintegration_error;
+            return d;
+          })
       .def_property_readonly("iterations",
                              [](const GenerationResult& r) {
                                int n = 0;

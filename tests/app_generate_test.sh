@@ -28,7 +28,7 @@ grep -q 'from the given landing at u_s = 0' "$tmp/from_calm/summary.json" ||
 check guess_wind_alone 1 "needs --initial_guess" -- --guess_wind=-1
 check nan_guess_wind 1 "guess_wind: must be a finite number" -- \
   --initial_guess="$nominal_csv" --guess_wind=nan
-check guess_wind_and_tf 1 "not a given --tf" -- \
+check guess_wind_and_tf 1 "not a given or free t_f" -- \
   --wind=-3 --tf=24 --initial_guess="$nominal_csv" --guess_wind=0
 check guess_wrong_wind 1 "spans 24.5 s; at -0.5 m/s it should span" -- \
   --wind=-1 --initial_guess="$nominal_csv" --guess_wind=-0.5
@@ -59,6 +59,16 @@ check nan_wind 1 "wind: must be a finite number" -- --wind=nan
 check nan_x0 1 "x0: must be a finite number" -- --x0=nan
 check unreachable 1 "net unreachable" -- --tf=4
 check tf_not_multiple 1 "multiple of timing.dt" -- --tf=24.05
+# A free t_f: in calm air the search keeps 24 s (J = 908.61); bad intervals and values.
+check free_tf 0 "converged" -- --tf=free --tf_range=20,30
+python3 -c 'import json, sys; a = json.load(open(sys.argv[1]))["arrival_time"]
+sys.exit(not (abs(a["tf"] - 24) < 1e-9 and a["range"] == [20, 30] and len(a["samples"]) > 2))' \
+  "$tmp/free_tf/summary.json" || { echo "FAIL free_tf: arrival_time in the summary"; fail=1; }
+check tf_range_reversed 1 "has lo above hi" -- --tf=free --tf_range=30,20
+check tf_range_with_fixed_tf 1 "needs --tf=free" -- --tf=24 --tf_range=20,30
+check tf_not_a_number 1 "'abc' is not a finite number" -- --tf=abc
+check tf_range_nan 1 "is not a finite number" -- --tf_range=15,nan
+check tf_range_no_grid_time 1 "holds no multiple of timing.dt" -- --tf_range=20.01,20.09
 check start_behind_net 1 "start must lie before the net" -- --x0=10
 check missing_scenario 1 "cannot open" -- --scenario="$tmp/none.yaml"
 printf 'name: [broken\n' > "$tmp/broken.yaml"

@@ -128,6 +128,21 @@ TEST(LoadScenario, TfNotMultipleOfDt) {
               {"timing.tf", "multiple of timing.dt"});
 }
 
+TEST(LoadScenario, FreeArrivalTime) {
+  const Scenario s = LoadScenario(Variant(kScenario, "tf: 24 ", "tf: [15, 90]\n  tf_start: 30 "));
+  ASSERT_TRUE(s.tf_range.has_value());
+  EXPECT_EQ(s.tf_range->lo, 15.0);
+  EXPECT_EQ(s.tf_range->hi, 90.0);
+  EXPECT_EQ(s.tf, 30.0);
+  EXPECT_FALSE(LoadScenario(kScenario).tf_range.has_value());
+  ExpectError(LoadScenario, Variant(kScenario, "tf: 24 ", "tf: [90, 15] "),
+              {"timing.tf", "lower bound"});
+  ExpectError(LoadScenario, Variant(kScenario, "tf: 24 ", "tf: [15, null] "),
+              {"timing.tf (upper end)", "non-finite"});
+  ExpectError(LoadScenario, Variant(kScenario, "tf: 24 ", "tf: 24\n  tf_start: 30 "),
+              {"timing.tf_start", "only with a free t_f"});
+}
+
 TEST(LoadScenario, NegativeIntensityAndBadHorizon) {
   ExpectError(LoadScenario, Variant(kScenario, "sigma_u: 1.06", "sigma_u: -1"), {"gusts.sigma_u"});
   ExpectError(LoadScenario, Variant(kScenario, "horizon: 5", "horizon: 2.5"),

@@ -238,6 +238,30 @@ def plot_wind_family(sweep_dir, out):
     plt.close(fig)
 
 
+def plot_wind_free_vs_fixed(fixed_dir, free_dir, out):
+    """J, t_f and the largest pitch per wind: the fixed t_f (stretched for headwinds) beside
+    the free one (perch_sweep --study=wind --tf=free)."""
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    for sweep_dir, name, marker in ((fixed_dir, "fixed t_f", "o"), (free_dir, "free t_f", "s")):
+        rows = [r for r in read_study(sweep_dir) if r["status"] in ("converged", "feasible")]
+        us = [float(r["wind_us"]) for r in rows]
+        axes[0].plot(us, [float(r["objective"]) for r in rows], marker=marker, label=name)
+        axes[1].plot(us, [float(r["tf"]) for r in rows], marker=marker, label=name)
+        if rows and "max_pitch_deg" in rows[0]:
+            axes[2].plot(us, [float(r["max_pitch_deg"]) for r in rows], marker=marker,
+                         label=name + ": largest pitch")
+            axes[2].plot(us, [float(r["max_flown_away_m"]) for r in rows], marker=marker,
+                         linestyle="--", label=name + ": flown away [m]")
+    for a, title in zip(axes, ("J", "t_f [s]", "largest pitch [deg] / flown away from the net [m]")):
+        a.set_title(title, fontsize=10)
+        a.set_xlabel("u_s [m/s] (negative: headwind)")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
 def plot_start_bundle(sweep_dir, out):
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [2, 1]})
     rows = read_study(sweep_dir)
@@ -304,6 +328,8 @@ def main():
     ap.add_argument("--generate", required=True)
     ap.add_argument("--track")
     ap.add_argument("--wind_sweep", help="perch_sweep --study=wind output directory")
+    ap.add_argument("--wind_sweep_free",
+                    help="perch_sweep --study=wind --tf=free output directory (beside --wind_sweep)")
     ap.add_argument("--start_sweep", help="perch_sweep --study=start output directory")
     ap.add_argument("--turbulence", help="perch_sweep --study=turbulence output directory")
     ap.add_argument("--out", required=True)
@@ -341,6 +367,11 @@ def main():
         plot_gusts(runs, out("gusts.png"))
     if args.wind_sweep:
         plot_wind_family(args.wind_sweep, out("wind_family.png"))
+    if args.wind_sweep_free:
+        plot_wind_family(args.wind_sweep_free, out("wind_family_free_tf.png"))
+        if args.wind_sweep:
+            plot_wind_free_vs_fixed(args.wind_sweep, args.wind_sweep_free,
+                                    out("wind_free_vs_fixed.png"))
     if args.start_sweep:
         plot_start_bundle(args.start_sweep, out("start_grid.png"))
     if args.turbulence:

@@ -29,9 +29,12 @@ bool GenerationOptions::Validate(std::string* error) const {
   std::string solver_error, plan_error;
   const bool solver_ok = solver.Validate(&solver_error);  // before its message is read
   const bool plan_ok = !continuation_plan || continuation_plan->Validate(&plan_error);
+  std::string arrival_error;
+  const bool arrival_ok = arrival_time.Validate(&arrival_error);
   return internal::OptionChecks("GenerationOptions")
       .Nested(solver_ok, "GenerationOptions::solver: " + solver_error)
       .Nested(plan_ok, "GenerationOptions::continuation_plan: " + plan_error)
+      .Nested(arrival_ok, "GenerationOptions::arrival_time: " + arrival_error)
       .That(!cold_start_paths.empty(), "cold_start_paths", "must name at least one path")
       .That(std::all_of(cold_start_paths.begin(), cold_start_paths.end(),
                         [](const ColdStartPath& p) {
@@ -215,6 +218,42 @@ StageReport StageOf(GenerationStage stage, const InteriorPointSummary& s) {
   return r;
 }
 
+// The options of a nested cold start (a continuation's path start, a free t_f's probe):
+// no plans of its own, no guess or multipliers of the caller's.
+GenerationOptions NestedColdOptions(const GenerationOptions& options) {
+  GenerationOptions cold = options;
+  cold.horizon_continuation = false;  // one level: the plan's solves run no plans
+  cold.continuation_plan.reset();
+  cold.initial_guess.reset();
+  cold.warm_start_multipliers.reset();
+  return cold;
+}
+
+// The direct solve alone with the plan's iteration budget.
+GenerationOptions DirectSolveOptions(const GenerationOptions& options,
+                                     const ContinuationPlan& plan) {
+  GenerationOptions direct = NestedColdOptions(options);
+  direct.cold_start_paths = {ColdStartPath()};
+  direct.solver.max_iterations =
+      std::max(direct.solver.max_iterations, plan.max_iterations_per_solve);
+  return direct;
+}
+
+// A step from a neighbouring landing (a continuation's, a free t_f's pattern search): the
+// direct solve with the plan's per-step settings.
+GenerationOptions StepOptions(const GenerationOptions& options, const ContinuationPlan& plan) {
+  GenerationOptions step = DirectSolveOptions(options, plan);
+  step.solver.stall_iterations = plan.stall_iterations_per_step;
+  step.solver.max_iterations_to_exact = plan.max_iterations_to_exact_per_step;
+  step.solver.exact_hessian_after_error = plan.exact_hessian_after_error_per_step;
+  step.solver.second_order_correction_infeasibility =
+      plan.second_order_correction_infeasibility_per_step;
+  // Interpolated backtracking: a step's solve spends most of its time in line-search trial
+  // points; interpolation halves them (docs/method.md, "Continuation").
+  step.solver.backtracking = InteriorPointOptions::Backtracking::kInterpolation;
+  return step;
+}
+
 // Runs `plan` with this pipeline's solves (continuation.h): a step from the previous landing
 // is the direct solve from it stretched onto the step's grid (each step is a small change),
 // with the plan's iteration budget; a path's start is the cold start from the linear guess,
@@ -232,25 +271,9 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
     res->reason += os.str();
     return;
   }
-  GenerationOptions cold = options;
-  cold.horizon_continuation = false;  // one level: the plan's solves run no plans
-  cold.continuation_plan.reset();
-  cold.initial_guess.reset();
-  cold.warm_start_multipliers.reset();
-  GenerationOptions direct = cold;
-  direct.cold_start_paths = {ColdStartPath()};  // the direct solve with the plan's budget
-  direct.solver.max_iterations =
-      std::max(direct.solver.max_iterations, plan.max_iterations_per_solve);
-  GenerationOptions step = direct;
-  step.solver.stall_iterations = plan.stall_iterations_per_step;
-  step.solver.max_iterations_to_exact = plan.max_iterations_to_exact_per_step;
-  step.solver.exact_hessian_after_error = plan.exact_hessian_after_error_per_step;
-  step.solver.second_order_correction_infeasibility =
-      plan.second_order_correction_infeasibility_per_step;
-  // Interpolated backtracking: a step's solve spends most of its time in line-search trial
-  // points (at -2 m/s 59 % of it, 7.9 trials per iteration); interpolation halves them
-  // (docs/method.md, "Continuation").
-  step.solver.backtracking = InteriorPointOptions::Backtracking::kInterpolation;
+  const GenerationOptions cold = NestedColdOptions(options);
+  const GenerationOptions direct = DirectSolveOptions(options, plan);
+  const GenerationOptions step = StepOptions(options, plan);
   auto solve = [&](const ContinuationPoint& p, const Trajectory* guess,
                    ContinuationStartKind start) {
     Scenario s = scenario;
@@ -621,6 +644,45 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   return done();
 }
 
+// A free t_f (arrival_time.h): the search over fixed-t_f landings of this pipeline, those
+// from the guess with all of it (the first with the caller's guess, if any), the pattern
+// search's steps as a continuation's steps from the best landing.
+GenerationResult GenerateWithFreeArrivalTime(const AircraftParams& aircraft,
+                                             const Scenario& scenario,
+                                             const GenerationOptions& options,
+                                             InteriorPoint* solver) {
+  GenerationResult res;
+  if (RejectBeforeSolving(aircraft, scenario, options.start, &res) &&
+      res.status == GenerationStatus::kInvalidInput)
+    return res;
+  // No headwind plan: its stretched t_f is what a free t_f replaces.
+  GenerationOptions given = options;
+  given.horizon_continuation = false;
+  given.continuation_plan.reset();
+  const GenerationOptions cold = NestedColdOptions(given);
+  GenerationOptions step = StepOptions(given, ContinuationPlan());
+  step.solver.max_iterations = options.arrival_time.max_step_iterations;
+  bool first = true;
+  auto solve = [&](double tf, FixedArrivalStart how, const GenerationResult* warm) {
+    const Scenario s = scenario.WithArrivalTime(tf);
+    GenerationOptions o = first ? given : cold;
+    first = false;
+    if (how != FixedArrivalStart::kWarm) {
+      return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver,
+                                   how == FixedArrivalStart::kCertify);
+    }
+    o = step;
+    o.initial_guess = TimeStretchedGuess(
+        warm->trajectory, BuildLandingOcp(aircraft, s, StartOf(s, options, warm->trim)));
+    return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver, false);
+  };
+  GenerationResult best =
+      SearchArrivalTime(*scenario.tf_range, scenario.dt, scenario.tf, scenario.wind_us < 0.0, solve,
+                        options.arrival_time, options.solver.deadline);
+  if (options.log_progress) LOG(INFO) << "free arrival time: " << best.arrival_time->Describe();
+  return best;
+}
+
 }  // namespace
 
 GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
@@ -643,7 +705,10 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
   }
   InteriorPoint own;  // this call's solves on this thread, unless the caller keeps one
   InteriorPoint* solver = options.workspace ? options.workspace : &own;
-  GenerationResult res = GenerateLandingWithin(aircraft, scenario, options, start, solver);
+  GenerationResult res = scenario.tf_range
+                             ? GenerateWithFreeArrivalTime(aircraft, scenario, options, solver)
+                             : GenerateLandingWithin(aircraft, scenario, options, start, solver);
+  res.solve_seconds = Seconds(start);
   if (res.status != GenerationStatus::kConverged && res.status != GenerationStatus::kInvalidInput &&
       Clock::now() >= options.solver.deadline) {
     res.time_limit_reached = true;
@@ -682,8 +747,9 @@ std::string GenerationResult::FullReport() const {
        << ", max violation " << s.max_violation << "\n";
   }
   os << "  verification (re-integrated inputs): max defect " << verification.max_defect
-     << ", re-integration error " << verification.max_reintegration_error << ", max violation "
-     << verification.max_violation;
+     << ", re-integration error " << verification.max_window_reintegration_error << " ("
+     << kVerificationWindow << " s windows; " << verification.max_reintegration_error
+     << " over the whole horizon), max violation " << verification.max_violation;
   if (!verification.worst_constraint.empty()) os << " (" << verification.worst_constraint << ")";
   os << ", RK4 vs 10 substeps " << verification.fine_integration_gap << "\n";
   os << "  first-order optimality: ||grad L||_inf = " << stationarity << ", KKT error " << kkt_error

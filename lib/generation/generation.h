@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "perchland/generation/arrival_time.h"
 #include "perchland/generation/continuation.h"
 #include "perchland/generation/result.h"
 #include "perchland/model/aircraft_params.h"
@@ -93,6 +94,8 @@ struct GenerationOptions {
   // with the cold start (unless cold_start_after_continuation is false) and the default plan.
   std::optional<ContinuationPlan> continuation_plan;
   bool cold_start_after_continuation = true;
+  // A free arrival time (Scenario::tf_range): the search's steps (arrival_time.h).
+  ArrivalTimeOptions arrival_time;
   // Step 4 of the pipeline: when nothing is feasible, minimise the infeasibility (the reason
   // then says whether the scenario is locally infeasible). A caller that tries many guesses
   // and drops the failures (RunStartStudy's neighbour rounds) turns it off.

@@ -1,5 +1,6 @@
 #include "perchland/generation/phases.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -75,6 +76,20 @@ std::string LandingPhases::Describe() const {
      << " s at alpha = " << deep_stall_alpha * d << " deg, Va = " << deep_stall_airspeed
      << " m/s, stall exit " << stall_exit_time << " s";
   return os.str();
+}
+
+LandingExtent MeasureExtent(const Trajectory& t) {
+  LandingExtent e;
+  const int last = std::min(t.tf_index, static_cast<int>(t.states.rows()) - 1);
+  if (last < 0) return e;
+  double forward = t.states(0, kX);
+  e.max_pitch = t.states(0, kTheta);
+  for (int k = 0; k <= last; ++k) {
+    forward = std::max(forward, t.states(k, kX));
+    e.max_flown_away = std::max(e.max_flown_away, forward - t.states(k, kX));
+    e.max_pitch = std::max(e.max_pitch, t.states(k, kTheta));
+  }
+  return e;
 }
 
 }  // namespace perchland

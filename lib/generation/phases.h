@@ -30,6 +30,15 @@ struct LandingPhases {
   std::string Describe() const;
 };
 
+// How far a landing strays, nodes 0..t_f: the largest pitch, and the largest distance flown
+// back away from the net (the most forward x reached so far minus x; a headwind that the
+// plan lets carry the aircraft back).
+struct LandingExtent {
+  double max_pitch = 0.0;       // rad
+  double max_flown_away = 0.0;  // m
+};
+LandingExtent MeasureExtent(const Trajectory& trajectory);
+
 LandingPhases SegmentPhases(const AircraftParams& aircraft, const Trajectory& trajectory,
                             const Wind& wind, const PhaseOptions& options = PhaseOptions());
 

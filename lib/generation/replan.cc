@@ -74,6 +74,11 @@ Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const R
   Scenario s = scenario;
   const int k0 = static_cast<int>(std::lround(start.now / scenario.dt));
   s.tf = (previous_tf_index - k0) * scenario.dt;
+  // A free t_f: the interval of the arrival time left, the search starting at the plan's.
+  if (s.tf_range) {
+    const double now = k0 * scenario.dt;
+    s.tf_range = Interval{std::max(s.tf_range->lo - now, 2 * scenario.dt), s.tf_range->hi - now};
+  }
   s.wind_us = start.wind.us;
   s.wind_ws = start.wind.ws;
   s.x0 = start.state[kX];

@@ -32,7 +32,9 @@ LandingStart RecoveringStart(const AircraftParams& aircraft, const Scenario& sce
 
 // The scenario of the rest of the landing: `scenario` with the arrival time kept (t_f becomes
 // the time left to it, previous_tf_index arcs of the plan minus the ones flown), the
-// prediction part kept, the steady wind `start.wind`, the start at start.state (x0, z0).
+// prediction part kept, the steady wind `start.wind`, the start at start.state (x0, z0). With
+// a free t_f (tf_range) the interval is moved by the time flown (its lower end at least two
+// arcs), the search starting at the time left to the plan's t_f.
 Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start);
 
 struct ReplanOptions {

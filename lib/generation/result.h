@@ -12,6 +12,7 @@
 #include "perchland/model/trim.h"
 #include "perchland/ocp/feasibility.h"
 #include "perchland/ocp/multipliers.h"
+#include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
 
 namespace perchland {
@@ -59,6 +60,31 @@ struct StageReport {
   double thrust_weight_factor = 1.0;
 };
 
+// One fixed-t_f landing of a free-arrival-time search (arrival_time.h).
+struct ArrivalTimeSample {
+  double tf = 0.0;          // [s]
+  bool from_guess = false;  // from the linear guess (else warm from the best landing then)
+  bool certified = false;   // solved with the infeasibility minimised when nothing landed
+  GenerationStatus status = GenerationStatus::kInfeasible;
+  double objective = 0.0;
+  // max(defect, violation) of the landing by re-integration; for a landing from the guess
+  // with none feasible, the infeasibility minimised (ocp/feasibility.h) when it ran.
+  double infeasibility = 0.0;
+  double seconds = 0.0;
+};
+
+// What a free-arrival-time search did (arrival_time.h).
+struct ArrivalTimeReport {
+  Interval range;                          // the interval searched [s]
+  double tf = 0.0;                         // the t_f chosen [s] (0: no landing)
+  double tf_start = 0.0;                   // where the search started [s]
+  std::vector<ArrivalTimeSample> samples;  // in the order solved
+  // No landing at any probe across the interval; each probe's infeasibility is > 0.
+  bool infeasible_over_range = false;
+  bool time_limit_reached = false;
+  std::string Describe() const;  // "t_f = 26.3 s of [15, 90] (14 fixed-t_f solves: ...)"
+};
+
 struct GenerationResult {
   GenerationStatus status = GenerationStatus::kInvalidInput;
   std::string reason;  // why the status is not kConverged (empty when it is)
@@ -78,6 +104,9 @@ struct GenerationResult {
   double solve_seconds = 0.0;
   bool time_limit_reached = false;  // GenerationOptions::max_seconds stopped the search
   LandingPhases phases;
+  // A free arrival time (Scenario::tf_range): the search; the landing's t_f is
+  // trajectory.tf_index * dt = arrival_time->tf.
+  std::optional<ArrivalTimeReport> arrival_time;
 
   bool Feasible() const {
     return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;

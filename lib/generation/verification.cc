@@ -30,17 +30,22 @@ VerificationReport VerifyLanding(const AircraftParams& p, const Scenario& s, con
   const Wind wind = s.SteadyWind();
   const int n = traj.NumArcs();
   r.initial_state_matches = (traj.StateAt(0) - start).cwiseAbs().maxCoeff() <= 1e-9;
-  State x = traj.StateAt(0);
+  State x = traj.StateAt(0), window = x;
   std::vector<State> reint(n + 1);
   reint[0] = x;
+  const int window_arcs = std::max(1, static_cast<int>(std::lround(kVerificationWindow / traj.dt)));
   for (int k = 0; k < n; ++k) {
     const Input u = traj.InputAt(k);
     const State next = Rk4Step(p, traj.StateAt(k), u, wind, traj.dt);
     r.max_defect = std::max(r.max_defect, (traj.StateAt(k + 1) - next).cwiseAbs().maxCoeff());
     x = Rk4Step(p, x, u, wind, traj.dt);
-    reint[k + 1] = x;
     r.max_reintegration_error =
         std::max(r.max_reintegration_error, (x - traj.StateAt(k + 1)).cwiseAbs().maxCoeff());
+    if (k % window_arcs == 0) window = traj.StateAt(k);
+    window = Rk4Step(p, window, u, wind, traj.dt);
+    reint[k + 1] = window;
+    r.max_window_reintegration_error = std::max(
+        r.max_window_reintegration_error, (window - traj.StateAt(k + 1)).cwiseAbs().maxCoeff());
     State fine = traj.StateAt(k);
     for (int j = 0; j < 10; ++j) fine = Rk4Step(p, fine, u, wind, traj.dt / 10);
     r.fine_integration_gap = std::max(r.fine_integration_gap, (fine - next).cwiseAbs().maxCoeff());

@@ -1,7 +1,11 @@
 // Independent feasibility check of a landing trajectory: re-integrates the returned inputs
-// from the start with the model's RK4 step (single shooting, no solver code) and tests every
-// bound of docs/method.md, "Generation OCP" on every node, reading the constraint sets from the
-// Scenario.
+// with the model's RK4 step (no solver code) and tests every bound of docs/method.md,
+// "Generation OCP" on every node of the re-integrated states, reading the constraint sets from
+// the Scenario. The re-integration restarts from the trajectory's state every
+// kVerificationWindow seconds: many landings are open-loop unstable (a headwind's descent at
+// the stall: the error of one arc grows e-fold in about a second), so that single shooting
+// over the whole horizon measures the growth of round-off, not the landing (docs/method.md,
+// "Verification"). Over the whole horizon it is reported as max_reintegration_error.
 #ifndef PERCHLAND_VERIFICATION_H_
 #define PERCHLAND_VERIFICATION_H_
 
@@ -15,11 +19,20 @@
 
 namespace perchland {
 
+// [s] how long each re-integration of VerifyLanding runs before it restarts from the
+// trajectory's state.
+constexpr double kVerificationWindow = 1.0;
+
 struct VerificationReport {
   // Multiple-shooting consistency: max_k |x_{k+1} - RK4(x_k, u_k)|.
   double max_defect = 0.0;
-  // Single shooting from x_0 with the returned inputs: max |x_k(reintegrated) - x_k|.
+  // Single shooting from x_0 with the returned inputs over the whole horizon:
+  // max |x_k(reintegrated) - x_k| (the open-loop sensitivity; information, not a pass
+  // criterion).
   double max_reintegration_error = 0.0;
+  // The same, restarted from x_k every kVerificationWindow seconds: the states the bounds are
+  // tested on.
+  double max_window_reintegration_error = 0.0;
   // Largest bound violation on the re-integrated states and the inputs (0 when none).
   double max_violation = 0.0;
   std::string worst_constraint;  // which bound at which node, when max_violation > 0

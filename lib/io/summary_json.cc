@@ -15,6 +15,25 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 }  // namespace
 
+std::string ArrivalTimeJson(const ArrivalTimeReport& a) {
+  nlohmann::json samples = nlohmann::json::array();
+  for (const ArrivalTimeSample& x : a.samples)
+    samples.push_back({{"tf", x.tf},
+                       {"from_guess", x.from_guess},
+                       {"certified", x.certified},
+                       {"status", GenerationStatusName(x.status)},
+                       {"objective", Num(x.objective)},
+                       {"infeasibility", Num(x.infeasibility)},
+                       {"seconds", x.seconds}});
+  return nlohmann::json{{"range", {Num(a.range.lo), Num(a.range.hi)}},
+                        {"tf", a.tf},
+                        {"tf_start", a.tf_start},
+                        {"infeasible_over_range", a.infeasible_over_range},
+                        {"time_limit_reached", a.time_limit_reached},
+                        {"samples", samples}}
+      .dump();
+}
+
 std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) {
   nlohmann::json j;
   j["status"] = GenerationStatusName(r.status);
@@ -25,6 +44,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
   j["max_violation"] = Num(r.verification.max_violation);
   j["worst_constraint"] = r.verification.worst_constraint;
   j["max_reintegration_error"] = Num(r.verification.max_reintegration_error);
+  j["max_window_reintegration_error"] = Num(r.verification.max_window_reintegration_error);
   j["rk4_vs_10_substeps"] = Num(r.verification.fine_integration_gap);
   j["kkt_error"] = Num(r.kkt_error);
   j["lagrangian_gradient_inf_norm"] = Num(r.stationarity);
@@ -53,6 +73,7 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                      {"inertia_corrections", inertia}};
   j["stages"] = stages;
   j["found_by"] = GenerationStageName(r.found_by);
+  if (r.arrival_time) j["arrival_time"] = nlohmann::json::parse(ArrivalTimeJson(*r.arrival_time));
   const LandingPhases& p = r.phases;
   j["phases"] = {{"critical_alpha_deg", p.critical_alpha * kRadToDeg},
                  {"stall_entry_s", p.stall_entry_time},
@@ -65,9 +86,12 @@ std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) 
                {"alpha_deg", r.trim.alpha * kRadToDeg},
                {"delta_e_deg", r.trim.delta_e * kRadToDeg},
                {"delta_t", r.trim.delta_t}};
-  j["scenario"] = {{"name", s.name}, {"x0", s.x0}, {"z0", s.z0},           {"tf", s.tf},
-                   {"Tp", s.Tp},     {"dt", s.dt}, {"wind_us", s.wind_us}, {"wind_ws", s.wind_ws}};
   auto iv = [](const Interval& i) { return nlohmann::json::array({Num(i.lo), Num(i.hi)}); };
+  // With a free t_f the landing's (the scenario's tf is where the search started).
+  const double tf = r.arrival_time && r.arrival_time->tf > 0 ? r.arrival_time->tf : s.tf;
+  j["scenario"] = {{"name", s.name}, {"x0", s.x0}, {"z0", s.z0},           {"tf", tf},
+                   {"Tp", s.Tp},     {"dt", s.dt}, {"wind_us", s.wind_us}, {"wind_ws", s.wind_ws}};
+  if (s.tf_range) j["scenario"]["tf_range"] = iv(*s.tf_range);
   const StateConstraintSet& f = s.generation.at_tf;
   j["terminal_set"] = {{"x", iv(f.x)},
                        {"z", iv(f.z)},

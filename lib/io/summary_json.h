@@ -14,6 +14,10 @@ namespace perchland {
 // The summary as a JSON text (pretty-printed).
 std::string GenerationSummaryJson(const GenerationResult& result, const Scenario& scenario);
 
+// Its "arrival_time" object (a free t_f's search: range, tf, tf_start, infeasible_over_range,
+// time_limit_reached, samples), compact; the Python module's dict is parsed from it.
+std::string ArrivalTimeJson(const ArrivalTimeReport& report);
+
 }  // namespace perchland
 
 #endif  // PERCHLAND_IO_SUMMARY_JSON_H_

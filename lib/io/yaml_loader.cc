@@ -254,8 +254,21 @@ void ReadStartNetTimingWindInputs(Reader& r, const YAML::Node& root, Scenario* s
   r.Get(net, "net", "x", &s->net_x);
   r.GetInterval(net, "net", "z", &s->net_z);
 
-  const YAML::Node timing = r.Map(root, "", "timing", {"tf", "Tp", "dt", "headwind_stretch"});
-  r.Get(timing, "timing", "tf", &s->tf);
+  const YAML::Node timing =
+      r.Map(root, "", "timing", {"tf", "tf_start", "Tp", "dt", "headwind_stretch"});
+  // t_f fixed (a number) or free within an interval ([lo, hi]: docs/method.md, "Free arrival
+  // time"), its search starting at tf_start (default: the interval's point nearest 24 s).
+  if (timing && timing["tf"] && timing["tf"].IsSequence()) {
+    Interval range;
+    r.GetInterval(timing, "timing", "tf", &range);
+    s->tf_range = range;
+    s->tf = std::clamp(s->tf, range.lo, range.hi);
+    if (timing["tf_start"]) r.Get(timing, "timing", "tf_start", &s->tf);
+  } else {
+    if (timing && timing["tf_start"])
+      r.Problem("timing.tf_start", "only with a free t_f (timing.tf: [lo, hi])");
+    r.Get(timing, "timing", "tf", &s->tf);
+  }
   r.Get(timing, "timing", "Tp", &s->Tp);
   r.Get(timing, "timing", "dt", &s->dt);
   r.Get(timing, "timing", "headwind_stretch", &s->headwind_stretch);

@@ -47,9 +47,17 @@ StateConstraintSet LandingNodeBounds(const Scenario& s, int k, int tf_index, con
 int Scenario::ArcsToTf() const { return static_cast<int>(std::lround(tf / dt)); }
 int Scenario::TotalArcs() const { return static_cast<int>(std::lround((tf + Tp) / dt)); }
 
+Scenario Scenario::WithArrivalTime(double t) const {
+  Scenario s = *this;
+  s.tf = dt * std::round(t / dt);
+  s.tf_range.reset();
+  return s;
+}
+
 Scenario WithSteadyWind(Scenario scenario, double us, bool stretch_for_headwind) {
   scenario.wind_us = us;
-  if (stretch_for_headwind && us < 0.0) scenario.tf -= scenario.headwind_stretch * us;
+  if (stretch_for_headwind && us < 0.0 && !scenario.tf_range)
+    scenario.tf -= scenario.headwind_stretch * us;
   return scenario;
 }
 
@@ -117,6 +125,17 @@ void CheckStartNetAndTiming(const Scenario& s, ScenarioChecks* c) {
     multiple("timing.Tp", s.Tp);
     if (s.tf / s.dt < 2) c->Add("timing.tf", "needs at least two shooting arcs before t_f");
     if (s.tf / s.dt > 1e5) c->Add("timing.tf", "more than 1e5 shooting arcs");
+  }
+  if (s.tf_range) {
+    const Interval& r = *s.tf_range;
+    const bool finite =
+        c->Finite("timing.tf (lower end)", r.lo) & c->Finite("timing.tf (upper end)", r.hi);
+    if (finite) c->Ordered("timing.tf", r);
+    if (finite && r.lo <= r.hi && std::isfinite(s.dt) && s.dt > 0) {
+      if (r.lo < 2 * s.dt) c->Add("timing.tf", "the interval must start at two arcs or later");
+      if (std::ceil(r.lo / s.dt - 1e-9) > std::floor(r.hi / s.dt + 1e-9))
+        c->Add("timing.tf", "the interval holds no multiple of timing.dt");
+    }
   }
   c->Finite("wind.us", s.wind_us);
   c->Finite("wind.ws", s.wind_ws);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -93,11 +94,15 @@ struct SuccessSpec {
 
 struct Scenario {
   std::string name = "nominal";
-  double x0 = -280.0, z0 = -200.0;      // start [m], z down
-  double airspeed0 = 25.0;              // trimmed start airspeed Va_r [m/s]
-  double net_x = 0.0;                   // net plane
-  Interval net_z = {-4.7, -1.7};        // net opening [m]
-  double tf = 24.0;                     // time at the net [s]
+  double x0 = -280.0, z0 = -200.0;  // start [m], z down
+  double airspeed0 = 25.0;          // trimmed start airspeed Va_r [m/s]
+  double net_x = 0.0;               // net plane
+  Interval net_z = {-4.7, -1.7};    // net opening [m]
+  double tf = 24.0;                 // time at the net [s]
+  // A free arrival time (docs/method.md, "Free arrival time"): when set, t_f is a decision
+  // within this interval [s] (YAML `timing: tf: [lo, hi]`), searched on the grid of dt from
+  // `tf` (clamped into it; YAML `timing: tf_start`); unset, t_f = tf (the paper's problem).
+  std::optional<Interval> tf_range;
   double Tp = 0.5;                      // prediction horizon past t_f [s]
   double dt = 0.1;                      // shooting step [s]
   double wind_us = 0.0, wind_ws = 0.0;  // steady inertial wind [m/s]
@@ -116,19 +121,22 @@ struct Scenario {
   // The steady wind plus a body-frame gust (ug, wg) [m/s] (what the plant flies in).
   Wind WindWithGust(double ug, double wg) const { return Wind{wind_us, wind_ws, ug, wg}; }
 
+  // The fixed-t_f scenario at this arrival time: tf = t (rounded to the grid), tf_range unset.
+  Scenario WithArrivalTime(double t) const;
+
   // Number of arcs to t_f and in total (t_f and T_p must be multiples of dt).
   int ArcsToTf() const;
   int TotalArcs() const;
 };
 
-// Sets the steady wind and, for a headwind, stretches t_f as docs/method.md, "Choices where the
-// paper is silent" says.
 // The state bounds of node k (1..N) of a landing with t_f at node tf_index: the phase's set
 // (before, at or after t_f), widened at node 1 to hold x1 = F(x_0, u_0) and at node j + 1 to
 // hold held[j]. The OCP (BuildLandingOcp) and the independent check (VerifyLanding) both use it.
 StateConstraintSet LandingNodeBounds(const Scenario& scenario, int k, int tf_index, const State& x1,
                                      const std::vector<State>& held);
 
+// Sets the steady wind and, for a headwind, stretches t_f as docs/method.md, "Choices where the
+// paper is silent" says (not when t_f is free: tf_range set).
 Scenario WithSteadyWind(Scenario scenario, double us, bool stretch_for_headwind = true);
 
 // Consistency of a scenario: finite values, lo <= hi in every interval, positive dt, t_f

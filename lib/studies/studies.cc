@@ -274,6 +274,8 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           bool chain_back, const StudyHooks& hooks) {
   const int total = static_cast<int>(cases.size());
   if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  // The chain back continues over the headwind-stretched t_f; a free t_f has none.
+  for (const StudyCase& c : cases) chain_back = chain_back && !c.scenario.tf_range;
   std::vector<int> headwinds;  // weakest first
   for (int i = 0; i < total; ++i)
     if (cases[i].scenario.wind_us < 0) headwinds.push_back(i);

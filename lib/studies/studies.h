@@ -90,7 +90,8 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
                                            const StudyHooks& hooks = StudyHooks());
 
 // The wind study: every case from the guess alone (GenerateLanding, the default continuation
-// plan for headwinds), side by side on `threads`. With `chain_back`, then back from the
+// plan for headwinds), side by side on `threads`. With `chain_back` (and no free t_f: its
+// continuation runs over the stretched t_f), then back from the
 // strongest feasible headwind to the weakest, each continued from the previous landing of that
 // chain (the direction of docs/method.md, "Choices where the paper is silent"); a case keeps
 // the lower of its landings (lower by more than round-off), and its solve_seconds and iterations

@@ -1,0 +1,65 @@
+// A free arrival time (docs/method.md, "Free arrival time"): t_f as a decision within an
+// interval, for the landing and the re-plan.
+//
+// The landing OCP keeps t_f on a node of the scenario's grid (the tracker, the reference file
+// and the re-plan all run on that grid), so t_f ranges over the grid's times in the interval
+// and the free-t_f optimum is the lowest of J*(t_f), the landing at a fixed t_f. The search:
+//   1. the fixed-t_f landing at the first t_f (Scenario::tf clamped into the interval), from
+//      the start's guess with the whole pipeline of GenerateLanding;
+//   2. when it has no landing: probes from the linear guess on a grid of probe_step seconds
+//      across the interval: outward from the first t_f while the infeasibility falls, the
+//      side `prefer_later` names first (a headwind needs more time: GenerateLanding prefers
+//      later t_f in one), then at half the step either side of the least infeasible,
+//      halving down to one arc, then the rest of the grid, until one lands. When none does,
+//      every probe of the grid is solved again with the infeasibility minimised
+//      (ocp/feasibility.h): the scenario is infeasible over the interval when each stays > 0
+//      (the report lists them);
+//   3. a pattern search of J*: the t_f one step either side of the best landing, each solved
+//      warm from that landing stretched onto its grid (TimeStretchedGuess); a lower landing
+//      moves the best there (the same direction is tried first next), else the step halves,
+//      down to one arc. It ends at a landing whose neighbours one arc either side are not
+//      lower (a local minimum of J* on the grid).
+#ifndef PERCHLAND_GENERATION_ARRIVAL_TIME_H_
+#define PERCHLAND_GENERATION_ARRIVAL_TIME_H_
+
+#include <chrono>
+#include <functional>
+
+#include "perchland/generation/result.h"
+#include "perchland/problem/scenario.h"
+
+namespace perchland {
+
+struct ArrivalTimeOptions {
+  double first_step = 2.0;  // [s] the pattern search's first step (rounded to whole arcs)
+  double probe_step = 2.5;  // [s] the spacing of step 2's probes (rounded to whole arcs)
+  // Interior-point iterations of a pattern-search step (a warm start that has not converged
+  // by then has failed: the step halves).
+  int max_step_iterations = 300;
+  bool Validate(std::string* error = nullptr) const;  // positive and finite
+};
+
+// How a fixed-t_f landing of the search starts.
+enum class FixedArrivalStart {
+  kGuess,    // from the start's guess, no infeasibility minimisation (a probe)
+  kWarm,     // from the landing `warm` (a step of the pattern search)
+  kCertify,  // from the guess, minimising the infeasibility when nothing lands
+};
+// One fixed-t_f landing of the search at `tf` [s]; `warm` is set for kWarm only.
+// GenerateLanding gives its own solves; a test may give any.
+using FixedArrivalSolve = std::function<GenerationResult(double tf, FixedArrivalStart start,
+                                                         const GenerationResult* warm)>;
+
+// Runs the search of the header over the grid times k dt in `range` (which must hold one),
+// from tf_start. Returns the lowest landing found, its GenerationResult::arrival_time filled
+// (every sample; the chosen t_f); when none, the sample nearest to feasible with its reason,
+// status kInfeasible (or kInvalidInput when a solve said so). Stops before a solve once
+// `deadline` has passed (ArrivalTimeReport::time_limit_reached).
+GenerationResult SearchArrivalTime(
+    const Interval& range, double dt, double tf_start, bool prefer_later,
+    const FixedArrivalSolve& solve, const ArrivalTimeOptions& options,
+    std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_GENERATION_ARRIVAL_TIME_H_
