@@ -2,7 +2,8 @@
 // of gusty closed-loop runs at t = 2, 5, 10, 15 and 19 s, in the steady wind the plan had or
 // changed by range(1) / 10 m/s. Each Replan is timed on its own; the counters give the
 // distribution (median, p95, max) and how the re-plans ended; with range(2) = 1, how their J
-// compares with the cold multi-start of the same problem.
+// compares with the cold multi-start of the same problem; with range(3) = 1 the arrival time is
+// free (timing.tf in [15, 90] s: the plan, the re-plans and the cold starts).
 //   build/bench/replan_bench --benchmark_filter=BM_Replan/20/0
 #include <benchmark/benchmark.h>
 
@@ -25,7 +26,8 @@ double Percentile(std::vector<double> v, double q) {
 // range(0): closed-loop runs (seeds 1..); range(1): the wind change in tenths of m/s.
 void BM_Replan(benchmark::State& state) {
   const AircraftParams aircraft = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
-  const Scenario scenario = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  Scenario scenario = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  if (state.range(3) == 1) scenario.tf_range = Interval{15.0, 90.0};
   GenerationOptions go;
   go.log_progress = false;
   go.threads = 1;
@@ -51,11 +53,12 @@ void BM_Replan(benchmark::State& state) {
   }
   ReplanOptions ro;
   ro.generation = go;
-  std::vector<double> ms;
+  std::vector<double> ms, arrival_shift;
   int converged = 0, feasible = 0, infeasible = 0, above_cold = 0, cold_only = 0;
   double worst_gap = 0.0;
   for (auto _ : state) {
     ms.clear();
+    arrival_shift.clear();
     converged = feasible = infeasible = above_cold = cold_only = 0;
     worst_gap = 0.0;
     for (const ReplanStart& s : starts) {
@@ -66,6 +69,9 @@ void BM_Replan(benchmark::State& state) {
       if (r.status == GenerationStatus::kConverged) ++converged;
       if (r.Feasible()) ++feasible;
       if (!r.Feasible()) ++infeasible;
+      if (r.Feasible() && r.arrival_time)  // the arrival moved by [s]
+        arrival_shift.push_back(s.now + r.arrival_time->tf -
+                                plan.trajectory.tf_index * scenario.dt);
       if (state.range(2) == 0) continue;
       // Against the cold multi-start (the default cold-start paths from the linear guess) of
       // the same problem: the same start and recovery, no warm start (not timed).
@@ -93,15 +99,20 @@ void BM_Replan(benchmark::State& state) {
   state.counters["median_ms"] = Percentile(ms, 0.5);
   state.counters["p95_ms"] = Percentile(ms, 0.95);
   state.counters["max_ms"] = Percentile(ms, 1.0);
+  if (!arrival_shift.empty()) {
+    state.counters["arrival_shift_median_s"] = Percentile(arrival_shift, 0.5);
+    state.counters["arrival_shift_max_s"] = Percentile(arrival_shift, 1.0);
+  }
   if (state.range(2) == 1) {
     state.counters["above_cold_1pct"] = above_cold;   // landed more than 1 % above the cold J
     state.counters["worst_gap_to_cold"] = worst_gap;  // (J - J_cold) / J_cold, largest
     state.counters["cold_only"] = cold_only;          // the cold start lands, the re-plan not
   }
 }
-// range(2) = 1 also solves each problem by the cold multi-start, untimed, to compare J.
+// range(2) = 1 also solves each problem by the cold multi-start, untimed, to compare J;
+// range(3) = 1: a free arrival time.
 BENCHMARK(BM_Replan)
-    ->ArgsProduct({{20}, {0, -10, -5, 5}, {0, 1}})
+    ->ArgsProduct({{20}, {0, -10, -5, 5}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
