@@ -10,7 +10,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
+
+#include "perchland/generation/generation.h"
 
 namespace perchland {
 namespace {
@@ -78,6 +81,36 @@ ContinuationLeg Leg(ContinuationQuantity q, double from, double to, double step,
   leg.to = to;
   leg.rule = {step, min_step, max_step};
   return leg;
+}
+
+// An invalid plan is an error naming the problem, not an abort.
+TEST(ContinuationPlan, RunningAnInvalidPlanThrows) {
+  ToyProblem toy;
+  ContinuationPlan plan;
+  ContinuationPath path;
+  path.start = {-2.0, 24.0};
+  path.legs.push_back(Leg(ContinuationQuantity::kFinalTime, 24.0, 44.0, 0.0, 0.2));  // no step
+  plan.paths.push_back(path);
+  EXPECT_THROW(
+      RunContinuationPlan(plan, Solver(&toy), std::chrono::steady_clock::time_point::max(), false),
+      std::invalid_argument);
+}
+
+// A guess without a t_f (or a target without one) cannot be stretched: an error, not an abort.
+TEST(TimeStretchedGuess, WithoutATfThrows) {
+  ShootingTranscription target;
+  target.num_arcs = 10;
+  target.tf_index = 8;
+  Trajectory src;
+  src.dt = 0.1;
+  src.tf_index = 0;
+  src.states = StateMatrix::Zero(11, kStateSize);
+  src.inputs = InputMatrix::Zero(10, kInputSize);
+  EXPECT_THROW(TimeStretchedGuess(src, target), std::invalid_argument);
+  src.tf_index = 8;
+  src.states.resize(0, kStateSize);
+  src.inputs.resize(0, kInputSize);
+  EXPECT_THROW(TimeStretchedGuess(src, target), std::invalid_argument);
 }
 
 TEST(ContinuationPlan, SmallStepsAllSucceedAndEveryIterationCounts) {

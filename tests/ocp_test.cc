@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -54,6 +55,45 @@ Trajectory TrimTrajectory(const ShootingTranscription& ocp) {
   InputMatrix in(ocp.num_arcs, kInputSize);
   for (int k = 0; k < ocp.num_arcs; ++k) in.row(k) = ocp.u0.transpose();
   return ocp.Simulate(in);
+}
+
+// Bad fields throw std::invalid_argument naming the field (docs/architecture.md, "Errors"),
+// a transcription used before Finalize std::logic_error; none aborts.
+TEST(ShootingTranscription, BadFieldsThrowNamingTheField) {
+  auto expect_throw = [](ShootingTranscription ocp, const std::string& field) {
+    try {
+      ocp.Finalize();
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  ShootingTranscription ocp = SmallOcp();
+  ocp.num_arcs = 0;
+  expect_throw(ocp, "num_arcs");
+  ocp = SmallOcp();
+  ocp.tf_index = 21;
+  expect_throw(ocp, "tf_index");
+  ocp = SmallOcp();
+  ocp.defect.reset();
+  expect_throw(ocp, "defect");
+  ocp = SmallOcp();
+  ocp.cost.reset();
+  expect_throw(ocp, "cost");
+  ocp = SmallOcp();
+  ocp.node_constraints.pop_back();
+  expect_throw(ocp, "node_constraints");
+  ocp = SmallOcp();
+  ocp.input_constraints.reset();
+  expect_throw(ocp, "input_constraints");
+  ocp = SmallOcp();
+  ocp.num_arcs = 10;  // changed after Finalize
+  EXPECT_THROW(ocp.NumInequalities(), std::logic_error);
+  std::vector<Bound> on_input = InputBoundsOf({-0.7, 0.7}, {0, 1});
+  EXPECT_THROW(StateConstraints(on_input, Wind()), std::invalid_argument);
+  StateConstraintSet set;
+  set.theta = {0.0, 1.0};
+  EXPECT_THROW(InputConstraints(BoundsOf(set)), std::invalid_argument);
 }
 
 TEST(ShootingTranscription, SimulatedTrajectoryHasNoDefects) {

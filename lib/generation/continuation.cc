@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 namespace perchland {
@@ -357,7 +358,7 @@ ContinuationOutcome RunContinuationPlan(const ContinuationPlan& plan,
                                         std::chrono::steady_clock::time_point deadline,
                                         bool log_progress) {
   std::string error;
-  CHECK(plan.Validate(&error)) << error;
+  if (!plan.Validate(&error)) throw std::invalid_argument("RunContinuationPlan: " + error);
   const auto start = std::chrono::steady_clock::now();
   ContinuationOutcome out = PlanRunner(plan, solve, deadline, log_progress).Run();
   out.totals.stage = GenerationStage::kHorizonContinuation;

@@ -163,7 +163,8 @@ using ContinuationSolve = std::function<GenerationResult(
 
 // Runs the plan: each path's start, then its legs, every solve from the previous feasible
 // landing; a path that fails a leg gives way to the next path. Stops before a solve once
-// `deadline` has passed. Precondition: plan.Validate().
+// `deadline` has passed. Throws std::invalid_argument (with Validate's message) when
+// plan.Validate() fails.
 ContinuationOutcome RunContinuationPlan(
     const ContinuationPlan& plan, const ContinuationSolve& solve,
     std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max(),

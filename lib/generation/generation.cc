@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "perchland/internal/option_checks.h"
@@ -66,8 +67,8 @@ double Seconds(Clock::time_point since) {
 // velocities and pitch rate are multiplied by time_scale (the same path flown slower or
 // faster); inputs are sampled (the arc that contains the source time).
 Trajectory Regrid(const Trajectory& src, const ShootingTranscription& target, double time_scale) {
-  CHECK_GT(src.NumArcs(), 0) << "guess without arcs";
-  CHECK_GT(src.dt, 0.0) << "guess without a time step";
+  if (!(src.NumArcs() > 0) || !(src.dt > 0.0))
+    throw std::invalid_argument("a guess needs at least one arc and a positive time step");
   Trajectory t = target.EmptyTrajectory();
   const double tf_dst = target.tf_index * target.dt;
   const double horizon_src = src.NumArcs() * src.dt;
@@ -105,7 +106,8 @@ Trajectory Resample(const ShootingTranscription& ocp, const Trajectory& in) {
 
 Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription& target) {
   const double tf_src = src.tf_index * src.dt, tf_dst = target.tf_index * target.dt;
-  CHECK_GT(tf_src, 0.0) << "TimeStretchedGuess: the source has no t_f";
+  if (!(tf_src > 0.0) || !(tf_dst > 0.0))
+    throw std::invalid_argument("TimeStretchedGuess: the source and the target need a t_f");
   return Regrid(src, target, tf_src / tf_dst);
 }
 

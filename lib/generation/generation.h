@@ -131,7 +131,8 @@ Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& 
 // the source's node at t = t' tf_src / tf_target (past t_f the prediction part is mapped one
 // to one), positions and attitude as they were, body velocities and pitch rate scaled by
 // tf_src / tf_target, inputs as they were. States are interpolated linearly, inputs sampled.
-// Precondition: the source has a t_f (tf_index >= 1).
+// Throws std::invalid_argument when the source or the target has no t_f (tf_index < 1) or the
+// source no arcs.
 Trajectory TimeStretchedGuess(const Trajectory& source, const ShootingTranscription& target);
 
 // Never throws for a normal outcome: infeasible or unconverged is a status with a reason.

@@ -4,21 +4,41 @@
 
 #include <algorithm>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "perchland/internal/pack4.h"
 
 namespace perchland {
 
+namespace {
+
+// The error style of docs/architecture.md: a precondition broken by the caller's data.
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+}  // namespace
+
 void ShootingTranscription::Finalize() {
-  CHECK_GT(num_arcs, 0) << "ShootingTranscription::num_arcs";
-  CHECK_GT(dt, 0.0) << "ShootingTranscription::dt";
-  CHECK(tf_index >= 1 && tf_index <= num_arcs) << "ShootingTranscription::tf_index " << tf_index;
-  CHECK(defect) << "ShootingTranscription::defect";
-  CHECK(cost) << "ShootingTranscription::cost";
-  CHECK_EQ(static_cast<int>(node_constraints.size()), num_arcs + 1)
-      << "ShootingTranscription::node_constraints: one entry per node 0..N";
-  CHECK(input_constraints || num_arcs == FirstFreeInput())
-      << "ShootingTranscription::input_constraints";
+  Require(num_arcs > 0,
+          "ShootingTranscription::num_arcs: must be positive, got " + std::to_string(num_arcs));
+  Require(dt > 0.0, "ShootingTranscription::dt: must be positive");
+  Require(
+      tf_index >= 1 && tf_index <= num_arcs,
+      "ShootingTranscription::tf_index: must be in 1..num_arcs, got " + std::to_string(tf_index));
+  Require(defect != nullptr, "ShootingTranscription::defect: not set");
+  Require(cost != nullptr, "ShootingTranscription::cost: not set");
+  Require(static_cast<int>(node_constraints.size()) == num_arcs + 1,
+          "ShootingTranscription::node_constraints: one entry per node 0..N needed, got " +
+              std::to_string(node_constraints.size()) + " for N = " + std::to_string(num_arcs));
+  Require(input_constraints || num_arcs == FirstFreeInput(),
+          "ShootingTranscription::input_constraints: not set");
+  for (int k = 1; k <= num_arcs; ++k)
+    Require(!node_constraints[k] || node_constraints[k]->Size() <= kMaxNodeRows,
+            "ShootingTranscription::node_constraints: node " + std::to_string(k) + " has " +
+                std::to_string(node_constraints[k] ? node_constraints[k]->Size() : 0) +
+                " rows, more than kMaxNodeRows");
   node_offsets_.assign(num_arcs + 2, 0);
   int row = 0;
   for (int k = 1; k <= num_arcs; ++k) {
@@ -29,8 +49,10 @@ void ShootingTranscription::Finalize() {
 }
 
 void ShootingTranscription::NotFinalized() const {
-  LOG(FATAL) << "ShootingTranscription::Finalize() not called after the last change ("
-             << node_offsets_.size() << " node offsets for " << num_arcs << " arcs)";
+  std::ostringstream os;
+  os << "ShootingTranscription::Finalize() not called after the last change ("
+     << node_offsets_.size() << " node offsets for " << num_arcs << " arcs)";
+  throw std::logic_error(os.str());
 }
 
 int ShootingTranscription::NumInequalities() const { return InputRowOffset(num_arcs); }
@@ -121,7 +143,7 @@ void ShootingTranscription::InequalitiesOfStages(const Trajectory& t, int begin,
       k += run;
       continue;
     }
-    CHECK_LE(fn->Size(), kMaxNodeRows);
+    DCHECK_LE(fn->Size(), kMaxNodeRows);  // Finalize checked it
     int node[4];
     for (int l = 0; l < 4; ++l) node[l] = k + std::min(l, run - 1);
     Pack4 x[kStateSize], out[kMaxNodeRows];
@@ -212,8 +234,8 @@ StateConstraints::StateConstraints(std::vector<Bound> bounds, const Wind& wind)
     : bounds_(std::move(bounds)), wind_(wind) {
   for (size_t i = 0; i < bounds_.size(); ++i) {
     const Bound& b = bounds_[i];
-    CHECK(NeedsAirData(b.quantity) || StateIndexOf(b.quantity) >= 0)
-        << "a state constraint on an input: " << b.Describe();
+    Require(NeedsAirData(b.quantity) || StateIndexOf(b.quantity) >= 0,
+            "StateConstraints: a state constraint on an input: " + b.Describe());
     needs_air_data_ = needs_air_data_ || NeedsAirData(b.quantity);
     const bool air = NeedsAirData(b.quantity);
     row_gradients_.push_back({StateIndexOf(b.quantity), b.upper ? 1.0 : -1.0,
@@ -253,8 +275,8 @@ const char* LineOfSightCorridor::RowName(int row) {
 
 InputConstraints::InputConstraints(std::vector<Bound> bounds) : bounds_(std::move(bounds)) {
   for (const Bound& b : bounds_) {
-    CHECK(b.quantity == Quantity::kDeltaE || b.quantity == Quantity::kDeltaT)
-        << "an input constraint on a state: " << b.Describe();
+    Require(b.quantity == Quantity::kDeltaE || b.quantity == Quantity::kDeltaT,
+            "InputConstraints: an input constraint on a state: " + b.Describe());
     row_gradients_.push_back(
         {b.quantity == Quantity::kDeltaE ? kDeltaE : kDeltaT, b.upper ? 1.0 : -1.0});
   }

@@ -42,9 +42,10 @@ struct ShootingTranscription {
   bool fixed_initial_input = true;
   int FirstFreeInput() const { return fixed_initial_input ? 1 : 0; }
 
-  // Checks the fields against each other (sizes, shared pieces present) and computes the row
-  // offsets of g. Must be called again after a field changes; the methods CHECK that it was
-  // called for the current num_arcs.
+  // Checks the fields against each other (sizes, shared pieces present, at most kMaxNodeRows
+  // rows a node) and computes the row offsets of g; throws std::invalid_argument naming the
+  // field otherwise. Must be called again after a field changes; the methods throw
+  // std::logic_error when it was not called for the current num_arcs.
   void Finalize();
 
   // Rows of the stacked inequality vector g: node constraints of nodes 1..N in order,
