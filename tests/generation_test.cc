@@ -10,70 +10,21 @@
 #include <string>
 #include <vector>
 
-#include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
-#include "perchland/studies/studies.h"
+#include "test_support.h"
 
 namespace perchland {
 namespace {
 
+using test::Aerosonde;
+using test::Nominal;
+using test::NominalResult;
+using test::ReintegratedViolation;
+
 constexpr double kDeg = M_PI / 180.0;
 // The best verified local optimum of the nominal problem , for comparison.
 constexpr double kReferenceObjective = 992.07;
-
-AircraftParams Aerosonde() { return LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml"); }
-Scenario Nominal() { return LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml"); }
-
-const GenerationResult& NominalResult() {
-  static const GenerationResult* r = [] {
-    GenerationOptions o;
-    o.log_progress = false;
-    return new GenerationResult(GenerateLanding(Aerosonde(), Nominal(), o));
-  }();
-  return *r;
-}
-
-// The test's own check, sharing nothing with the solver or verification.cc: integrate the
-// returned inputs from the trimmed start with RK4 and test every bound of docs/method.md,
-// "Generation OCP", on every node. Returns the largest violation; *max_gap gets the largest
-// distance between the returned and the re-integrated states.
-double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap) {
-  const AircraftParams p = Aerosonde();
-  const Wind wind = s.SteadyWind();
-  const TrimResult trim = ComputeTrim(p, s.airspeed0, wind);
-  State x = trim.state;
-  x[kX] = s.x0;
-  x[kZ] = s.z0;
-  *max_gap = (t.StateAt(0) - x).cwiseAbs().maxCoeff();
-  double worst = 0.0;
-  auto check = [&](double v, const Interval& iv) {
-    worst = std::max({worst, iv.lo - v, v - iv.hi});
-  };
-  const int n = t.NumArcs();
-  EXPECT_EQ(n, s.TotalArcs());
-  for (int k = 0; k < n; ++k) {
-    const Input u = t.InputAt(k);
-    check(u[kDeltaE], s.delta_e);
-    check(u[kDeltaT], s.delta_t);
-    x = Rk4Step(p, x, u, wind, s.dt);
-    *max_gap = std::max(*max_gap, (x - t.StateAt(k + 1)).cwiseAbs().maxCoeff());
-    const int node = k + 1;
-    const StateConstraintSet& set = node < s.ArcsToTf()    ? s.generation.before_tf
-                                    : node == s.ArcsToTf() ? s.generation.at_tf
-                                                           : s.generation.after_tf;
-    const AirData<double> air = ComputeAirData(x, wind);
-    check(x[kX], set.x);
-    check(x[kZ], set.z);
-    check(x[kU], set.u);
-    check(x[kW], set.w);
-    check(x[kTheta], set.theta);
-    check(x[kOmegaY], set.omega_y);
-    check(air.Va, set.airspeed);
-    check(air.alpha, set.alpha);
-  }
-  return worst;
-}
 
 TEST(GenerateLanding, NominalIsFeasibleByIndependentReintegration) {
   const GenerationResult& r = NominalResult();
@@ -334,147 +285,6 @@ TEST(GenerateLanding, RefusesAGuessOnAnotherHorizon) {
   EXPECT_TRUE(r.stages.empty());
 }
 
-TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
-  // Headwinds -0.25 and -0.5: each from the guess, then -0.25 back from -0.5. Whichever wins,
-  // a case is feasible, no higher than its own solve from the guess, and counts both solves.
-  const std::vector<StudyCase> cases = WindStudyCases(Nominal(), -0.25, -0.5, 0.25);
-  ASSERT_EQ(cases.size(), 2u);
-  GenerationOptions o;
-  o.log_progress = false;
-  int last_done = 0, last_total = 0;
-  const std::vector<StudyCaseResult> study =
-      RunWindStudy(Aerosonde(), cases, o, 2, [&](int done, int total) {
-        EXPECT_GT(done, last_done);
-        last_done = done;
-        last_total = total;
-      });
-  EXPECT_EQ(last_done, 3);  // two cases out, one back
-  EXPECT_EQ(last_total, 3);
-  const GenerationResult cold = GenerateLanding(Aerosonde(), cases[0].scenario, o);
-  ASSERT_TRUE(cold.Feasible());
-  ASSERT_EQ(study.size(), 2u);
-  for (const StudyCaseResult& r : study) ASSERT_TRUE(r.Feasible()) << r.reason;
-  EXPECT_LE(study[0].objective, cold.objective + 1e-9);
-  EXPECT_GE(study[0].iterations, [&] {
-    int n = 0;
-    for (const StageReport& st : cold.stages) n += st.iterations;
-    return n;
-  }()) << "the weaker case's iterations count both solves";
-  double gap = 0.0;
-  EXPECT_LE(ReintegratedViolation(cases[0].scenario, study[0].trajectory, &gap), 1e-6);
-  EXPECT_LE(gap, 1e-6);
-}
-
-// The direct solve of a -2 m/s landing (t_f 44 s) from the linear guess with `o`: far from
-// feasibility, where most steps backtrack.
-InteriorPointSummary SolveMinusTwoFromTheGuess(const InteriorPointOptions& o) {
-  const Scenario s = WithSteadyWind(Nominal(), -2.0);
-  const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
-  const ShootingTranscription ocp = BuildLandingOcp(Aerosonde(), s, TrimmedStart(s, trim));
-  Trajectory t = LinearInitialGuess(ocp, s, trim);
-  Multipliers m;
-  return SolveInteriorPoint(ocp, o, &t, &m);
-}
-
-TEST(InteriorPoint, InterpolatedBacktrackingNeedsFewerTrialPoints) {
-  // 300 iterations, Gauss-Newton steps.
-  InteriorPointOptions o;
-  o.log_progress = false;
-  o.max_iterations = 300;
-  auto solve = [&](InteriorPointOptions::Backtracking b) {
-    InteriorPointOptions ob = o;
-    ob.backtracking = b;
-    return SolveMinusTwoFromTheGuess(ob);
-  };
-  const InteriorPointSummary halving = solve(InteriorPointOptions::Backtracking::kHalving);
-  const InteriorPointSummary interpolated =
-      solve(InteriorPointOptions::Backtracking::kInterpolation);
-  const double per_halving = static_cast<double>(halving.trial_points) / halving.iterations;
-  const double per_interpolated =
-      static_cast<double>(interpolated.trial_points) / interpolated.iterations;
-  EXPECT_GT(per_halving, 2.0) << "the steps do not backtrack: no test";
-  EXPECT_LT(per_interpolated, 0.8 * per_halving);
-  std::printf("trials per iteration: halving %.2f, interpolation %.2f\n", per_halving,
-              per_interpolated);
-}
-
-TEST(InteriorPoint, GaussNewtonStepsFarFromFeasibilitySkipCorrectionsBelowTheirLimit) {
-  // The same direct solve, Gauss-Newton throughout, 150 iterations: far from feasibility the
-  // full steps are often rejected. With second_order_correction_infeasibility = 0 (the
-  // continuation's steps) no correction is tried in them: with the corrections on or off the
-  // solve must be the same, trial for trial; with the default (always) they are tried.
-  InteriorPointOptions o;
-  o.log_progress = false;
-  o.max_iterations = 150;
-  o.exact_hessian_after_error = -1.0;
-  auto solve = [&](bool corrections, double below = 0.0) {
-    InteriorPointOptions oc = o;
-    oc.second_order_corrections = corrections;
-    oc.second_order_correction_infeasibility = below;
-    return SolveMinusTwoFromTheGuess(oc);
-  };
-  const InteriorPointSummary on = solve(true), off = solve(false);
-  EXPECT_GT(on.trial_points, on.iterations + 20) << "the steps do not backtrack: no test";
-  EXPECT_EQ(on.trial_points, off.trial_points);
-  EXPECT_EQ(on.objective, off.objective);
-  EXPECT_EQ(on.second_order_corrections, 0);
-  const InteriorPointSummary always =
-      solve(true, InteriorPointOptions().second_order_correction_infeasibility);
-  EXPECT_GT(always.trial_points, on.trial_points) << "no correction was tried by default";
-}
-
-TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
-  // A 3 x 2 block of the paper's grid. From the guess, (-278, -210) lands at J = 1209.3 and its
-  // neighbour (-276, -210) at 1122.7; from that neighbour's landing (-278, -210) lands at
-  // 1122.9 (measured). Each start must end no higher than its own solve from the guess, the
-  // rounds' keys must be reported, and every landing re-integrates feasibly.
-  const std::vector<StudyCase> cases =
-      StartGridCases(Nominal(), -280.0, -276.0, -210.0, -208.0, 2.0);
-  ASSERT_EQ(cases.size(), 6u);
-  GenerationOptions o;
-  o.log_progress = false;
-  const std::vector<StudyCaseResult> cold = RunStudy(Aerosonde(), cases, o, 2, nullptr);
-  std::vector<std::string> keys;
-  StudyHooks hooks;
-  hooks.on_solved = [&](const std::string& key, const StudyCaseResult&) { keys.push_back(key); };
-  int last_done = 0, last_total = 0;
-  const std::vector<StudyCaseResult> study = RunStartStudy(
-      Aerosonde(), cases, o, 2,
-      [&](int done, int total) {
-        EXPECT_GT(done, last_done);
-        last_done = done;
-        last_total = total;
-      },
-      6, hooks);
-  ASSERT_EQ(study.size(), cases.size());
-  EXPECT_EQ(last_done, last_total);
-  EXPECT_GT(last_total, 6) << "no neighbour round ran";
-  EXPECT_NE(std::find(keys.begin(), keys.end(), "start_-278.0_-210.0/round1"), keys.end());
-  int lowered = 0;
-  for (size_t i = 0; i < cases.size(); ++i) {
-    if (!cold[i].Feasible()) continue;
-    ASSERT_TRUE(study[i].Feasible()) << cases[i].label;
-    EXPECT_LE(study[i].objective, cold[i].objective + 1e-9) << cases[i].label;
-    EXPECT_GE(study[i].iterations, cold[i].iterations) << "the rounds' solves count too";
-    if (study[i].objective < cold[i].objective - 1e-6) {
-      ++lowered;
-      EXPECT_EQ(study[i].found_by, GenerationStage::kNeighbourStart);
-    }
-    double gap = 0.0;
-    EXPECT_LE(ReintegratedViolation(cases[i].scenario, study[i].trajectory, &gap), 1e-6);
-    EXPECT_LE(gap, 1e-6);
-  }
-  EXPECT_GE(lowered, 1);
-  const auto corner = std::find_if(study.begin(), study.end(), [](const StudyCaseResult& r) {
-    return r.study_case.label == "start_-278.0_-210.0";
-  });
-  ASSERT_NE(corner, study.end());
-  EXPECT_LT(corner->objective, 1150.0) << "the neighbour's basin was not reached";
-  // Without rounds the study is RunStudy.
-  const std::vector<StudyCaseResult> none = RunStartStudy(Aerosonde(), cases, o, 2, nullptr, 0);
-  for (size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(none[i].objective, cold[i].objective);
-}
-
 // Fewer iterations, not less wall-clock time: a timed comparison in a unit test fails on a
 // busy machine (speed is bench/'s).
 TEST(GenerateLanding, WarmStartFromNeighbourTakesFewerIterationsThanCold) {
@@ -558,39 +368,6 @@ TEST(GenerateLanding, NoTrimIsInvalidInput) {
   const GenerationResult r = GenerateLanding(Aerosonde(), s);
   EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
   EXPECT_NE(r.reason.find("trim"), std::string::npos) << r.reason;
-}
-
-TEST(TrajectoryCsv, RoundTripsAtFullPrecision) {
-  const Trajectory& t = NominalResult().trajectory;
-  const std::string path = ::testing::TempDir() + "/reference.csv";
-  WriteTrajectoryCsv(path, t, Wind());
-  const Trajectory back = ReadTrajectoryCsv(path, 24.0);
-  EXPECT_EQ(back.tf_index, 240);
-  EXPECT_DOUBLE_EQ(back.dt, t.dt);
-  EXPECT_EQ((back.states - t.states).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ((back.inputs - t.inputs).cwiseAbs().maxCoeff(), 0.0);
-}
-
-TEST(TrajectoryCsv, RejectsMissingColumnsAndNaN) {
-  const std::string path = ::testing::TempDir() + "/bad.csv";
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    std::fputs("t,x,z\n0,1,2\n", f);
-    std::fclose(f);
-  }
-  EXPECT_THROW(ReadTrajectoryCsv(path), InputError);
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    std::fputs("t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha\n", f);
-    std::fputs("0,0,0,0,0,0,0,0,0,0,0\n0.1,nan,0,0,0,0,0,0,0,0,0\n0.2,0,0,0,0,0,0,0,0,0,0\n", f);
-    std::fclose(f);
-  }
-  try {
-    ReadTrajectoryCsv(path);
-    ADD_FAILURE() << "NaN accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(":3: column x"), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace
