@@ -8,14 +8,25 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(PERCHLAND_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(PERCHLAND_BUILD_APPS "Build the command-line apps" ON)
-option(PERCHLAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(PERCHLAND_BUILD_PYTHON "Build the perchland Python module (pybind11)" ON)
+# Tests, benchmarks and the Python module by default only when perchland is the top-level
+# project (not when a consumer adds it with add_subdirectory or FetchContent).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(PERCHLAND_TOP_LEVEL ON)
+else()
+  set(PERCHLAND_TOP_LEVEL OFF)
+endif()
+option(PERCHLAND_BUILD_TESTS "Build the GoogleTest suite" ${PERCHLAND_TOP_LEVEL})
+option(PERCHLAND_BUILD_APPS "Build the command-line apps" ${PERCHLAND_TOP_LEVEL})
+option(PERCHLAND_BUILD_BENCH "Build the Google Benchmark programs" ${PERCHLAND_TOP_LEVEL})
+option(PERCHLAND_BUILD_PYTHON "Build the perchland Python module (pybind11)" ${PERCHLAND_TOP_LEVEL})
 option(PERCHLAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Off by default: a build (and an installed package) that runs on any x86-64 CPU. The scripts
+# turn it on for this machine (scripts/build.sh says so); then every file that includes
+# perchland's headers must be compiled for the same instruction set (Eigen's alignment), and
+# the installed package's interface carries the flags.
 option(PERCHLAND_NATIVE_ARCH
-       "Compile for this machine's instruction set (-march=native); OFF for binaries that run elsewhere"
-       ON)
+       "Compile for this machine's instruction set (-march=native); the binaries then need this CPU"
+       OFF)
 
 
 if(PERCHLAND_SANITIZE)

@@ -84,7 +84,8 @@ unset(CMAKE_REQUIRED_LIBRARIES)
 if(PERCHLAND_HAVE_LIBMVEC)
   # PUBLIC: every file that includes internal/pack4.h (the tests, the benchmarks) must see the
   # one definition of Pack4 the library has (the one-definition rule).
-  target_compile_definitions(perchland PUBLIC PERCHLAND_HAVE_LIBMVEC)
+  # Build interface only: internal/ is not installed, so no consumer of the package sees Pack4.
+  target_compile_definitions(perchland PUBLIC $<BUILD_INTERFACE:PERCHLAND_HAVE_LIBMVEC>)
   target_link_libraries(perchland PRIVATE mvec)
 endif()
 include(CheckCXXCompilerFlag)
@@ -100,9 +101,11 @@ endif()
 # arithmetic, so a refactor that keeps the arithmetic keeps the results bit for bit, and a
 # hard case does not move to another local optimum because a function was inlined
 # differently. Measured at N = 845: Gauss-Newton iterations as fast, exact ones 4 % slower.
-# PUBLIC: the templated model and solver code compiled in apps, tests and consumers follows
-# the same rule. Eigen's explicit vector FMAs are not affected.
-target_compile_options(perchland PUBLIC -ffp-contract=off)
+# The templated model and solver code compiled in the apps and tests follows the same rule
+# (build interface); an installed package leaves a consumer's own flags alone. Eigen's explicit
+# vector FMAs are not affected.
+target_compile_options(perchland PRIVATE -ffp-contract=off)
+target_compile_options(perchland INTERFACE $<BUILD_INTERFACE:-ffp-contract=off>)
 set_target_properties(perchland PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS perchland EXPORT perchlandTargets

@@ -14,7 +14,8 @@ if [ "${1:-}" = --sanitize ]; then
   build=${SANITIZE_BUILD_DIR:-$root/build-sanitize}
   bash "$root/scripts/deps.sh"
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
-    -DPERCHLAND_SANITIZE=ON -DPERCHLAND_BUILD_BENCH=OFF -DPERCHLAND_BUILD_PYTHON=OFF >/dev/null
+    -DPERCHLAND_SANITIZE=ON -DPERCHLAND_NATIVE_ARCH=ON -DPERCHLAND_BUILD_BENCH=OFF \
+    -DPERCHLAND_BUILD_PYTHON=OFF >/dev/null
   cmake --build "$build" -j"${JOBS:-2}"
   cd "$build"
   # Slow under the sanitizers (a minute or more each; the code they run is run by the
