@@ -343,6 +343,23 @@ TEST(GenerateLanding, TailwindOfOneMetrePerSecondIsLocallyInfeasible) {
   EXPECT_STREQ(GenerationStageName(r.stages.back().stage), "feasibility_restoration");
 }
 
+// A start outside the paper's grid where the IPOPT anchor lands from the same guess (J =
+// 786.71) and the single-shooting verification over the whole horizon declared the solver's
+// landing infeasible: its inputs flown from x_0 drift by round-off grown e-fold per second.
+// Verified a second at a time it lands at the anchor's J.
+TEST(GenerateLanding, OpenLoopUnstableStartNearTheAnchorLands) {
+  Scenario s = Nominal();
+  s.x0 = -310.0;
+  s.z0 = -170.0;
+  GenerationOptions o;
+  o.log_progress = false;
+  const GenerationResult r = GenerateLanding(Aerosonde(), s, o);
+  ASSERT_EQ(r.status, GenerationStatus::kConverged) << r.reason;
+  EXPECT_NEAR(r.objective, 786.71, 0.01);
+  EXPECT_LT(r.verification.max_window_reintegration_error, 1e-6);
+  EXPECT_LT(r.verification.max_defect, 1e-9);
+}
+
 TEST(GenerateLanding, UnreachableNetIsAStatusNotAnException) {
   Scenario s = Nominal();
   s.tf = 4.0;  // 280 m in 4 s
