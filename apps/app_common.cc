@@ -102,18 +102,22 @@ void MakeDirectories(const std::string& path) {
 }
 
 Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams& aircraft,
-                                   const Scenario& scenario, std::string* source) {
+                                   Scenario* scenario, std::string* source) {
   if (!path.empty()) {
-    Trajectory reference = ReadTrajectoryCsv(path, scenario.tf);
-    CheckReferenceFitsScenario(path, reference, scenario);
+    if (scenario->tf_range)
+      throw InputError("--reference: " + path +
+                       ": a free t_f cannot be tracked; give the reference's t_f (--tf=T)");
+    Trajectory reference = ReadTrajectoryCsv(path, scenario->tf);
+    CheckReferenceFitsScenario(path, reference, *scenario);
     *source = path;
     return reference;
   }
   LOG(INFO) << "no --reference: generating one";
   GenerationOptions go;
   go.log_progress = false;
-  const GenerationResult g = GenerateLanding(aircraft, scenario, go);
+  const GenerationResult g = GenerateLanding(aircraft, *scenario, go);
   if (!g.Feasible()) throw InputError("no reference: " + g.reason);
+  if (g.arrival_time) *scenario = scenario->WithArrivalTime(g.arrival_time->tf);
   *source = "generated (" + g.BriefReport() + ")";
   return g.trajectory;
 }

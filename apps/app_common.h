@@ -47,10 +47,11 @@ void MakeDirectories(const std::string& path);
 void Init(int* argc, char*** argv, const char* usage);
 
 // The reference to track: read from `path` (checked against the scenario) or, when `path`
-// is empty, the scenario's landing generated now. Sets *source to what it came from.
-// Throws InputError (a bad file, or no feasible landing).
+// is empty, the scenario's landing generated now; with a free t_f the scenario then takes the
+// landing's (a file's t_f must be given: tf_range set with a path is an error). Sets *source
+// to what it came from. Throws InputError (a bad file, or no feasible landing).
 Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams& aircraft,
-                                   const Scenario& scenario, std::string* source);
+                                   Scenario* scenario, std::string* source);
 
 // Installs a SIGINT/SIGTERM handler that sets the returned flag (a study then stops after
 // the cases in flight); a second signal ends the process at once.

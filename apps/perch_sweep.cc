@@ -134,7 +134,7 @@ int RunTurbulence() {
     if (shard_count > 1 && !FLAGS_merge_from.empty())
       throw InputError("--merge_from: joins shards into an unsharded study; drop --shard");
     app::MakeDirectories(FLAGS_out_dir);
-    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, scenario, &source);
+    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &source);
   } catch (const std::exception& e) {
     std::cerr << "perch_sweep: " << e.what() << "\n";
     return 2;

@@ -27,7 +27,13 @@
 DEFINE_string(reference, "", "reference.csv from perch_generate (default: generate it now)");
 DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
 DEFINE_string(scenario, "", "scenario YAML (default: data/scenarios/nominal.yaml)");
-DEFINE_double(wind, 0.0, "steady inertial wind u_s [m/s] (default: the scenario's)");
+DEFINE_double(wind, 0.0,
+              "steady inertial wind u_s [m/s] (default: the scenario's); a headwind stretches "
+              "t_f unless --tf is given");
+DEFINE_string(tf, "",
+              "time at the net [s]: the reference's (e.g. a free-t_f landing's); 'free' "
+              "generates the reference with a free t_f (no --reference) (default: the "
+              "scenario's)");
 DEFINE_int32(runs, 1, "Monte Carlo runs (100 is the paper's study)");
 DEFINE_uint64(seed, 1, "seed of the first run; run i uses seed + i");
 DEFINE_bool(gusts, true, "Dryden gusts on");
@@ -60,7 +66,8 @@ int main(int argc, char** argv) {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
     scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
     app::RequireFinite("wind", FLAGS_wind);
-    if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind);
+    app::ApplyArrivalTimeFlags(FLAGS_tf, "", &scenario);
+    if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
     app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
     if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
@@ -73,7 +80,7 @@ int main(int argc, char** argv) {
     app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     app::MakeDirectories(FLAGS_out_dir);
-    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, scenario, &source);
+    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &source);
   } catch (const std::exception& e) {
     std::cerr << "perch_track: " << e.what() << "\n";
     return 2;

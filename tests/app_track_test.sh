@@ -29,6 +29,10 @@ check removed_method 1 "unknown command line flag 'nmpc_method'" -- --reference=
 check nan_tolerance 2 "kkt_tolerance: must be a finite number" -- --reference="$ref" --kkt_tolerance=nan
 check negative_horizon 2 "horizon: must not be negative" -- --reference="$ref" --horizon=-1
 check zero_runs 2 "runs: must be at least 1" -- --reference="$ref" --runs=0
+# A free t_f: a reference file needs its t_f given; the calm reference flown in a headwind at
+# its own t_f (not the stretched one).
+check free_tf_file 2 "give the reference's t_f" -- --reference="$ref" --tf=free
+check calm_reference_in_headwind 0 "1 runs" -- --reference="$ref" --wind=-0.5 --tf=24 --gusts=false
 cut -d, -f1-5 "$ref" > "$tmp/missing_columns.csv"
 check missing_columns 2 "missing_columns.csv" -- --reference="$tmp/missing_columns.csv"
 sed '5s/^\([^,]*\),[^,]*,/\1,nan,/' "$ref" > "$tmp/nan.csv"
