@@ -82,7 +82,8 @@ struct ArrivalTimeReport {
   // No landing at any probe across the interval; each probe's infeasibility is > 0.
   bool infeasible_over_range = false;
   bool time_limit_reached = false;
-  std::string Describe() const;  // "t_f = 26.3 s of [15, 90] (14 fixed-t_f solves: ...)"
+  // "t_f = 26.3 s of [15, 90] (14 fixed-t_f solves, 3 from the guess, 12 landed; ...)"
+  std::string Describe() const;
 };
 
 struct GenerationResult {
