@@ -11,13 +11,13 @@
 #include "perchland/generation/generation.h"
 #include "perchland/generation/replan.h"
 #include "perchland/generation/verification.h"
-#include "perchland/io/yaml_loader.h"
+#include "test_support.h"
 
 namespace perchland {
 namespace {
 
-AircraftParams Aerosonde() { return LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml"); }
-Scenario Nominal() { return LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml"); }
+using test::Aerosonde;
+using test::Nominal;
 
 GenerationOptions Quiet() {
   GenerationOptions o;
@@ -213,7 +213,7 @@ TEST(FreeArrivalTime, ReplanInAStrongerHeadwindMovesTheArrival) {
   EXPECT_GE(r.arrival_time->tf, 10.0);
   EXPECT_LE(r.arrival_time->tf, 85.0);
   EXPECT_EQ(r.trajectory.StateAt(0), start.state);
-  EXPECT_EQ(r.arrival_time->samples.front().tf, rest.tf);  // the search starts at the plan's
+  EXPECT_NEAR(r.arrival_time->samples.front().tf, rest.tf, 1e-9);  // starts at the plan's
   EXPECT_LE(r.verification.max_window_reintegration_error, 1e-6);
 }
 

@@ -68,25 +68,21 @@ TEST(ShootingTranscription, BadFieldsThrowNamingTheField) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
+  using Break = void (*)(ShootingTranscription*);
+  const std::pair<const char*, Break> cases[] = {
+      {"num_arcs", [](ShootingTranscription* o) { o->num_arcs = 0; }},
+      {"tf_index", [](ShootingTranscription* o) { o->tf_index = 21; }},
+      {"defect", [](ShootingTranscription* o) { o->defect.reset(); }},
+      {"cost", [](ShootingTranscription* o) { o->cost.reset(); }},
+      {"node_constraints", [](ShootingTranscription* o) { o->node_constraints.pop_back(); }},
+      {"input_constraints", [](ShootingTranscription* o) { o->input_constraints.reset(); }},
+  };
+  for (const auto& [field, broken] : cases) {
+    ShootingTranscription ocp = SmallOcp();
+    broken(&ocp);
+    expect_throw(ocp, field);
+  }
   ShootingTranscription ocp = SmallOcp();
-  ocp.num_arcs = 0;
-  expect_throw(ocp, "num_arcs");
-  ocp = SmallOcp();
-  ocp.tf_index = 21;
-  expect_throw(ocp, "tf_index");
-  ocp = SmallOcp();
-  ocp.defect.reset();
-  expect_throw(ocp, "defect");
-  ocp = SmallOcp();
-  ocp.cost.reset();
-  expect_throw(ocp, "cost");
-  ocp = SmallOcp();
-  ocp.node_constraints.pop_back();
-  expect_throw(ocp, "node_constraints");
-  ocp = SmallOcp();
-  ocp.input_constraints.reset();
-  expect_throw(ocp, "input_constraints");
-  ocp = SmallOcp();
   ocp.num_arcs = 10;  // changed after Finalize
   EXPECT_THROW(ocp.NumInequalities(), std::logic_error);
   std::vector<Bound> on_input = InputBoundsOf({-0.7, 0.7}, {0, 1});

@@ -47,8 +47,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-bool Landed(const GenerationResult& r) { return r.Feasible(); }
-
+// max(defect, violation) of the result's landing by re-integration, or the infeasibility
+// minimised when that ran (nothing landed).
 double InfeasibilityOf(const GenerationResult& r) {
   if (r.infeasibility) return r.infeasibility->violation;
   return std::max(r.verification.max_defect, r.verification.max_violation);
@@ -68,6 +68,8 @@ class Search {
     report_.range = range;
   }
 
+  // The time of node k [s], rounded to 1e-9 s (k dt alone prints 24.200000000000003).
+  double Time(int k) const { return std::round(k * dt_ * 1e9) / 1e9; }
   int Clamp(double t) const {
     return std::clamp(static_cast<int>(std::lround(t / dt_)), k_lo_, k_hi_);
   }
@@ -85,23 +87,22 @@ class Search {
   // yet, the nearest to one). True when it is a new best landing.
   bool Sample(int k, FixedArrivalStart how) {
     const auto start = Clock::now();
-    GenerationResult r = solve_(k * dt_, how, how == FixedArrivalStart::kWarm ? &best_ : nullptr);
+    GenerationResult r = solve_(Time(k), how, how == FixedArrivalStart::kWarm ? &best_ : nullptr);
     ArrivalTimeSample s;
-    s.tf = k * dt_;
+    s.tf = Time(k);
     s.from_guess = how != FixedArrivalStart::kWarm;
     s.certified = how == FixedArrivalStart::kCertify;
     s.status = r.status;
     s.objective = r.objective;
-    s.infeasibility = Landed(r) ? std::max(r.verification.max_defect, r.verification.max_violation)
-                                : InfeasibilityOf(r);
+    s.infeasibility = InfeasibilityOf(r);
     s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     report_.samples.push_back(s);
     if (r.status == GenerationStatus::kInvalidInput) invalid_ = true;
     const bool better =
-        Landed(r) &&
+        r.Feasible() &&
         (!has_landing_ || r.objective < best_.objective - 1e-9 * std::abs(best_.objective));
     if (better || !has_any_ ||
-        (!has_landing_ && !Landed(r) && InfeasibilityOf(r) < InfeasibilityOf(best_))) {
+        (!has_landing_ && !r.Feasible() && InfeasibilityOf(r) < InfeasibilityOf(best_))) {
       best_ = std::move(r);
       best_k_ = k;
       has_any_ = true;
@@ -185,14 +186,14 @@ class Search {
 
   GenerationResult Finish(double tf_start) {
     report_.tf_start = tf_start;
-    report_.tf = has_landing_ ? best_k_ * dt_ : 0.0;
+    report_.tf = has_landing_ ? Time(best_k_) : 0.0;
     GenerationResult r = std::move(best_);
     if (!has_landing_ && r.status != GenerationStatus::kInvalidInput) {
       r.status = GenerationStatus::kInfeasible;
       std::ostringstream os;
       os << report_.Describe();
       if (!r.reason.empty())
-        os << "; the least infeasible, at " << best_k_ * dt_ << " s: " << r.reason;
+        os << "; the least infeasible, at " << Time(best_k_) << " s: " << r.reason;
       r.reason = os.str();
     }
     r.arrival_time = report_;
@@ -227,7 +228,7 @@ GenerationResult SearchArrivalTime(const Interval& range, double dt, double tf_s
   if (!search.Done()) search.Probe(k0, prefer_later);
   if (!search.Done()) search.Certify(k0);
   if (search.has_landing()) search.Descend(search.Arcs(options.first_step));
-  return search.Finish(k0 * dt);
+  return search.Finish(search.Time(k0));
 }
 
 }  // namespace perchland
