@@ -9,6 +9,7 @@ add_library(perchland
   model/aircraft_params.cc
   model/trim.cc
   problem/scenario.cc
+  problem/plant.cc
   ocp/costs.cc
   ocp/ocp_factory.cc
   ocp/transcription.cc
@@ -26,6 +27,8 @@ add_library(perchland
   tracking/tracking_sqp.cc
   tracking/nmpc.cc
   tracking/gusts.cc
+  tracking/sensors.cc
+  tracking/state_estimator.cc
   tracking/simulation.cc
   tracking/turbulence_study.cc
   studies/studies.cc

@@ -25,6 +25,9 @@ std::vector<std::string> ValidateAircraft(const AircraftParams& a) {
   positive("S_prop", a.S_prop, "propeller area");
   positive("k_motor", a.k_motor, "motor constant");
   positive("M_blend", a.M_blend, "blend rate");
+  positive("lift_scale", a.lift_scale, "lift scale factor");
+  positive("drag_scale", a.drag_scale, "drag scale factor");
+  positive("moment_scale", a.moment_scale, "moment scale factor");
   return problems;
 }
 

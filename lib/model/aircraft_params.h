@@ -34,6 +34,12 @@ struct AircraftParams {
   double Cm_alpha = -0.38;
   double Cm_q = -3.6;
   double Cm_delta_e = -0.5;
+  // Scale factors of the lift, drag and pitching-moment coefficients as a whole (1: as
+  // identified). The model is flown at 1; a plant apart from the model (problem/plant.h,
+  // PlantAircraft) scales them.
+  double lift_scale = 1.0;
+  double drag_scale = 1.0;
+  double moment_scale = 1.0;
 
   // Aspect ratio b^2 / S.
   double AspectRatio() const { return b * b / S; }

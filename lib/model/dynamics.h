@@ -102,10 +102,12 @@ ForcesAndMoment<T> ComputeForces(const AircraftParams& p, const StateT<T>& x, co
   const T sa = air.wa / air.Va, ca = air.ua / air.Va;
   const BlendedCoefficients<T> cf = LiftAndDrag(p, air.alpha, sa, ca);
   ForcesAndMoment<T> f;
-  f.lift = qbar_s * (cf.CL + p.CL_q * q_hat + p.CL_delta_e * u[kDeltaE]);
-  f.drag = qbar_s * (cf.CD + p.CD_q * q_hat + p.CD_delta_e * u[kDeltaE]);
+  // The scale factors last: at 1 the products are exact, the model's forces bit for bit.
+  f.lift = qbar_s * (cf.CL + p.CL_q * q_hat + p.CL_delta_e * u[kDeltaE]) * p.lift_scale;
+  f.drag = qbar_s * (cf.CD + p.CD_q * q_hat + p.CD_delta_e * u[kDeltaE]) * p.drag_scale;
   f.moment = qbar_s * p.c *
-             (StaticMomentCoefficient(p, air.alpha) + p.Cm_q * q_hat + p.Cm_delta_e * u[kDeltaE]);
+             (StaticMomentCoefficient(p, air.alpha) + p.Cm_q * q_hat + p.Cm_delta_e * u[kDeltaE]) *
+             p.moment_scale;
   const T km = p.k_motor * u[kDeltaT];
   const T prop = (0.5 * p.rho * p.S_prop * p.C_prop) * (km * km - air.Va * air.Va);
   f.fx = -(p.mass * p.g) * st + sa * f.lift - ca * f.drag + prop;

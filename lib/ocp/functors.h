@@ -42,6 +42,8 @@ class ShootingDefect {
 
   double dt() const { return dt_; }
   const Wind& wind() const { return wind_; }
+  // The NMPC predicts with the estimated steady wind (TrackingOcp::SetSteadyWind).
+  void set_wind(const Wind& wind) { wind_ = wind; }
 
  private:
   AircraftParams aircraft_;
@@ -172,6 +174,7 @@ class LineOfSightCorridor {
   }
   int Size() const { return kRows; }
   static const char* RowName(int row);  // "z >= corridor floor", ...
+  void set_wind(const Wind& wind) { wind_ = wind; }
 
  private:
   NmpcSpec s_;
@@ -232,6 +235,10 @@ class StateConstraints {
   bool has_corridor() const { return has_corridor_; }
   std::string DescribeRow(int row) const;  // "alpha >= 1.5708", "corridor: z <= ceiling"
   const Wind& wind() const { return wind_; }
+  void set_wind(const Wind& wind) {
+    wind_ = wind;
+    corridor_.set_wind(wind);
+  }
 
  private:
   std::vector<Bound> bounds_;

@@ -77,20 +77,27 @@ TrackingOcp BuildTrackingOcp(const AircraftParams& aircraft, const Scenario& s) 
   ocp.num_arcs = n;
   ocp.dt = s.dt;
   ocp.tf_index = n;
-  ocp.defect = std::make_shared<ShootingDefect>(aircraft, wind, s.dt);
+  t.defect = std::make_shared<ShootingDefect>(aircraft, wind, s.dt);
+  ocp.defect = t.defect;
   ocp.cost = t.cost;
   StateConstraintSet x_mpc;
   x_mpc.alpha = spec.alpha;
   x_mpc.theta = spec.theta;
   x_mpc.omega_y = spec.omega_y;
-  auto node =
+  t.node_constraints =
       std::make_shared<StateConstraints>(BoundsOf(x_mpc), wind, LineOfSightCorridor(spec, wind));
-  ocp.node_constraints.assign(n + 1, node);
+  ocp.node_constraints.assign(n + 1, t.node_constraints);
   ocp.node_constraints[0] = nullptr;
   ocp.input_constraints = std::make_shared<InputConstraints>(InputBoundsOf(s.delta_e, s.delta_t));
   ocp.fixed_initial_input = false;
   ocp.Finalize();
   return t;
+}
+
+void TrackingOcp::SetSteadyWind(const Wind& wind) const {
+  const Wind steady{wind.us, wind.ws, 0.0, 0.0};
+  defect->set_wind(steady);
+  node_constraints->set_wind(steady);
 }
 
 }  // namespace perchland

@@ -197,7 +197,9 @@ std::vector<std::string> ValidateScenario(const Scenario& s) {
   CheckGeneration(s.generation, &c);
   CheckNmpc(s.nmpc, &c);
   CheckGustsAndSuccess(s, &c);
-  return std::move(c).Problems();
+  std::vector<std::string> problems = std::move(c).Problems();
+  for (std::string& p : ValidatePlant(s.plant)) problems.push_back(std::move(p));
+  return problems;
 }
 
 }  // namespace perchland

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "perchland/model/state.h"
+#include "perchland/problem/plant.h"
 
 namespace perchland {
 
@@ -115,6 +116,9 @@ struct Scenario {
   NmpcSpec nmpc;
   GustSpec gusts;
   SuccessSpec success;
+  // The aircraft and air the closed loop flies (YAML `plant:`); the default is the model in
+  // the planned wind, measured exactly. Generation and the NMPC's model never read it.
+  PlantSpec plant;
 
   // The steady wind the aircraft flies in, no gust (what the OCP and the NMPC know).
   Wind SteadyWind() const { return Wind{wind_us, wind_ws, 0.0, 0.0}; }

@@ -53,8 +53,10 @@ struct NmpcTracker::Impl {
        const NmpcOptions& o)
       : scenario(s), reference(ref), options(o), n(s.nmpc.horizon) {
     TrackingOcp tocp = BuildTrackingOcp(aircraft, s);
-    defect = tocp.ocp.defect;
+    defect = tocp.defect;
     cost = tocp.cost;
+    wind_handles.defect = tocp.defect;
+    wind_handles.node_constraints = tocp.node_constraints;
     sqp = std::make_unique<internal::TrackingSqp>(std::move(tocp.ocp));
     x = StateMatrix::Zero(n + 1, kStateSize);
     u = InputMatrix::Zero(n, kInputSize);
@@ -144,6 +146,7 @@ struct NmpcTracker::Impl {
   int n;
   std::shared_ptr<const ShootingDefect> defect;
   std::shared_ptr<TrackingErrorCost> cost;  // the problem's, its window moved each step
+  TrackingOcp wind_handles;  // the problem's defect and constraints only, for SetSteadyWind
   StateMatrix x, xr;
   InputMatrix u, ur, u_start;
   internal::TrackingSqpOptions sqp_options;
@@ -177,6 +180,12 @@ void NmpcTracker::SetReference(const Trajectory& reference, int first_step) {
   impl_->reference = reference;
   impl_->first_step = first_step;
 }
+void NmpcTracker::SetSteadyWind(const Wind& wind) {
+  if (!std::isfinite(wind.us) || !std::isfinite(wind.ws))
+    throw std::invalid_argument("NmpcTracker::SetSteadyWind: the wind is not finite");
+  impl_->wind_handles.SetSteadyWind(wind);
+}
+Wind NmpcTracker::SteadyWind() const { return impl_->defect->wind(); }
 void NmpcTracker::Reset() { impl_->warm = false; }
 const StateMatrix& NmpcTracker::PredictedStates() const { return impl_->x; }
 const InputMatrix& NmpcTracker::PredictedInputs() const { return impl_->u; }

@@ -85,6 +85,11 @@ class NmpcTracker {
   // jump at the hand-over beyond what the new reference asks. Throws std::invalid_argument for
   // a reference on another grid, without arcs, or first_step < 0.
   void SetReference(const Trajectory& reference, int first_step);
+  // The steady wind the NMPC predicts with from the next step on (the scenario's at first):
+  // an estimate of the wind the aircraft flies in (state_estimator.h). Its gust terms are
+  // ignored. Throws std::invalid_argument for a non-finite wind.
+  void SetSteadyWind(const Wind& wind);
+  Wind SteadyWind() const;
   // Forgets the warm start (the next step starts from the reference window).
   void Reset();
 

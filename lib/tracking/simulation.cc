@@ -15,14 +15,18 @@
 #include "perchland/internal/parallel_for.h"
 #include "perchland/model/dynamics.h"
 #include "perchland/tracking/gusts.h"
+#include "perchland/tracking/sensors.h"
 
 namespace perchland {
 
 bool SimulationOptions::Validate(std::string* error) const {
   std::string nmpc_error;
   const bool nmpc_ok = nmpc.Validate(&nmpc_error);  // before its message is read
+  std::string estimator_error;
+  const bool estimator_ok = estimator.Validate(&estimator_error);
   return internal::OptionChecks("SimulationOptions")
       .AtLeast("substeps", substeps, 1)
+      .Nested(estimator_ok, "SimulationOptions::estimator: " + estimator_error)
       .Above("envelope_position_error", envelope_position_error, 0.0)
       .Nested(nmpc_ok, "SimulationOptions::nmpc: " + nmpc_error)
       .Done(error);
@@ -70,20 +74,129 @@ RequirementsResult CheckRequirements(const Scenario& s, const State& xf, const W
   return r;
 }
 
+namespace {
+
+// The actuators between the commands and the plant: a delay of whole steps, then a
+// first-order lag whose mean over the step is applied (held) and whose state is advanced
+// exactly. The default passes the command through untouched.
+class Actuators {
+ public:
+  Actuators(const ActuatorSpec& spec, double dt, const Input& initial)
+      : spec_(spec), pending_(initial), state_(initial) {
+    if (spec.time_constant > 0.0) {
+      decay_ = std::exp(-dt / spec.time_constant);
+      mean_ = spec.time_constant / dt * (1.0 - decay_);
+    }
+  }
+  Input Apply(const Input& command) {
+    Input c = command;
+    if (spec_.delay_steps > 0) std::swap(c, pending_);
+    if (spec_.time_constant <= 0.0) return c;
+    const Input applied = c + mean_ * (state_ - c);
+    state_ = c + decay_ * (state_ - c);
+    return applied;
+  }
+
+ private:
+  ActuatorSpec spec_;
+  Input pending_, state_;
+  double decay_ = 0.0, mean_ = 0.0;
+};
+
+// The state a measurement implies alone: the body velocity from the GNSS velocity and pitch.
+State StateFromMeasurement(const Measurement& y) {
+  const double s = std::sin(y[kMeasTheta]), c = std::cos(y[kMeasTheta]);
+  State x;
+  x << y[kMeasX], y[kMeasZ], c * y[kMeasVx] - s * y[kMeasVz], s * y[kMeasVx] + c * y[kMeasVz],
+      y[kMeasTheta], y[kMeasOmegaY];
+  return x;
+}
+
+// What the controller knows at each step: the state and steady wind it hands the NMPC, from
+// the plant's state (the paper's loop) or from the sensors through the estimator.
+class ControllerView {
+ public:
+  ControllerView(const AircraftParams& model, const Scenario& s, const SimulationOptions& o)
+      : model_(model),
+        dt_(s.dt),
+        options_(o),
+        planned_(s.SteadyWind()),
+        delay_(s.plant.sensors.delay_steps),
+        exact_(!o.estimate_state && s.plant.sensors.noise.position == 0.0 &&
+               s.plant.sensors.noise.velocity == 0.0 && s.plant.sensors.noise.theta == 0.0 &&
+               s.plant.sensors.noise.omega_y == 0.0),
+        sensors_(s.plant.sensors.noise, o.seed) {}
+
+  // Step k: the plant at `x` in the air `air` (held over the last step); `last_command`
+  // the command sent over the last step (ignored at k = 0).
+  void Observe(int k, const State& x, const Wind& air, const Input& last_command) {
+    const Measurement y = exact_ ? Measurement::Zero().eval() : sensors_.Sample(x, air);
+    const State x_seen = exact_ ? x : StateFromMeasurement(y);
+    const State delayed_x = (delay_ > 0 && k > 0) ? previous_x_ : x_seen;
+    const Measurement delayed_y = (delay_ > 0 && k > 0) ? previous_y_ : y;
+    previous_x_ = x_seen;
+    previous_y_ = y;
+    if (!options_.estimate_state) {
+      state_ = delayed_x;
+      wind_ = planned_;
+      return;
+    }
+    // With a delay the filter stands at the measurement's time, one step back, and the
+    // state handed on is its prediction through the last command.
+    if (!estimator_) {
+      estimator_.emplace(model_, dt_, options_.estimator, delayed_y, planned_);
+    } else if (delay_ == 0) {
+      estimator_->Predict(last_command);
+      estimator_->Update(y);
+    } else if (k >= 2) {  // at k = 1 the measurement received is the first one, used already
+      estimator_->Predict(command_before_last_);
+      estimator_->Update(delayed_y);
+    }
+    state_ = estimator_->state();
+    wind_ = estimator_->wind();
+    if (delay_ > 0 && k > 0) state_ = Rk4Step<double>(model_, state_, last_command, wind_, dt_);
+    command_before_last_ = last_command;
+  }
+  const State& state() const { return state_; }
+  const Wind& wind() const { return wind_; }
+
+ private:
+  AircraftParams model_;
+  double dt_;
+  SimulationOptions options_;
+  Wind planned_;
+  int delay_;
+  bool exact_;  // the plant's state as it is (no noise, no estimator)
+  Sensors sensors_;
+  std::optional<StateWindEstimator> estimator_;
+  State state_ = State::Zero(), previous_x_ = State::Zero();
+  Measurement previous_y_ = Measurement::Zero();
+  Wind wind_;
+  Input command_before_last_ = Input::Zero();
+};
+
+}  // namespace
+
 SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
                               const Trajectory& reference, const SimulationOptions& o) {
   SimulationLog log;
   log.seed = o.seed;
   NmpcTracker tracker(aircraft, s, reference, o.nmpc);
   DrydenGust gust(s.gusts, s.dt, o.seed);
+  const AircraftParams plant = PlantAircraft(aircraft, s.plant.mismatch);
+  const Wind planned = s.SteadyWind();
+  ControllerView view(aircraft, s, o);
+  Actuators actuators(s.plant.actuator, s.dt, reference.InputAt(0));
   const int steps = s.ArcsToTf();
   State x = reference.StateAt(0);
   log.tracked = true;
   Eigen::Vector2d g = Eigen::Vector2d::Zero();
+  Input command = reference.InputAt(0);
   for (int k = 0; k <= steps; ++k) {
     SimulationStep st;
     st.t = k * s.dt;
     st.state = x;
+    st.true_wind = s.plant.SteadyWindAt(planned, st.t);
     st.reference_state = reference.StateAt(std::min(k, reference.NumArcs()));
     st.reference_input = reference.InputAt(std::min(k, reference.NumArcs() - 1));
     const double err = std::hypot(x[kX] - st.reference_state[kX], x[kZ] - st.reference_state[kZ]);
@@ -97,8 +210,19 @@ SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
       log.steps.push_back(st);
       break;
     }
+    // The air over the last step (its gust), which the air data saw.
+    const Wind last_air{st.true_wind.us, st.true_wind.ws, g[0], g[1]};
+    view.Observe(k, x, last_air, command);
+    st.estimate = view.state();
+    st.wind_estimate = view.wind();
+    const double wind_err =
+        std::hypot(st.wind_estimate.us - st.true_wind.us, st.wind_estimate.ws - st.true_wind.ws);
+    log.max_wind_error = std::max(log.max_wind_error, wind_err);
+    log.final_wind_error = wind_err;
     if (k < steps) {
-      const NmpcStepReport rep = tracker.Step(k, x);
+      if (o.estimate_state) tracker.SetSteadyWind(view.wind());
+      const NmpcStepReport rep = tracker.Step(k, view.state());
+      command = rep.input;
       st.input = rep.input;
       st.solve_seconds = rep.solve_seconds;
       st.status = rep.status;
@@ -107,12 +231,14 @@ SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
       log.not_converged_steps += !rep.converged;
       log.softened_steps += rep.softened;
       if (o.gusts) g = gust.Next();
+      st.applied_input = actuators.Apply(command);
     } else {
       st.input = log.steps.back().input;
+      st.applied_input = log.steps.back().applied_input;
     }
     st.gust_u = g[0];
     st.gust_w = g[1];
-    const Wind air = s.WindWithGust(g[0], g[1]);
+    const Wind air{st.true_wind.us, st.true_wind.ws, g[0], g[1]};
     const AirData<double> ad = ComputeAirData(x, air);
     st.airspeed = ad.Va;
     st.alpha = ad.alpha;
@@ -122,7 +248,7 @@ SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
       log.requirements = CheckRequirements(s, x, air);
       break;
     }
-    x = PlantStep(aircraft, x, st.input, air, s.dt, o.substeps);
+    x = PlantStep(plant, x, st.applied_input, air, s.dt, o.substeps);
   }
   if (!log.tracked) {
     log.requirements = RequirementsResult();

@@ -1,6 +1,8 @@
-// Closed loop: the plant (the same dynamics, steady wind plus Dryden gusts, RK4 with
-// substeps, zero-order-hold input) flown by the NMPC from t0 to t_f, and Monte Carlo studies
-// of it (docs/method.md, "NMPC tracking", "Gusts", "Success at t_f").
+// Closed loop: the plant (the model's dynamics with the scenario's plant mismatch, the true
+// steady wind plus Dryden gusts, RK4 with substeps, zero-order-hold input through the
+// actuators) flown by the NMPC from t0 to t_f on what the sensors measure, and Monte Carlo
+// studies of it (docs/method.md, "NMPC tracking", "Gusts", "The plant apart from the model",
+// "Success at t_f").
 #ifndef PERCHLAND_SIMULATION_H_
 #define PERCHLAND_SIMULATION_H_
 
@@ -16,10 +18,11 @@
 #include "perchland/problem/trajectory.h"
 #include "perchland/tracking/nmpc.h"
 #include "perchland/tracking/requirements.h"
+#include "perchland/tracking/state_estimator.h"
 
 namespace perchland {
 
-// The plant of the closed loop: `substeps` RK4 steps over dt [s], the input held and the
+// One step of the plant: `substeps` RK4 steps over dt [s], the input held and the
 // air (steady wind plus gust) fixed over the step.
 State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, const Wind& air,
                 double dt, int substeps);
@@ -29,6 +32,13 @@ struct SimulationOptions {
   std::uint64_t seed = 1;
   int substeps = 10;  // RK4 steps per control period
   NmpcOptions nmpc;
+  // What the controller sees (docs/method.md, "State and wind estimation"). false: the
+  // plant's state, the sensors' delay kept, and the planned steady wind, as the paper flies
+  // it (with sensor noise set, the state the noisy measurement implies). true: the
+  // estimator's state and steady wind from the measurements alone; the NMPC predicts with
+  // that wind.
+  bool estimate_state = false;
+  EstimatorOptions estimator;
   // A run whose position leaves the reference by more than this [m], or whose state turns
   // non-finite, is "not tracked" and stops there.
   double envelope_position_error = 10.0;
@@ -40,10 +50,15 @@ struct SimulationOptions {
 struct SimulationStep {
   double t = 0.0;
   State state = State::Zero();
-  Input input = Input::Zero();  // applied on [t, t + dt) (the last row repeats it)
+  Input input = Input::Zero();  // commanded on [t, t + dt) (the last row repeats it)
   State reference_state = State::Zero();
   Input reference_input = Input::Zero();
   double gust_u = 0.0, gust_w = 0.0;  // body frame, held on [t, t + dt)
+  // The plant's input over [t, t + dt) (the actuators' response to the commands).
+  Input applied_input = Input::Zero();
+  Wind true_wind;                  // the plant's steady wind at t (its gust terms zero)
+  State estimate = State::Zero();  // the state the NMPC was given
+  Wind wind_estimate;              // the steady wind the NMPC predicted with
   double airspeed = 0.0, alpha = 0.0;
   double solve_seconds = 0.0;
   // The NMPC step taken here; none on the t_f row and on the row where a run left the
@@ -63,8 +78,13 @@ struct SimulationLog {
   int softened_steps = 0;           // kSqp: converged with a row of X_MPC violated
   double max_position_error = 0.0;  // against the reference [m]
   double final_position_error = 0.0;
+  // The steady wind the NMPC predicted with minus the plant's, over the steps [m/s].
+  double max_wind_error = 0.0, final_wind_error = 0.0;
 };
 
+// The closed loop of docs/method.md, "NMPC tracking": the plant (scenario.plant: its aircraft,
+// wind, sensors and actuators; PlantAircraft of `aircraft`) flown from the reference's first
+// node by the NMPC on the model `aircraft`.
 SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& scenario,
                               const Trajectory& reference, const SimulationOptions& options);
 

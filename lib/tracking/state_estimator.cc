@@ -1,0 +1,144 @@
+#include "perchland/tracking/state_estimator.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+
+#include "perchland/internal/option_checks.h"
+#include "perchland/model/dynamics.h"
+
+namespace perchland {
+
+bool EstimatorOptions::Validate(std::string* error) const {
+  const SensorNoise& n = measurement_noise;
+  return internal::OptionChecks("EstimatorOptions")
+      .Above("measurement_noise.position", n.position, 0.0)
+      .Above("measurement_noise.velocity", n.velocity, 0.0)
+      .Above("measurement_noise.airspeed", n.airspeed, 0.0)
+      .Above("measurement_noise.alpha", n.alpha, 0.0)
+      .Above("measurement_noise.theta", n.theta, 0.0)
+      .Above("measurement_noise.omega_y", n.omega_y, 0.0)
+      .AtLeast("gust_std", gust_std, 0.0)
+      .Above("position_noise", position_noise, 0.0)
+      .Above("velocity_noise", velocity_noise, 0.0)
+      .Above("theta_noise", theta_noise, 0.0)
+      .Above("omega_y_noise", omega_y_noise, 0.0)
+      .Above("wind_noise", wind_noise, 0.0)
+      .Above("initial_wind_std", initial_wind_std, 0.0)
+      .Done(error);
+}
+
+namespace {
+
+Wind WindOf(const EstimateVector& z) { return Wind{z[kStateSize], z[kStateSize + 1], 0.0, 0.0}; }
+
+EstimateVector Propagate(const AircraftParams& model, const EstimateVector& z, const Input& u,
+                         double dt) {
+  EstimateVector next = z;
+  next.head<kStateSize>() = Rk4Step<double>(model, z.head<kStateSize>(), u, WindOf(z), dt);
+  return next;
+}
+
+Measurement Predicted(const EstimateVector& z) {
+  return MeasureExactly(z.head<kStateSize>(), WindOf(z));
+}
+
+double Step(double v) { return 1e-6 * std::max(1.0, std::abs(v)); }
+
+double WrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+// The measurement noise covariance at the current estimate: the sensors' R plus the gusts'
+// share of the air data (a gust g moves Va by up to g and the AoA by g / Va).
+Eigen::Matrix<double, kMeasurementSize, 1> MeasurementVariance(const EstimatorOptions& o,
+                                                              double airspeed) {
+  const SensorNoise& n = o.measurement_noise;
+  const double g2 = o.gust_std * o.gust_std;
+  const double va = std::max(airspeed, 3.0);
+  Eigen::Matrix<double, kMeasurementSize, 1> r;
+  r << n.position * n.position, n.position * n.position, n.velocity * n.velocity,
+      n.velocity * n.velocity, n.airspeed * n.airspeed + g2, n.alpha * n.alpha + g2 / (va * va),
+      n.theta * n.theta, n.omega_y * n.omega_y;
+  return r;
+}
+
+}  // namespace
+
+StateWindEstimator::StateWindEstimator(const AircraftParams& model, double dt,
+                                       const EstimatorOptions& o, const Measurement& first,
+                                       const Wind& prior)
+    : model_(model), dt_(dt), options_(o) {
+  std::string error;
+  if (!o.Validate(&error)) throw std::invalid_argument(error);
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw std::invalid_argument("StateWindEstimator: dt must be positive");
+  if (!first.allFinite())
+    throw std::invalid_argument("StateWindEstimator: the first measurement is not finite");
+  // The state the first measurement implies: body velocity from the GNSS velocity and pitch.
+  const double th = first[kMeasTheta], s = std::sin(th), c = std::cos(th);
+  estimate_ << first[kMeasX], first[kMeasZ], c * first[kMeasVx] - s * first[kMeasVz],
+      s * first[kMeasVx] + c * first[kMeasVz], th, first[kMeasOmegaY], prior.us, prior.ws;
+  const SensorNoise& n = o.measurement_noise;
+  const double v2 = n.velocity * n.velocity + n.theta * n.theta * 625.0;  // 25 m/s rotated
+  Eigen::Matrix<double, kEstimateSize, 1> p0;
+  p0 << n.position * n.position, n.position * n.position, v2, v2, n.theta * n.theta,
+      n.omega_y * n.omega_y, o.initial_wind_std * o.initial_wind_std,
+      o.initial_wind_std * o.initial_wind_std;
+  covariance_ = p0.asDiagonal();
+  Eigen::Matrix<double, kEstimateSize, 1> q;
+  q << o.position_noise * o.position_noise, o.position_noise * o.position_noise,
+      o.velocity_noise * o.velocity_noise, o.velocity_noise * o.velocity_noise,
+      o.theta_noise * o.theta_noise, o.omega_y_noise * o.omega_y_noise,
+      o.wind_noise * o.wind_noise, o.wind_noise * o.wind_noise;
+  process_noise_ = (q * dt).asDiagonal();
+}
+
+void StateWindEstimator::Predict(const Input& input) {
+  // The transition's Jacobian by central differences of the model's RK4 step.
+  EstimateCovariance f;
+  for (int j = 0; j < kEstimateSize; ++j) {
+    const double h = Step(estimate_[j]);
+    EstimateVector zp = estimate_, zm = estimate_;
+    zp[j] += h;
+    zm[j] -= h;
+    f.col(j) = (Propagate(model_, zp, input, dt_) - Propagate(model_, zm, input, dt_)) / (2 * h);
+  }
+  estimate_ = Propagate(model_, estimate_, input, dt_);
+  covariance_ = f * covariance_ * f.transpose() + process_noise_;
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose());
+}
+
+bool StateWindEstimator::Update(const Measurement& y) {
+  if (!y.allFinite()) return false;
+  Eigen::Matrix<double, kMeasurementSize, kEstimateSize> h;
+  for (int j = 0; j < kEstimateSize; ++j) {
+    const double step = Step(estimate_[j]);
+    EstimateVector zp = estimate_, zm = estimate_;
+    zp[j] += step;
+    zm[j] -= step;
+    Measurement d = Predicted(zp) - Predicted(zm);
+    d[kMeasAlpha] = WrapAngle(d[kMeasAlpha]);
+    h.col(j) = d / (2 * step);
+  }
+  const Measurement predicted = Predicted(estimate_);
+  Measurement innovation = y - predicted;
+  innovation[kMeasAlpha] = WrapAngle(innovation[kMeasAlpha]);
+  innovation[kMeasTheta] = WrapAngle(innovation[kMeasTheta]);
+  const Eigen::Matrix<double, kMeasurementSize, kMeasurementSize> s =
+      h * covariance_ * h.transpose() +
+      Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>(
+          MeasurementVariance(options_, predicted[kMeasAirspeed]).asDiagonal());
+  const Eigen::LDLT<Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>> ldlt(s);
+  // K = P H^T S^-1; the Joseph form keeps P symmetric positive definite.
+  const Eigen::Matrix<double, kEstimateSize, kMeasurementSize> k =
+      ldlt.solve(h * covariance_).transpose();
+  estimate_ += k * innovation;
+  const EstimateCovariance a = EstimateCovariance::Identity() - k * h;
+  covariance_ = a * covariance_ * a.transpose() +
+                k *
+                    Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>(
+                        MeasurementVariance(options_, predicted[kMeasAirspeed]).asDiagonal()) *
+                    k.transpose();
+  return true;
+}
+
+}  // namespace perchland
