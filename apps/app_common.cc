@@ -75,6 +75,70 @@ std::vector<double> ParseNumbers(const char* name, const std::string& value, siz
   return out;
 }
 
+namespace {
+
+std::vector<double> ParseSome(const char* name, const std::string& value, size_t lo, size_t hi) {
+  const size_t n = static_cast<size_t>(std::count(value.begin(), value.end(), ',')) + 1;
+  if (n < lo || n > hi) {
+    throw InputError(std::string("--") + name + ": needs " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + " comma-separated numbers, got '" + value + "'");
+  }
+  return ParseNumbers(name, value, n);
+}
+
+int ParseDelay(const char* name, int steps) {
+  if (steps != 0 && steps != 1) throw InputError(std::string("--") + name + ": must be 0 or 1");
+  return steps;
+}
+
+}  // namespace
+
+void ApplyPlantFlags(const PlantFlags& f, PlantSpec* p) {
+  if (!f.wind_error.empty()) {
+    const std::vector<double> v = ParseSome("wind_error", f.wind_error, 1, 2);
+    p->wind_error_us = v[0];
+    p->wind_error_ws = v.size() > 1 ? v[1] : 0.0;
+  }
+  if (!f.wind_change.empty()) {
+    p->wind_changes.clear();
+    std::stringstream in(f.wind_change);
+    std::string item;
+    while (std::getline(in, item, ';')) {
+      const std::vector<double> v = ParseSome("wind_change", item, 2, 4);
+      WindChange c;
+      c.time = v[0];
+      c.us = v[1];
+      c.ws = v.size() > 2 ? v[2] : 0.0;
+      c.ramp = v.size() > 3 ? v[3] : 0.0;
+      p->wind_changes.push_back(c);
+    }
+  }
+  if (!f.mismatch.empty()) {
+    std::stringstream in(f.mismatch);
+    std::string item;
+    ModelMismatch& m = p->mismatch;
+    const std::vector<std::pair<std::string, double*>> keys = {
+        {"lift", &m.lift}, {"drag", &m.drag},       {"moment", &m.moment},
+        {"mass", &m.mass}, {"inertia", &m.inertia}, {"propeller", &m.propeller}};
+    while (std::getline(in, item, ',')) {
+      const size_t eq = item.find('=');
+      const std::string key = item.substr(0, eq);
+      auto it = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
+      if (eq == std::string::npos || it == keys.end()) {
+        throw InputError("--mismatch: '" + item +
+                         "' is not name=factor with a name of lift, drag, moment, mass, inertia, "
+                         "propeller");
+      }
+      *it->second = ParseNumbers("mismatch", item.substr(eq + 1), 1)[0];
+    }
+  }
+  if (f.sensor_noise >= 0.0) p->sensors.noise = DefaultSensorNoise().Scaled(f.sensor_noise);
+  if (f.sensor_delay >= 0) p->sensors.delay_steps = ParseDelay("sensor_delay", f.sensor_delay);
+  if (f.actuator_lag >= 0.0) p->actuator.time_constant = f.actuator_lag;
+  if (f.actuator_delay >= 0)
+    p->actuator.delay_steps = ParseDelay("actuator_delay", f.actuator_delay);
+}
+
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {
   if (tf.empty() && tf_range.empty()) return;
   if (!tf.empty() && tf != "free") {

@@ -31,6 +31,18 @@ std::vector<double> ParseNumbers(const char* name, const std::string& value, siz
 // --tf and --tf_range: tf "" keeps the scenario's timing; a number fixes t_f (the interval
 // dropped); "free" (or a tf_range "lo,hi") makes t_f a decision within tf_range, else the
 // scenario's interval, else [15, 90] s. Throws InputError naming the flag.
+// The plant flags of perch_track and perch_sweep (empty strings and negative numbers leave
+// the scenario's plant as it is): --wind_error=us[,ws], --wind_change=time,us[,ws[,ramp]]
+// (several separated by ';'), --mismatch=lift=0.9,mass=1.1,... , --sensor_noise=factor of
+// the documented default noise, --sensor_delay=0|1, --actuator_lag=seconds,
+// --actuator_delay=0|1. Throws InputError naming the flag.
+struct PlantFlags {
+  std::string wind_error, wind_change, mismatch;
+  double sensor_noise = -1.0, actuator_lag = -1.0;
+  int sensor_delay = -1, actuator_delay = -1;
+};
+void ApplyPlantFlags(const PlantFlags& flags, PlantSpec* plant);
+
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* scenario);
 
 // --shard: "" is the whole study (0 of 1); "i/n" is shard i (0-based) of n, n <= runs.

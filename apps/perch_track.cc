@@ -54,6 +54,23 @@ DEFINE_bool(realtime, false,
             "enforce the time budget (results then depend on the machine's load); by default "
             "steps are bounded by iteration counts only, so a seed always gives the same run");
 
+DEFINE_string(wind_error, "",
+              "the plant's steady wind minus the planned one, us[,ws] m/s (the NMPC is not told)");
+DEFINE_string(wind_change, "",
+              "wind changes in flight: time,us[,ws[,ramp]] (s, m/s, m/s, s), several by ';'");
+DEFINE_string(mismatch, "",
+              "plant against model scale factors, e.g. lift=0.9,drag=1.1 (lift, drag, moment, "
+              "mass, inertia, propeller)");
+DEFINE_double(sensor_noise, -1.0,
+              "sensor noise as a factor of the documented default (docs/method.md, Sensors); "
+              "negative: the scenario's (none by default)");
+DEFINE_int32(sensor_delay, -1, "measurement delay, 0 or 1 steps (negative: the scenario's)");
+DEFINE_double(actuator_lag, -1.0, "first-order actuator lag [s] (negative: the scenario's)");
+DEFINE_int32(actuator_delay, -1, "input delay, 0 or 1 steps (negative: the scenario's)");
+DEFINE_bool(estimate, false,
+            "the controller sees the sensors only: an EKF estimates the state and steady wind "
+            "and the NMPC predicts with that wind");
+
 int main(int argc, char** argv) {
   using namespace perchland;
   app::Init(&argc, &argv, "perch_track: NMPC tracking of a landing reference under gusts");
@@ -68,6 +85,9 @@ int main(int argc, char** argv) {
     app::RequireFinite("wind", FLAGS_wind);
     app::ApplyArrivalTimeFlags(FLAGS_tf, "", &scenario);
     if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
+    app::ApplyPlantFlags({FLAGS_wind_error, FLAGS_wind_change, FLAGS_mismatch, FLAGS_sensor_noise,
+                          FLAGS_actuator_lag, FLAGS_sensor_delay, FLAGS_actuator_delay},
+                         &scenario.plant);
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
     app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
     if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
@@ -91,6 +111,7 @@ int main(int argc, char** argv) {
   mo.seed = FLAGS_seed;
   mo.threads = FLAGS_threads;
   mo.simulation.gusts = FLAGS_gusts;
+  mo.simulation.estimate_state = FLAGS_estimate;
   mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   NmpcOptions& nmpc = mo.simulation.nmpc;
   if (FLAGS_sqp_iterations > 0) nmpc.max_sqp_iterations = FLAGS_sqp_iterations;

@@ -16,7 +16,9 @@ namespace perchland {
 void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   std::ostringstream out;
   out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
-         "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,solve_ms,status\n";
+         "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,solve_ms,status,wind_us,wind_ws,"
+         "wind_us_est,wind_ws_est,x_est,z_est,u_est,w_est,theta_est,omega_y_est,delta_e_applied,"
+         "delta_t_applied\n";
   char buf[64];
   auto put = [&](double v, bool first = false) {
     std::snprintf(buf, sizeof(buf), first ? "%.17g" : ",%.17g", v);
@@ -37,7 +39,15 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
     put(1e3 * s.solve_seconds);
     // The t_f row says so; a run that left the envelope ends with an empty status.
     const bool final_row = &s == &log.steps.back() && log.tracked;
-    out << "," << (s.status ? NmpcStepStatusName(*s.status) : final_row ? "t_f" : "") << "\n";
+    out << "," << (s.status ? NmpcStepStatusName(*s.status) : final_row ? "t_f" : "");
+    put(s.true_wind.us);
+    put(s.true_wind.ws);
+    put(s.wind_estimate.us);
+    put(s.wind_estimate.ws);
+    for (int i = 0; i < kStateSize; ++i) put(s.estimate[i]);
+    put(s.applied_input[kDeltaE]);
+    put(s.applied_input[kDeltaT]);
+    out << "\n";
   }
   WriteTextFileAtomically(path, out.str());
 }
@@ -83,6 +93,47 @@ nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
 
 }  // namespace internal
 
+std::string PlantJson(const PlantSpec& p, bool estimate_state, const EstimatorOptions& e) {
+  const ModelMismatch& m = p.mismatch;
+  const SensorNoise& n = p.sensors.noise;
+  nlohmann::json changes = nlohmann::json::array();
+  for (const WindChange& c : p.wind_changes)
+    changes.push_back({{"time", c.time}, {"us", c.us}, {"ws", c.ws}, {"ramp", c.ramp}});
+  nlohmann::json j = {
+      {"is_model", p.IsModel()},
+      {"wind_error", {{"us", p.wind_error_us}, {"ws", p.wind_error_ws}}},
+      {"wind_changes", changes},
+      {"mismatch",
+       {{"lift", m.lift},
+        {"drag", m.drag},
+        {"moment", m.moment},
+        {"mass", m.mass},
+        {"inertia", m.inertia},
+        {"propeller", m.propeller}}},
+      {"sensors",
+       {{"position", n.position},
+        {"velocity", n.velocity},
+        {"airspeed", n.airspeed},
+        {"alpha_deg", n.alpha * 180.0 / M_PI},
+        {"theta_deg", n.theta * 180.0 / M_PI},
+        {"omega_y", n.omega_y},
+        {"delay_steps", p.sensors.delay_steps}}},
+      {"actuator",
+       {{"time_constant", p.actuator.time_constant}, {"delay_steps", p.actuator.delay_steps}}},
+      {"controller_sees", estimate_state ? "measurements (EKF state and wind)"
+                                         : "the plant's state and the planned wind"}};
+  if (estimate_state) {
+    j["estimator"] = {{"gust_std", e.gust_std},
+                      {"position_noise", e.position_noise},
+                      {"velocity_noise", e.velocity_noise},
+                      {"theta_noise", e.theta_noise},
+                      {"omega_y_noise", e.omega_y_noise},
+                      {"wind_noise", e.wind_noise},
+                      {"initial_wind_std", e.initial_wind_std}};
+  }
+  return j.dump();
+}
+
 std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                                   const std::string& reference_source) {
   nlohmann::json j = internal::MonteCarloStatisticsJson(m);
@@ -105,6 +156,7 @@ std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                                                                : nlohmann::json(nullptr)}};
   j["scenario"] = {
       {"name", s.name}, {"x0", s.x0}, {"z0", s.z0}, {"tf", s.tf}, {"wind_us", s.wind_us}};
+  j["plant"] = nlohmann::json::parse(PlantJson(s.plant, m.estimate_state, m.estimator));
   j["corridors"] = {{"z_floor", s.nmpc.corridor_z_floor},
                     {"z_slope", s.nmpc.corridor_z_slope},
                     {"z_ceiling", s.nmpc.corridor_z_ceiling},
@@ -133,6 +185,10 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
        {o.simulation.gusts, s.gusts.noise_std, s.gusts.clip, s.gusts.sigma_u, s.gusts.sigma_w}},
       {"seed", o.seed},
       {"substeps", o.simulation.substeps},
+      // Added only when the loop is not the paper's, so that earlier studies still resume.
+      {"plant", s.plant.IsModel() && !o.simulation.estimate_state
+                    ? nlohmann::json()
+                    : nlohmann::json::parse(PlantJson(s.plant, o.simulation.estimate_state, o.simulation.estimator))},
       // 0, 1, 10, 1e5: the method (SQP) and the settings of the penalty tracker it replaced,
       // kept so that a study started before that tracker was removed resumes.
       {"nmpc",

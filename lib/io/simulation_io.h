@@ -11,14 +11,22 @@
 
 namespace perchland {
 
-// Header: t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha, then the reference
-// (x_ref ... delta_t_ref), gust_u, gust_w, solve_ms, status. Written atomically.
+// Header: t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha (the plant's state, the commands,
+// the air data), then the reference (x_ref ... delta_t_ref), gust_u, gust_w, solve_ms, status,
+// the plant's steady wind (wind_us, wind_ws), the NMPC's (wind_us_est, wind_ws_est), the
+// state the NMPC was given (x_est ... omega_y_est) and the applied inputs (delta_e_applied,
+// delta_t_applied). Written atomically.
 void WriteSimulationCsv(const std::string& path, const SimulationLog& log);
 
 // summary.json of a Monte Carlo ("partial": true when it stopped early); per_run from
 // summary.records.
 std::string MonteCarloSummaryJson(const MonteCarloSummary& summary, const Scenario& scenario,
                                   const std::string& reference_source);
+
+// The plant (scenario.plant) and the controller's view (estimate_state and the estimator's
+// settings) as a JSON object.
+std::string PlantJson(const PlantSpec& plant, bool estimate_state,
+                      const EstimatorOptions& estimator);
 
 // What makes two studies' runs interchangeable: the reference (its values), the scenario,
 // the base seed, the gusts and the NMPC settings. Stored with each run record; a record

@@ -345,6 +345,68 @@ void ReadGustsAndSuccess(Reader& r, const YAML::Node& root, Scenario* s) {
   r.GetInterval(success, "success", "z", &s->success.z);
 }
 
+// The optional `plant:` section (problem/plant.h); every key optional, defaults as the model.
+void ReadPlant(Reader& r, const YAML::Node& root, PlantSpec* p) {
+  const YAML::Node plant = r.Map(root, "", "plant",
+                                 {"wind_error", "wind_changes", "mismatch", "sensors", "actuator"},
+                                 /*optional=*/true);
+  if (!plant) return;
+  const YAML::Node we = r.Map(plant, "plant", "wind_error", {"us", "ws"}, true);
+  r.Get(we, "plant.wind_error", "us", &p->wind_error_us, 1.0, true);
+  r.Get(we, "plant.wind_error", "ws", &p->wind_error_ws, 1.0, true);
+  if (const YAML::Node changes = plant["wind_changes"]) {
+    if (!changes.IsSequence()) {
+      r.Problem("plant.wind_changes", "expected a list of {time, us, ws, ramp}");
+    } else {
+      for (size_t i = 0; i < changes.size(); ++i) {
+        const std::string key = "plant.wind_changes[" + std::to_string(i) + "]";
+        if (!changes[i].IsMap()) {
+          r.Problem(key, "expected a map {time, us, ws, ramp}");
+          continue;
+        }
+        r.CheckKeys(changes[i], key, {"time", "us", "ws", "ramp"});
+        WindChange c;
+        r.Get(changes[i], key, "time", &c.time);
+        r.Get(changes[i], key, "us", &c.us, 1.0, true);
+        r.Get(changes[i], key, "ws", &c.ws, 1.0, true);
+        r.Get(changes[i], key, "ramp", &c.ramp, 1.0, true);
+        p->wind_changes.push_back(c);
+      }
+    }
+  }
+  ModelMismatch& m = p->mismatch;
+  const YAML::Node mm = r.Map(plant, "plant", "mismatch",
+                              {"lift", "drag", "moment", "mass", "inertia", "propeller"}, true);
+  r.Get(mm, "plant.mismatch", "lift", &m.lift, 1.0, true);
+  r.Get(mm, "plant.mismatch", "drag", &m.drag, 1.0, true);
+  r.Get(mm, "plant.mismatch", "moment", &m.moment, 1.0, true);
+  r.Get(mm, "plant.mismatch", "mass", &m.mass, 1.0, true);
+  r.Get(mm, "plant.mismatch", "inertia", &m.inertia, 1.0, true);
+  r.Get(mm, "plant.mismatch", "propeller", &m.propeller, 1.0, true);
+  SensorNoise& n = p->sensors.noise;
+  const YAML::Node sn = r.Map(plant, "plant", "sensors",
+                              {"default_noise_factor", "position", "velocity", "airspeed",
+                               "alpha_deg", "theta_deg", "omega_y", "delay_steps"},
+                              true);
+  double factor = 0.0;
+  r.Get(sn, "plant.sensors", "default_noise_factor", &factor, 1.0, true);
+  if (factor != 0.0) n = DefaultSensorNoise().Scaled(factor);
+  r.Get(sn, "plant.sensors", "position", &n.position, 1.0, true);
+  r.Get(sn, "plant.sensors", "velocity", &n.velocity, 1.0, true);
+  r.Get(sn, "plant.sensors", "airspeed", &n.airspeed, 1.0, true);
+  r.Get(sn, "plant.sensors", "alpha_deg", &n.alpha, kDeg, true);
+  r.Get(sn, "plant.sensors", "theta_deg", &n.theta, kDeg, true);
+  r.Get(sn, "plant.sensors", "omega_y", &n.omega_y, 1.0, true);
+  double delay = 0.0;
+  r.Get(sn, "plant.sensors", "delay_steps", &delay, 1.0, true);
+  p->sensors.delay_steps = delay == 0.0 ? 0 : delay == 1.0 ? 1 : -1;  // -1: ValidatePlant says
+  const YAML::Node ac = r.Map(plant, "plant", "actuator", {"time_constant", "delay_steps"}, true);
+  r.Get(ac, "plant.actuator", "time_constant", &p->actuator.time_constant, 1.0, true);
+  delay = 0.0;
+  r.Get(ac, "plant.actuator", "delay_steps", &delay, 1.0, true);
+  p->actuator.delay_steps = delay == 0.0 ? 0 : delay == 1.0 ? 1 : -1;
+}
+
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
@@ -354,12 +416,13 @@ Scenario LoadScenario(const std::string& path) {
   Scenario s;
   r.CheckKeys(root, "",
               {"name", "start", "net", "timing", "wind", "inputs", "generation", "nmpc", "gusts",
-               "success"});
+               "success", "plant"});
   if (root["name"] && root["name"].IsScalar()) s.name = root["name"].Scalar();
   ReadStartNetTimingWindInputs(r, root, &s);
   ReadGeneration(r, root, &s.generation);
   ReadNmpc(r, root, &s.nmpc);
   ReadGustsAndSuccess(r, root, &s);
+  ReadPlant(r, root, &s.plant);
   if (problems.empty()) {
     for (const std::string& p : ValidateScenario(s)) problems.push_back(path + ": " + p);
   }

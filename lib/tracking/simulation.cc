@@ -382,6 +382,8 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
   sum.first_run = range.first;
   sum.total_runs = o.runs;
   sum.nmpc = o.simulation.nmpc;
+  sum.estimate_state = o.simulation.estimate_state;
+  sum.estimator = o.simulation.estimator;
   if (o.ignore_time_budget) sum.nmpc.time_budget = std::numeric_limits<double>::infinity();
   if (o.keep_logs) {
     sum.logs.assign(std::make_move_iterator(logs.begin() + range.first),

@@ -153,6 +153,8 @@ struct MonteCarloSummary {
       softened_steps = 0;
   double seconds = 0.0;
   NmpcOptions nmpc;      // as the runs used it (time_budget infinite if ignored)
+  bool estimate_state = false;  // as SimulationOptions
+  EstimatorOptions estimator;
   bool partial = false;  // stopped before every run was done
   // A shard's summary: runs and records are its own; the study has total_runs runs.
   int shard_index = 0, shard_count = 1, first_run = 0, total_runs = 0;
