@@ -123,7 +123,8 @@ void ApplyPlantFlags(const PlantFlags& f, PlantSpec* p) {
     while (std::getline(in, item, ',')) {
       const size_t eq = item.find('=');
       const std::string key = item.substr(0, eq);
-      auto it = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
+      auto it =
+          std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
       if (eq == std::string::npos || it == keys.end()) {
         throw InputError("--mismatch: '" + item +
                          "' is not name=factor with a name of lift, drag, moment, mass, inertia, "
@@ -166,7 +167,8 @@ void MakeDirectories(const std::string& path) {
 }
 
 Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams& aircraft,
-                                   Scenario* scenario, std::string* source) {
+                                   Scenario* scenario, std::string* source,
+                                   std::optional<Multipliers>* multipliers) {
   if (!path.empty()) {
     if (scenario->tf_range)
       throw InputError("--reference: " + path +
@@ -183,6 +185,7 @@ Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams
   if (!g.Feasible()) throw InputError("no reference: " + g.reason);
   if (g.arrival_time) *scenario = scenario->WithArrivalTime(g.arrival_time->tf);
   *source = "generated (" + g.BriefReport() + ")";
+  if (multipliers) *multipliers = g.multipliers;
   return g.trajectory;
 }
 

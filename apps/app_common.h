@@ -3,10 +3,12 @@
 #define PERCHLAND_APPS_APP_COMMON_H_
 
 #include <atomic>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "perchland/model/aircraft_params.h"
+#include "perchland/ocp/multipliers.h"
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
 
@@ -61,9 +63,11 @@ void Init(int* argc, char*** argv, const char* usage);
 // The reference to track: read from `path` (checked against the scenario) or, when `path`
 // is empty, the scenario's landing generated now; with a free t_f the scenario then takes the
 // landing's (a file's t_f must be given: tf_range set with a path is an error). Sets *source
-// to what it came from. Throws InputError (a bad file, or no feasible landing).
+// to what it came from, and *multipliers (when given) to a generated landing's multipliers (a
+// file has none). Throws InputError (a bad file, or no feasible landing).
 Trajectory LoadOrGenerateReference(const std::string& path, const AircraftParams& aircraft,
-                                   Scenario* scenario, std::string* source);
+                                   Scenario* scenario, std::string* source,
+                                   std::optional<Multipliers>* multipliers = nullptr);
 
 // Installs a SIGINT/SIGTERM handler that sets the returned flag (a study then stops after
 // the cases in flight); a second signal ends the process at once.

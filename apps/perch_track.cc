@@ -9,6 +9,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -71,6 +72,21 @@ DEFINE_bool(estimate, false,
             "the controller sees the sensors only: an EKF estimates the state and steady wind "
             "and the NMPC predicts with that wind");
 
+DEFINE_bool(replan, false,
+            "re-plan in flight from the controller's state when its wind estimate moves by "
+            "--replan_wind_threshold (needs --estimate to see a wind the plan was not made for)");
+DEFINE_double(replan_wind_threshold, 0.2, "wind change that triggers a re-plan [m/s]");
+DEFINE_string(replan_times, "", "also re-plan at these times [s], comma-separated");
+DEFINE_string(replan_tf_range, "",
+              "lo,hi [s]: re-plans choose the arrival time within it (a free t_f); empty: the "
+              "plan's t_f kept");
+DEFINE_bool(replan_threaded, false,
+            "re-plan on a second thread while the NMPC keeps its rate (real time; the hand-over "
+            "step then depends on the machine)");
+DEFINE_bool(abort, false,
+            "command a go-around when a re-plan finds no landing or the estimate leaves the plan, "
+            "before the decision point");
+
 int main(int argc, char** argv) {
   using namespace perchland;
   app::Init(&argc, &argv, "perch_track: NMPC tracking of a landing reference under gusts");
@@ -79,6 +95,9 @@ int main(int argc, char** argv) {
   Trajectory reference;
   std::string source;
   int shard_index = 0, shard_count = 1;
+  std::vector<double> replan_times;
+  std::optional<Multipliers> reference_multipliers;
+  std::optional<Interval> replan_tf_range;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
     scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
@@ -88,6 +107,21 @@ int main(int argc, char** argv) {
     app::ApplyPlantFlags({FLAGS_wind_error, FLAGS_wind_change, FLAGS_mismatch, FLAGS_sensor_noise,
                           FLAGS_actuator_lag, FLAGS_sensor_delay, FLAGS_actuator_delay},
                          &scenario.plant);
+    app::RequireFinite("replan_wind_threshold", FLAGS_replan_wind_threshold);
+    if (!(FLAGS_replan_wind_threshold > 0))
+      throw InputError("--replan_wind_threshold: must be positive");
+    if (!FLAGS_replan_times.empty()) {
+      replan_times =
+          app::ParseNumbers("replan_times", FLAGS_replan_times,
+                            static_cast<size_t>(std::count(FLAGS_replan_times.begin(),
+                                                           FLAGS_replan_times.end(), ',')) +
+                                1);
+    }
+    if (!FLAGS_replan_tf_range.empty()) {
+      const std::vector<double> r = app::ParseNumbers("replan_tf_range", FLAGS_replan_tf_range, 2);
+      if (r[0] > r[1]) throw InputError("--replan_tf_range: lo above hi");
+      replan_tf_range = Interval{r[0], r[1]};
+    }
     if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
     app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
     if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
@@ -100,7 +134,8 @@ int main(int argc, char** argv) {
     app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
     ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
     app::MakeDirectories(FLAGS_out_dir);
-    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &source);
+    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &source,
+                                             &reference_multipliers);
   } catch (const std::exception& e) {
     std::cerr << "perch_track: " << e.what() << "\n";
     return 2;
@@ -112,6 +147,13 @@ int main(int argc, char** argv) {
   mo.threads = FLAGS_threads;
   mo.simulation.gusts = FLAGS_gusts;
   mo.simulation.estimate_state = FLAGS_estimate;
+  mo.simulation.replanning.enabled = FLAGS_replan;
+  mo.simulation.replanning.wind_threshold = FLAGS_replan_wind_threshold;
+  mo.simulation.replanning.threaded = FLAGS_replan_threaded;
+  mo.simulation.abort.enabled = FLAGS_abort;
+  mo.simulation.replanning.times = replan_times;
+  mo.simulation.replanning.arrival_range = replan_tf_range;
+  mo.simulation.replanning.reference_multipliers = reference_multipliers;
   mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   NmpcOptions& nmpc = mo.simulation.nmpc;
   if (FLAGS_sqp_iterations > 0) nmpc.max_sqp_iterations = FLAGS_sqp_iterations;

@@ -29,6 +29,8 @@ add_library(perchland
   tracking/gusts.cc
   tracking/sensors.cc
   tracking/state_estimator.cc
+  tracking/go_around.cc
+  tracking/in_flight_replan.cc
   tracking/simulation.cc
   tracking/turbulence_study.cc
   studies/studies.cc

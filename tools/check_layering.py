@@ -23,7 +23,7 @@ BELOW = {
     "problem": {"model", "internal"},
     "ocp": {"problem", "model", "internal"},
     "generation": {"ocp", "problem", "model", "internal"},
-    "tracking": {"ocp", "problem", "model", "internal"},
+    "tracking": {"generation", "ocp", "problem", "model", "internal"},
     "studies": {"generation", "tracking", "ocp", "problem", "model", "internal"},
     "io": {"studies", "generation", "tracking", "ocp", "problem", "model", "internal"},
 }

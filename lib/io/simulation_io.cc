@@ -74,6 +74,13 @@ nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
   j["fallback_steps"] = m.fallback_steps;
   j["not_converged_steps"] = m.not_converged_steps;
   j["softened_steps"] = m.softened_steps;
+  j["outcomes"] = {{"landed", m.landed}, {"aborted", m.aborted}, {"missed", m.missed}};
+  j["replans"] = {{"count", m.replans},
+                  {"handed_over", m.replans_handed_over},
+                  {"late", m.replans_late},
+                  {"median_ms", m.replan_ms_median},
+                  {"max_ms", m.replan_ms_max}};
+  j["max_wind_error"] = m.max_wind_error;
   nlohmann::json runs = nlohmann::json::array();
   for (const RunRecord& l : m.records) {
     runs.push_back({{"seed", l.seed},
@@ -85,7 +92,13 @@ nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
                     {"Va", l.requirements.airspeed},
                     {"max_position_error", l.max_position_error},
                     {"final_position_error", l.final_position_error},
-                    {"not_converged_steps", l.not_converged_steps}});
+                    {"not_converged_steps", l.not_converged_steps},
+                    {"outcome", RunOutcomeName(l.outcome)},
+                    {"replans", l.replans},
+                    {"abort_t", l.abort_t},
+                    {"abort_reason", l.abort_reason},
+                    {"max_wind_error", l.max_wind_error},
+                    {"final_wind_error", l.final_wind_error}});
   }
   j["per_run"] = runs;
   return j;
@@ -129,6 +142,7 @@ std::string PlantJson(const PlantSpec& p, bool estimate_state, const EstimatorOp
                       {"theta_noise", e.theta_noise},
                       {"omega_y_noise", e.omega_y_noise},
                       {"wind_noise", e.wind_noise},
+                      {"vertical_wind_noise", e.vertical_wind_noise},
                       {"initial_wind_std", e.initial_wind_std}};
   }
   return j.dump();
@@ -188,7 +202,8 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
       // Added only when the loop is not the paper's, so that earlier studies still resume.
       {"plant", s.plant.IsModel() && !o.simulation.estimate_state
                     ? nlohmann::json()
-                    : nlohmann::json::parse(PlantJson(s.plant, o.simulation.estimate_state, o.simulation.estimator))},
+                    : nlohmann::json::parse(
+                          PlantJson(s.plant, o.simulation.estimate_state, o.simulation.estimator))},
       // 0, 1, 10, 1e5: the method (SQP) and the settings of the penalty tracker it replaced,
       // kept so that a study started before that tracker was removed resumes.
       {"nmpc",
@@ -217,7 +232,17 @@ void WriteRunRecord(const std::string& path, const RunRecord& r, const std::stri
                       {"fallback_steps", r.fallback_steps},
                       {"not_converged_steps", r.not_converged_steps},
                       {"softened_steps", r.softened_steps},
-                      {"solve_ms", r.solve_ms}};
+                      {"solve_ms", r.solve_ms},
+                      {"rows", r.rows},
+                      {"outcome", RunOutcomeName(r.outcome)},
+                      {"max_wind_error", r.max_wind_error},
+                      {"final_wind_error", r.final_wind_error},
+                      {"replans", r.replans},
+                      {"replans_handed_over", r.replans_handed_over},
+                      {"replans_late", r.replans_late},
+                      {"replan_ms", r.replan_ms},
+                      {"abort_t", r.abort_t},
+                      {"abort_reason", r.abort_reason}};
   WriteTextFileAtomically(path, j.dump() + "\n");
 }
 
@@ -248,15 +273,36 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     r.not_converged_steps = j.at("not_converged_steps").get<int>();
     r.softened_steps = j.at("softened_steps").get<int>();
     r.solve_ms = j.at("solve_ms").get<std::vector<double>>();
+    // Records written before the closed loop had outcomes: the outcome from the requirements.
+    r.rows = j.value("rows", static_cast<int>(r.solve_ms.size()) + 1);
+    const std::string outcome =
+        j.value("outcome", std::string(r.tracked && r.requirements.met ? "landed" : "missed"));
+    if (outcome == "landed") {
+      r.outcome = RunOutcome::kLanded;
+    } else if (outcome == "aborted") {
+      r.outcome = RunOutcome::kAborted;
+    } else if (outcome == "missed") {
+      r.outcome = RunOutcome::kMissed;
+    } else {
+      return std::nullopt;
+    }
+    r.max_wind_error = j.value("max_wind_error", 0.0);
+    r.final_wind_error = j.value("final_wind_error", 0.0);
+    r.replans = j.value("replans", 0);
+    r.replans_handed_over = j.value("replans_handed_over", 0);
+    r.replans_late = j.value("replans_late", 0);
+    r.replan_ms = j.value("replan_ms", std::vector<double>());
+    r.abort_t = j.value("abort_t", -1.0);
+    r.abort_reason = j.value("abort_reason", std::string());
     if (!csv_path.empty()) {
-      // The run's CSV: a header and one row per step (steps = NMPC steps + the t_f row).
+      // The run's CSV: a header and one row per step.
       std::ifstream csv(csv_path);
       if (!csv) return std::nullopt;
       std::string line;
       size_t rows = 0;
       while (std::getline(csv, line))
         if (!line.empty()) ++rows;
-      if (rows != r.solve_ms.size() + 2) return std::nullopt;
+      if (rows != static_cast<size_t>(r.rows) + 1) return std::nullopt;
     }
     return r;
   } catch (const std::exception&) {

@@ -347,9 +347,9 @@ void ReadGustsAndSuccess(Reader& r, const YAML::Node& root, Scenario* s) {
 
 // The optional `plant:` section (problem/plant.h); every key optional, defaults as the model.
 void ReadPlant(Reader& r, const YAML::Node& root, PlantSpec* p) {
-  const YAML::Node plant = r.Map(root, "", "plant",
-                                 {"wind_error", "wind_changes", "mismatch", "sensors", "actuator"},
-                                 /*optional=*/true);
+  const YAML::Node plant =
+      r.Map(root, "", "plant", {"wind_error", "wind_changes", "mismatch", "sensors", "actuator"},
+            /*optional=*/true);
   if (!plant) return;
   const YAML::Node we = r.Map(plant, "plant", "wind_error", {"us", "ws"}, true);
   r.Get(we, "plant.wind_error", "us", &p->wind_error_us, 1.0, true);

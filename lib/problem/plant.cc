@@ -19,12 +19,12 @@ SensorNoise SensorNoise::Scaled(double factor) const {
 SensorNoise DefaultSensorNoise() {
   constexpr double kDeg = M_PI / 180.0;
   SensorNoise n;
-  n.position = 0.02;       // RTK fix: 1-2 cm
-  n.velocity = 0.05;       // GNSS Doppler velocity
-  n.airspeed = 0.3;        // differential-pressure pitot, worst at the perch's low speed
-  n.alpha = 1.0 * kDeg;    // AoA vane
-  n.theta = 0.5 * kDeg;    // AHRS attitude
-  n.omega_y = 0.005;       // MEMS rate gyro, filtered to the control rate
+  n.position = 0.02;     // RTK fix: 1-2 cm
+  n.velocity = 0.05;     // GNSS Doppler velocity
+  n.airspeed = 0.3;      // differential-pressure pitot, worst at the perch's low speed
+  n.alpha = 1.0 * kDeg;  // AoA vane
+  n.theta = 0.5 * kDeg;  // AHRS attitude
+  n.omega_y = 0.005;     // MEMS rate gyro, filtered to the control rate
   return n;
 }
 

@@ -18,8 +18,7 @@ Measurement MeasureExactly(const State& x, const Wind& air) {
 Sensors::Sensors(const SensorNoise& n, std::uint64_t seed)
     // A stream apart from the gusts' (seeded with the run's seed): the golden-ratio offset.
     : rng_(seed ^ 0x9e3779b97f4a7c15ULL) {
-  sigma_ << n.position, n.position, n.velocity, n.velocity, n.airspeed, n.alpha, n.theta,
-      n.omega_y;
+  sigma_ << n.position, n.position, n.velocity, n.velocity, n.airspeed, n.alpha, n.theta, n.omega_y;
 }
 
 Measurement Sensors::Sample(const State& x, const Wind& air) {

@@ -22,11 +22,15 @@ namespace perchland {
 bool SimulationOptions::Validate(std::string* error) const {
   std::string nmpc_error;
   const bool nmpc_ok = nmpc.Validate(&nmpc_error);  // before its message is read
-  std::string estimator_error;
+  std::string estimator_error, replanning_error, abort_error;
   const bool estimator_ok = estimator.Validate(&estimator_error);
+  const bool replanning_ok = replanning.Validate(&replanning_error);
+  const bool abort_ok = abort.Validate(&abort_error);
   return internal::OptionChecks("SimulationOptions")
       .AtLeast("substeps", substeps, 1)
       .Nested(estimator_ok, "SimulationOptions::estimator: " + estimator_error)
+      .Nested(replanning_ok, "SimulationOptions::replanning: " + replanning_error)
+      .Nested(abort_ok, "SimulationOptions::abort: " + abort_error)
       .Above("envelope_position_error", envelope_position_error, 0.0)
       .Nested(nmpc_ok, "SimulationOptions::nmpc: " + nmpc_error)
       .Done(error);
@@ -177,84 +181,248 @@ class ControllerView {
 
 }  // namespace
 
-SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
-                              const Trajectory& reference, const SimulationOptions& o) {
-  SimulationLog log;
-  log.seed = o.seed;
-  NmpcTracker tracker(aircraft, s, reference, o.nmpc);
-  DrydenGust gust(s.gusts, s.dt, o.seed);
-  const AircraftParams plant = PlantAircraft(aircraft, s.plant.mismatch);
-  const Wind planned = s.SteadyWind();
-  ControllerView view(aircraft, s, o);
-  Actuators actuators(s.plant.actuator, s.dt, reference.InputAt(0));
-  const int steps = s.ArcsToTf();
-  State x = reference.StateAt(0);
-  log.tracked = true;
-  Eigen::Vector2d g = Eigen::Vector2d::Zero();
-  Input command = reference.InputAt(0);
-  for (int k = 0; k <= steps; ++k) {
-    SimulationStep st;
-    st.t = k * s.dt;
-    st.state = x;
-    st.true_wind = s.plant.SteadyWindAt(planned, st.t);
-    st.reference_state = reference.StateAt(std::min(k, reference.NumArcs()));
-    st.reference_input = reference.InputAt(std::min(k, reference.NumArcs() - 1));
-    const double err = std::hypot(x[kX] - st.reference_state[kX], x[kZ] - st.reference_state[kZ]);
-    log.max_position_error = std::max(log.max_position_error, err);
-    if (!x.allFinite() || err > o.envelope_position_error) {
-      log.tracked = false;
+namespace {
+
+// One run of the closed loop: the plant, its sensors and actuators, and the controller (the
+// view of the state and wind, the NMPC, the re-planner and the abort).
+class ClosedLoop {
+ public:
+  ClosedLoop(const AircraftParams& aircraft, const Scenario& s, const Trajectory& reference,
+             const SimulationOptions& o)
+      : s_(s),
+        o_(o),
+        tracker_(aircraft, s, reference, o.nmpc),
+        gust_(s.gusts, s.dt, o.seed),
+        plant_(PlantAircraft(aircraft, s.plant.mismatch)),
+        planned_(s.SteadyWind()),
+        view_(aircraft, s, o),
+        actuators_(s.plant.actuator, s.dt, reference.InputAt(0)),
+        replanner_(aircraft, s, reference, o.replanning),
+        x_(reference.StateAt(0)),
+        command_(reference.InputAt(0)) {
+    log_.seed = o.seed;
+    log_.tracked = true;
+  }
+
+  SimulationLog Run() {
+    for (int k = 0;; ++k) {
+      SimulationStep st;
+      if (!Observe(k, &st)) break;
+      if (aborting_) {
+        if (!GoAroundStep(k, &st)) break;
+        continue;
+      }
+      const int final_step = replanner_.final_step();
+      if (k < final_step && ShouldAbort(k, st)) {
+        GoAroundStep(k, &st);
+        continue;
+      }
+      if (k < final_step) {
+        Control(k, &st);
+      } else {
+        st.input = log_.steps.back().input;
+        st.applied_input = log_.steps.back().applied_input;
+      }
+      const Wind air = AirOver(st);
+      log_.steps.push_back(st);
+      if (k == final_step) {
+        log_.final_position_error = position_error_;
+        log_.requirements = CheckRequirements(s_, x_, air);
+        log_.outcome = log_.requirements.met ? RunOutcome::kLanded : RunOutcome::kMissed;
+        break;
+      }
+      x_ = PlantStep(plant_, x_, st.applied_input, air, s_.dt, o_.substeps);
+    }
+    if (!log_.tracked) {
+      log_.requirements = RequirementsResult();
+      log_.requirements.failed = "not tracked: " + log_.reason;
+      log_.outcome = RunOutcome::kMissed;
+    }
+    return std::move(log_);
+  }
+
+ private:
+  // The step's time, the plant's wind and state, the reference, the controller's view; false
+  // when the run stops here (left the envelope or diverged).
+  bool Observe(int k, SimulationStep* st) {
+    st->t = k * s_.dt;
+    st->state = x_;
+    st->true_wind = s_.plant.SteadyWindAt(planned_, st->t);
+    const Trajectory& plan = replanner_.plan();
+    const int node = k - replanner_.plan_first_step();
+    st->reference_state = plan.StateAt(std::clamp(node, 0, plan.NumArcs()));
+    st->reference_input = plan.InputAt(std::clamp(node, 0, plan.NumArcs() - 1));
+    position_error_ =
+        std::hypot(x_[kX] - st->reference_state[kX], x_[kZ] - st->reference_state[kZ]);
+    if (!aborting_) log_.max_position_error = std::max(log_.max_position_error, position_error_);
+    const bool lost = !aborting_ && position_error_ > o_.envelope_position_error;
+    if (!x_.allFinite() || lost) {
+      log_.tracked = false;
       std::ostringstream os;
-      os << (x.allFinite() ? "left the envelope" : "diverged") << " at t = " << st.t
-         << " s (position error " << err << " m)";
-      log.reason = os.str();
-      log.steps.push_back(st);
-      break;
+      os << (x_.allFinite() ? "left the envelope" : "diverged") << " at t = " << st->t
+         << " s (position error " << position_error_ << " m)";
+      log_.reason = os.str();
+      if (aborting_) log_.abort->failure = log_.reason;
+      log_.steps.push_back(*st);
+      return false;
     }
     // The air over the last step (its gust), which the air data saw.
-    const Wind last_air{st.true_wind.us, st.true_wind.ws, g[0], g[1]};
-    view.Observe(k, x, last_air, command);
-    st.estimate = view.state();
-    st.wind_estimate = view.wind();
-    const double wind_err =
-        std::hypot(st.wind_estimate.us - st.true_wind.us, st.wind_estimate.ws - st.true_wind.ws);
-    log.max_wind_error = std::max(log.max_wind_error, wind_err);
-    log.final_wind_error = wind_err;
-    if (k < steps) {
-      if (o.estimate_state) tracker.SetSteadyWind(view.wind());
-      const NmpcStepReport rep = tracker.Step(k, view.state());
-      command = rep.input;
-      st.input = rep.input;
-      st.solve_seconds = rep.solve_seconds;
-      st.status = rep.status;
-      log.over_budget_steps += rep.over_budget;
-      log.fallback_steps += rep.fallback;
-      log.not_converged_steps += !rep.converged;
-      log.softened_steps += rep.softened;
-      if (o.gusts) g = gust.Next();
-      st.applied_input = actuators.Apply(command);
-    } else {
-      st.input = log.steps.back().input;
-      st.applied_input = log.steps.back().applied_input;
+    view_.Observe(k, x_, Wind{st->true_wind.us, st->true_wind.ws, g_[0], g_[1]}, command_);
+    st->estimate = view_.state();
+    st->wind_estimate = view_.wind();
+    const double wind_error = std::hypot(st->wind_estimate.us - st->true_wind.us,
+                                         st->wind_estimate.ws - st->true_wind.ws);
+    log_.max_wind_error = std::max(log_.max_wind_error, wind_error);
+    log_.final_wind_error = wind_error;
+    return true;
+  }
+
+  // The NMPC step (after a re-plan's hand-over, and starting one when due).
+  void Control(int k, SimulationStep* st) {
+    if (std::optional<ReplanEvent> e = replanner_.Poll(k)) {
+      if (e->handed_over) tracker_.SetReference(replanner_.plan(), replanner_.plan_first_step());
+      last_replan_failed_ = !e->handed_over;
+      log_.replans.push_back(*std::move(e));
     }
-    st.gust_u = g[0];
-    st.gust_w = g[1];
-    const Wind air{st.true_wind.us, st.true_wind.ws, g[0], g[1]};
-    const AirData<double> ad = ComputeAirData(x, air);
+    if (o_.estimate_state) tracker_.SetSteadyWind(view_.wind());
+    const NmpcStepReport rep = tracker_.Step(k, view_.state());
+    command_ = rep.input;
+    st->input = rep.input;
+    st->solve_seconds = rep.solve_seconds;
+    st->status = rep.status;
+    log_.over_budget_steps += rep.over_budget;
+    log_.fallback_steps += rep.fallback;
+    log_.not_converged_steps += !rep.converged;
+    log_.softened_steps += rep.softened;
+    const std::string trigger = replanner_.Due(k, view_.wind());
+    if (!trigger.empty()) {
+      // From the state the NMPC predicts at the hand-over, flying its input then.
+      const int d = std::min(o_.replanning.handover_steps, s_.nmpc.horizon);
+      const InputMatrix& u = tracker_.PredictedInputs();
+      replanner_.Start(k, tracker_.PredictedStates().row(d).transpose(),
+                       u.row(std::min<Eigen::Index>(d, u.rows() - 1)).transpose(), view_.wind(),
+                       trigger);
+    }
+    if (o_.gusts) g_ = gust_.Next();
+    st->applied_input = actuators_.Apply(command_);
+  }
+
+  // An abort due at step k: a re-plan that found no landing, or the estimate far from the
+  // plan, before the decision point.
+  bool ShouldAbort(int k, const SimulationStep& st) {
+    if (!o_.abort.enabled) return false;
+    const int decision = replanner_.final_step() -
+                         static_cast<int>(std::lround(o_.abort.decision_before_tf / s_.dt));
+    if (k > decision) return false;
+    std::ostringstream why;
+    const double estimated_error = std::hypot(st.estimate[kX] - st.reference_state[kX],
+                                              st.estimate[kZ] - st.reference_state[kZ]);
+    const Wind& planned = replanner_.plan_wind();
+    const double wind_off = std::hypot(view_.wind().us - planned.us, view_.wind().ws - planned.ws);
+    // A re-plan stopped by its time limit is tried again until the decision point.
+    const bool no_landing =
+        last_replan_failed_ && (!log_.replans.back().time_limit_reached || k == decision);
+    if (no_landing && wind_off > o_.abort.wind_error) {
+      why << "re-plan found no landing: " << log_.replans.back().reason;
+    } else if (estimated_error > o_.abort.position_error) {
+      why << "estimated position " << estimated_error << " m from the plan";
+    } else {
+      return false;
+    }
+    aborting_ = true;
+    log_.abort = AbortRecord{st.t, why.str(), false, 0.0, ""};
+    abort_step_ = k;
+    return true;
+  }
+
+  // One go-around step (the run's last when it is judged); false when the run ends.
+  bool GoAroundStep(int k, SimulationStep* st) {
+    command_ = GoAroundInput(s_, o_.abort.go_around, view_.state());
+    st->input = command_;
+    if (o_.gusts) g_ = gust_.Next();
+    st->applied_input = actuators_.Apply(command_);
+    const Wind air = AirOver(*st);
+    log_.steps.push_back(*st);
+    const State previous = x_;
+    x_ = PlantStep(plant_, x_, st->applied_input, air, s_.dt, o_.substeps);
+    std::string why;
+    const GoAroundState g =
+        JudgeGoAround(s_, o_.abort.go_around, previous, x_, (k + 1 - abort_step_) * s_.dt, &why);
+    if (g == GoAroundState::kFlying) return true;
+    AbortRecord& a = *log_.abort;
+    a.safe = g == GoAroundState::kSafe;
+    a.safe_t = (k + 1) * s_.dt;
+    a.failure = why;
+    log_.outcome = a.safe ? RunOutcome::kAborted : RunOutcome::kMissed;
+    log_.requirements = RequirementsResult();
+    log_.requirements.failed = "aborted at t = " + std::to_string(a.t) + " s: " + a.reason;
+    SimulationStep last = *st;
+    last.t = (k + 1) * s_.dt;
+    last.state = x_;
+    last.status.reset();
+    log_.steps.push_back(last);
+    return false;
+  }
+
+  // The air over the step (steady wind and the step's gust), recorded with its air data.
+  Wind AirOver(SimulationStep& st) const {
+    st.gust_u = g_[0];
+    st.gust_w = g_[1];
+    const Wind air{st.true_wind.us, st.true_wind.ws, g_[0], g_[1]};
+    const AirData<double> ad = ComputeAirData(x_, air);
     st.airspeed = ad.Va;
     st.alpha = ad.alpha;
-    log.steps.push_back(st);
-    if (k == steps) {
-      log.final_position_error = err;
-      log.requirements = CheckRequirements(s, x, air);
-      break;
-    }
-    x = PlantStep(plant, x, st.applied_input, air, s.dt, o.substeps);
+    return air;
   }
-  if (!log.tracked) {
-    log.requirements = RequirementsResult();
-    log.requirements.failed = "not tracked: " + log.reason;
+
+  const Scenario& s_;
+  const SimulationOptions& o_;
+  NmpcTracker tracker_;
+  DrydenGust gust_;
+  AircraftParams plant_;
+  Wind planned_;
+  ControllerView view_;
+  Actuators actuators_;
+  InFlightReplanner replanner_;
+  State x_;
+  Input command_;
+  Eigen::Vector2d g_ = Eigen::Vector2d::Zero();
+  double position_error_ = 0.0;
+  bool last_replan_failed_ = false;
+  bool aborting_ = false;
+  int abort_step_ = 0;
+  SimulationLog log_;
+};
+
+}  // namespace
+
+const char* RunOutcomeName(RunOutcome outcome) {
+  switch (outcome) {
+    case RunOutcome::kLanded:
+      return "landed";
+    case RunOutcome::kAborted:
+      return "aborted";
+    case RunOutcome::kMissed:
+      return "missed";
   }
-  return log;
+  return "?";
+}
+
+bool AbortOptions::Validate(std::string* error) const {
+  std::string go_around_error;
+  const bool go_around_ok = go_around.Validate(&go_around_error);
+  return internal::OptionChecks("AbortOptions")
+      .That(std::isfinite(decision_before_tf) && decision_before_tf >= 0.0, "decision_before_tf",
+            "must be finite and >= 0")
+      .Above("position_error", position_error, 0.0)
+      .Above("wind_error", wind_error, 0.0)
+      .Nested(go_around_ok, "AbortOptions::go_around: " + go_around_error)
+      .Done(error);
+}
+
+SimulationLog SimulateLanding(const AircraftParams& aircraft, const Scenario& s,
+                              const Trajectory& reference, const SimulationOptions& o) {
+  return ClosedLoop(aircraft, s, reference, o).Run();
 }
 
 namespace {
@@ -295,6 +463,20 @@ RunRecord RecordOf(const SimulationLog& log) {
   r.softened_steps = log.softened_steps;
   for (const SimulationStep& st : log.steps)
     if (st.status) r.solve_ms.push_back(1e3 * st.solve_seconds);
+  r.rows = static_cast<int>(log.steps.size());
+  r.outcome = log.outcome;
+  r.max_wind_error = log.max_wind_error;
+  r.final_wind_error = log.final_wind_error;
+  for (const ReplanEvent& e : log.replans) {
+    ++r.replans;
+    r.replans_handed_over += e.handed_over;
+    r.replans_late += e.late;
+    r.replan_ms.push_back(1e3 * e.seconds);
+  }
+  if (log.abort) {
+    r.abort_t = log.abort->t;
+    r.abort_reason = log.abort->reason;
+  }
   return r;
 }
 
@@ -310,9 +492,17 @@ MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
   MonteCarloSummary sum;
   sum.runs = runs;
   sum.partial = static_cast<int>(records.size()) < runs;
-  std::vector<double> xs, zs, vas, solve_ms;
+  std::vector<double> xs, zs, vas, solve_ms, replan_ms;
   for (const RunRecord& l : records) {
     sum.tracked += l.tracked;
+    sum.landed += l.outcome == RunOutcome::kLanded;
+    sum.aborted += l.outcome == RunOutcome::kAborted;
+    sum.missed += l.outcome == RunOutcome::kMissed;
+    sum.replans += l.replans;
+    sum.replans_handed_over += l.replans_handed_over;
+    sum.replans_late += l.replans_late;
+    sum.max_wind_error = std::max(sum.max_wind_error, l.max_wind_error);
+    replan_ms.insert(replan_ms.end(), l.replan_ms.begin(), l.replan_ms.end());
     sum.over_budget_steps += l.over_budget_steps;
     sum.fallback_steps += l.fallback_steps;
     sum.not_converged_steps += l.not_converged_steps;
@@ -334,6 +524,9 @@ MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
   sum.solve_ms_p999 = Quantile(solve_ms, 0.999);
   sum.solve_ms_max = solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end());
   sum.steps = static_cast<int>(solve_ms.size());
+  sum.replan_ms_median = Quantile(replan_ms, 0.5);
+  sum.replan_ms_max =
+      replan_ms.empty() ? 0.0 : *std::max_element(replan_ms.begin(), replan_ms.end());
   sum.records = std::move(records);
   return sum;
 }
@@ -396,8 +589,14 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
 std::string MonteCarloSummary::BriefReport() const {
   std::ostringstream os;
   os << "Monte Carlo: " << runs << " runs, " << tracked << " tracked, " << met_requirements
-     << " met the requirements; at t_f x = " << x.mean << " +- " << x.stddev << " m, z = " << z.mean
-     << " +- " << z.stddev << " m, Va = " << airspeed.mean << " +- " << airspeed.stddev
+     << " met the requirements";
+  if (aborted > 0 || replans > 0) {
+    os << " (landed " << landed << ", aborted " << aborted << ", missed " << missed << "; "
+       << replans << " re-plans, " << replans_handed_over << " handed over, " << replans_late
+       << " late, median " << replan_ms_median << " ms, max " << replan_ms_max << " ms)";
+  }
+  os << "; at t_f x = " << x.mean << " +- " << x.stddev << " m, z = " << z.mean << " +- "
+     << z.stddev << " m, Va = " << airspeed.mean << " +- " << airspeed.stddev
      << " m/s; NMPC step median " << solve_ms_median << " ms, p95 " << solve_ms_p95 << " ms, p99 "
      << solve_ms_p99 << " ms, max " << solve_ms_max << " ms; " << not_converged_steps << " of "
      << steps << " steps not converged; " << seconds << " s";

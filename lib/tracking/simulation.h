@@ -16,6 +16,8 @@
 #include "perchland/model/aircraft_params.h"
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
+#include "perchland/tracking/go_around.h"
+#include "perchland/tracking/in_flight_replan.h"
 #include "perchland/tracking/nmpc.h"
 #include "perchland/tracking/requirements.h"
 #include "perchland/tracking/state_estimator.h"
@@ -26,6 +28,37 @@ namespace perchland {
 // air (steady wind plus gust) fixed over the step.
 State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, const Wind& air,
                 double dt, int substeps);
+
+// The abort of a landing (docs/method.md, "Abort"): a go-around commanded when no landing is
+// left, before the decision point.
+struct AbortOptions {
+  bool enabled = false;
+  // No abort is commanded later than t_f minus this [s]: past it the landing is flown out.
+  double decision_before_tf = 2.0;
+  // Abort when the estimated position is farther than this from the plan's [m], or when a
+  // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
+  // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md).
+  // A re-plan stopped by its time limit is no verdict: it counts at the decision point only.
+  double position_error = 5.0;
+  double wind_error = 0.3;
+  GoAroundOptions go_around;
+
+  // True when every field is usable; else *error names each bad field.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+// How a run ended: landed (the requirements met at t_f), aborted (a go-around commanded and
+// flown to the safe height) or missed (neither: the failure that matters most).
+enum class RunOutcome { kLanded, kAborted, kMissed };
+const char* RunOutcomeName(RunOutcome outcome);  // "landed", "aborted", "missed"
+
+struct AbortRecord {
+  double t = 0.0;      // commanded [s]
+  std::string reason;  // why
+  bool safe = false;   // the safe height reached
+  double safe_t = 0.0;
+  std::string failure;  // why the go-around failed, when it did
+};
 
 struct SimulationOptions {
   bool gusts = true;
@@ -39,6 +72,9 @@ struct SimulationOptions {
   // that wind.
   bool estimate_state = false;
   EstimatorOptions estimator;
+  // Re-planning from the state the controller knows (off by default).
+  InFlightReplanOptions replanning;
+  AbortOptions abort;
   // A run whose position leaves the reference by more than this [m], or whose state turns
   // non-finite, is "not tracked" and stops there.
   double envelope_position_error = 10.0;
@@ -80,6 +116,9 @@ struct SimulationLog {
   double final_position_error = 0.0;
   // The steady wind the NMPC predicted with minus the plant's, over the steps [m/s].
   double max_wind_error = 0.0, final_wind_error = 0.0;
+  std::vector<ReplanEvent> replans;
+  std::optional<AbortRecord> abort;
+  RunOutcome outcome = RunOutcome::kMissed;
 };
 
 // The closed loop of docs/method.md, "NMPC tracking": the plant (scenario.plant: its aircraft,
@@ -98,6 +137,13 @@ struct RunRecord {
   double max_position_error = 0.0, final_position_error = 0.0;
   int over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0, softened_steps = 0;
   std::vector<double> solve_ms;  // every NMPC step, in order
+  int rows = 0;                  // steps logged (the run CSV's rows)
+  RunOutcome outcome = RunOutcome::kMissed;
+  double max_wind_error = 0.0, final_wind_error = 0.0;
+  int replans = 0, replans_handed_over = 0, replans_late = 0;
+  std::vector<double> replan_ms;  // every re-plan, in order
+  double abort_t = -1.0;          // the abort's time [s], -1 without one
+  std::string abort_reason;
 };
 RunRecord RecordOf(const SimulationLog& log);
 
@@ -145,14 +191,18 @@ struct Statistic {
 
 struct MonteCarloSummary {
   int runs = 0, tracked = 0, met_requirements = 0;
-  Statistic x, z, airspeed;  // at t_f, over the runs that met the requirements
+  int landed = 0, aborted = 0, missed = 0;  // RunOutcome; landed == met_requirements
+  int replans = 0, replans_handed_over = 0, replans_late = 0;
+  double replan_ms_median = 0.0, replan_ms_max = 0.0;
+  double max_wind_error = 0.0;  // over every run [m/s]
+  Statistic x, z, airspeed;     // at t_f, over the runs that met the requirements
   // Over every NMPC step of every run.
   double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_p99 = 0.0, solve_ms_p999 = 0.0,
          solve_ms_max = 0.0;
   int steps = 0, over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0,
       softened_steps = 0;
   double seconds = 0.0;
-  NmpcOptions nmpc;      // as the runs used it (time_budget infinite if ignored)
+  NmpcOptions nmpc;             // as the runs used it (time_budget infinite if ignored)
   bool estimate_state = false;  // as SimulationOptions
   EstimatorOptions estimator;
   bool partial = false;  // stopped before every run was done

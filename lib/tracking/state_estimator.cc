@@ -24,6 +24,7 @@ bool EstimatorOptions::Validate(std::string* error) const {
       .Above("theta_noise", theta_noise, 0.0)
       .Above("omega_y_noise", omega_y_noise, 0.0)
       .Above("wind_noise", wind_noise, 0.0)
+      .Above("vertical_wind_noise", vertical_wind_noise, 0.0)
       .Above("initial_wind_std", initial_wind_std, 0.0)
       .Done(error);
 }
@@ -50,7 +51,7 @@ double WrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 // The measurement noise covariance at the current estimate: the sensors' R plus the gusts'
 // share of the air data (a gust g moves Va by up to g and the AoA by g / Va).
 Eigen::Matrix<double, kMeasurementSize, 1> MeasurementVariance(const EstimatorOptions& o,
-                                                              double airspeed) {
+                                                               double airspeed) {
   const SensorNoise& n = o.measurement_noise;
   const double g2 = o.gust_std * o.gust_std;
   const double va = std::max(airspeed, 3.0);
@@ -87,8 +88,8 @@ StateWindEstimator::StateWindEstimator(const AircraftParams& model, double dt,
   Eigen::Matrix<double, kEstimateSize, 1> q;
   q << o.position_noise * o.position_noise, o.position_noise * o.position_noise,
       o.velocity_noise * o.velocity_noise, o.velocity_noise * o.velocity_noise,
-      o.theta_noise * o.theta_noise, o.omega_y_noise * o.omega_y_noise,
-      o.wind_noise * o.wind_noise, o.wind_noise * o.wind_noise;
+      o.theta_noise * o.theta_noise, o.omega_y_noise * o.omega_y_noise, o.wind_noise * o.wind_noise,
+      o.vertical_wind_noise * o.vertical_wind_noise;
   process_noise_ = (q * dt).asDiagonal();
 }
 

@@ -28,8 +28,11 @@ struct EstimatorOptions {
   double velocity_noise = 0.5;
   double theta_noise = 0.005;
   double omega_y_noise = 0.3;
-  // Random walk of the steady wind [m/s per sqrt(s)]: how fast a wind change is followed.
-  double wind_noise = 0.15;
+  // Random walk of the steady wind [m/s per sqrt(s)]: how fast a wind change is followed,
+  // horizontal and vertical. The vertical one is slower: near the ground a steady vertical
+  // wind changes little, and the vertical gusts (L_w = 50 m) would pass into a faster one.
+  double wind_noise = 0.05;
+  double vertical_wind_noise = 0.01;
   // Standard deviation of the prior wind (the forecast's error) [m/s].
   double initial_wind_std = 1.0;
 

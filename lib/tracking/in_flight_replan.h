@@ -1,0 +1,125 @@
+// Re-planning in flight (docs/method.md, "Re-planning in flight"): when the closed loop
+// re-plans (the wind estimate moved from the plan's wind by more than a threshold, or at
+// given times), from where (the state the NMPC predicts at the hand-over, so that the plan
+// starts where the aircraft will be when it takes over), and how the plan is handed to the
+// NMPC without stalling the control loop (a second thread, or synchronously with the
+// hand-over still after the latency budget).
+#ifndef PERCHLAND_TRACKING_IN_FLIGHT_REPLAN_H_
+#define PERCHLAND_TRACKING_IN_FLIGHT_REPLAN_H_
+
+#include <future>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perchland/generation/replan.h"
+#include "perchland/generation/result.h"
+#include "perchland/model/aircraft_params.h"
+#include "perchland/problem/scenario.h"
+#include "perchland/problem/trajectory.h"
+
+namespace perchland {
+
+struct InFlightReplanOptions {
+  bool enabled = false;
+  // Re-plan when the steady-wind estimate is farther than this from the wind the plan
+  // flown was made for [m/s].
+  double wind_threshold = 0.2;
+  // And at these times [s] (none by default).
+  std::vector<double> times;
+  // No re-plan starts before this time [s]: the estimator's wind settles first.
+  double earliest_time = 1.0;
+  // At least this long between two re-plan starts [s].
+  double min_interval = 1.0;
+  // No re-plan starts later than t_f minus this [s] (the last part is flown as planned).
+  double latest_before_tf = 2.0;
+  // The latency budget in steps of dt, 1 .. the NMPC horizon: a re-plan started at step k
+  // plans from the state the NMPC predicts at step k + handover_steps and takes over then.
+  int handover_steps = 5;
+  // true: the re-plan runs on a second thread while the NMPC keeps its rate; it takes over at
+  // the first step after both the budget and its end (real time; the hand-over step then
+  // depends on the machine). false: it runs at once and takes over after the budget; the
+  // run is the same on every machine, and a re-plan longer than the budget is counted late.
+  bool threaded = false;
+  // The arrival time of the re-plans: within this interval [s from the run's start] when set
+  // (a free t_f, generation/arrival_time.h), else the plan's t_f kept.
+  std::optional<Interval> arrival_range;
+  // The reference's multipliers (its GenerationResult::multipliers): the first re-plan is
+  // warm-started from them as well as from the reference (later ones from their predecessor's).
+  std::optional<Multipliers> reference_multipliers;
+  // The re-plan's settings; by default one thread and at most 2 s.
+  ReplanOptions replan = DefaultReplanOptions();
+
+  static ReplanOptions DefaultReplanOptions();
+  // True when every field is usable; else *error names each bad field.
+  bool Validate(std::string* error = nullptr) const;
+};
+
+// One re-plan of a run.
+struct ReplanEvent {
+  double t = 0.0;           // started [s]
+  double handover_t = 0.0;  // when it took over (or was dropped) [s]
+  double seconds = 0.0;     // its wall-clock time
+  bool late = false;        // longer than the latency budget
+  std::string trigger;      // "wind" or "time"
+  Wind wind;                // the steady wind it planned for
+  GenerationStatus status = GenerationStatus::kInvalidInput;
+  bool handed_over = false;         // feasible, and the NMPC took it
+  bool time_limit_reached = false;  // stopped by its max_seconds, not by a verdict
+  double tf = 0.0;                  // its arrival time [s]
+  double objective = 0.0;
+  std::string reason;  // GenerationResult::reason when it was not handed over
+};
+
+// The re-planning of one closed-loop run. Time is in control steps k (t = k dt) from the
+// run's start; the plan flown starts at step plan_first_step().
+class InFlightReplanner {
+ public:
+  // `reference`: the plan the run starts with, made for the scenario's steady wind.
+  InFlightReplanner(const AircraftParams& model, const Scenario& scenario,
+                    const Trajectory& reference, const InFlightReplanOptions& options);
+  ~InFlightReplanner();
+  InFlightReplanner(const InFlightReplanner&) = delete;
+  InFlightReplanner& operator=(const InFlightReplanner&) = delete;
+
+  // The trigger of a re-plan due at step k with the wind estimate `wind` ("wind", "time"),
+  // or empty: none due, one under way, or past the latest start.
+  std::string Due(int k, const Wind& wind) const;
+  // Starts a re-plan at step k from `predicted` (the state expected at step k +
+  // handover_steps) flying `input` then, in the steady wind `wind`.
+  void Start(int k, const State& predicted, const Input& input, const Wind& wind,
+             const std::string& trigger);
+  // At step k: the event of a re-plan that ends now (handed over or failed), if any. When
+  // handed over, plan() is the new plan, from plan_first_step().
+  std::optional<ReplanEvent> Poll(int k);
+  bool Busy() const { return pending_.has_value(); }
+
+  const Trajectory& plan() const { return plan_.trajectory; }
+  int plan_first_step() const { return plan_first_step_; }
+  // The last step of the landing (t_f / dt from the run's start), moved by free-t_f re-plans.
+  int final_step() const { return plan_first_step_ + plan_.trajectory.tf_index; }
+  const Wind& plan_wind() const { return plan_wind_; }
+
+ private:
+  struct Pending {
+    int start_step = 0, handover_step = 0;
+    ReplanEvent event;
+    Scenario scenario;  // the re-plan's own (ReplanScenario)
+    std::future<GenerationResult> future;
+    std::optional<GenerationResult> result;  // synchronous: already here
+  };
+  AircraftParams model_;
+  InFlightReplanOptions options_;
+  double dt_;
+  Scenario plan_scenario_;  // the scenario of the plan flown (its start at plan_first_step_)
+  GenerationResult plan_;
+  int plan_first_step_ = 0;
+  Wind plan_wind_;
+  std::optional<int> last_start_;
+  std::vector<double> times_done_;
+  std::optional<Pending> pending_;
+};
+
+}  // namespace perchland
+
+#endif  // PERCHLAND_TRACKING_IN_FLIGHT_REPLAN_H_

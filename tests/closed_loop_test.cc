@@ -1,0 +1,288 @@
+// The closed loop apart from the model (docs/method.md, "The plant apart from the model",
+// "State and wind estimation", "Re-planning in flight", "Abort").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "perchland/io/simulation_io.h"
+#include "perchland/io/yaml_loader.h"
+#include "perchland/tracking/simulation.h"
+#include "perchland/tracking/state_estimator.h"
+#include "test_support.h"
+
+namespace perchland {
+namespace {
+
+using test::Aerosonde;
+using test::Nominal;
+using test::NominalResult;
+
+SimulationOptions Offline(std::uint64_t seed) {
+  SimulationOptions o;
+  o.seed = seed;
+  o.nmpc.time_budget = std::numeric_limits<double>::infinity();
+  return o;
+}
+
+TEST(PlantSpec, DefaultIsTheModel) {
+  const PlantSpec p;
+  EXPECT_TRUE(p.IsModel());
+  EXPECT_TRUE(ValidatePlant(p).empty());
+  const AircraftParams a = Aerosonde();
+  const AircraftParams b = PlantAircraft(a, p.mismatch);
+  EXPECT_EQ(a.mass, b.mass);
+  EXPECT_EQ(b.lift_scale, 1.0);
+}
+
+TEST(PlantSpec, ScalesTheForcesAsAsked) {
+  const AircraftParams a = Aerosonde();
+  ModelMismatch m;
+  m.lift = 0.8;
+  m.drag = 1.2;
+  m.moment = 0.9;
+  m.mass = 1.1;
+  const AircraftParams b = PlantAircraft(a, m);
+  State x;
+  x << -100, -50, 20, 3, 0.1, 0.05;
+  const Input u(0.05, 0.4);
+  const ForcesAndMoment<double> fa = ComputeForces(a, x, u, Wind());
+  const ForcesAndMoment<double> fb = ComputeForces(b, x, u, Wind());
+  EXPECT_NEAR(fb.lift, 0.8 * fa.lift, 1e-12 * std::abs(fa.lift));
+  EXPECT_NEAR(fb.drag, 1.2 * fa.drag, 1e-12 * std::abs(fa.drag));
+  EXPECT_NEAR(fb.moment, 0.9 * fa.moment, 1e-12 * std::abs(fa.moment));
+  EXPECT_DOUBLE_EQ(b.mass, 1.1 * a.mass);
+}
+
+TEST(PlantSpec, WindStepAndRamp) {
+  PlantSpec p;
+  p.wind_error_us = -0.5;
+  p.wind_changes.push_back(WindChange{5.0, 0.0, -1.0, 0.0});
+  p.wind_changes.push_back(WindChange{10.0, 2.0, 0.4, 0.2});
+  const Wind planned{0.3, 0.0, 0.0, 0.0};
+  EXPECT_DOUBLE_EQ(p.SteadyWindAt(planned, 4.9).us, -0.2);
+  EXPECT_DOUBLE_EQ(p.SteadyWindAt(planned, 5.0).us, -1.2);
+  EXPECT_DOUBLE_EQ(p.SteadyWindAt(planned, 11.0).us, -1.0);
+  EXPECT_DOUBLE_EQ(p.SteadyWindAt(planned, 11.0).ws, 0.1);
+  EXPECT_DOUBLE_EQ(p.SteadyWindAt(planned, 20.0).us, -0.8);
+  EXPECT_FALSE(p.IsModel());
+}
+
+TEST(PlantSpec, BadValuesNamed) {
+  PlantSpec p;
+  p.mismatch.lift = -1.0;
+  p.sensors.noise.alpha = -0.1;
+  p.actuator.delay_steps = 2;
+  p.wind_changes.push_back(WindChange{std::nan(""), 0.0, 1.0, 0.0});
+  const std::vector<std::string> problems = ValidatePlant(p);
+  auto has = [&](const std::string& s) {
+    for (const std::string& q : problems)
+      if (q.find(s) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has("plant.mismatch.lift: must be positive"));
+  EXPECT_TRUE(has("plant.sensors.alpha_deg"));
+  EXPECT_TRUE(has("plant.actuator.delay_steps: must be 0 or 1"));
+  EXPECT_TRUE(has("plant.wind_changes[0].time: non-finite"));
+}
+
+std::string ScenarioWithPlant(const std::string& plant) {
+  std::ifstream in(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf() << "plant:\n" << plant;
+  const std::string path = ::testing::TempDir() + "/plant_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                           ".yaml";
+  std::ofstream(path) << ss.str();
+  return path;
+}
+
+TEST(PlantYaml, ReadsEverySection) {
+  const Scenario s = LoadScenario(
+      ScenarioWithPlant("  wind_error: {us: -0.5}\n"
+                        "  wind_changes:\n    - {time: 10, us: 0.5, ramp: 2}\n"
+                        "  mismatch: {lift: 0.9, mass: 1.1}\n"
+                        "  sensors: {default_noise_factor: 2, alpha_deg: 3, delay_steps: 1}\n"
+                        "  actuator: {time_constant: 0.05}\n"));
+  EXPECT_EQ(s.plant.wind_error_us, -0.5);
+  ASSERT_EQ(s.plant.wind_changes.size(), 1u);
+  EXPECT_EQ(s.plant.wind_changes[0].ramp, 2.0);
+  EXPECT_EQ(s.plant.mismatch.lift, 0.9);
+  EXPECT_EQ(s.plant.mismatch.drag, 1.0);
+  EXPECT_DOUBLE_EQ(s.plant.sensors.noise.position, 2 * DefaultSensorNoise().position);
+  EXPECT_DOUBLE_EQ(s.plant.sensors.noise.alpha, 3 * M_PI / 180);
+  EXPECT_EQ(s.plant.sensors.delay_steps, 1);
+  EXPECT_EQ(s.plant.actuator.time_constant, 0.05);
+}
+
+TEST(PlantYaml, BadInputIsAnErrorNamingTheKey) {
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"  mismatch: {lift: -1}\n", "plant.mismatch.lift: must be positive"},
+           {"  mismatch: {lifts: 1}\n", "plant.mismatch.lifts: unknown key"},
+           {"  sensors: {delay_steps: 3}\n", "plant.sensors.delay_steps: must be 0 or 1"},
+           {"  wind_error: {us: .nan}\n", "plant.wind_error.us: non-finite value"},
+           {"  wind_changes: {time: 1}\n", "plant.wind_changes: expected a list"},
+           {"  actuator: {time_constant: -0.1}\n", "plant.actuator.time_constant"}}) {
+    const std::string path = ScenarioWithPlant(text);
+    try {
+      LoadScenario(path);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Sensors, ExactWithoutNoiseAndUnbiasedWithIt) {
+  State x;
+  x << -100, -50, 20, 3, 0.1, 0.05;
+  const Wind air{-1.0, 0.2, 0.1, -0.1};
+  const Measurement exact = MeasureExactly(x, air);
+  Sensors none(SensorNoise(), 3);
+  EXPECT_EQ(none.Sample(x, air), exact);
+  EXPECT_DOUBLE_EQ(exact[kMeasTheta], 0.1);
+  EXPECT_NEAR(exact[kMeasVx], std::cos(0.1) * 20 + std::sin(0.1) * 3, 1e-12);
+  Sensors noisy(DefaultSensorNoise(), 3);
+  Measurement mean = Measurement::Zero();
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) mean += noisy.Sample(x, air) - exact;
+  mean /= n;
+  EXPECT_LT(std::abs(mean[kMeasAirspeed]), 4 * 0.3 / std::sqrt(n));
+}
+
+// A gust-free run with the steady wind 0.5 m/s off the plan's and the documented sensor noise:
+// the wind estimate is within 0.1 m/s of the true wind from 3 s on, the position within 0.1 m
+// and the body velocity within 0.25 m/s (the GNSS velocity rotated by a pitch known to 0.5 deg).
+TEST(StateWindEstimator, ConvergesToAConstantWind) {
+  Scenario s = Nominal();
+  s.plant.wind_error_us = -0.5;
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(1);
+  o.gusts = false;
+  o.estimate_state = true;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_GT(log.steps.size(), 200u);
+  for (const SimulationStep& st : log.steps) {
+    if (st.t < 3.0) continue;
+    EXPECT_NEAR(st.wind_estimate.us, -0.5, 0.1) << "t = " << st.t;
+    EXPECT_NEAR(st.wind_estimate.ws, 0.0, 0.1) << "t = " << st.t;
+    EXPECT_NEAR(st.estimate[kX], st.state[kX], 0.1) << "t = " << st.t;
+    EXPECT_NEAR(st.estimate[kZ], st.state[kZ], 0.1) << "t = " << st.t;
+    EXPECT_NEAR(st.estimate[kU], st.state[kU], 0.25) << "t = " << st.t;
+    EXPECT_NEAR(st.estimate[kW], st.state[kW], 0.25) << "t = " << st.t;
+  }
+}
+
+TEST(ClosedLoop, DefaultPlantIsTheModelLoop) {
+  // The default plant with the estimator off: every step's state is the plant's and every
+  // estimate the state itself (the regression of tracking_test holds the numbers).
+  const SimulationLog log =
+      SimulateLanding(Aerosonde(), Nominal(), NominalResult().trajectory, Offline(2));
+  for (const SimulationStep& st : log.steps) {
+    EXPECT_EQ(st.estimate, st.state);
+    EXPECT_EQ(st.applied_input, st.input);
+  }
+  EXPECT_EQ(log.outcome, log.requirements.met ? RunOutcome::kLanded : RunOutcome::kMissed);
+}
+
+TEST(ClosedLoop, ActuatorLagAndDelay) {
+  Scenario s = Nominal();
+  s.plant.actuator.delay_steps = 1;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, Offline(1));
+  ASSERT_GT(log.steps.size(), 10u);
+  for (size_t k = 1; k + 1 < log.steps.size(); ++k)
+    EXPECT_EQ(log.steps[k].applied_input, log.steps[k - 1].input);
+  s.plant.actuator.delay_steps = 0;
+  s.plant.actuator.time_constant = 0.2;
+  const SimulationLog lag = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, Offline(1));
+  // The first-order lag's exact response to commands held over each step: its mean over the
+  // step applied, its state at the step's end carried on.
+  const double decay = std::exp(-s.dt / 0.2), mean = 0.2 / s.dt * (1.0 - decay);
+  Input state = NominalResult().trajectory.InputAt(0);
+  for (size_t k = 0; k + 1 < lag.steps.size(); ++k) {
+    const Input c = lag.steps[k].input;
+    const Input expected = c + mean * (state - c);
+    EXPECT_NEAR((lag.steps[k].applied_input - expected).cwiseAbs().maxCoeff(), 0.0, 1e-14);
+    state = c + decay * (state - c);
+  }
+}
+
+// Seed 1 in a steady wind 0.5 m/s stronger than planned: the NMPC alone, even predicting with
+// the estimated wind, misses; re-planning from the estimated state lands it.
+TEST(ClosedLoop, ReplanLandsWhatTheNmpcAloneMisses) {
+  Scenario s = Nominal();
+  s.plant.wind_error_us = -0.5;
+  SimulationOptions o = Offline(1);
+  o.estimate_state = true;
+  const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(without.outcome, RunOutcome::kMissed);
+  o.replanning.enabled = true;
+  o.replanning.reference_multipliers = NominalResult().multipliers;
+  const SimulationLog with = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(with.outcome, RunOutcome::kLanded) << with.requirements.failed;
+  ASSERT_FALSE(with.replans.empty());
+  EXPECT_TRUE(with.replans.front().handed_over);
+  EXPECT_EQ(with.replans.front().trigger, "wind");
+  EXPECT_GE(with.replans.front().t, o.replanning.earliest_time);
+  const RunRecord r = RecordOf(with);
+  EXPECT_EQ(r.replans, static_cast<int>(with.replans.size()));
+  EXPECT_EQ(r.outcome, RunOutcome::kLanded);
+}
+
+// A tailwind 2 m/s stronger than planned (past the last feasible one, docs/results.md): no
+// landing is left, the go-around is commanded before the decision point and reaches the
+// safe height.
+TEST(ClosedLoop, AbortsWhenTheNetIsUnreachable) {
+  Scenario s = Nominal();
+  s.plant.wind_error_us = 2.0;
+  SimulationOptions o = Offline(1);
+  o.estimate_state = true;
+  o.replanning.enabled = true;
+  o.abort.enabled = true;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(log.abort.has_value());
+  EXPECT_EQ(log.outcome, RunOutcome::kAborted) << log.abort->failure;
+  EXPECT_TRUE(log.abort->safe);
+  EXPECT_LE(log.abort->t, s.tf - o.abort.decision_before_tf + 1e-9);
+  EXPECT_LE(log.steps.back().state[kZ], s.net_z.lo - o.abort.go_around.safe_height + 1e-9);
+  EXPECT_EQ(RecordOf(log).outcome, RunOutcome::kAborted);
+}
+
+TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
+  RunRecord r;
+  r.seed = 4;
+  r.outcome = RunOutcome::kAborted;
+  r.replans = 3;
+  r.replans_handed_over = 1;
+  r.replan_ms = {12.5, 40.0, 2000.0};
+  r.abort_t = 6.2;
+  r.abort_reason = "re-plan found no landing";
+  r.max_wind_error = 0.3;
+  r.rows = 0;
+  const std::string path = ::testing::TempDir() + "/run_outcome.json";
+  WriteRunRecord(path, r, "fp");
+  const std::optional<RunRecord> back = ReadRunRecord(path, "fp");
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->outcome, RunOutcome::kAborted);
+  EXPECT_EQ(back->replans, 3);
+  EXPECT_EQ(back->replan_ms, r.replan_ms);
+  EXPECT_EQ(back->abort_t, 6.2);
+  EXPECT_EQ(back->abort_reason, r.abort_reason);
+  EXPECT_EQ(back->max_wind_error, 0.3);
+}
+
+TEST(ClosedLoop, InvalidOptionsNamed) {
+  SimulationOptions o;
+  o.replanning.handover_steps = 0;
+  o.abort.go_around.throttle = 2.0;
+  o.estimator.wind_noise = -1.0;
+  std::string error;
+  EXPECT_FALSE(o.Validate(&error));
+  EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;
+  EXPECT_NE(error.find("throttle"), std::string::npos) << error;
+  EXPECT_NE(error.find("wind_noise"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace perchland
