@@ -61,7 +61,7 @@ struct ReplanEvent {
   double handover_t = 0.0;  // when it took over (or was dropped) [s]
   double seconds = 0.0;     // its wall-clock time
   bool late = false;        // longer than the latency budget
-  std::string trigger;      // "wind" or "time"
+  std::string trigger;      // "wind", "time" or "decision" (the go/no-go of the abort)
   Wind wind;                // the steady wind it planned for
   GenerationStatus status = GenerationStatus::kInvalidInput;
   bool handed_over = false;         // feasible, and the NMPC took it

@@ -213,6 +213,7 @@ class ClosedLoop {
         continue;
       }
       const int final_step = replanner_.final_step();
+      if (k < final_step) HandOver(k);
       if (k < final_step && ShouldAbort(k, st)) {
         GoAroundStep(k, &st);
         continue;
@@ -267,7 +268,10 @@ class ClosedLoop {
       return false;
     }
     // The air over the last step (its gust), which the air data saw.
+    const auto start = std::chrono::steady_clock::now();
     view_.Observe(k, x_, Wind{st->true_wind.us, st->true_wind.ws, g_[0], g_[1]}, command_);
+    observe_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     st->estimate = view_.state();
     st->wind_estimate = view_.wind();
     const double wind_error = std::hypot(st->wind_estimate.us - st->true_wind.us,
@@ -277,27 +281,41 @@ class ClosedLoop {
     return true;
   }
 
-  // The NMPC step (after a re-plan's hand-over, and starting one when due).
-  void Control(int k, SimulationStep* st) {
+  // A re-plan that ends at step k: handed to the NMPC when it found a landing.
+  void HandOver(int k) {
     if (std::optional<ReplanEvent> e = replanner_.Poll(k)) {
       if (e->handed_over) tracker_.SetReference(replanner_.plan(), replanner_.plan_first_step());
       last_replan_failed_ = !e->handed_over;
+      decision_failed_ = decision_failed_ || (e->trigger == "decision" && !e->handed_over);
       log_.replans.push_back(*std::move(e));
     }
+  }
+
+  // The last step an abort can be commanded at.
+  int DecisionStep() const {
+    return replanner_.final_step() -
+           static_cast<int>(std::lround(o_.abort.decision_before_tf / s_.dt));
+  }
+
+  // The NMPC step, starting a re-plan when one is due: the go/no-go re-plan that ends at the
+  // decision point (with abort and re-planning on), else one the re-planner's triggers ask.
+  void Control(int k, SimulationStep* st) {
     if (o_.estimate_state) tracker_.SetSteadyWind(view_.wind());
     const NmpcStepReport rep = tracker_.Step(k, view_.state());
     command_ = rep.input;
     st->input = rep.input;
-    st->solve_seconds = rep.solve_seconds;
+    st->solve_seconds = rep.solve_seconds + observe_seconds_;
     st->status = rep.status;
     log_.over_budget_steps += rep.over_budget;
     log_.fallback_steps += rep.fallback;
     log_.not_converged_steps += !rep.converged;
     log_.softened_steps += rep.softened;
-    const std::string trigger = replanner_.Due(k, view_.wind());
+    const int d = std::min(o_.replanning.handover_steps, s_.nmpc.horizon);
+    const bool go_no_go = o_.abort.enabled && o_.replanning.enabled && !replanner_.Busy() &&
+                          k == DecisionStep() - o_.replanning.handover_steps;
+    const std::string trigger = go_no_go ? "decision" : replanner_.Due(k, view_.wind());
     if (!trigger.empty()) {
       // From the state the NMPC predicts at the hand-over, flying its input then.
-      const int d = std::min(o_.replanning.handover_steps, s_.nmpc.horizon);
       const InputMatrix& u = tracker_.PredictedInputs();
       replanner_.Start(k, tracker_.PredictedStates().row(d).transpose(),
                        u.row(std::min<Eigen::Index>(d, u.rows() - 1)).transpose(), view_.wind(),
@@ -311,8 +329,7 @@ class ClosedLoop {
   // plan, before the decision point.
   bool ShouldAbort(int k, const SimulationStep& st) {
     if (!o_.abort.enabled) return false;
-    const int decision = replanner_.final_step() -
-                         static_cast<int>(std::lround(o_.abort.decision_before_tf / s_.dt));
+    const int decision = DecisionStep();
     if (k > decision) return false;
     std::ostringstream why;
     const double estimated_error = std::hypot(st.estimate[kX] - st.reference_state[kX],
@@ -322,7 +339,10 @@ class ClosedLoop {
     // A re-plan stopped by its time limit is tried again until the decision point.
     const bool no_landing =
         last_replan_failed_ && (!log_.replans.back().time_limit_reached || k == decision);
-    if (no_landing && wind_off > o_.abort.wind_error) {
+    if (decision_failed_) {
+      why << "the go/no-go re-plan at the decision point found no landing: "
+          << log_.replans.back().reason;
+    } else if (no_landing && wind_off > o_.abort.wind_error) {
       why << "re-plan found no landing: " << log_.replans.back().reason;
     } else if (estimated_error > o_.abort.position_error) {
       why << "estimated position " << estimated_error << " m from the plan";
@@ -388,7 +408,9 @@ class ClosedLoop {
   Input command_;
   Eigen::Vector2d g_ = Eigen::Vector2d::Zero();
   double position_error_ = 0.0;
+  double observe_seconds_ = 0.0;  // the step's estimation
   bool last_replan_failed_ = false;
+  bool decision_failed_ = false;
   bool aborting_ = false;
   int abort_step_ = 0;
   SimulationLog log_;

@@ -39,6 +39,8 @@ struct AbortOptions {
   // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
   // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md).
   // A re-plan stopped by its time limit is no verdict: it counts at the decision point only.
+  // With re-planning on, a go/no-go re-plan is started to end at the decision point: when it
+  // finds no landing, the go-around is commanded there.
   double position_error = 5.0;
   double wind_error = 0.3;
   GoAroundOptions go_around;
@@ -96,7 +98,7 @@ struct SimulationStep {
   State estimate = State::Zero();  // the state the NMPC was given
   Wind wind_estimate;              // the steady wind the NMPC predicted with
   double airspeed = 0.0, alpha = 0.0;
-  double solve_seconds = 0.0;
+  double solve_seconds = 0.0;  // the control step: the state's estimation and the NMPC step
   // The NMPC step taken here; none on the t_f row and on the row where a run left the
   // envelope (no input was computed there).
   std::optional<NmpcStepStatus> status;
