@@ -79,7 +79,8 @@ void BM_Replan(benchmark::State& state) {
       const int k0 = static_cast<int>(s.now / scenario.dt + 0.5);
       InputMatrix next = plan.trajectory.inputs.bottomRows(plan.trajectory.NumArcs() - k0);
       next.row(0) = s.input.transpose();
-      const Scenario rest = ReplanScenario(scenario, plan.trajectory.tf_index, s);
+      const Scenario rest =
+          ReplanScenario(scenario, plan.trajectory.tf_index, s, ro.arrival_per_wind);
       GenerationOptions cold = go;
       cold.start = RecoveringStart(aircraft, rest, s.state, s.input, next, ro.recovery_time);
       const GenerationResult c = GenerateLanding(aircraft, rest, cold);

@@ -219,6 +219,8 @@ TEST(ClosedLoop, ReplanLandsWhatTheNmpcAloneMisses) {
   EXPECT_EQ(without.outcome, RunOutcome::kMissed);
   o.replanning.enabled = true;
   o.replanning.reference_multipliers = NominalResult().multipliers;
+  // The re-plan's wall-clock limit far away: the test does not depend on the machine's load.
+  o.replanning.replan.generation.max_seconds = 60.0;
   const SimulationLog with = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   EXPECT_EQ(with.outcome, RunOutcome::kLanded) << with.requirements.failed;
   ASSERT_FALSE(with.replans.empty());

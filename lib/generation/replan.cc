@@ -70,10 +70,15 @@ LandingStart RecoveringStart(const AircraftParams& aircraft, const Scenario& sce
   return start;
 }
 
-Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start) {
+Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start,
+                        double arrival_per_wind) {
   Scenario s = scenario;
   const int k0 = static_cast<int>(std::lround(start.now / scenario.dt));
   s.tf = (previous_tf_index - k0) * scenario.dt;
+  if (s.tf_range) {
+    const double shift = arrival_per_wind * (scenario.wind_us - start.wind.us);
+    s.tf = std::max(2 * scenario.dt, s.tf + scenario.dt * std::round(shift / scenario.dt));
+  }
   // A free t_f: the interval of the arrival time left, the search starting at the plan's.
   if (s.tf_range) {
     const double now = k0 * scenario.dt;
@@ -99,13 +104,17 @@ GenerationResult Replan(const AircraftParams& aircraft, const Scenario& scenario
     bad.reason = os.str();
     return bad;
   }
+  if (!std::isfinite(replan.arrival_per_wind)) {
+    bad.reason = "ReplanOptions::arrival_per_wind: must be finite";
+    return bad;
+  }
   if (!(replan.recovery_time >= 0.0) || !std::isfinite(replan.recovery_time)) {
     bad.reason = "ReplanOptions::recovery_time: must be finite and >= 0";
     return bad;
   }
   const int k0 = ArcsFlown(plan, start.now, &bad.reason);
   if (k0 < 0) return bad;
-  const Scenario s = ReplanScenario(scenario, plan.tf_index, start);
+  const Scenario s = ReplanScenario(scenario, plan.tf_index, start, replan.arrival_per_wind);
   GenerationOptions options = replan.generation;
   // The recovery: the previous plan's inputs flown from the state.
   InputMatrix next = plan.inputs.bottomRows(plan.NumArcs() - k0);

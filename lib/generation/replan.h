@@ -34,8 +34,10 @@ LandingStart RecoveringStart(const AircraftParams& aircraft, const Scenario& sce
 // the time left to it, previous_tf_index arcs of the plan minus the ones flown), the
 // prediction part kept, the steady wind `start.wind`, the start at start.state (x0, z0). With
 // a free t_f (tf_range) the interval is moved by the time flown (its lower end at least two
-// arcs), the search starting at the time left to the plan's t_f.
-Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start);
+// arcs), the search starting at the time left to the plan's t_f moved by
+// arrival_per_wind [s per m/s] times the headwind gained (scenario.wind_us - start.wind.us).
+Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start,
+                        double arrival_per_wind = 0.0);
 
 struct ReplanOptions {
   // The generator's options; `start`, `initial_guess` and `warm_start_multipliers` are set by
@@ -48,6 +50,10 @@ struct ReplanOptions {
   // such re-plans infeasible at node 2 (docs/results.md, "Known limits"). Bounds that response
   // keeps are not touched; 0: node 1 only.
   double recovery_time = 1.0;
+  // With a free t_f: where the arrival-time search starts, relative to the plan's t_f, per
+  // m/s of headwind gained [s per m/s] (ReplanScenario). The free-t_f wind study's optima move
+  // by about 1 s per m/s (docs/results.md); 0 starts at the plan's t_f.
+  double arrival_per_wind = 1.0;
 };
 
 // The rest of the landing from `start`: GenerateLanding of ReplanScenario from start.state and

@@ -11,7 +11,8 @@ ReplanOptions InFlightReplanOptions::DefaultReplanOptions() {
   ReplanOptions r;
   r.generation.threads = 1;  // the Monte Carlo runs one run per core
   r.generation.log_progress = false;
-  r.generation.max_seconds = 2.0;
+  r.generation.max_seconds = 1.5;
+  r.generation.arrival_time.first_step = 0.5;
   return r;
 }
 
@@ -87,7 +88,8 @@ void InFlightReplanner::Start(int k, const State& predicted, const Input& input,
   start.state = predicted;
   start.input = input;
   start.wind = p.event.wind;
-  p.scenario = ReplanScenario(plan_scenario_, plan_.trajectory.tf_index, start);
+  p.scenario = ReplanScenario(plan_scenario_, plan_.trajectory.tf_index, start,
+                              options_.replan.arrival_per_wind);
   auto solve = [model = model_, scenario = plan_scenario_, start, previous = plan_,
                 options = options_.replan]() {
     return Replan(model, scenario, start, previous, options);

@@ -33,9 +33,10 @@ struct InFlightReplanOptions {
   double min_interval = 1.0;
   // No re-plan starts later than t_f minus this [s] (the last part is flown as planned).
   double latest_before_tf = 2.0;
-  // The latency budget in steps of dt, 1 .. the NMPC horizon: a re-plan started at step k
-  // plans from the state the NMPC predicts at step k + handover_steps and takes over then.
-  int handover_steps = 5;
+  // The latency budget in steps of dt: a re-plan started at step k plans from the state
+  // expected at step k + handover_steps (the NMPC's prediction over its horizon, then the
+  // model in the estimated wind flying the plan's inputs) and takes over then.
+  int handover_steps = 15;
   // true: the re-plan runs on a second thread while the NMPC keeps its rate; it takes over at
   // the first step after both the budget and its end (real time; the hand-over step then
   // depends on the machine). false: it runs at once and takes over after the budget; the
@@ -47,7 +48,9 @@ struct InFlightReplanOptions {
   // The reference's multipliers (its GenerationResult::multipliers): the first re-plan is
   // warm-started from them as well as from the reference (later ones from their predecessor's).
   std::optional<Multipliers> reference_multipliers;
-  // The re-plan's settings; by default one thread and at most 2 s.
+  // The re-plan's settings; by default one thread, at most the latency budget (1.5 s: a
+  // re-plan that has not landed by then is dropped and tried again, not handed over late) and,
+  // with a free t_f, the arrival-time search from the wind-shifted t_f in 0.5 s steps.
   ReplanOptions replan = DefaultReplanOptions();
 
   static ReplanOptions DefaultReplanOptions();
@@ -61,7 +64,7 @@ struct ReplanEvent {
   double handover_t = 0.0;  // when it took over (or was dropped) [s]
   double seconds = 0.0;     // its wall-clock time
   bool late = false;        // longer than the latency budget
-  std::string trigger;      // "wind", "time" or "decision" (the go/no-go of the abort)
+  std::string trigger;      // "wind" or "time"
   Wind wind;                // the steady wind it planned for
   GenerationStatus status = GenerationStatus::kInvalidInput;
   bool handed_over = false;         // feasible, and the NMPC took it

@@ -193,6 +193,7 @@ class ClosedLoop {
         o_(o),
         tracker_(aircraft, s, reference, o.nmpc),
         gust_(s.gusts, s.dt, o.seed),
+        model_(aircraft),
         plant_(PlantAircraft(aircraft, s.plant.mismatch)),
         planned_(s.SteadyWind()),
         view_(aircraft, s, o),
@@ -286,7 +287,6 @@ class ClosedLoop {
     if (std::optional<ReplanEvent> e = replanner_.Poll(k)) {
       if (e->handed_over) tracker_.SetReference(replanner_.plan(), replanner_.plan_first_step());
       last_replan_failed_ = !e->handed_over;
-      decision_failed_ = decision_failed_ || (e->trigger == "decision" && !e->handed_over);
       log_.replans.push_back(*std::move(e));
     }
   }
@@ -297,8 +297,7 @@ class ClosedLoop {
            static_cast<int>(std::lround(o_.abort.decision_before_tf / s_.dt));
   }
 
-  // The NMPC step, starting a re-plan when one is due: the go/no-go re-plan that ends at the
-  // decision point (with abort and re-planning on), else one the re-planner's triggers ask.
+  // The NMPC step, starting a re-plan when the re-planner's triggers ask for one.
   void Control(int k, SimulationStep* st) {
     if (o_.estimate_state) tracker_.SetSteadyWind(view_.wind());
     const NmpcStepReport rep = tracker_.Step(k, view_.state());
@@ -310,19 +309,32 @@ class ClosedLoop {
     log_.fallback_steps += rep.fallback;
     log_.not_converged_steps += !rep.converged;
     log_.softened_steps += rep.softened;
-    const int d = std::min(o_.replanning.handover_steps, s_.nmpc.horizon);
-    const bool go_no_go = o_.abort.enabled && o_.replanning.enabled && !replanner_.Busy() &&
-                          k == DecisionStep() - o_.replanning.handover_steps;
-    const std::string trigger = go_no_go ? "decision" : replanner_.Due(k, view_.wind());
+    const std::string trigger = replanner_.Due(k, view_.wind());
     if (!trigger.empty()) {
-      // From the state the NMPC predicts at the hand-over, flying its input then.
-      const InputMatrix& u = tracker_.PredictedInputs();
-      replanner_.Start(k, tracker_.PredictedStates().row(d).transpose(),
-                       u.row(std::min<Eigen::Index>(d, u.rows() - 1)).transpose(), view_.wind(),
-                       trigger);
+      State start;
+      Input input;
+      PredictAtHandOver(k, &start, &input);
+      replanner_.Start(k, start, input, view_.wind(), trigger);
     }
     if (o_.gusts) g_ = gust_.Next();
     st->applied_input = actuators_.Apply(command_);
+  }
+
+  // The state expected at the hand-over step k + handover_steps and the input flown then:
+  // the NMPC's prediction over its horizon, then the model in the estimated wind flying the
+  // plan's inputs.
+  void PredictAtHandOver(int k, State* x, Input* u) const {
+    const int d = o_.replanning.handover_steps;
+    const int h = std::min(d, s_.nmpc.horizon);
+    const InputMatrix& predicted = tracker_.PredictedInputs();
+    *x = tracker_.PredictedStates().row(h).transpose();
+    const Trajectory& plan = replanner_.plan();
+    auto plan_input = [&](int step) {
+      return plan.InputAt(std::clamp(step - replanner_.plan_first_step(), 0, plan.NumArcs() - 1));
+    };
+    for (int j = h; j < d; ++j)
+      *x = Rk4Step<double>(model_, *x, plan_input(k + j), view_.wind(), s_.dt);
+    *u = h < predicted.rows() && d == h ? Input(predicted.row(h).transpose()) : plan_input(k + d);
   }
 
   // An abort due at step k: a re-plan that found no landing, or the estimate far from the
@@ -339,10 +351,7 @@ class ClosedLoop {
     // A re-plan stopped by its time limit is tried again until the decision point.
     const bool no_landing =
         last_replan_failed_ && (!log_.replans.back().time_limit_reached || k == decision);
-    if (decision_failed_) {
-      why << "the go/no-go re-plan at the decision point found no landing: "
-          << log_.replans.back().reason;
-    } else if (no_landing && wind_off > o_.abort.wind_error) {
+    if (no_landing && wind_off > o_.abort.wind_error) {
       why << "re-plan found no landing: " << log_.replans.back().reason;
     } else if (estimated_error > o_.abort.position_error) {
       why << "estimated position " << estimated_error << " m from the plan";
@@ -399,7 +408,7 @@ class ClosedLoop {
   const SimulationOptions& o_;
   NmpcTracker tracker_;
   DrydenGust gust_;
-  AircraftParams plant_;
+  AircraftParams model_, plant_;
   Wind planned_;
   ControllerView view_;
   Actuators actuators_;
@@ -410,7 +419,6 @@ class ClosedLoop {
   double position_error_ = 0.0;
   double observe_seconds_ = 0.0;  // the step's estimation
   bool last_replan_failed_ = false;
-  bool decision_failed_ = false;
   bool aborting_ = false;
   int abort_step_ = 0;
   SimulationLog log_;

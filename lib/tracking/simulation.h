@@ -39,8 +39,6 @@ struct AbortOptions {
   // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
   // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md).
   // A re-plan stopped by its time limit is no verdict: it counts at the decision point only.
-  // With re-planning on, a go/no-go re-plan is started to end at the decision point: when it
-  // finds no landing, the go-around is commanded there.
   double position_error = 5.0;
   double wind_error = 0.3;
   GoAroundOptions go_around;
