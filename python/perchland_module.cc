@@ -134,12 +134,29 @@ py::array_t<double> Rows(const SimulationLog& log, Get get) {
   return a;
 }
 
-MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads, bool gusts) {
+// What the Python controller keywords set (track, monte_carlo): the controller on its
+// sensors, re-planning in flight (from the reference's multipliers when given, free arrival
+// within replan_tf_range when given) and the go-around.
+struct Controller {
+  bool estimate = false, replan = false, abort = false;
+  std::optional<Multipliers> multipliers;
+  std::optional<std::pair<double, double>> replan_tf_range;
+};
+
+MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads, bool gusts,
+                                      const Controller& c = Controller()) {
   MonteCarloOptions mo;
   mo.runs = runs;
   mo.seed = seed;
   mo.threads = threads;
   mo.simulation.gusts = gusts;
+  mo.simulation.estimate_state = c.estimate;
+  mo.simulation.replanning.enabled = c.replan;
+  mo.simulation.replanning.reference_multipliers = c.multipliers;
+  if (c.replan_tf_range)
+    mo.simulation.replanning.arrival_range =
+        Interval{c.replan_tf_range->first, c.replan_tf_range->second};
+  mo.simulation.abort.enabled = c.abort;
   mo.keep_logs = false;
   std::string error;
   if (!mo.Validate(&error)) throw std::invalid_argument(error);
@@ -209,6 +226,8 @@ void BindData(py::module_& m) {
       .def_readwrite("headwind_stretch", &Scenario::headwind_stretch,
                      "s of t_f per m/s of headwind")
       .def_readwrite("gusts", &Scenario::gusts)
+      .def_readwrite("plant", &Scenario::plant,
+                     "the aircraft and air the closed loop flies (default: the model)")
       .def(
           "with_wind",
           [](const Scenario& s, double us, bool stretch) { return WithSteadyWind(s, us, stretch); },
@@ -249,6 +268,56 @@ auto CopyOf(M C::*member) {
 template <typename C, typename M>
 auto AssignTo(M C::*member) {
   return [member](C& o, M value) { o.*member = std::move(value); };
+}
+
+void BindPlant(py::module_& m) {
+  py::class_<WindChange>(m, "WindChange", "A change of the steady wind in flight.")
+      .def(py::init([](double time, double us, double ws, double ramp) {
+             return WindChange{time, ramp, us, ws};
+           }),
+           py::arg("time"), py::arg("us") = 0.0, py::arg("ws") = 0.0, py::arg("ramp") = 0.0)
+      .def_readwrite("time", &WindChange::time, "start [s]")
+      .def_readwrite("ramp", &WindChange::ramp, "ramp duration [s] (0: a step)")
+      .def_readwrite("us", &WindChange::us, "[m/s]")
+      .def_readwrite("ws", &WindChange::ws, "[m/s]");
+  py::class_<ModelMismatch>(m, "ModelMismatch", "Scale factors of the plant against the model.")
+      .def(py::init<>())
+      .def_readwrite("lift", &ModelMismatch::lift)
+      .def_readwrite("drag", &ModelMismatch::drag)
+      .def_readwrite("moment", &ModelMismatch::moment)
+      .def_readwrite("mass", &ModelMismatch::mass)
+      .def_readwrite("inertia", &ModelMismatch::inertia)
+      .def_readwrite("propeller", &ModelMismatch::propeller);
+  py::class_<SensorNoise>(m, "SensorNoise", "One standard deviation per sample (SI, radians).")
+      .def(py::init<>())
+      .def_readwrite("position", &SensorNoise::position, "[m]")
+      .def_readwrite("velocity", &SensorNoise::velocity, "[m/s]")
+      .def_readwrite("airspeed", &SensorNoise::airspeed, "[m/s]")
+      .def_readwrite("alpha", &SensorNoise::alpha, "[rad]")
+      .def_readwrite("theta", &SensorNoise::theta, "[rad]")
+      .def_readwrite("omega_y", &SensorNoise::omega_y, "[rad/s]")
+      .def("scaled", &SensorNoise::Scaled, py::arg("factor"));
+  m.def("default_sensor_noise", &DefaultSensorNoise,
+        "The documented sensor suite (docs/method.md, Sensors).");
+  py::class_<SensorSpec>(m, "Sensors")
+      .def(py::init<>())
+      .def_readwrite("noise", &SensorSpec::noise)
+      .def_readwrite("delay_steps", &SensorSpec::delay_steps, "0 or 1");
+  py::class_<ActuatorSpec>(m, "Actuator")
+      .def(py::init<>())
+      .def_readwrite("time_constant", &ActuatorSpec::time_constant, "first-order lag [s], 0: none")
+      .def_readwrite("delay_steps", &ActuatorSpec::delay_steps, "0 or 1");
+  py::class_<PlantSpec>(m, "Plant", "The plant apart from the model (scenario.plant).")
+      .def(py::init<>())
+      .def_readwrite("wind_error_us", &PlantSpec::wind_error_us, "true minus planned [m/s]")
+      .def_readwrite("wind_error_ws", &PlantSpec::wind_error_ws, "true minus planned [m/s]")
+      .def_property("wind_changes", CopyOf(&PlantSpec::wind_changes),
+                    AssignTo(&PlantSpec::wind_changes), kCopyDoc)
+      .def_readwrite("mismatch", &PlantSpec::mismatch)
+      .def_readwrite("sensors", &PlantSpec::sensors)
+      .def_readwrite("actuator", &PlantSpec::actuator)
+      .def("is_model", &PlantSpec::IsModel)
+      .def("validate", &ValidatePlant, "One message per problem (empty when fine).");
 }
 
 void BindContinuation(py::module_& m) {
@@ -603,6 +672,14 @@ void BindGeneration(py::module_& m) {
 }
 
 void BindTracking(py::module_& m) {
+  py::class_<Controller>(m, "_Controller")
+      .def(py::init<>())
+      .def_readwrite("estimate", &Controller::estimate)
+      .def_readwrite("replan", &Controller::replan)
+      .def_readwrite("abort", &Controller::abort)
+      .def("use_multipliers_of",
+           [](Controller& c, const GenerationResult& r) { c.multipliers = r.multipliers; })
+      .def_readwrite("replan_tf_range", &Controller::replan_tf_range);
   py::class_<TrackResult>(m, "TrackResult", "One closed loop, t0 to t_f, as arrays.")
       .def_property_readonly("seed", [](const TrackResult& r) { return r.log.seed; })
       .def_property_readonly("tracked", [](const TrackResult& r) { return r.log.tracked; })
@@ -651,6 +728,64 @@ void BindTracking(py::module_& m) {
                                return Column(
                                    r.log, [](const SimulationStep& s) { return s.solve_seconds; });
                              })
+      .def_property_readonly("outcome",
+                             [](const TrackResult& r) { return RunOutcomeName(r.log.outcome); })
+      .def_property_readonly("estimates",
+                             [](const TrackResult& r) {
+                               return Rows<kStateSize>(
+                                   r.log, [](const SimulationStep& s) { return s.estimate; });
+                             })
+      .def_property_readonly(
+          "wind",
+          [](const TrackResult& r) {
+            return Rows<4>(r.log, [](const SimulationStep& s) {
+              return std::array<double, 4>{s.true_wind.us, s.true_wind.ws, s.wind_estimate.us,
+                                           s.wind_estimate.ws};
+            });
+          },
+          "(K, 4): the plant's steady us, ws and the NMPC's estimate of them [m/s]")
+      .def_property_readonly("applied_inputs",
+                             [](const TrackResult& r) {
+                               return Rows<kInputSize>(r.log, [](const SimulationStep& s) {
+                                 return s.applied_input;
+                               });
+                             })
+      .def_property_readonly(
+          "replans",
+          [](const TrackResult& r) {
+            py::list out;
+            for (const ReplanEvent& e : r.log.replans) {
+              py::dict d;
+              d["t"] = e.t;
+              d["handover_t"] = e.handover_t;
+              d["seconds"] = e.seconds;
+              d["trigger"] = e.trigger;
+              d["wind_us"] = e.wind.us;
+              d["wind_ws"] = e.wind.ws;
+              d["status"] = GenerationStatusName(e.status);
+              d["handed_over"] = e.handed_over;
+              d["tf"] = e.tf;
+              d["objective"] = e.objective;
+              d["reason"] = e.reason;
+              out.append(d);
+            }
+            return out;
+          },
+          "one dict per re-plan: t, handover_t, seconds, trigger, wind_us, wind_ws, status, "
+          "handed_over, tf, objective, reason")
+      .def_property_readonly(
+          "abort",
+          [](const TrackResult& r) -> py::object {
+            if (!r.log.abort) return py::none();
+            py::dict d;
+            d["t"] = r.log.abort->t;
+            d["reason"] = r.log.abort->reason;
+            d["safe"] = r.log.abort->safe;
+            d["safe_t"] = r.log.abort->safe_t;
+            d["failure"] = r.log.abort->failure;
+            return std::move(d);
+          },
+          "None, or the go-around: t, reason, safe, safe_t, failure")
       .def(
           "write_csv",
           [](const TrackResult& r, const std::string& path) { WriteSimulationCsv(path, r.log); },
@@ -668,18 +803,18 @@ void BindTracking(py::module_& m) {
   m.def(
       "_track",
       [](const AircraftParams& a, const Scenario& s, const Trajectory& reference,
-         std::uint64_t seed, bool gusts) {
+         std::uint64_t seed, bool gusts, const Controller& c) {
         CheckScenario(s);
         // The Monte Carlo's settings for its one run, so that track() equals run `seed` of a
         // study (ignore_time_budget: the result does not depend on the machine's load).
-        MonteCarloOptions mo = MonteCarloOptionsOf(1, seed, 1, gusts);
+        MonteCarloOptions mo = MonteCarloOptionsOf(1, seed, 1, gusts, c);
         mo.keep_logs = true;
         py::gil_scoped_release release;
         MonteCarloSummary sum = RunMonteCarlo(a, s, reference, mo);
         return TrackResult{std::move(sum.logs.at(0))};
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("seed"),
-      py::arg("gusts"));
+      py::arg("gusts"), py::arg("controller"));
 
   m.def(
       "read_reference",
@@ -695,9 +830,9 @@ void BindTracking(py::module_& m) {
       "_monte_carlo_study",
       [](const AircraftParams& a, const Scenario& s, const Trajectory& reference, int runs,
          std::uint64_t seed, int threads, bool gusts, int shard_index, int shard_count,
-         const std::string& out_dir, const std::string& source) {
+         const std::string& out_dir, const std::string& source, const Controller& c) {
         CheckScenario(s);
-        MonteCarloOptions mo = MonteCarloOptionsOf(runs, seed, threads, gusts);
+        MonteCarloOptions mo = MonteCarloOptionsOf(runs, seed, threads, gusts, c);
         mo.shard_index = shard_index;
         mo.shard_count = shard_count;
         MonteCarloStudyOptions study;
@@ -708,7 +843,8 @@ void BindTracking(py::module_& m) {
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("runs"),
       py::arg("seed"), py::arg("threads"), py::arg("gusts"), py::arg("shard_index"),
-      py::arg("shard_count"), py::arg("out_dir"), py::arg("reference_source"));
+      py::arg("shard_count"), py::arg("out_dir"), py::arg("reference_source"),
+      py::arg("controller"));
 
   m.def(
       "_merge_shards",
@@ -722,9 +858,9 @@ void BindTracking(py::module_& m) {
   m.def(
       "_monte_carlo",
       [](const AircraftParams& a, const Scenario& s, const Trajectory& reference, int runs,
-         std::uint64_t seed, int threads, bool gusts) {
+         std::uint64_t seed, int threads, bool gusts, const Controller& c) {
         CheckScenario(s);
-        const MonteCarloOptions mo = MonteCarloOptionsOf(runs, seed, threads, gusts);
+        const MonteCarloOptions mo = MonteCarloOptionsOf(runs, seed, threads, gusts, c);
         MonteCarloSummary sum;
         {
           py::gil_scoped_release release;
@@ -735,6 +871,7 @@ void BindTracking(py::module_& m) {
         py::array_t<std::uint64_t> seeds(n);
         py::array_t<bool> tracked(n), met(n);
         py::array_t<double> x(n), z(n), va(n), max_err(n);
+        py::list outcome;
         for (size_t i = 0; i < n; ++i) {
           const RunRecord& r = sum.records[i];
           seeds.mutable_at(i) = r.seed;
@@ -744,7 +881,9 @@ void BindTracking(py::module_& m) {
           z.mutable_at(i) = r.requirements.z;
           va.mutable_at(i) = r.requirements.airspeed;
           max_err.mutable_at(i) = r.max_position_error;
+          outcome.append(RunOutcomeName(r.outcome));
         }
+        per_run["outcome"] = outcome;
         per_run["seed"] = seeds;
         per_run["tracked"] = tracked;
         per_run["met"] = met;
@@ -755,7 +894,7 @@ void BindTracking(py::module_& m) {
         return py::make_tuple(MonteCarloSummaryJson(sum, s, "python"), per_run);
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("reference"), py::arg("runs"),
-      py::arg("seed"), py::arg("threads"), py::arg("gusts"));
+      py::arg("seed"), py::arg("threads"), py::arg("gusts"), py::arg("controller"));
 }
 
 }  // namespace
@@ -766,6 +905,7 @@ PYBIND11_MODULE(_perchland, m) {
   m.doc() = "perchland: deep-stall perch landing of a fixed-wing UAV (C++ core).";
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   BindData(m);
+  BindPlant(m);
   BindContinuation(m);
   BindGeneration(m);
   BindTracking(m);

@@ -201,8 +201,11 @@ TEST(FreeArrivalTime, ReplanInAStrongerHeadwindMovesTheArrival) {
   start.state = plan.trajectory.StateAt(k);
   start.input = plan.trajectory.InputAt(k);
   start.wind = Wind{-0.5, 0.0, 0.0, 0.0};
-  const Scenario rest = ReplanScenario(s, plan.trajectory.tf_index, start);
+  const Scenario rest =
+      ReplanScenario(s, plan.trajectory.tf_index, start, ReplanOptions().arrival_per_wind);
   ASSERT_TRUE(rest.tf_range.has_value());
+  // The search starts at the plan's t_f left (19 s) moved 1 s per m/s of headwind gained.
+  EXPECT_NEAR(rest.tf, 19.5, 1e-9);
   EXPECT_NEAR(rest.tf_range->lo, 10.0, 1e-9);
   EXPECT_NEAR(rest.tf_range->hi, 85.0, 1e-9);
   ReplanOptions o;
@@ -213,7 +216,7 @@ TEST(FreeArrivalTime, ReplanInAStrongerHeadwindMovesTheArrival) {
   EXPECT_GE(r.arrival_time->tf, 10.0);
   EXPECT_LE(r.arrival_time->tf, 85.0);
   EXPECT_EQ(r.trajectory.StateAt(0), start.state);
-  EXPECT_NEAR(r.arrival_time->samples.front().tf, rest.tf, 1e-9);  // starts at the plan's
+  EXPECT_NEAR(r.arrival_time->samples.front().tf, rest.tf, 1e-9);
   EXPECT_LE(r.verification.max_window_reintegration_error, 1e-6);
 }
 

@@ -38,6 +38,10 @@ StateConstraintSet LandingNodeBounds(const Scenario& s, int k, int tf_index, con
   const GenerationSpec& g = s.generation;
   StateConstraintSet set = k < tf_index ? g.before_tf : (k == tf_index ? g.at_tf : g.after_tf);
   const Wind wind = s.SteadyWind();
+  // Only the approach's nodes are widened: a set at or after t_f that does not hold the
+  // state the aircraft must pass through there is a landing that does not exist (with a free
+  // t_f, an arrival time the search must not take; widened, it was taken: docs/results.md).
+  if (k >= tf_index) return set;
   if (k == 1) set = WidenedToHold(set, x1, wind, kCommittedNodeMargin);
   if (k >= 1 && k - 1 < static_cast<int>(held.size()))
     set = WidenedToHold(set, held[k - 1], wind, kCommittedNodeMargin);

@@ -160,29 +160,52 @@ def plan_from_landing(scenario, landing, from_wind_us):
     return _perchland._plan_from_landing(scenario, trajectory, float(from_wind_us))
 
 
-def track(aircraft, scenario, reference, seed=1, gusts=True):
+def _controller(reference, estimate, replan, abort, replan_tf_range):
+    c = _perchland._Controller()
+    c.estimate = bool(estimate)
+    c.replan = bool(replan)
+    c.abort = bool(abort)
+    if isinstance(reference, GenerationResult):
+        c.use_multipliers_of(reference)
+    if replan_tf_range is not None:
+        lo, hi = replan_tf_range
+        if not lo <= hi:
+            raise ValueError("replan_tf_range: expected (lo, hi) with lo <= hi")
+        c.replan_tf_range = (float(lo), float(hi))
+    return c
+
+
+def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, replan=False,
+          abort=False, replan_tf_range=None):
     """Flies `reference` (a GenerationResult or Trajectory) with the NMPC in the plant.
 
     One closed loop from t0 to t_f with the Dryden gusts of `seed` (the run perch_track
-    --seed=SEED --runs=1 flies). Returns a TrackResult: t, states (K, 6), inputs (K, 2),
-    reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met and
-    requirements (the success test at t_f).
+    --seed=SEED --runs=1 flies) in scenario.plant (the model by default). estimate: the
+    controller sees the sensors only (an EKF of state and wind); replan: re-planning in
+    flight (free arrival within replan_tf_range=(lo, hi) s when given); abort: the go-around.
+    Returns a TrackResult: t, states (K, 6), inputs (K, 2), applied_inputs, estimates,
+    wind (K, 4), reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met,
+    requirements (the success test at t_f), outcome ("landed", "aborted", "missed"),
+    replans and abort.
     """
     if seed < 0:
         raise ValueError("seed must not be negative")
     return _perchland._track(aircraft, scenario, _trajectory(reference, scenario, "reference"),
-                             int(seed), bool(gusts))
+                             int(seed), bool(gusts),
+                             _controller(reference, estimate, replan, abort, replan_tf_range))
 
 
 def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True,
-                shard=None, out_dir=None):
+                shard=None, out_dir=None, estimate=False, replan=False, abort=False,
+                replan_tf_range=None):
     """The gusty Monte Carlo: runs seeded seed, seed + 1, ... on `threads` (0: all cores).
 
     reference: a GenerationResult, a Trajectory, or the path of a reference.csv.
     Returns (summary, per_run): summary is the dict perch_track writes as summary.json
     (runs, tracked, met_requirements, final x/z/Va statistics, NMPC step times, settings);
     per_run holds numpy arrays by run index: seed, tracked, met, x, z, airspeed (at t_f)
-    and max_position_error.
+    and max_position_error, and outcome (a list of "landed", "aborted", "missed"). The
+    controller keywords are track()'s.
 
     With out_dir the study is written there as perch_track writes it (run_NNN.csv,
     run_NNN.json, summary.json) and (summary, None) is returned. shard=(i, n) runs only shard
@@ -197,13 +220,15 @@ def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gust
     if out_dir is not None:
         path = _perchland._monte_carlo_study(
             aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
-            int(shard_index), int(shard_count), _os.fspath(out_dir), source)
+            int(shard_index), int(shard_count), _os.fspath(out_dir), source,
+            _controller(reference, estimate, replan, abort, replan_tf_range))
         with open(path) as f:
             return _json.load(f), None
     if shard is not None:
         raise ValueError("shard needs out_dir: shards are joined from their directories")
-    text, per_run = _perchland._monte_carlo(aircraft, scenario, trajectory, int(runs),
-                                            int(seed), int(threads), bool(gusts))
+    text, per_run = _perchland._monte_carlo(
+        aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
+        _controller(reference, estimate, replan, abort, replan_tf_range))
     return _json.loads(text), per_run
 
 
