@@ -21,6 +21,7 @@ import json as _json
 import os as _os
 
 from ._perchland import (  # noqa: F401  (the public names)
+    Actuator,
     Aircraft,
     ColdStartPath,
     ContinuationLeg,
@@ -36,11 +37,17 @@ from ._perchland import (  # noqa: F401  (the public names)
     InteriorPointOptions,
     InputError,
     Interval,
+    ModelMismatch,
+    Plant,
     Scenario,
+    SensorNoise,
+    Sensors,
     TrackResult,
     Trajectory,
+    WindChange,
     default_data_dir,
     default_headwind_plan,
+    default_sensor_noise,
     load_aircraft,
     load_scenario,
     read_reference,
@@ -48,6 +55,8 @@ from ._perchland import (  # noqa: F401  (the public names)
 from . import _perchland
 
 __all__ = [
+    "Actuator", "ModelMismatch", "Plant", "SensorNoise", "Sensors", "WindChange",
+    "default_sensor_noise",
     "Aircraft", "ColdStartPath", "ContinuationLeg", "ContinuationPath", "ContinuationPlan",
     "ContinuationPoint", "ContinuationQuantity", "ContinuationStartKind", "ContinuationStepRule",
     "GenerationOptions", "GenerationResult", "Gusts", "InputError",

@@ -324,3 +324,54 @@ def test_replan_refuses_bad_input(aircraft, scenario, landing):
     with pytest.raises(ValueError, match="must be finite"):
         perchland.replan(aircraft, scenario, landing, now=1.0,
                          state=[float("nan")] * 6, input=landing.inputs[10])
+
+
+def test_a_plant_apart_from_the_model_equals_the_app_run(aircraft, landing, app_landing,
+                                                         tmp_path):
+    reference_csv, _, _ = app_landing
+    subprocess.run([os.environ["PERCH_TRACK"], f"--reference={reference_csv}", "--runs=1",
+                    "--seed=2", "--wind_error=-0.25", "--mismatch=lift=0.9",
+                    "--sensor_noise=1", "--estimate", f"--out_dir={tmp_path}",
+                    "--minloglevel=2"], check=True)
+    app_states = read_run_csv(tmp_path / "run_000.csv")
+    s = perchland.load_scenario()
+    assert s.plant.is_model()
+    plant = s.plant
+    plant.wind_error_us = -0.25
+    mismatch = plant.mismatch
+    mismatch.lift = 0.9
+    plant.mismatch = mismatch
+    sensors = plant.sensors
+    sensors.noise = perchland.default_sensor_noise()
+    plant.sensors = sensors
+    s.plant = plant
+    assert not s.plant.is_model() and s.plant.validate() == []
+    run = perchland.track(aircraft, s, landing.trajectory, seed=2, estimate=True)
+    assert np.max(np.abs(run.states - app_states)) <= 1e-12
+    assert run.wind.shape == (run.states.shape[0], 4)
+    assert np.all(run.wind[:, 0] == -0.25)
+    assert abs(run.wind[-1, 2] + 0.25) < 0.3
+    assert run.outcome in ("landed", "missed")
+
+
+def test_replan_and_abort_in_a_tailwind_past_the_last_feasible_one(aircraft, landing):
+    s = perchland.load_scenario()
+    plant = s.plant
+    plant.wind_error_us = 2.0
+    s.plant = plant
+    run = perchland.track(aircraft, s, landing, seed=1, estimate=True, replan=True, abort=True)
+    assert run.outcome == "aborted"
+    assert run.abort["safe"] and run.abort["t"] <= s.tf - 2.0
+    assert len(run.replans) >= 1 and set(run.replans[0]) >= {"t", "status", "handed_over"}
+
+
+def test_a_bad_plant_is_refused_with_its_key(aircraft, landing):
+    s = perchland.load_scenario()
+    plant = s.plant
+    plant.actuator.time_constant = -1.0  # a copy: assign the whole section
+    actuator = plant.actuator
+    actuator.time_constant = -1.0
+    plant.actuator = actuator
+    s.plant = plant
+    with pytest.raises(ValueError, match="plant.actuator.time_constant"):
+        perchland.track(aircraft, s, landing, seed=1)
