@@ -2,8 +2,10 @@
 //   perch_sweep --study=wind  [--wind_from=2 --wind_to=-6 --wind_step=1] [--tf=free]
 //   perch_sweep --study=start [--x_lo=-290 --x_hi=-270 --z_lo=-210 --z_hi=-190 --spacing=2]
 //   perch_sweep --study=turbulence [--reference=CSV --runs=200 --seed=1]
+//   perch_sweep --study=robustness [--runs=100 --factors=wind_error,lift]
 // Writes cases/<label>/reference.csv (feasible cases), study.csv and summary.json (the
-// turbulence study: levels.csv and summary.json with its "levels"); exit 0 when the study
+// turbulence study: levels.csv and summary.json with its "levels"; the robustness study:
+// points.csv and summary.json with its "points"); exit 0 when the study
 // ran (its outcome is in the files), 2 on bad input.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -26,14 +28,21 @@
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/studies/studies.h"
+#include "perchland/tracking/robustness_study.h"
 #include "perchland/tracking/turbulence_study.h"
 #include "progress.h"
 
-DEFINE_string(study, "start", "wind, start or turbulence");
+DEFINE_string(study, "start", "wind, start, turbulence or robustness");
+DEFINE_string(factors, "",
+              "robustness study: only the points of these factors, comma-separated (wind_error, "
+              "wind_change_at_5, wind_change_at_10, wind_change_at_15, lift, drag, moment, mass, "
+              "inertia, propeller, sensor_noise, turbulence; default: every one)");
+DEFINE_string(replan_tf_range, "15,60",
+              "robustness study: the re-plans' arrival time, free within lo,hi [s]");
 DEFINE_string(reference, "",
               "turbulence study: reference.csv to track (default: generate the nominal landing)");
-DEFINE_int32(runs, 200, "turbulence study: gusty runs per level");
-DEFINE_uint64(seed, 1, "turbulence study: seed of the first run of each level");
+DEFINE_int32(runs, 200, "turbulence and robustness studies: runs per level or point");
+DEFINE_uint64(seed, 1, "turbulence and robustness studies: seed of the first run of each");
 DEFINE_string(aircraft, "", "aircraft YAML (default: data/aircraft/aerosonde.yaml)");
 DEFINE_string(scenario, "", "scenario YAML (default: data/scenarios/nominal.yaml)");
 DEFINE_string(tf, "",
@@ -117,151 +126,126 @@ void CopyShardRecords(const std::vector<std::string>& dirs, const std::string& s
   }
 }
 
-// The turbulence study: the Monte Carlo of perch_track at each level of
-// DefaultTurbulenceLevels, on the given or the generated nominal reference.
-int RunTurbulence() {
+// What a Monte Carlo series (the turbulence study's levels, the robustness study's points)
+// runs on: the aircraft, the scenario, the reference (given or generated) and the options.
+struct Series {
   AircraftParams aircraft;
   Scenario scenario;
   Trajectory reference;
+  std::optional<Multipliers> multipliers;  // a generated reference's
   std::string source;
-  int shard_index = 0, shard_count = 1;
-  try {
-    aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
-    scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
-    if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
-    if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
-    app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
-    if (shard_count > 1 && !FLAGS_merge_from.empty())
-      throw InputError("--merge_from: joins shards into an unsharded study; drop --shard");
-    app::MakeDirectories(FLAGS_out_dir);
-    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &source);
-  } catch (const std::exception& e) {
-    std::cerr << "perch_sweep: " << e.what() << "\n";
-    return 2;
-  }
   MonteCarloOptions mo;
-  mo.runs = FLAGS_runs;
-  mo.seed = FLAGS_seed;
-  mo.threads = FLAGS_threads;
-  mo.shard_index = shard_index;
-  mo.shard_count = shard_count;
-  const RunRange range = ShardRange(FLAGS_runs, shard_index, shard_count);
-  const bool merging = !FLAGS_merge_from.empty();
-  const std::vector<TurbulenceLevel> levels = DefaultTurbulenceLevels(scenario.gusts);
-  // Each run's record goes to levels/<level>/run_NNN.json as it finishes; --resume keeps them.
-  mo.stop = app::StopOnInterrupt();
-  std::string write_error;
-  int resumed = 0;
-  auto level_dir = [](int level) { return FLAGS_out_dir + "/levels/" + std::to_string(level); };
-  auto run_path = [&](int level, int i) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "/run_%03d.json", i);
-    return level_dir(level) + name;
-  };
-  std::vector<std::vector<std::optional<RunRecord>>> done(levels.size());
-  std::vector<std::string> fingerprints(levels.size());
-  try {
-    for (size_t l = 0; l < levels.size(); ++l) {
-      const std::string sub = "levels/" + std::to_string(l);
+  RunRange range;
+  int shard_index = 0, shard_count = 1;
+};
+
+// Loads and checks what a series needs; throws InputError.
+Series SetUpSeries() {
+  Series x;
+  x.aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
+  x.scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
+  if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
+  if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
+  app::ParseShard(FLAGS_shard, FLAGS_runs, &x.shard_index, &x.shard_count);
+  if (x.shard_count > 1 && !FLAGS_merge_from.empty())
+    throw InputError("--merge_from: joins shards into an unsharded study; drop --shard");
+  app::MakeDirectories(FLAGS_out_dir);
+  x.reference = app::LoadOrGenerateReference(FLAGS_reference, x.aircraft, &x.scenario, &x.source,
+                                             &x.multipliers);
+  x.mo.runs = FLAGS_runs;
+  x.mo.seed = FLAGS_seed;
+  x.mo.threads = FLAGS_threads;
+  x.mo.shard_index = x.shard_index;
+  x.mo.shard_count = x.shard_count;
+  x.mo.stop = app::StopOnInterrupt();
+  x.mo.simulation.replanning.reference_multipliers = x.multipliers;
+  x.range = ShardRange(FLAGS_runs, x.shard_index, x.shard_count);
+  return x;
+}
+
+// The run records of a series under out_dir/<dir>/<case>/run_NNN.json: copied from the shards
+// with --merge_from, read back with --resume (when their fingerprint is the case's), written as
+// each run ends.
+class CaseRecords {
+ public:
+  // Throws InputError (a shard without a run, a directory that cannot be made).
+  CaseRecords(std::string dir, const std::vector<MonteCarloCase>& cases, const Series& x)
+      : dir_(std::move(dir)), done_(cases.size()), fingerprints_(cases.size()) {
+    const bool merging = !FLAGS_merge_from.empty();
+    for (size_t c = 0; c < cases.size(); ++c) {
+      const std::string sub = dir_ + "/" + std::to_string(c);
       if (merging) CopyShardRecords(MergeSources(), sub);
-      app::MakeDirectories(level_dir(static_cast<int>(l)));
-      Scenario s = scenario;
-      s.gusts.noise_std = levels[l].noise_std;
-      s.gusts.clip = levels[l].clip;
-      fingerprints[l] = MonteCarloFingerprint(mo, s, reference);
+      app::MakeDirectories(FLAGS_out_dir + "/" + sub);
+      MonteCarloOptions o = x.mo;
+      o.simulation = cases[c].simulation;
+      fingerprints_[c] = MonteCarloFingerprint(o, cases[c].scenario, x.reference);
       if (!FLAGS_resume && !merging) continue;
-      done[l].resize(FLAGS_runs);
-      for (int i = range.first; i < range.end; ++i) {
-        done[l][i] = ReadRunRecord(run_path(static_cast<int>(l), i), fingerprints[l]);
-        resumed += done[l][i].has_value();
-        if (merging && !done[l][i])
-          throw InputError("--merge_from: level " + std::to_string(l) + " run " +
+      done_[c].resize(FLAGS_runs);
+      for (int i = x.range.first; i < x.range.end; ++i) {
+        done_[c][i] = ReadRunRecord(RunPath(static_cast<int>(c), i), fingerprints_[c]);
+        resumed_ += done_[c][i].has_value();
+        if (merging && !done_[c][i])
+          throw InputError("--merge_from: " + dir_ + " " + std::to_string(c) + " run " +
                            std::to_string(i) + " is in none of the shards (or of another study)");
       }
     }
     std::filesystem::remove(FLAGS_out_dir + "/summary.json");
-  } catch (const std::exception& e) {
-    std::cerr << "perch_sweep: " << e.what() << "\n";
-    return 2;
   }
-  app::ProgressLine line((range.end - range.first) * static_cast<int>(levels.size()), "runs",
-                         resumed);
-  int current_level = 0;
-  const auto results = RunTurbulenceStudy(
-      aircraft, scenario, reference, levels, mo,
-      [&](int done_runs, int) {
-        char what[64];
-        std::snprintf(what, sizeof(what), "level %d/%zu", current_level + 1, levels.size());
-        line.Update(done_runs, what);
-      },
-      [&](int level, const Scenario&, MonteCarloOptions* o) {
-        current_level = level;
-        o->done = done[level];
-        o->on_run = [&, level](int i, const SimulationLog& log) {
-          try {
-            WriteRunRecord(run_path(level, i), RecordOf(log), fingerprints[level]);
-          } catch (const std::exception& e) {
-            if (write_error.empty()) write_error = e.what();
-          }
-        };
-      });
-  if (!write_error.empty()) {
-    std::cerr << "perch_sweep: " << write_error << "\n";
-    return 2;
+
+  int resumed() const { return resumed_; }
+  const std::string& write_error() const { return write_error_; }
+
+  // The case's options: its records done, each run written as it ends.
+  void Configure(int c, MonteCarloOptions* o) {
+    o->done = done_[c];
+    o->on_run = [this, c](int i, const SimulationLog& log) {
+      try {
+        WriteRunRecord(RunPath(c, i), RecordOf(log), fingerprints_[c]);
+      } catch (const std::exception& e) {
+        if (write_error_.empty()) write_error_ = e.what();
+      }
+    };
   }
-  bool partial = false;
-  for (const TurbulenceLevelResult& r : results) partial = partial || r.summary.partial;
-  std::ostringstream csv;
-  csv << "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
-         "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n";
-  nlohmann::json list = nlohmann::json::array();
-  auto stat = [](const Statistic& s) {
-    return nlohmann::json{{"mean", s.mean}, {"std", s.stddev}};
-  };
-  for (const TurbulenceLevelResult& r : results) {
-    const MonteCarloSummary& m = r.summary;
-    const bool clipped = std::isfinite(r.level.clip);
-    char clip[32] = "none";
-    if (clipped) std::snprintf(clip, sizeof(clip), "%.6g", r.level.clip);
-    char line[512];
-    std::snprintf(
-        line, sizeof(line),
-        "%.6g,%s,%d,%d,%d,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g\n",
-        r.level.noise_std, clip, m.runs, m.tracked, m.met_requirements, r.met_fraction, r.met_ci_lo,
-        r.met_ci_hi, m.x.mean, m.x.stddev, m.z.mean, m.z.stddev, m.airspeed.mean, m.airspeed.stddev,
-        m.not_converged_steps, m.solve_ms_median, m.solve_ms_p99);
-    csv << line;
-    list.push_back({{"std", r.level.noise_std},
-                    {"clip", clipped ? nlohmann::json(r.level.clip) : nlohmann::json(nullptr)},
-                    {"runs", m.runs},
-                    {"tracked", m.tracked},
-                    {"met", m.met_requirements},
-                    {"met_fraction", r.met_fraction},
-                    {"met_ci95", {r.met_ci_lo, r.met_ci_hi}},
-                    {"x", stat(m.x)},
-                    {"z", stat(m.z)},
-                    {"Va", stat(m.airspeed)},
-                    {"not_converged_steps", m.not_converged_steps},
-                    {"solve_ms", {{"median", m.solve_ms_median}, {"p99", m.solve_ms_p99}}}});
-    if (app::Verbose())
-      std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements
-                << "/" << m.runs << " met\n";
+
+ private:
+  std::string RunPath(int c, int i) const {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/run_%03d.json", i);
+    return FLAGS_out_dir + "/" + dir_ + "/" + std::to_string(c) + name;
   }
+
+  std::string dir_;
+  std::vector<std::vector<std::optional<RunRecord>>> done_;
+  std::vector<std::string> fingerprints_;
+  int resumed_ = 0;
+  std::string write_error_;
+};
+
+nlohmann::json StatisticJson(const Statistic& s) {
+  return nlohmann::json{{"mean", s.mean}, {"std", s.stddev}};
+}
+
+// Writes `csv_name` and summary.json ({"study": study, ..., list_key: list}); the exit code
+// (0, 2 on a write error, 130 when the series was interrupted).
+int FinishSeries(const Series& x, const std::string& study, const std::string& csv_name,
+                 const std::string& csv, const std::string& list_key, const nlohmann::json& list,
+                 bool partial, const std::string& write_error) {
   try {
-    WriteTextFileAtomically(FLAGS_out_dir + "/levels.csv", csv.str());
+    if (!write_error.empty()) throw InputError(write_error);
+    WriteTextFileAtomically(FLAGS_out_dir + "/" + csv_name, csv);
     nlohmann::json j;
-    j["study"] = "turbulence";
-    j["reference"] = source;
+    j["study"] = study;
+    j["reference"] = x.source;
     j["runs_per_level"] = FLAGS_runs;
     j["seed"] = FLAGS_seed;
     j["interval"] = "Wilson score, 95 %";
     j["partial"] = partial;
-    j["levels"] = list;
-    if (shard_count > 1)
-      j["shard"] = {{"index", shard_index},
-                    {"count", shard_count},
-                    {"first_run", range.first},
-                    {"end_run", range.end},
+    j[list_key] = list;
+    if (x.shard_count > 1)
+      j["shard"] = {{"index", x.shard_index},
+                    {"count", x.shard_count},
+                    {"first_run", x.range.first},
+                    {"end_run", x.range.end},
                     {"flags", StudyFlags()}};
     WriteTextFileAtomically(FLAGS_out_dir + "/summary.json", j.dump(2) + "\n");
   } catch (const std::exception& e) {
@@ -274,9 +258,170 @@ int RunTurbulence() {
     return 130;
   }
   if (app::Verbose())
-    std::cout << "turbulence study: " << results.size() << " levels; wrote " << FLAGS_out_dir
-              << "/levels.csv and summary.json\n";
+    std::cout << study << " study: " << list.size() << " " << list_key << "; wrote "
+              << FLAGS_out_dir << "/" << csv_name << " and summary.json\n";
   return 0;
+}
+
+// The turbulence study: the Monte Carlo of perch_track at each level of
+// DefaultTurbulenceLevels, on the given or the generated nominal reference.
+int RunTurbulence() {
+  Series x;
+  std::vector<TurbulenceLevel> levels;
+  std::vector<MonteCarloCase> cases;
+  std::optional<CaseRecords> records;
+  try {
+    x = SetUpSeries();
+    levels = DefaultTurbulenceLevels(x.scenario.gusts);
+    for (const TurbulenceLevel& l : levels)
+      cases.push_back(TurbulenceCase(x.scenario, x.mo.simulation, l));
+    records.emplace("levels", cases, x);
+  } catch (const std::exception& e) {
+    std::cerr << "perch_sweep: " << e.what() << "\n";
+    return 2;
+  }
+  app::ProgressLine line((x.range.end - x.range.first) * static_cast<int>(levels.size()), "runs",
+                         records->resumed());
+  int current = 0;
+  const auto results = RunTurbulenceStudy(
+      x.aircraft, x.scenario, x.reference, levels, x.mo,
+      [&](int done_runs, int) {
+        char what[64];
+        std::snprintf(what, sizeof(what), "level %d/%zu", current + 1, levels.size());
+        line.Update(done_runs, what);
+      },
+      [&](int level, const Scenario&, MonteCarloOptions* o) {
+        current = level;
+        records->Configure(level, o);
+      });
+  bool partial = false;
+  std::ostringstream csv;
+  csv << "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
+         "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n";
+  nlohmann::json list = nlohmann::json::array();
+  for (const TurbulenceLevelResult& r : results) {
+    const MonteCarloSummary& m = r.summary;
+    partial = partial || m.partial;
+    const bool clipped = std::isfinite(r.level.clip);
+    char clip[32] = "none";
+    if (clipped) std::snprintf(clip, sizeof(clip), "%.6g", r.level.clip);
+    char row[512];
+    std::snprintf(
+        row, sizeof(row),
+        "%.6g,%s,%d,%d,%d,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.6g,%.6g\n",
+        r.level.noise_std, clip, m.runs, m.tracked, m.met_requirements, r.met_fraction, r.met_ci_lo,
+        r.met_ci_hi, m.x.mean, m.x.stddev, m.z.mean, m.z.stddev, m.airspeed.mean, m.airspeed.stddev,
+        m.not_converged_steps, m.solve_ms_median, m.solve_ms_p99);
+    csv << row;
+    list.push_back({{"std", r.level.noise_std},
+                    {"clip", clipped ? nlohmann::json(r.level.clip) : nlohmann::json(nullptr)},
+                    {"runs", m.runs},
+                    {"tracked", m.tracked},
+                    {"met", m.met_requirements},
+                    {"met_fraction", r.met_fraction},
+                    {"met_ci95", {r.met_ci_lo, r.met_ci_hi}},
+                    {"x", StatisticJson(m.x)},
+                    {"z", StatisticJson(m.z)},
+                    {"Va", StatisticJson(m.airspeed)},
+                    {"not_converged_steps", m.not_converged_steps},
+                    {"solve_ms", {{"median", m.solve_ms_median}, {"p99", m.solve_ms_p99}}}});
+    if (app::Verbose())
+      std::cout << "std " << r.level.noise_std << ", clip " << clip << ": " << m.met_requirements
+                << "/" << m.runs << " met\n";
+  }
+  return FinishSeries(x, "turbulence", "levels.csv", csv.str(), "levels", list, partial,
+                      records->write_error());
+}
+
+// The robustness study: at each point of DefaultRobustnessPoints, the closed loop on its
+// sensors with re-planning off and on (docs/method.md, "Robustness study").
+int RunRobustness() {
+  Series x;
+  std::vector<RobustnessPoint> points;
+  std::vector<MonteCarloCase> cases;
+  std::optional<CaseRecords> records;
+  Interval arrival;
+  try {
+    x = SetUpSeries();
+    const std::vector<double> r = app::ParseNumbers("replan_tf_range", FLAGS_replan_tf_range, 2);
+    if (r[0] > r[1]) throw InputError("--replan_tf_range: lo above hi");
+    arrival = Interval{r[0], r[1]};
+    points = DefaultRobustnessPoints();
+    if (!FLAGS_factors.empty()) {
+      std::vector<RobustnessPoint> kept;
+      for (const RobustnessPoint& p : points)
+        if (("," + FLAGS_factors + ",").find("," + p.factor + ",") != std::string::npos)
+          kept.push_back(p);
+      if (kept.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
+      points = kept;
+    }
+    for (const RobustnessPoint& p : points)
+      cases.push_back(RobustnessCase(x.scenario, x.mo.simulation, p, arrival));
+    records.emplace("points", cases, x);
+  } catch (const std::exception& e) {
+    std::cerr << "perch_sweep: " << e.what() << "\n";
+    return 2;
+  }
+  app::ProgressLine line((x.range.end - x.range.first) * static_cast<int>(points.size()), "runs",
+                         records->resumed());
+  int current = 0;
+  const auto results = RunRobustnessStudy(
+      x.aircraft, x.scenario, x.reference, points, arrival, x.mo,
+      [&](int done_runs, int) { line.Update(done_runs, points[current].Label()); },
+      [&](int point, const Scenario&, MonteCarloOptions* o) {
+        current = point;
+        records->Configure(point, o);
+      });
+  bool partial = false;
+  std::ostringstream csv;
+  csv << "factor,value,replanning,runs,landed,aborted,missed,landed_ci95_lo,landed_ci95_hi,"
+         "aborted_ci95_lo,aborted_ci95_hi,missed_ci95_lo,missed_ci95_hi,x_mean,x_std,z_mean,"
+         "z_std,Va_mean,Va_std,replans,replans_handed_over,replans_late,replan_ms_median,"
+         "replan_ms_max,max_wind_error,step_ms_median,step_ms_p999,step_ms_max\n";
+  nlohmann::json list = nlohmann::json::array();
+  for (const RobustnessPointResult& r : results) {
+    const MonteCarloSummary& m = r.summary;
+    partial = partial || m.partial;
+    char row[1024];
+    std::snprintf(row, sizeof(row),
+                  "%s,%.6g,%s,%d,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,"
+                  "%.10g,%.10g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                  r.point.factor.c_str(), r.point.value, r.point.replanning ? "on" : "off", m.runs,
+                  m.landed, m.aborted, m.missed, r.landed_ci_lo, r.landed_ci_hi, r.aborted_ci_lo,
+                  r.aborted_ci_hi, r.missed_ci_lo, r.missed_ci_hi, m.x.mean, m.x.stddev, m.z.mean,
+                  m.z.stddev, m.airspeed.mean, m.airspeed.stddev, m.replans, m.replans_handed_over,
+                  m.replans_late, m.replan_ms_median, m.replan_ms_max, m.max_wind_error,
+                  m.solve_ms_median, m.solve_ms_p999, m.solve_ms_max);
+    csv << row;
+    list.push_back(
+        {{"factor", r.point.factor},
+         {"value", r.point.value},
+         {"replanning", r.point.replanning},
+         {"runs", m.runs},
+         {"landed", m.landed},
+         {"aborted", m.aborted},
+         {"missed", m.missed},
+         {"landed_ci95", {r.landed_ci_lo, r.landed_ci_hi}},
+         {"aborted_ci95", {r.aborted_ci_lo, r.aborted_ci_hi}},
+         {"missed_ci95", {r.missed_ci_lo, r.missed_ci_hi}},
+         {"x", StatisticJson(m.x)},
+         {"z", StatisticJson(m.z)},
+         {"Va", StatisticJson(m.airspeed)},
+         {"replans",
+          {{"count", m.replans},
+           {"handed_over", m.replans_handed_over},
+           {"late", m.replans_late},
+           {"median_ms", m.replan_ms_median},
+           {"max_ms", m.replan_ms_max}}},
+         {"max_wind_error", m.max_wind_error},
+         {"step_ms",
+          {{"median", m.solve_ms_median}, {"p99.9", m.solve_ms_p999}, {"max", m.solve_ms_max}}}});
+    if (app::Verbose())
+      std::cout << r.point.Label() << ": landed " << m.landed << ", aborted " << m.aborted
+                << ", missed " << m.missed << " of " << m.runs << "\n";
+  }
+  return FinishSeries(x, "robustness", "points.csv", csv.str(), "points", list, partial,
+                      records->write_error());
 }
 
 }  // namespace
@@ -286,6 +431,7 @@ int main(int argc, char** argv) {
   using namespace perchland;
   app::Init(&argc, &argv, "perch_sweep: wind and start-position feasibility studies, turbulence");
   if (FLAGS_study == "turbulence") return RunTurbulence();
+  if (FLAGS_study == "robustness") return RunRobustness();
   AircraftParams aircraft;
   std::vector<StudyCase> cases;
   int total_cases = 0, shard_index = 0, shard_count = 1;
@@ -311,7 +457,8 @@ int main(int argc, char** argv) {
         throw InputError("--x_lo/--z_lo: must not exceed --x_hi/--z_hi");
       cases = StartGridCases(base, FLAGS_x_lo, FLAGS_x_hi, FLAGS_z_lo, FLAGS_z_hi, FLAGS_spacing);
     } else {
-      throw InputError("--study: expected wind, start or turbulence, got '" + FLAGS_study + "'");
+      throw InputError("--study: expected wind, start, turbulence or robustness, got '" +
+                       FLAGS_study + "'");
     }
     for (const StudyCase& c : cases) ThrowIfProblems(c.label, ValidateScenario(c.scenario));
     total_cases = static_cast<int>(cases.size());

@@ -33,6 +33,7 @@ add_library(perchland
   tracking/in_flight_replan.cc
   tracking/simulation.cc
   tracking/turbulence_study.cc
+  tracking/robustness_study.cc
   studies/studies.cc
   io/yaml_loader.cc
   io/atomic_file.cc

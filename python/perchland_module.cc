@@ -746,9 +746,8 @@ void BindTracking(py::module_& m) {
           "(K, 4): the plant's steady us, ws and the NMPC's estimate of them [m/s]")
       .def_property_readonly("applied_inputs",
                              [](const TrackResult& r) {
-                               return Rows<kInputSize>(r.log, [](const SimulationStep& s) {
-                                 return s.applied_input;
-                               });
+                               return Rows<kInputSize>(
+                                   r.log, [](const SimulationStep& s) { return s.applied_input; });
                              })
       .def_property_readonly(
           "replans",

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# perch_sweep --study=turbulence end to end: the levels file and summary, and bad input
+# perch_sweep --study=turbulence and --study=robustness end to end: the levels and points
+# files and summaries, and bad input
 # exiting non-zero with a message naming the problem and leaving no summary.json.
 set -u
 generate=$1
@@ -22,7 +23,21 @@ done
 head -1 "$tmp/turbulence/levels.csv" | grep -q '^noise_std,clip,runs,tracked,met,met_fraction' ||
   { echo "FAIL turbulence: levels.csv header"; fail=1; }
 
-check bad_study 2 "expected wind, start or turbulence" -- --study=gusts
+check robustness 0 "robustness study: 6 points" -- --study=robustness --reference="$ref" \
+  --runs=1 --factors=sensor_noise
+s=$tmp/robustness/summary.json
+for key in '"study": "robustness"' '"points"' '"landed_ci95"' '"missed"' '"replanning": true'; do
+  grep -q -- "$key" "$s" || { echo "FAIL robustness: no $key in summary.json"; fail=1; }
+done
+[ "$(wc -l < "$tmp/robustness/points.csv")" = 7 ] || { echo "FAIL robustness: points.csv rows"; fail=1; }
+head -1 "$tmp/robustness/points.csv" | grep -q '^factor,value,replanning,runs,landed,aborted,missed' ||
+  { echo "FAIL robustness: points.csv header"; fail=1; }
+check bad_factor 2 "factors: no point has any of 'lifts'" -- --study=robustness \
+  --reference="$ref" --runs=1 --factors=lifts
+check bad_tf_range 2 "replan_tf_range" -- --study=robustness --reference="$ref" --runs=1 \
+  --replan_tf_range=60,15
+
+check bad_study 2 "expected wind, start, turbulence or robustness" -- --study=gusts
 check zero_runs 2 "runs: must be at least 1" -- --study=turbulence --reference="$ref" --runs=0
 check no_reference 2 "cannot open" -- --study=turbulence --reference="$tmp/absent.csv"
 echo "app test: $passed passed, $failed failed"

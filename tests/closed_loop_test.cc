@@ -8,6 +8,7 @@
 
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/yaml_loader.h"
+#include "perchland/tracking/robustness_study.h"
 #include "perchland/tracking/simulation.h"
 #include "perchland/tracking/state_estimator.h"
 #include "test_support.h"
@@ -232,6 +233,25 @@ TEST(ClosedLoop, ReplanLandsWhatTheNmpcAloneMisses) {
   EXPECT_EQ(r.outcome, RunOutcome::kLanded);
 }
 
+// The same re-plan on a second thread while the NMPC keeps its rate: it takes over once both
+// the latency budget and the solve have passed, and the run lands.
+TEST(ClosedLoop, ThreadedReplanTakesOverAfterItsBudget) {
+  Scenario s = Nominal();
+  s.plant.wind_error_us = -0.5;
+  SimulationOptions o = Offline(1);
+  o.estimate_state = true;
+  o.replanning.enabled = true;
+  o.replanning.threaded = true;
+  o.replanning.reference_multipliers = NominalResult().multipliers;
+  o.replanning.replan.generation.max_seconds = 60.0;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_FALSE(log.replans.empty());
+  for (const ReplanEvent& e : log.replans)
+    EXPECT_GE(e.handover_t, e.t + o.replanning.handover_steps * s.dt - 1e-9);
+  EXPECT_TRUE(log.replans.front().handed_over);
+  EXPECT_EQ(log.outcome, RunOutcome::kLanded) << log.requirements.failed;
+}
+
 // A tailwind 2 m/s stronger than planned (past the last feasible one, docs/results.md): no
 // landing is left, the go-around is commanded before the decision point and reaches the
 // safe height.
@@ -284,6 +304,45 @@ TEST(ClosedLoop, InvalidOptionsNamed) {
   EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;
   EXPECT_NE(error.find("throttle"), std::string::npos) << error;
   EXPECT_NE(error.find("wind_noise"), std::string::npos) << error;
+}
+
+TEST(RobustnessStudy, PointsOfEveryFactorOffAndOn) {
+  const std::vector<RobustnessPoint> points = DefaultRobustnessPoints();
+  // wind error 9, wind changes 9, coefficients 24, noise 3, turbulence 4; each off and on.
+  EXPECT_EQ(points.size(), 2u * (9 + 9 + 24 + 3 + 4));
+  for (size_t i = 0; i + 1 < points.size(); i += 2) {
+    EXPECT_FALSE(points[i].replanning);
+    EXPECT_TRUE(points[i + 1].replanning);
+    EXPECT_EQ(points[i].factor, points[i + 1].factor);
+    EXPECT_EQ(points[i].value, points[i + 1].value);
+  }
+}
+
+TEST(RobustnessStudy, ACaseMovesItsFactorOnly) {
+  const Scenario base = Nominal();
+  const SimulationOptions o;
+  const Interval arrival{15, 60};
+  const MonteCarloCase wind = RobustnessCase(base, o, {"wind_error", -0.75, true}, arrival);
+  EXPECT_EQ(wind.scenario.plant.wind_error_us, -0.75);
+  EXPECT_EQ(wind.scenario.plant.mismatch.lift, 1.0);
+  EXPECT_DOUBLE_EQ(wind.scenario.plant.sensors.noise.alpha, DefaultSensorNoise().alpha);
+  EXPECT_TRUE(wind.simulation.estimate_state && wind.simulation.abort.enabled);
+  EXPECT_TRUE(wind.simulation.replanning.enabled);
+  EXPECT_EQ(wind.simulation.replanning.arrival_range->hi, 60.0);
+  const MonteCarloCase step = RobustnessCase(base, o, {"wind_change_at_10", 0.5, false}, arrival);
+  ASSERT_EQ(step.scenario.plant.wind_changes.size(), 1u);
+  EXPECT_EQ(step.scenario.plant.wind_changes[0].time, 10.0);
+  EXPECT_EQ(step.scenario.plant.wind_changes[0].us, 0.5);
+  EXPECT_FALSE(step.simulation.replanning.enabled);
+  EXPECT_EQ(
+      RobustnessCase(base, o, {"inertia", 1.2, false}, arrival).scenario.plant.mismatch.inertia,
+      1.2);
+  EXPECT_EQ(RobustnessCase(base, o, {"sensor_noise", 0.0, false}, arrival)
+                .scenario.plant.sensors.noise.position,
+            0.0);
+  EXPECT_EQ(RobustnessCase(base, o, {"turbulence", 0.75, false}, arrival).scenario.gusts.noise_std,
+            0.75);
+  EXPECT_THROW(RobustnessCase(base, o, {"lifts", 1.0, false}, arrival), std::invalid_argument);
 }
 
 }  // namespace

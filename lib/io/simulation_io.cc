@@ -147,6 +147,40 @@ std::string PlantJson(const PlantSpec& p, bool estimate_state, const EstimatorOp
   return j.dump();
 }
 
+namespace {
+
+// The re-planning and abort settings; null when both are off (the fingerprints of studies
+// from before they existed stay as they were).
+nlohmann::json ControllerJson(const SimulationOptions& o) {
+  const InFlightReplanOptions& r = o.replanning;
+  const AbortOptions& a = o.abort;
+  if (!r.enabled && !a.enabled) return nlohmann::json();
+  nlohmann::json j = {{"replanning", r.enabled}, {"abort", a.enabled}};
+  if (r.enabled) {
+    j["replan"] = {{"wind_threshold", r.wind_threshold},
+                   {"times", r.times},
+                   {"earliest_time", r.earliest_time},
+                   {"min_interval", r.min_interval},
+                   {"latest_before_tf", r.latest_before_tf},
+                   {"handover_steps", r.handover_steps},
+                   {"threaded", r.threaded},
+                   {"max_seconds", r.replan.generation.max_seconds},
+                   {"arrival_per_wind", r.replan.arrival_per_wind},
+                   {"recovery_time", r.replan.recovery_time}};
+    if (r.arrival_range) j["replan"]["arrival_range"] = {r.arrival_range->lo, r.arrival_range->hi};
+  }
+  if (a.enabled) {
+    j["abort_settings"] = {{"decision_before_tf", a.decision_before_tf},
+                           {"position_error", a.position_error},
+                           {"wind_error", a.wind_error},
+                           {"go_around_pitch", a.go_around.pitch},
+                           {"safe_height", a.go_around.safe_height}};
+  }
+  return j;
+}
+
+}  // namespace
+
 std::string MonteCarloSummaryJson(const MonteCarloSummary& m, const Scenario& s,
                                   const std::string& reference_source) {
   nlohmann::json j = internal::MonteCarloStatisticsJson(m);
@@ -198,16 +232,17 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
        {o.simulation.gusts, s.gusts.noise_std, s.gusts.clip, s.gusts.sigma_u, s.gusts.sigma_w}},
       {"seed", o.seed},
       {"substeps", o.simulation.substeps},
-      // Added only when the loop is not the paper's, so that earlier studies still resume.
-      {"plant", s.plant.IsModel() && !o.simulation.estimate_state
-                    ? nlohmann::json()
-                    : nlohmann::json::parse(
-                          PlantJson(s.plant, o.simulation.estimate_state, o.simulation.estimator))},
       // 0, 1, 10, 1e5: the method (SQP) and the settings of the penalty tracker it replaced,
       // kept so that a study started before that tracker was removed resumes.
       {"nmpc",
        {0, n.max_sqp_iterations, n.kkt_tolerance, n.constraint_tolerance, n.exact_hessian,
         n.soft_weight, 1, 10, 1e5, o.ignore_time_budget ? -1.0 : n.time_budget}}};
+  // Keys added only when the loop is not the paper's, so that earlier studies still resume.
+  if (!s.plant.IsModel() || o.simulation.estimate_state)
+    j["plant"] = nlohmann::json::parse(
+        PlantJson(s.plant, o.simulation.estimate_state, o.simulation.estimator));
+  const nlohmann::json controller = ControllerJson(o.simulation);
+  if (!controller.is_null()) j["controller"] = controller;
   return j.dump();
 }
 

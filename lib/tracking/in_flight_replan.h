@@ -39,7 +39,8 @@ struct InFlightReplanOptions {
   int handover_steps = 15;
   // true: the re-plan runs on a second thread while the NMPC keeps its rate; it takes over at
   // the first step after both the budget and its end (real time; the hand-over step then
-  // depends on the machine). false: it runs at once and takes over after the budget; the
+  // depends on the machine). The simulated loop runs in real time while a re-plan is under
+  // way (SimulateLanding). false: it runs at once and takes over after the budget; the
   // run is the same on every machine, and a re-plan longer than the budget is counted late.
   bool threaded = false;
   // The arrival time of the re-plans: within this interval [s from the run's start] when set

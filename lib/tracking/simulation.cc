@@ -10,6 +10,7 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "perchland/internal/option_checks.h"
 #include "perchland/internal/parallel_for.h"
@@ -299,6 +300,12 @@ class ClosedLoop {
 
   // The NMPC step, starting a re-plan when the re-planner's triggers ask for one.
   void Control(int k, SimulationStep* st) {
+    // A re-plan on its thread: the loop keeps the control rate in real time meanwhile (the
+    // simulated plant runs faster than that), so that the re-plan's wall-clock time becomes
+    // steps of flight.
+    if (o_.replanning.threaded && replanner_.Busy())
+      std::this_thread::sleep_until(busy_since_ +
+                                    std::chrono::duration<double>((k - busy_step_) * s_.dt));
     if (o_.estimate_state) tracker_.SetSteadyWind(view_.wind());
     const NmpcStepReport rep = tracker_.Step(k, view_.state());
     command_ = rep.input;
@@ -315,6 +322,8 @@ class ClosedLoop {
       Input input;
       PredictAtHandOver(k, &start, &input);
       replanner_.Start(k, start, input, view_.wind(), trigger);
+      busy_since_ = std::chrono::steady_clock::now();
+      busy_step_ = k;
     }
     if (o_.gusts) g_ = gust_.Next();
     st->applied_input = actuators_.Apply(command_);
@@ -417,7 +426,9 @@ class ClosedLoop {
   Input command_;
   Eigen::Vector2d g_ = Eigen::Vector2d::Zero();
   double position_error_ = 0.0;
-  double observe_seconds_ = 0.0;  // the step's estimation
+  double observe_seconds_ = 0.0;                      // the step's estimation
+  std::chrono::steady_clock::time_point busy_since_;  // a threaded re-plan's start
+  int busy_step_ = 0;
   bool last_replan_failed_ = false;
   bool aborting_ = false;
   int abort_step_ = 0;
@@ -614,6 +625,36 @@ MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& 
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return sum;
+}
+
+std::vector<MonteCarloSummary> RunMonteCarloCases(
+    const AircraftParams& aircraft, const Trajectory& reference,
+    const std::vector<MonteCarloCase>& cases, MonteCarloOptions options,
+    const std::function<void(int, int)>& progress,
+    const std::function<void(int, const Scenario&, MonteCarloOptions*)>& configure) {
+  // A shard runs its block of each case's runs (RunMonteCarlo checks the shard fields).
+  const bool shard_ok = options.shard_count >= 1 && options.shard_index >= 0 &&
+                        options.shard_index < options.shard_count;
+  const RunRange range = shard_ok
+                             ? ShardRange(options.runs, options.shard_index, options.shard_count)
+                             : RunRange{0, options.runs};
+  const int per_case = range.end - range.first;
+  const int total = per_case * static_cast<int>(cases.size());
+  std::vector<MonteCarloSummary> summaries;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const int before = per_case * static_cast<int>(i);
+    MonteCarloOptions o = options;
+    o.simulation = cases[i].simulation;
+    if (progress)
+      o.progress = [&progress, before, total](int done, int) { progress(before + done, total); };
+    if (configure) configure(static_cast<int>(i), cases[i].scenario, &o);
+    if (options.stop && options.stop->load()) {
+      summaries.push_back(SummarizeRuns({}, per_case));
+      continue;
+    }
+    summaries.push_back(RunMonteCarlo(aircraft, cases[i].scenario, reference, o));
+  }
+  return summaries;
 }
 
 std::string MonteCarloSummary::BriefReport() const {

@@ -219,6 +219,25 @@ struct MonteCarloSummary {
 MonteCarloSummary RunMonteCarlo(const AircraftParams& aircraft, const Scenario& scenario,
                                 const Trajectory& reference, const MonteCarloOptions& options);
 
+// One case of a series of Monte Carlos (a study's level or point): its scenario and the
+// simulation options its runs use.
+struct MonteCarloCase {
+  Scenario scenario;
+  SimulationOptions simulation;
+};
+
+// RunMonteCarlo of every case with `options` (its runs, seeds, threads, shard; each case's
+// own scenario and simulation options), the same seeds at every case. `progress` gets (runs
+// done, runs in all) over the series; `configure` may set a case's options before it runs
+// (its on_run, done and stop). Once options.stop is set, the case in flight ends partial and
+// the later ones get empty summaries (SummarizeRuns of no records).
+std::vector<MonteCarloSummary> RunMonteCarloCases(
+    const AircraftParams& aircraft, const Trajectory& reference,
+    const std::vector<MonteCarloCase>& cases, MonteCarloOptions options,
+    const std::function<void(int done, int total)>& progress = nullptr,
+    const std::function<void(int index, const Scenario& scenario, MonteCarloOptions* options)>&
+        configure = nullptr);
+
 // The statistics of a Monte Carlo from its run records (in index order); RunMonteCarlo's own.
 // Fills every field but nmpc, logs and seconds.
 MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs);

@@ -26,6 +26,11 @@ struct TurbulenceLevelResult {
   double met_ci_lo = 0.0, met_ci_hi = 0.0;  // Wilson score 95 % interval of met_fraction
 };
 
+// The Monte Carlo case of a level: `scenario` with the level's gusts, `simulation` with the
+// gusts on.
+MonteCarloCase TurbulenceCase(const Scenario& scenario, const SimulationOptions& simulation,
+                              const TurbulenceLevel& level);
+
 // Driving-noise std 0.25, 0.5, 0.75, 1.0, each with the scenario's clip and with it lifted.
 std::vector<TurbulenceLevel> DefaultTurbulenceLevels(const GustSpec& gusts);
 
