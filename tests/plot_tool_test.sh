@@ -15,15 +15,18 @@ py=/usr/bin/python3
   >/dev/null 2>&1 || { echo "track failed"; exit 1; }
 "$sweep" --study=turbulence --reference="$tmp/gen/reference.csv" --runs=2 --out_dir="$tmp/turb" \
   --minloglevel=1 >/dev/null 2>&1 || { echo "turbulence study failed"; exit 1; }
+"$sweep" --study=robustness --reference="$tmp/gen/reference.csv" --runs=1 --factors=sensor_noise \
+  --out_dir="$tmp/rob" --minloglevel=1 >/dev/null 2>&1 || { echo "robustness study failed"; exit 1; }
 "$py" "$root/tools/plot_landing.py" --generate "$tmp/gen" --track "$tmp/trk" \
-  --turbulence "$tmp/turb" --out "$tmp/fig" > "$tmp/list" || { echo "plot tool failed"; exit 1; }
+  --turbulence "$tmp/turb" --robustness "$tmp/rob" --out "$tmp/fig" > "$tmp/list" ||
+  { echo "plot tool failed"; exit 1; }
 "$py" - "$tmp/list" <<'PY'
 import sys
 import matplotlib.image as mpimg
 import os
 paths = [l.strip() for l in open(sys.argv[1]) if l.strip()]
 expected = {"trajectory.png", "inputs.png", "states.png", "forces.png", "corridors.png", "gusts.png",
-            "turbulence.png"}
+            "turbulence.png", "robustness.png", "wind_estimate.png"}
 names = {os.path.basename(p) for p in paths}
 passed = failed = 0
 for name in sorted(expected):

@@ -17,7 +17,8 @@ def load(path):
 
 def main():
     ap = argparse.ArgumentParser()
-    for name in ("generate", "track", "start_sweep", "wind_sweep", "turbulence", "figures", "out"):
+    for name in ("generate", "track", "start_sweep", "wind_sweep", "turbulence", "robustness",
+                 "figures", "out"):
         ap.add_argument("--" + name, required=name in ("generate", "out"))
     a = ap.parse_args()
     base = os.path.dirname(os.path.abspath(a.out))
@@ -89,10 +90,26 @@ def main():
                 100 * l["met_ci95"][0], 100 * l["met_ci95"][1], l["x"]["mean"], l["x"]["std"],
                 l["z"]["mean"], l["z"]["std"], l["Va"]["mean"], l["Va"]["std"]))
         L.append("")
+    if a.robustness:
+        rb = load(os.path.join(a.robustness, "summary.json"))
+        L += ["## Robustness: the closed loop on its sensors", "",
+              "%d runs per point (seeds %d ...), %s intervals; the estimator, the documented sensor "
+              "noise and the abort at every point (docs/method.md, \"Robustness study\")."
+              % (rb["runs_per_level"], rb["seed"], rb["interval"]), "",
+              "| factor | value | re-planning | landed | aborted | missed | landed 95 % | "
+              "re-plans (handed over) | re-plan median [ms] | step median / p99.9 [ms] |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+        for p in rb["points"]:
+            L.append("| %s | %g | %s | %d | %d | %d | %.0f-%.0f %% | %d (%d) | %.0f | %.2f / %.2f |" % (
+                p["factor"], p["value"], "on" if p["replanning"] else "off", p["landed"],
+                p["aborted"], p["missed"], 100 * p["landed_ci95"][0], 100 * p["landed_ci95"][1],
+                p["replans"]["count"], p["replans"]["handed_over"], p["replans"]["median_ms"],
+                p["step_ms"]["median"], p["step_ms"]["p99.9"]))
+        L.append("")
     if a.figures:
         L += ["## Figures", ""]
         for fig in ("trajectory", "inputs", "states", "forces", "corridors", "gusts",
-                    "start_grid", "wind_family", "turbulence"):
+                    "start_grid", "wind_family", "turbulence", "robustness", "wind_estimate"):
             p = os.path.join(a.figures, fig + ".png")
             if os.path.exists(p):
                 L += ["![%s](%s)" % (fig, rel(p)), ""]

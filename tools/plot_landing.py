@@ -323,6 +323,72 @@ def plot_turbulence(sweep_dir, out):
     plt.close(fig)
 
 
+ROBUSTNESS_PANELS = [
+    ("wind_error", "steady wind error [m/s]"), ("wind_change_at_5", "wind change at 5 s [m/s]"),
+    ("wind_change_at_10", "wind change at 10 s [m/s]"),
+    ("wind_change_at_15", "wind change at 15 s [m/s]"), ("lift", "lift scale"),
+    ("drag", "drag scale"), ("moment", "pitching-moment scale"), ("mass", "mass scale"),
+    ("inertia", "inertia scale"), ("propeller", "propeller scale"),
+    ("sensor_noise", "sensor noise [x default]"), ("turbulence", "gust driving-noise std"),
+]
+
+
+def plot_robustness(sweep_dir, out):
+    """Landed and missed shares against each factor, re-planning off and on, 95 % intervals."""
+    with open(os.path.join(sweep_dir, "summary.json")) as f:
+        summary = json.load(f)
+    points = summary["points"]
+    panels = [p for p in ROBUSTNESS_PANELS if any(q["factor"] == p[0] for q in points)]
+    cols = 4
+    rows = (len(panels) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(16, max(3.4 * rows, 5.0)), squeeze=False)
+    for ax, (factor, label) in zip(axes.flat, panels):
+        for replanning, colour, shift in ((False, "tab:blue", -0.01), (True, "tab:red", 0.01)):
+            sel = sorted((q for q in points
+                          if q["factor"] == factor and q["replanning"] == replanning),
+                         key=lambda q: q["value"])
+            if not sel:
+                continue
+            span = max(q["value"] for q in sel) - min(q["value"] for q in sel) or 1.0
+            x = [q["value"] + shift * span for q in sel]
+            for key, style, name in (("landed", "-o", "landed"), ("missed", ":x", "missed")):
+                frac = [100.0 * q[key] / q["runs"] for q in sel]
+                lo = [f - 100.0 * q[key + "_ci95"][0] for f, q in zip(frac, sel)]
+                hi = [100.0 * q[key + "_ci95"][1] - f for f, q in zip(frac, sel)]
+                ax.errorbar(x, frac, yerr=[lo, hi], fmt=style, color=colour, capsize=3,
+                            ms=4, lw=1, label="%s, re-planning %s" % (name,
+                                                                       "on" if replanning else "off"))
+        ax.set_xlabel(label)
+        ax.set_ylim(-5, 105)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.axis("off")
+    axes[0][0].set_ylabel("runs [%]")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Robustness: the closed loop on its sensors (%d runs per point, 95 %% intervals;"
+                 " aborted = the rest)" % summary["runs_per_level"])
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def plot_wind_estimate(runs, out):
+    """The estimator's steady-wind error (estimate minus the plant's) over time, every run."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), sharex=True)
+    for run in runs:
+        for ax, key in zip(axes, ("us", "ws")):
+            error = [e - t for e, t in zip(run["wind_%s_est" % key], run["wind_%s" % key])]
+            ax.plot(run["t"], error, lw=0.5, alpha=0.5)
+    for ax, key in zip(axes, ("u_s", "w_s")):
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("%s estimate - true [m/s]" % key)
+        ax.grid(alpha=0.3)
+    fig.suptitle("Wind estimate error, %d runs" % len(runs))
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--generate", required=True)
@@ -332,6 +398,7 @@ def main():
                     help="perch_sweep --study=wind --tf=free output directory (beside --wind_sweep)")
     ap.add_argument("--start_sweep", help="perch_sweep --study=start output directory")
     ap.add_argument("--turbulence", help="perch_sweep --study=turbulence output directory")
+    ap.add_argument("--robustness", help="perch_sweep --study=robustness output directory")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -365,6 +432,8 @@ def main():
     if runs:
         plot_corridors(ref, runs, track, gen, out("corridors.png"))
         plot_gusts(runs, out("gusts.png"))
+        if "wind_us_est" in runs[0]:
+            plot_wind_estimate(runs, out("wind_estimate.png"))
     if args.wind_sweep:
         plot_wind_family(args.wind_sweep, out("wind_family.png"))
     if args.wind_sweep_free:
@@ -376,6 +445,8 @@ def main():
         plot_start_bundle(args.start_sweep, out("start_grid.png"))
     if args.turbulence:
         plot_turbulence(args.turbulence, out("turbulence.png"))
+    if args.robustness:
+        plot_robustness(args.robustness, out("robustness.png"))
     for p in written:
         print(p)
 
