@@ -135,7 +135,8 @@ struct Scenario {
 
 // The state bounds of node k (1..N) of a landing with t_f at node tf_index: the phase's set
 // (before, at or after t_f), widened before t_f at node 1 to hold x1 = F(x_0, u_0) and at
-// node j + 1 to hold held[j] (never at or after t_f: the net's sets are the landing). The OCP (BuildLandingOcp) and the independent check (VerifyLanding) both use it.
+// node j + 1 to hold held[j] (never at or after t_f: the net's sets are the landing). The OCP
+// (BuildLandingOcp) and the independent check (VerifyLanding) both use it.
 StateConstraintSet LandingNodeBounds(const Scenario& scenario, int k, int tf_index, const State& x1,
                                      const std::vector<State>& held);
 
