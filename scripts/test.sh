@@ -23,7 +23,8 @@ if [ "${1:-}" = --sanitize ]; then
   slow='HeadwindWithStretchedHorizon|ContinuesFromAStrongerHeadwind|WindStudy|PaperGrid|'
   slow+='install_consumer|SameLandingOnOneOrTwoThreads|app_resume|NineteenOfTwenty|plot_tool|'
   slow+='app_perch_sweep|WarmStartFromNeighbour|AcceptsAUserGuess|RestartWithTighterTolerance|'
-  slow+='StopsAtTheTimeLimit|start_study_reference'
+  slow+='StopsAtTheTimeLimit|start_study_reference|ReplanLandsWhatTheNmpcAloneMisses|'
+  slow+='ThreadedReplanTakesOverAfterItsBudget|AbortsWhenTheNetIsUnreachable'
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   ctest --output-on-failure -j"${JOBS:-2}" -E "$slow" "$@"
