@@ -233,6 +233,28 @@ TEST(ClosedLoop, ReplanLandsWhatTheNmpcAloneMisses) {
   EXPECT_EQ(r.outcome, RunOutcome::kLanded);
 }
 
+// Seed 1 with the steady wind stepping 0.5 m/s against the aircraft at 5 s: missed without
+// re-planning, landed with it (the estimate moves, a re-plan takes over).
+TEST(ClosedLoop, ReplanAfterAWindStepLands) {
+  Scenario s = Nominal();
+  s.plant.wind_changes.push_back(WindChange{5.0, 0.0, -0.5, 0.0});
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(1);
+  o.estimate_state = true;
+  const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(without.outcome, RunOutcome::kMissed);
+  o.replanning.enabled = true;
+  o.replanning.arrival_range = Interval{15.0, 60.0};
+  o.replanning.reference_multipliers = NominalResult().multipliers;
+  o.replanning.replan.generation.max_seconds = 60.0;
+  const SimulationLog with = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(with.outcome, RunOutcome::kLanded) << with.requirements.failed;
+  bool after_step = false;
+  for (const ReplanEvent& e : with.replans)
+    after_step = after_step || (e.t >= 5.0 && e.handed_over);
+  EXPECT_TRUE(after_step);
+}
+
 // The same re-plan on a second thread while the NMPC keeps its rate: it takes over once both
 // the latency budget and the solve have passed, and the run lands.
 TEST(ClosedLoop, ThreadedReplanTakesOverAfterItsBudget) {
