@@ -124,7 +124,8 @@ class ControllerView {
   ControllerView(const AircraftParams& model, const Scenario& s, const SimulationOptions& o)
       : model_(model),
         dt_(s.dt),
-        options_(o),
+        estimate_state_(o.estimate_state),
+        estimator_options_(o.estimator),
         planned_(s.SteadyWind()),
         delay_(s.plant.sensors.delay_steps),
         exact_(!o.estimate_state && s.plant.sensors.noise.position == 0.0 &&
@@ -141,7 +142,7 @@ class ControllerView {
     const Measurement delayed_y = (delay_ > 0 && k > 0) ? previous_y_ : y;
     previous_x_ = x_seen;
     previous_y_ = y;
-    if (!options_.estimate_state) {
+    if (!estimate_state_) {
       state_ = delayed_x;
       wind_ = planned_;
       return;
@@ -149,7 +150,7 @@ class ControllerView {
     // With a delay the filter stands at the measurement's time, one step back, and the
     // state handed on is its prediction through the last command.
     if (!estimator_) {
-      estimator_.emplace(model_, dt_, options_.estimator, delayed_y, planned_);
+      estimator_.emplace(model_, dt_, estimator_options_, delayed_y, planned_);
     } else if (delay_ == 0) {
       estimator_->Predict(last_command);
       estimator_->Update(y);
@@ -168,7 +169,8 @@ class ControllerView {
  private:
   AircraftParams model_;
   double dt_;
-  SimulationOptions options_;
+  bool estimate_state_;
+  EstimatorOptions estimator_options_;
   Wind planned_;
   int delay_;
   bool exact_;  // the plant's state as it is (no noise, no estimator)

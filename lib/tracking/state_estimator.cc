@@ -124,21 +124,15 @@ bool StateWindEstimator::Update(const Measurement& y) {
   Measurement innovation = y - predicted;
   innovation[kMeasAlpha] = WrapAngle(innovation[kMeasAlpha]);
   innovation[kMeasTheta] = WrapAngle(innovation[kMeasTheta]);
-  const Eigen::Matrix<double, kMeasurementSize, kMeasurementSize> s =
-      h * covariance_ * h.transpose() +
-      Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>(
-          MeasurementVariance(options_, predicted[kMeasAirspeed]).asDiagonal());
-  const Eigen::LDLT<Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>> ldlt(s);
+  using MeasurementMatrix = Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>;
+  const MeasurementMatrix r = MeasurementVariance(options_, predicted[kMeasAirspeed]).asDiagonal();
+  const Eigen::LDLT<MeasurementMatrix> ldlt(h * covariance_ * h.transpose() + r);
   // K = P H^T S^-1; the Joseph form keeps P symmetric positive definite.
   const Eigen::Matrix<double, kEstimateSize, kMeasurementSize> k =
       ldlt.solve(h * covariance_).transpose();
   estimate_ += k * innovation;
   const EstimateCovariance a = EstimateCovariance::Identity() - k * h;
-  covariance_ = a * covariance_ * a.transpose() +
-                k *
-                    Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>(
-                        MeasurementVariance(options_, predicted[kMeasAirspeed]).asDiagonal()) *
-                    k.transpose();
+  covariance_ = a * covariance_ * a.transpose() + k * r * k.transpose();
   return true;
 }
 
