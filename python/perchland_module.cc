@@ -744,6 +744,16 @@ void BindTracking(py::module_& m) {
             });
           },
           "(K, 4): the plant's steady us, ws and the NMPC's estimate of them [m/s]")
+      .def_property_readonly(
+          "scale_estimates",
+          [](const TrackResult& r) {
+            return Rows<3>(r.log, [](const SimulationStep& s) {
+              return std::array<double, 3>{s.lift_scale_estimate, s.drag_scale_estimate,
+                                           s.moment_scale_estimate};
+            });
+          },
+          "(K, 3): the lift, drag and moment scale factors the NMPC predicted with (the "
+          "estimator's; 1 without it)")
       .def_property_readonly("applied_inputs",
                              [](const TrackResult& r) {
                                return Rows<kInputSize>(
@@ -761,6 +771,9 @@ void BindTracking(py::module_& m) {
               d["trigger"] = e.trigger;
               d["wind_us"] = e.wind.us;
               d["wind_ws"] = e.wind.ws;
+              d["lift_scale"] = e.lift_scale;
+              d["drag_scale"] = e.drag_scale;
+              d["moment_scale"] = e.moment_scale;
               d["status"] = GenerationStatusName(e.status);
               d["handed_over"] = e.handed_over;
               d["tf"] = e.tf;
@@ -770,8 +783,9 @@ void BindTracking(py::module_& m) {
             }
             return out;
           },
-          "one dict per re-plan: t, handover_t, seconds, trigger, wind_us, wind_ws, status, "
-          "handed_over, tf, objective, reason")
+          "one dict per re-plan: t, handover_t, seconds, trigger, wind_us, wind_ws, lift_scale, "
+          "drag_scale, moment_scale (the model planned with), status, handed_over, tf, "
+          "objective, reason")
       .def_property_readonly(
           "abort",
           [](const TrackResult& r) -> py::object {

@@ -18,7 +18,7 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
          "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,wind_us,wind_ws,wind_us_est,"
          "wind_ws_est,x_est,z_est,u_est,w_est,theta_est,omega_y_est,delta_e_applied,"
-         "delta_t_applied,solve_ms,status\n";
+         "delta_t_applied,lift_scale_est,drag_scale_est,moment_scale_est,solve_ms,status\n";
   char buf[64];
   auto put = [&](double v, bool first = false) {
     std::snprintf(buf, sizeof(buf), first ? "%.17g" : ",%.17g", v);
@@ -43,6 +43,9 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
     for (int i = 0; i < kStateSize; ++i) put(s.estimate[i]);
     put(s.applied_input[kDeltaE]);
     put(s.applied_input[kDeltaT]);
+    put(s.lift_scale_estimate);
+    put(s.drag_scale_estimate);
+    put(s.moment_scale_estimate);
     put(1e3 * s.solve_seconds);
     // The t_f row says so; a run that left the envelope ends with an empty status.
     const bool final_row = &s == &log.steps.back() && log.tracked;

@@ -1,5 +1,6 @@
 #include "perchland/model/aircraft_params.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -29,6 +30,11 @@ std::vector<std::string> ValidateAircraft(const AircraftParams& a) {
   positive("drag_scale", a.drag_scale, "drag scale factor");
   positive("moment_scale", a.moment_scale, "moment scale factor");
   return problems;
+}
+
+double ScaleChange(const AircraftParams& a, const AircraftParams& b) {
+  return std::max({std::abs(a.lift_scale - b.lift_scale), std::abs(a.drag_scale - b.drag_scale),
+                   std::abs(a.moment_scale - b.moment_scale)});
 }
 
 }  // namespace perchland

@@ -49,6 +49,9 @@ struct AircraftParams {
 // message per problem, naming the YAML key (empty when fine).
 std::vector<std::string> ValidateAircraft(const AircraftParams& aircraft);
 
+// The largest difference between the lift, drag and moment scale factors of a and b.
+double ScaleChange(const AircraftParams& a, const AircraftParams& b);
+
 }  // namespace perchland
 
 #endif  // PERCHLAND_MODEL_AIRCRAFT_PARAMS_H_

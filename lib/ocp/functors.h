@@ -42,8 +42,11 @@ class ShootingDefect {
 
   double dt() const { return dt_; }
   const Wind& wind() const { return wind_; }
-  // The NMPC predicts with the estimated steady wind (TrackingOcp::SetSteadyWind).
+  // The NMPC predicts with the estimated steady wind and model (TrackingOcp::SetSteadyWind,
+  // SetAircraft).
   void set_wind(const Wind& wind) { wind_ = wind; }
+  const AircraftParams& aircraft() const { return aircraft_; }
+  void set_aircraft(const AircraftParams& aircraft) { aircraft_ = aircraft; }
 
  private:
   AircraftParams aircraft_;

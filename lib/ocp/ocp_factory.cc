@@ -100,4 +100,8 @@ void TrackingOcp::SetSteadyWind(const Wind& wind) const {
   node_constraints->set_wind(steady);
 }
 
+void TrackingOcp::SetAircraft(const AircraftParams& aircraft) const {
+  defect->set_aircraft(aircraft);
+}
+
 }  // namespace perchland

@@ -38,13 +38,16 @@ ShootingTranscription BuildLandingOcp(const AircraftParams& aircraft, const Scen
 struct TrackingOcp {
   ShootingTranscription ocp;
   std::shared_ptr<TrackingErrorCost> cost;
-  // The problem's defect and node constraints (ocp shares them), for SetSteadyWind.
+  // The problem's defect and node constraints (ocp shares them), for SetSteadyWind and
+  // SetAircraft.
   std::shared_ptr<ShootingDefect> defect;
   std::shared_ptr<StateConstraints> node_constraints;
 
   // Moves the steady wind the problem predicts with (its gust terms ignored): the defect,
   // the air-data rows and the corridors of every node at once.
   void SetSteadyWind(const Wind& wind) const;
+  // Moves the model the defect predicts with (an estimated one: its scale factors).
+  void SetAircraft(const AircraftParams& aircraft) const;
 };
 TrackingOcp BuildTrackingOcp(const AircraftParams& aircraft, const Scenario& scenario);
 

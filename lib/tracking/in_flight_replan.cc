@@ -1,5 +1,6 @@
 #include "perchland/tracking/in_flight_replan.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -23,6 +24,7 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
   for (double t : times) times_ok = times_ok && std::isfinite(t) && t >= 0.0;
   return internal::OptionChecks("InFlightReplanOptions")
       .Above("wind_threshold", wind_threshold, 0.0)
+      .Above("model_threshold", model_threshold, 0.0)
       .That(times_ok, "times", "must be finite and >= 0")
       .That(std::isfinite(earliest_time) && earliest_time >= 0.0, "earliest_time",
             "must be finite and >= 0")
@@ -44,7 +46,7 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
 InFlightReplanner::InFlightReplanner(const AircraftParams& model, const Scenario& scenario,
                                      const Trajectory& reference,
                                      const InFlightReplanOptions& options)
-    : model_(model),
+    : plan_model_(model),
       options_(options),
       dt_(scenario.dt),
       plan_scenario_(scenario),
@@ -59,12 +61,13 @@ InFlightReplanner::InFlightReplanner(const AircraftParams& model, const Scenario
 
 InFlightReplanner::~InFlightReplanner() = default;
 
-std::string InFlightReplanner::Due(int k, const Wind& wind) const {
+std::string InFlightReplanner::Due(int k, const Wind& wind, const AircraftParams& model) const {
   if (!options_.enabled || pending_ || k * dt_ < options_.earliest_time - 1e-9) return "";
   if ((final_step() - k) * dt_ < options_.latest_before_tf - 1e-9) return "";
   if (last_start_ && (k - *last_start_) * dt_ < options_.min_interval - 1e-9) return "";
   if (std::hypot(wind.us - plan_wind_.us, wind.ws - plan_wind_.ws) > options_.wind_threshold)
     return "wind";
+  if (ScaleChange(model, plan_model_) > options_.model_threshold) return "model";
   const double t = k * dt_;
   for (double time : options_.times) {
     if (t + 1e-9 < time) continue;
@@ -76,13 +79,17 @@ std::string InFlightReplanner::Due(int k, const Wind& wind) const {
 }
 
 void InFlightReplanner::Start(int k, const State& predicted, const Input& input, const Wind& wind,
-                              const std::string& trigger) {
+                              const AircraftParams& model, const std::string& trigger) {
   Pending p;
   p.start_step = k;
   p.handover_step = k + options_.handover_steps;
   p.event.t = k * dt_;
   p.event.trigger = trigger;
   p.event.wind = Wind{wind.us, wind.ws, 0.0, 0.0};
+  p.event.lift_scale = model.lift_scale;
+  p.event.drag_scale = model.drag_scale;
+  p.event.moment_scale = model.moment_scale;
+  p.model = model;
   ReplanStart start;
   start.now = (p.handover_step - plan_first_step_) * dt_;
   start.state = predicted;
@@ -90,7 +97,7 @@ void InFlightReplanner::Start(int k, const State& predicted, const Input& input,
   start.wind = p.event.wind;
   p.scenario = ReplanScenario(plan_scenario_, plan_.trajectory.tf_index, start,
                               options_.replan.arrival_per_wind);
-  auto solve = [model = model_, scenario = plan_scenario_, start, previous = plan_,
+  auto solve = [model, scenario = plan_scenario_, start, previous = plan_,
                 options = options_.replan]() {
     return Replan(model, scenario, start, previous, options);
   };
@@ -127,6 +134,7 @@ std::optional<ReplanEvent> InFlightReplanner::Poll(int k) {
     plan_first_step_ = p.handover_step;
     plan_scenario_ = p.scenario;
     plan_wind_ = e.wind;
+    plan_model_ = p.model;
     e.tf = final_step() * dt_;
   } else {
     e.reason = r.reason.empty() ? GenerationStatusName(r.status) : r.reason;

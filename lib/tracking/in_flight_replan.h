@@ -25,6 +25,9 @@ struct InFlightReplanOptions {
   // Re-plan when the steady-wind estimate is farther than this from the wind the plan
   // flown was made for [m/s].
   double wind_threshold = 0.2;
+  // And when a scale factor of the estimated model (lift, drag, moment: state_estimator.h)
+  // is farther than this from the one of the model the plan was made with.
+  double model_threshold = 0.05;
   // And at these times [s] (none by default).
   std::vector<double> times;
   // No re-plan starts before this time [s]: the estimator's wind settles first.
@@ -65,8 +68,10 @@ struct ReplanEvent {
   double handover_t = 0.0;  // when it took over (or was dropped) [s]
   double seconds = 0.0;     // its wall-clock time
   bool late = false;        // longer than the latency budget
-  std::string trigger;      // "wind" or "time"
+  std::string trigger;      // "wind", "model" or "time"
   Wind wind;                // the steady wind it planned for
+  // The scale factors of the model it planned with (lift, drag, moment).
+  double lift_scale = 1.0, drag_scale = 1.0, moment_scale = 1.0;
   GenerationStatus status = GenerationStatus::kInvalidInput;
   bool handed_over = false;         // feasible, and the NMPC took it
   bool time_limit_reached = false;  // stopped by its max_seconds, not by a verdict
@@ -86,13 +91,14 @@ class InFlightReplanner {
   InFlightReplanner(const InFlightReplanner&) = delete;
   InFlightReplanner& operator=(const InFlightReplanner&) = delete;
 
-  // The trigger of a re-plan due at step k with the wind estimate `wind` ("wind", "time"),
-  // or empty: none due, one under way, or past the latest start.
-  std::string Due(int k, const Wind& wind) const;
+  // The trigger of a re-plan due at step k with the wind estimate `wind` and the estimated
+  // model `model` ("wind", "model", "time"), or empty: none due, one under way, or past the
+  // latest start.
+  std::string Due(int k, const Wind& wind, const AircraftParams& model) const;
   // Starts a re-plan at step k from `predicted` (the state expected at step k +
-  // handover_steps) flying `input` then, in the steady wind `wind`.
+  // handover_steps) flying `input` then, in the steady wind `wind`, with `model`.
   void Start(int k, const State& predicted, const Input& input, const Wind& wind,
-             const std::string& trigger);
+             const AircraftParams& model, const std::string& trigger);
   // At step k: the event of a re-plan that ends now (handed over or failed), if any. When
   // handed over, plan() is the new plan, from plan_first_step().
   std::optional<ReplanEvent> Poll(int k);
@@ -103,16 +109,19 @@ class InFlightReplanner {
   // The last step of the landing (t_f / dt from the run's start), moved by free-t_f re-plans.
   int final_step() const { return plan_first_step_ + plan_.trajectory.tf_index; }
   const Wind& plan_wind() const { return plan_wind_; }
+  // The model the plan flown was made with.
+  const AircraftParams& plan_model() const { return plan_model_; }
 
  private:
   struct Pending {
     int start_step = 0, handover_step = 0;
     ReplanEvent event;
     Scenario scenario;  // the re-plan's own (ReplanScenario)
+    AircraftParams model;
     std::future<GenerationResult> future;
     std::optional<GenerationResult> result;  // synchronous: already here
   };
-  AircraftParams model_;
+  AircraftParams plan_model_;
   InFlightReplanOptions options_;
   double dt_;
   Scenario plan_scenario_;  // the scenario of the plan flown (its start at plan_first_step_)

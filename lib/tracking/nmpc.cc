@@ -146,7 +146,7 @@ struct NmpcTracker::Impl {
   int n;
   std::shared_ptr<const ShootingDefect> defect;
   std::shared_ptr<TrackingErrorCost> cost;  // the problem's, its window moved each step
-  TrackingOcp wind_handles;  // the problem's defect and constraints only, for SetSteadyWind
+  TrackingOcp wind_handles;  // the defect and constraints only, for SetSteadyWind, SetModel
   StateMatrix x, xr;
   InputMatrix u, ur, u_start;
   internal::TrackingSqpOptions sqp_options;
@@ -186,6 +186,14 @@ void NmpcTracker::SetSteadyWind(const Wind& wind) {
   impl_->wind_handles.SetSteadyWind(wind);
 }
 Wind NmpcTracker::SteadyWind() const { return impl_->defect->wind(); }
+
+void NmpcTracker::SetModel(const AircraftParams& aircraft) {
+  const std::vector<std::string> problems = ValidateAircraft(aircraft);
+  if (!problems.empty()) throw std::invalid_argument("NmpcTracker::SetModel: " + problems.front());
+  impl_->wind_handles.SetAircraft(aircraft);
+}
+
+const AircraftParams& NmpcTracker::Model() const { return impl_->defect->aircraft(); }
 void NmpcTracker::Reset() { impl_->warm = false; }
 const StateMatrix& NmpcTracker::PredictedStates() const { return impl_->x; }
 const InputMatrix& NmpcTracker::PredictedInputs() const { return impl_->u; }

@@ -90,6 +90,11 @@ class NmpcTracker {
   // ignored. Throws std::invalid_argument for a non-finite wind.
   void SetSteadyWind(const Wind& wind);
   Wind SteadyWind() const;
+  // The model the NMPC predicts with from the next step on (the constructor's at first): one
+  // corrected to the plant, e.g. with the estimator's scale factors (state_estimator.h).
+  // Throws std::invalid_argument for parameters that ValidateAircraft refuses.
+  void SetModel(const AircraftParams& aircraft);
+  const AircraftParams& Model() const;
   // Forgets the warm start (the next step starts from the reference window).
   void Reset();
 

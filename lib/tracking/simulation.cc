@@ -160,11 +160,15 @@ class ControllerView {
     }
     state_ = estimator_->state();
     wind_ = estimator_->wind();
-    if (delay_ > 0 && k > 0) state_ = Rk4Step<double>(model_, state_, last_command, wind_, dt_);
+    estimated_model_ = estimator_->model();
+    if (delay_ > 0 && k > 0)
+      state_ = Rk4Step<double>(estimated_model_, state_, last_command, wind_, dt_);
     command_before_last_ = last_command;
   }
   const State& state() const { return state_; }
   const Wind& wind() const { return wind_; }
+  // The model to predict with: the estimator's (its scale factors), else the model.
+  const AircraftParams& model() const { return estimator_ ? estimated_model_ : model_; }
 
  private:
   AircraftParams model_;
@@ -176,6 +180,7 @@ class ControllerView {
   bool exact_;  // the plant's state as it is (no noise, no estimator)
   Sensors sensors_;
   std::optional<StateWindEstimator> estimator_;
+  AircraftParams estimated_model_;
   State state_ = State::Zero(), previous_x_ = State::Zero();
   Measurement previous_y_ = Measurement::Zero();
   Wind wind_;
@@ -196,7 +201,6 @@ class ClosedLoop {
         o_(o),
         tracker_(aircraft, s, reference, o.nmpc),
         gust_(s.gusts, s.dt, o.seed),
-        model_(aircraft),
         plant_(PlantAircraft(aircraft, s.plant.mismatch)),
         planned_(s.SteadyWind()),
         view_(aircraft, s, o),
@@ -278,6 +282,9 @@ class ClosedLoop {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     st->estimate = view_.state();
     st->wind_estimate = view_.wind();
+    st->lift_scale_estimate = view_.model().lift_scale;
+    st->drag_scale_estimate = view_.model().drag_scale;
+    st->moment_scale_estimate = view_.model().moment_scale;
     const double wind_error = std::hypot(st->wind_estimate.us - st->true_wind.us,
                                          st->wind_estimate.ws - st->true_wind.ws);
     log_.max_wind_error = std::max(log_.max_wind_error, wind_error);
@@ -308,7 +315,10 @@ class ClosedLoop {
     if (o_.replanning.threaded && replanner_.Busy())
       std::this_thread::sleep_until(busy_since_ +
                                     std::chrono::duration<double>((k - busy_step_) * s_.dt));
-    if (o_.estimate_state) tracker_.SetSteadyWind(view_.wind());
+    if (o_.estimate_state) {
+      tracker_.SetSteadyWind(view_.wind());
+      tracker_.SetModel(view_.model());
+    }
     const NmpcStepReport rep = tracker_.Step(k, view_.state());
     command_ = rep.input;
     st->input = rep.input;
@@ -318,12 +328,12 @@ class ClosedLoop {
     log_.fallback_steps += rep.fallback;
     log_.not_converged_steps += !rep.converged;
     log_.softened_steps += rep.softened;
-    const std::string trigger = replanner_.Due(k, view_.wind());
+    const std::string trigger = replanner_.Due(k, view_.wind(), view_.model());
     if (!trigger.empty()) {
       State start;
       Input input;
       PredictAtHandOver(k, &start, &input);
-      replanner_.Start(k, start, input, view_.wind(), trigger);
+      replanner_.Start(k, start, input, view_.wind(), view_.model(), trigger);
       busy_since_ = std::chrono::steady_clock::now();
       busy_step_ = k;
     }
@@ -344,7 +354,7 @@ class ClosedLoop {
       return plan.InputAt(std::clamp(step - replanner_.plan_first_step(), 0, plan.NumArcs() - 1));
     };
     for (int j = h; j < d; ++j)
-      *x = Rk4Step<double>(model_, *x, plan_input(k + j), view_.wind(), s_.dt);
+      *x = Rk4Step<double>(view_.model(), *x, plan_input(k + j), view_.wind(), s_.dt);
     *u = h < predicted.rows() && d == h ? Input(predicted.row(h).transpose()) : plan_input(k + d);
   }
 
@@ -362,7 +372,10 @@ class ClosedLoop {
     // A re-plan stopped by its time limit is tried again until the decision point.
     const bool no_landing =
         last_replan_failed_ && (!log_.replans.back().time_limit_reached || k == decision);
-    if (no_landing && wind_off > o_.abort.wind_error) {
+    const bool plan_off =
+        wind_off > o_.abort.wind_error ||
+        ScaleChange(view_.model(), replanner_.plan_model()) > o_.abort.model_error;
+    if (no_landing && plan_off) {
       why << "re-plan found no landing: " << log_.replans.back().reason;
     } else if (estimated_error > o_.abort.position_error) {
       why << "estimated position " << estimated_error << " m from the plan";
@@ -419,7 +432,7 @@ class ClosedLoop {
   const SimulationOptions& o_;
   NmpcTracker tracker_;
   DrydenGust gust_;
-  AircraftParams model_, plant_;
+  AircraftParams plant_;
   Wind planned_;
   ControllerView view_;
   Actuators actuators_;
@@ -459,6 +472,7 @@ bool AbortOptions::Validate(std::string* error) const {
             "must be finite and >= 0")
       .Above("position_error", position_error, 0.0)
       .Above("wind_error", wind_error, 0.0)
+      .Above("model_error", model_error, 0.0)
       .Nested(go_around_ok, "AbortOptions::go_around: " + go_around_error)
       .Done(error);
 }

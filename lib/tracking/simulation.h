@@ -37,10 +37,12 @@ struct AbortOptions {
   double decision_before_tf = 2.0;
   // Abort when the estimated position is farther than this from the plan's [m], or when a
   // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
-  // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md).
+  // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md)
+  // or the estimated model's scale factors farther than model_error from the plan's.
   // A re-plan stopped by its time limit is no verdict: it counts at the decision point only.
   double position_error = 5.0;
   double wind_error = 0.3;
+  double model_error = 0.1;
   GoAroundOptions go_around;
 
   // True when every field is usable; else *error names each bad field.
@@ -95,6 +97,9 @@ struct SimulationStep {
   Wind true_wind;                  // the plant's steady wind at t (its gust terms zero)
   State estimate = State::Zero();  // the state the NMPC was given
   Wind wind_estimate;              // the steady wind the NMPC predicted with
+  // The lift, drag and moment scale factors of the model the NMPC predicted with (the
+  // estimator's, state_estimator.h; 1 without it).
+  double lift_scale_estimate = 1.0, drag_scale_estimate = 1.0, moment_scale_estimate = 1.0;
   double airspeed = 0.0, alpha = 0.0;
   double solve_seconds = 0.0;  // the control step: the state's estimation and the NMPC step
   // The NMPC step taken here; none on the t_f row and on the row where a run left the

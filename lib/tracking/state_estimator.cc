@@ -26,17 +26,28 @@ bool EstimatorOptions::Validate(std::string* error) const {
       .Above("wind_noise", wind_noise, 0.0)
       .Above("vertical_wind_noise", vertical_wind_noise, 0.0)
       .Above("initial_wind_std", initial_wind_std, 0.0)
+      .Above("aero_scale_std", aero_scale_std, 0.0)
+      .Above("aero_scale_noise", aero_scale_noise, 0.0)
       .Done(error);
 }
 
 namespace {
 
-Wind WindOf(const EstimateVector& z) { return Wind{z[kStateSize], z[kStateSize + 1], 0.0, 0.0}; }
+Wind WindOf(const EstimateVector& z) { return Wind{z[kEstWindUs], z[kEstWindWs], 0.0, 0.0}; }
+
+AircraftParams ScaledModel(const AircraftParams& model, const EstimateVector& z) {
+  AircraftParams m = model;
+  m.lift_scale *= z[kEstLiftScale];
+  m.drag_scale *= z[kEstDragScale];
+  m.moment_scale *= z[kEstMomentScale];
+  return m;
+}
 
 EstimateVector Propagate(const AircraftParams& model, const EstimateVector& z, const Input& u,
                          double dt) {
   EstimateVector next = z;
-  next.head<kStateSize>() = Rk4Step<double>(model, z.head<kStateSize>(), u, WindOf(z), dt);
+  next.head<kStateSize>() =
+      Rk4Step<double>(ScaledModel(model, z), z.head<kStateSize>(), u, WindOf(z), dt);
   return next;
 }
 
@@ -77,21 +88,27 @@ StateWindEstimator::StateWindEstimator(const AircraftParams& model, double dt,
   // The state the first measurement implies: body velocity from the GNSS velocity and pitch.
   const double th = first[kMeasTheta], s = std::sin(th), c = std::cos(th);
   estimate_ << first[kMeasX], first[kMeasZ], c * first[kMeasVx] - s * first[kMeasVz],
-      s * first[kMeasVx] + c * first[kMeasVz], th, first[kMeasOmegaY], prior.us, prior.ws;
+      s * first[kMeasVx] + c * first[kMeasVz], th, first[kMeasOmegaY], prior.us, prior.ws, 1.0, 1.0,
+      1.0;
   const SensorNoise& n = o.measurement_noise;
   const double v2 = n.velocity * n.velocity + n.theta * n.theta * 625.0;  // 25 m/s rotated
   Eigen::Matrix<double, kEstimateSize, 1> p0;
+  // Scale factors not estimated: no variance, no process noise, so they stay at 1.
+  const double s2 = o.estimate_aero_scales ? o.aero_scale_std * o.aero_scale_std : 0.0;
+  const double sq = o.estimate_aero_scales ? o.aero_scale_noise * o.aero_scale_noise : 0.0;
   p0 << n.position * n.position, n.position * n.position, v2, v2, n.theta * n.theta,
       n.omega_y * n.omega_y, o.initial_wind_std * o.initial_wind_std,
-      o.initial_wind_std * o.initial_wind_std;
+      o.initial_wind_std * o.initial_wind_std, s2, s2, s2;
   covariance_ = p0.asDiagonal();
   Eigen::Matrix<double, kEstimateSize, 1> q;
   q << o.position_noise * o.position_noise, o.position_noise * o.position_noise,
       o.velocity_noise * o.velocity_noise, o.velocity_noise * o.velocity_noise,
       o.theta_noise * o.theta_noise, o.omega_y_noise * o.omega_y_noise, o.wind_noise * o.wind_noise,
-      o.vertical_wind_noise * o.vertical_wind_noise;
+      o.vertical_wind_noise * o.vertical_wind_noise, sq, sq, sq;
   process_noise_ = (q * dt).asDiagonal();
 }
+
+AircraftParams StateWindEstimator::model() const { return ScaledModel(model_, estimate_); }
 
 void StateWindEstimator::Predict(const Input& input) {
   // The transition's Jacobian by central differences of the model's RK4 step.

@@ -1,9 +1,12 @@
-// State and steady-wind estimation from the sensors (docs/method.md, "State and wind
-// estimation"): an extended Kalman filter on [x, z, u, w, theta, omega_y, us, ws], the six
-// states propagated by the model's RK4 step in the estimated wind with the applied input,
-// the wind (us, ws) a random walk. The gusts are not states: they enter as the air data's
-// extra noise and the velocity's process noise, so the wind estimate is the slowly varying
-// part the NMPC and the re-plans predict with.
+// State, steady-wind and model estimation from the sensors (docs/method.md, "State and wind
+// estimation"): an extended Kalman filter on [x, z, u, w, theta, omega_y, us, ws, s_L, s_D,
+// s_M], the six states propagated by the model's RK4 step in the estimated wind with the
+// applied input, the wind (us, ws) and the scale factors of the lift, drag and pitching moment
+// (s_L, s_D, s_M: AircraftParams::lift_scale, ...) random walks. The gusts are not states:
+// they enter as the air data's extra noise and the velocity's process noise, so the wind
+// estimate is the slowly varying part the NMPC and the re-plans predict with. The scale
+// factors make the prediction offset-free: a plant whose lift, drag or moment (or mass,
+// inertia) is off the model's is flown by a model corrected to it.
 #ifndef PERCHLAND_TRACKING_STATE_ESTIMATOR_H_
 #define PERCHLAND_TRACKING_STATE_ESTIMATOR_H_
 
@@ -23,11 +26,14 @@ struct EstimatorOptions {
   // Gust standard deviation [m/s] added to the air data's noise (the gusts are not states).
   double gust_std = 0.15;
   // Process noise, standard deviation per square root of a second: position [m], body
-  // velocity [m/s] (model mismatch, gusts), pitch [rad], pitch rate [rad/s].
+  // velocity [m/s] (gusts, the mismatch the scale factors do not cover), pitch [rad], pitch
+  // rate [rad/s]. Larger velocity and pitch-rate noise lets the filter explain a force by
+  // noise instead of by the scale factors: at 0.3 rad/s the moment's came out 6 % low on a
+  // plant that is the model (the pitch's noise passed into the AoA: regression dilution).
   double position_noise = 0.01;
-  double velocity_noise = 0.5;
+  double velocity_noise = 0.2;
   double theta_noise = 0.005;
-  double omega_y_noise = 0.3;
+  double omega_y_noise = 0.05;
   // Random walk of the steady wind [m/s per sqrt(s)]: how fast a wind change is followed,
   // horizontal and vertical. The vertical one is slower: near the ground a steady vertical
   // wind changes little, and the vertical gusts (L_w = 50 m) would pass into a faster one.
@@ -35,19 +41,34 @@ struct EstimatorOptions {
   double vertical_wind_noise = 0.01;
   // Standard deviation of the prior wind (the forecast's error) [m/s].
   double initial_wind_std = 1.0;
+  // The scale factors of the lift, drag and moment as states (false: held at the model's).
+  bool estimate_aero_scales = true;
+  // Their prior's standard deviation (the coefficients' uncertainty) and random walk
+  // [per sqrt(s)].
+  double aero_scale_std = 0.2;
+  double aero_scale_noise = 0.01;
 
   // True when every field is usable; else *error names each bad field.
   bool Validate(std::string* error = nullptr) const;
 };
 
-constexpr int kEstimateSize = kStateSize + 2;
+// The estimate's layout: the state, then these.
+enum EstimateIndex {
+  kEstWindUs = kStateSize,
+  kEstWindWs,
+  kEstLiftScale,
+  kEstDragScale,
+  kEstMomentScale
+};
+constexpr int kEstimateSize = kStateSize + 5;
 using EstimateVector = Eigen::Matrix<double, kEstimateSize, 1>;
 using EstimateCovariance = Eigen::Matrix<double, kEstimateSize, kEstimateSize>;
 
 class StateWindEstimator {
  public:
-  // Starts from the first measurement (the state it implies, its variance from R) and the
-  // prior steady wind `prior` (its gust terms ignored). `dt` [s]: the step of Predict.
+  // Starts from the first measurement (the state it implies, its variance from R), the
+  // prior steady wind `prior` (its gust terms ignored) and the model's scale factors.
+  // `dt` [s]: the step of Predict.
   // Throws std::invalid_argument for invalid options or dt <= 0.
   StateWindEstimator(const AircraftParams& model, double dt, const EstimatorOptions& options,
                      const Measurement& first, const Wind& prior);
@@ -59,7 +80,10 @@ class StateWindEstimator {
   bool Update(const Measurement& y);
 
   State state() const { return estimate_.head<kStateSize>(); }
-  Wind wind() const { return Wind{estimate_[kStateSize], estimate_[kStateSize + 1], 0.0, 0.0}; }
+  Wind wind() const { return Wind{estimate_[kEstWindUs], estimate_[kEstWindWs], 0.0, 0.0}; }
+  // The model with the estimated scale factors (the model itself while they are not
+  // estimated): the one the NMPC and the re-plans predict with.
+  AircraftParams model() const;
   const EstimateVector& estimate() const { return estimate_; }
   const EstimateCovariance& covariance() const { return covariance_; }
 
