@@ -37,6 +37,9 @@ DEFINE_string(factors, "",
               "robustness study: only the points of these factors, comma-separated (wind_error, "
               "wind_change_at_5, wind_change_at_10, wind_change_at_15, lift, drag, moment, mass, "
               "inertia, propeller, sensor_noise, turbulence; default: every one)");
+DEFINE_bool(estimate_scales, false,
+            "robustness study: the offset-free filter (the lift, drag and moment scale factors "
+            "estimated, the NMPC and the re-plans flying the estimated model)");
 DEFINE_string(replan_tf_range, "15,60",
               "robustness study: the re-plans' arrival time, free within lo,hi [s]");
 DEFINE_string(reference, "",
@@ -355,6 +358,7 @@ int RunRobustness() {
       if (kept.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
       points = kept;
     }
+    if (FLAGS_estimate_scales) x.mo.simulation.estimator = EstimatorOptions::OffsetFree();
     for (const RobustnessPoint& p : points)
       cases.push_back(RobustnessCase(x.scenario, x.mo.simulation, p, arrival));
     records.emplace("points", cases, x);

@@ -71,6 +71,9 @@ DEFINE_int32(actuator_delay, -1, "input delay, 0 or 1 steps (negative: the scena
 DEFINE_bool(estimate, false,
             "the controller sees the sensors only: an EKF estimates the state and steady wind "
             "and the NMPC predicts with that wind");
+DEFINE_bool(estimate_scales, false,
+            "with --estimate: the offset-free filter, which estimates the lift, drag and moment "
+            "scale factors too; the NMPC and the re-plans fly the estimated model");
 
 DEFINE_bool(replan, false,
             "re-plan in flight from the controller's state when its wind estimate moves by "
@@ -147,6 +150,7 @@ int main(int argc, char** argv) {
   mo.threads = FLAGS_threads;
   mo.simulation.gusts = FLAGS_gusts;
   mo.simulation.estimate_state = FLAGS_estimate;
+  if (FLAGS_estimate_scales) mo.simulation.estimator = EstimatorOptions::OffsetFree();
   mo.simulation.replanning.enabled = FLAGS_replan;
   mo.simulation.replanning.wind_threshold = FLAGS_replan_wind_threshold;
   mo.simulation.replanning.threaded = FLAGS_replan_threaded;

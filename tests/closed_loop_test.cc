@@ -175,22 +175,24 @@ TEST(StateWindEstimator, ConvergesToAConstantWind) {
   }
 }
 
-// The scale factors on a gust-free run with the documented noise: a plant whose drag is 10 %
-// above the model's and whose pitching moment is 10 % below it (lift as modelled: with less
-// or more lift seed 1 leaves the plan), estimated within 3 % from 3 s on; on a plant that is
-// the model they stay within 3 % of 1 (the
-// pitch's noise once biased the moment's by 6 %). Without them estimated they stay 1.
+// The scale factors (EstimatorOptions::OffsetFree) on a gust-free run with the documented
+// noise: a plant whose drag is 10 % above the model's and whose pitching moment is 10 % below
+// it (the lift as modelled: with less or more lift seed 1 leaves the plan) has them estimated
+// within 3 % from 3 s on; on a plant that is the model they stay within 3 % of 1 (with the
+// default filter's pitch-rate noise the moment's came out 6 % low). The default filter holds
+// them at 1.
 TEST(StateWindEstimator, EstimatesTheScaleFactors) {
   Scenario s = Nominal();
   s.plant.sensors.noise = DefaultSensorNoise();
   SimulationOptions o = Offline(1);
   o.gusts = false;
   o.estimate_state = true;
+  o.estimator = EstimatorOptions::OffsetFree();
   const SimulationLog model = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   s.plant.mismatch.drag = 1.1;
   s.plant.mismatch.moment = 0.9;
   const SimulationLog off = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
-  o.estimator.estimate_aero_scales = false;
+  o.estimator = EstimatorOptions();
   const SimulationLog held = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   ASSERT_GT(model.steps.size(), 200u);
   ASSERT_GT(off.steps.size(), 200u);
@@ -268,22 +270,20 @@ TEST(ClosedLoop, ReplanLandsWhatTheNmpcAloneMisses) {
   EXPECT_EQ(r.outcome, RunOutcome::kLanded);
 }
 
-// Seed 2 with the steady wind stepping 0.5 m/s against the aircraft at 5 s: missed without
-// re-planning, landed with it (the estimate moves, a re-plan takes over). Seed 1, landed
-// before the scale factors were estimated, now misses: its third re-plan, started 6 s before
-// t_f, hands over a plan with a late pull-up that the NMPC follows 2 m low (docs/results.md).
+// Seed 1 with the steady wind stepping 0.5 m/s against the aircraft at 5 s: missed without
+// re-planning, landed with it (the estimate moves, a re-plan takes over).
 TEST(ClosedLoop, ReplanAfterAWindStepLands) {
   Scenario s = Nominal();
   s.plant.wind_changes.push_back(WindChange{5.0, 0.0, -0.5, 0.0});
   s.plant.sensors.noise = DefaultSensorNoise();
-  SimulationOptions o = Offline(2);
+  SimulationOptions o = Offline(1);
   o.estimate_state = true;
   const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   EXPECT_EQ(without.outcome, RunOutcome::kMissed);
   o.replanning.enabled = true;
   o.replanning.arrival_range = Interval{15.0, 60.0};
   o.replanning.reference_multipliers = NominalResult().multipliers;
-  o.replanning.replan.generation.max_seconds = 10.0;  // the last one, 2.2 s before t_f, finds none
+  o.replanning.replan.generation.max_seconds = 60.0;
   const SimulationLog with = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   EXPECT_EQ(with.outcome, RunOutcome::kLanded) << with.requirements.failed;
   bool after_step = false;

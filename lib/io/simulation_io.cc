@@ -146,6 +146,11 @@ std::string PlantJson(const PlantSpec& p, bool estimate_state, const EstimatorOp
                       {"wind_noise", e.wind_noise},
                       {"vertical_wind_noise", e.vertical_wind_noise},
                       {"initial_wind_std", e.initial_wind_std}};
+    // Only when on, so that the fingerprints of studies from before them stay as they were.
+    if (e.estimate_aero_scales) {
+      j["estimator"]["aero_scale_std"] = e.aero_scale_std;
+      j["estimator"]["aero_scale_noise"] = e.aero_scale_noise;
+    }
   }
   return j.dump();
 }

@@ -25,6 +25,8 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
   return internal::OptionChecks("InFlightReplanOptions")
       .Above("wind_threshold", wind_threshold, 0.0)
       .Above("model_threshold", model_threshold, 0.0)
+      .That(std::isfinite(model_earliest_time) && model_earliest_time >= 0.0, "model_earliest_time",
+            "must be finite and >= 0")
       .That(times_ok, "times", "must be finite and >= 0")
       .That(std::isfinite(earliest_time) && earliest_time >= 0.0, "earliest_time",
             "must be finite and >= 0")
@@ -67,7 +69,9 @@ std::string InFlightReplanner::Due(int k, const Wind& wind, const AircraftParams
   if (last_start_ && (k - *last_start_) * dt_ < options_.min_interval - 1e-9) return "";
   if (std::hypot(wind.us - plan_wind_.us, wind.ws - plan_wind_.ws) > options_.wind_threshold)
     return "wind";
-  if (ScaleChange(model, plan_model_) > options_.model_threshold) return "model";
+  if (k * dt_ >= options_.model_earliest_time - 1e-9 &&
+      ScaleChange(model, plan_model_) > options_.model_threshold)
+    return "model";
   const double t = k * dt_;
   for (double time : options_.times) {
     if (t + 1e-9 < time) continue;

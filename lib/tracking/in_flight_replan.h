@@ -28,6 +28,10 @@ struct InFlightReplanOptions {
   // And when a scale factor of the estimated model (lift, drag, moment: state_estimator.h)
   // is farther than this from the one of the model the plan was made with.
   double model_threshold = 0.05;
+  // No "model" re-plan starts before this time [s]: through the pitch-up the scale factors'
+  // estimates swing by up to 7 % before they settle (a drag of 1.067, then 0.96, on a plant
+  // that is the model), and re-plans for those models landed fewer runs.
+  double model_earliest_time = 5.0;
   // And at these times [s] (none by default).
   std::vector<double> times;
   // No re-plan starts before this time [s]: the estimator's wind settles first.

@@ -31,6 +31,14 @@ bool EstimatorOptions::Validate(std::string* error) const {
       .Done(error);
 }
 
+EstimatorOptions EstimatorOptions::OffsetFree() {
+  EstimatorOptions o;
+  o.estimate_aero_scales = true;
+  o.velocity_noise = 0.2;
+  o.omega_y_noise = 0.05;
+  return o;
+}
+
 namespace {
 
 Wind WindOf(const EstimateVector& z) { return Wind{z[kEstWindUs], z[kEstWindWs], 0.0, 0.0}; }

@@ -26,14 +26,11 @@ struct EstimatorOptions {
   // Gust standard deviation [m/s] added to the air data's noise (the gusts are not states).
   double gust_std = 0.15;
   // Process noise, standard deviation per square root of a second: position [m], body
-  // velocity [m/s] (gusts, the mismatch the scale factors do not cover), pitch [rad], pitch
-  // rate [rad/s]. Larger velocity and pitch-rate noise lets the filter explain a force by
-  // noise instead of by the scale factors: at 0.3 rad/s the moment's came out 6 % low on a
-  // plant that is the model (the pitch's noise passed into the AoA: regression dilution).
+  // velocity [m/s] (model mismatch, gusts), pitch [rad], pitch rate [rad/s].
   double position_noise = 0.01;
-  double velocity_noise = 0.2;
+  double velocity_noise = 0.5;
   double theta_noise = 0.005;
-  double omega_y_noise = 0.05;
+  double omega_y_noise = 0.3;
   // Random walk of the steady wind [m/s per sqrt(s)]: how fast a wind change is followed,
   // horizontal and vertical. The vertical one is slower: near the ground a steady vertical
   // wind changes little, and the vertical gusts (L_w = 50 m) would pass into a faster one.
@@ -42,7 +39,7 @@ struct EstimatorOptions {
   // Standard deviation of the prior wind (the forecast's error) [m/s].
   double initial_wind_std = 1.0;
   // The scale factors of the lift, drag and moment as states (false: held at the model's).
-  bool estimate_aero_scales = true;
+  bool estimate_aero_scales = false;
   // Their prior's standard deviation (the coefficients' uncertainty) and random walk
   // [per sqrt(s)].
   double aero_scale_std = 0.2;
@@ -50,6 +47,13 @@ struct EstimatorOptions {
 
   // True when every field is usable; else *error names each bad field.
   bool Validate(std::string* error = nullptr) const;
+
+  // The offset-free filter: the scale factors estimated, the velocity and pitch-rate process
+  // noise lowered to 0.2 m/s and 0.05 rad/s per sqrt(s) (the scale factors now explain the
+  // force errors; at 0.3 rad/s the moment's scale came out 6 % low on a plant that is the
+  // model: the pitch's noise passes into the AoA and dilutes the regression). It lands more
+  // of a coefficient mismatch and fewer of a wind error than the default (docs/results.md).
+  static EstimatorOptions OffsetFree();
 };
 
 // The estimate's layout: the state, then these.

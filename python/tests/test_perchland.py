@@ -351,6 +351,8 @@ def test_a_plant_apart_from_the_model_equals_the_app_run(aircraft, landing, app_
     assert run.wind.shape == (run.states.shape[0], 4)
     assert np.all(run.wind[:, 0] == -0.25)
     assert abs(run.wind[-1, 2] + 0.25) < 0.3
+    assert run.scale_estimates.shape == (run.states.shape[0], 3)
+    assert np.all(run.scale_estimates == 1.0)  # the default filter holds them
     assert run.outcome in ("landed", "missed")
 
 
