@@ -139,6 +139,7 @@ py::array_t<double> Rows(const SimulationLog& log, Get get) {
 // within replan_tf_range when given) and the go-around.
 struct Controller {
   bool estimate = false, replan = false, abort = false;
+  bool offset_free = false;  // the offset-free filter (EstimatorOptions::OffsetFree)
   std::optional<Multipliers> multipliers;
   std::optional<std::pair<double, double>> replan_tf_range;
 };
@@ -151,6 +152,7 @@ MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads,
   mo.threads = threads;
   mo.simulation.gusts = gusts;
   mo.simulation.estimate_state = c.estimate;
+  if (c.offset_free) mo.simulation.estimator = EstimatorOptions::OffsetFree();
   mo.simulation.replanning.enabled = c.replan;
   mo.simulation.replanning.reference_multipliers = c.multipliers;
   if (c.replan_tf_range)
@@ -675,6 +677,7 @@ void BindTracking(py::module_& m) {
   py::class_<Controller>(m, "_Controller")
       .def(py::init<>())
       .def_readwrite("estimate", &Controller::estimate)
+      .def_readwrite("offset_free", &Controller::offset_free)
       .def_readwrite("replan", &Controller::replan)
       .def_readwrite("abort", &Controller::abort)
       .def("use_multipliers_of",
@@ -799,6 +802,19 @@ void BindTracking(py::module_& m) {
             return std::move(d);
           },
           "None, or the go-around: t, reason, safe, safe_t, failure")
+      .def_property_readonly(
+          "predicted_arrival",
+          [](const TrackResult& r) -> py::object {
+            if (!r.log.predicted_arrival) return py::none();
+            const ArrivalPrediction& p = *r.log.predicted_arrival;
+            py::dict d = RequirementsDict(p.requirements);
+            d["state"] = std::vector<double>(p.at_tf.data(), p.at_tf.data() + kStateSize);
+            d["steps"] = p.steps;
+            d["seconds"] = p.seconds;
+            return std::move(d);
+          },
+          "None, or the arrival predicted at the decision point (with abort): the "
+          "requirements' dict of the predicted state at t_f, its state, steps, seconds")
       .def(
           "write_csv",
           [](const TrackResult& r, const std::string& path) { WriteSimulationCsv(path, r.log); },

@@ -330,6 +330,39 @@ TEST(ClosedLoop, AbortsWhenTheNetIsUnreachable) {
   EXPECT_EQ(RecordOf(log).outcome, RunOutcome::kAborted);
 }
 
+// Seed 3 with the drag 10 % above the model's (no re-planning, the default filter): the NMPC
+// flies it to t_f above the airspeed limit. The arrival predicted at the decision point (the
+// NMPC on the model from the estimate) misses too, and the go-around is commanded then and
+// flown to the safe height. Without the prediction the run misses.
+TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
+  Scenario s = Nominal();
+  s.plant.mismatch.drag = 1.1;
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(3);
+  o.estimate_state = true;
+  o.abort.enabled = true;
+  o.abort.predict_arrival = false;
+  const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(without.outcome, RunOutcome::kMissed) << without.requirements.failed;
+  EXPECT_FALSE(without.predicted_arrival.has_value());
+  o.abort.predict_arrival = true;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(log.predicted_arrival.has_value());
+  EXPECT_FALSE(log.predicted_arrival->requirements.met);
+  EXPECT_EQ(log.predicted_arrival->steps,
+            static_cast<int>(std::lround(o.abort.decision_before_tf / s.dt)));
+  ASSERT_TRUE(log.abort.has_value());
+  EXPECT_NE(log.abort->reason.find("predicted arrival"), std::string::npos) << log.abort->reason;
+  EXPECT_NEAR(log.abort->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  EXPECT_EQ(log.outcome, RunOutcome::kAborted) << log.abort->failure;
+  // The nominal scenario with the documented noise: the prediction lands, no abort.
+  s.plant.mismatch.drag = 1.0;
+  const SimulationLog nominal = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(nominal.predicted_arrival.has_value());
+  EXPECT_TRUE(nominal.predicted_arrival->requirements.met);
+  EXPECT_EQ(nominal.outcome, RunOutcome::kLanded) << nominal.requirements.failed;
+}
+
 TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   RunRecord r;
   r.seed = 4;

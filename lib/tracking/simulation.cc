@@ -206,6 +206,7 @@ class ClosedLoop {
         view_(aircraft, s, o),
         actuators_(s.plant.actuator, s.dt, reference.InputAt(0)),
         replanner_(aircraft, s, reference, o.replanning),
+        reference_(reference),
         x_(reference.StateAt(0)),
         command_(reference.InputAt(0)) {
     log_.seed = o.seed;
@@ -379,6 +380,8 @@ class ClosedLoop {
       why << "re-plan found no landing: " << log_.replans.back().reason;
     } else if (estimated_error > o_.abort.position_error) {
       why << "estimated position " << estimated_error << " m from the plan";
+    } else if (k == decision && o_.abort.predict_arrival && PredictedMiss(k)) {
+      why << "predicted arrival: " << log_.predicted_arrival->requirements.failed;
     } else {
       return false;
     }
@@ -386,6 +389,14 @@ class ClosedLoop {
     log_.abort = AbortRecord{st.t, why.str(), false, 0.0, ""};
     abort_step_ = k;
     return true;
+  }
+
+  // The arrival predicted from step k (recorded in the log) misses the net.
+  bool PredictedMiss(int k) {
+    log_.predicted_arrival = PredictArrival(view_.model(), s_, reference_, replanner_.plan(),
+                                            replanner_.plan_first_step(), o_.nmpc, k, view_.state(),
+                                            view_.wind(), replanner_.final_step());
+    return !log_.predicted_arrival->requirements.met;
   }
 
   // One go-around step (the run's last when it is judged); false when the run ends.
@@ -437,6 +448,7 @@ class ClosedLoop {
   ControllerView view_;
   Actuators actuators_;
   InFlightReplanner replanner_;
+  const Trajectory& reference_;  // the run's first plan (the shadow NMPC is built on it)
   State x_;
   Input command_;
   Eigen::Vector2d g_ = Eigen::Vector2d::Zero();

@@ -16,6 +16,7 @@
 #include "perchland/model/aircraft_params.h"
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
+#include "perchland/tracking/arrival_prediction.h"
 #include "perchland/tracking/go_around.h"
 #include "perchland/tracking/in_flight_replan.h"
 #include "perchland/tracking/nmpc.h"
@@ -43,6 +44,10 @@ struct AbortOptions {
   double position_error = 5.0;
   double wind_error = 0.3;
   double model_error = 0.1;
+  // At the decision point, predict the arrival (arrival_prediction.h: the NMPC flown on the
+  // estimated model and wind from the estimated state to t_f) and abort when it misses the
+  // net's requirements.
+  bool predict_arrival = true;
   GoAroundOptions go_around;
 
   // True when every field is usable; else *error names each bad field.
@@ -123,6 +128,9 @@ struct SimulationLog {
   double max_wind_error = 0.0, final_wind_error = 0.0;
   std::vector<ReplanEvent> replans;
   std::optional<AbortRecord> abort;
+  // The arrival predicted at the decision point (AbortOptions::predict_arrival); its time is
+  // not in the step's solve_seconds.
+  std::optional<ArrivalPrediction> predicted_arrival;
   RunOutcome outcome = RunOutcome::kMissed;
 };
 

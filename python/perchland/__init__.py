@@ -171,7 +171,10 @@ def plan_from_landing(scenario, landing, from_wind_us):
 
 def _controller(reference, estimate, replan, abort, replan_tf_range):
     c = _perchland._Controller()
+    if estimate not in (False, True, "offset_free"):
+        raise ValueError("estimate: expected False, True or 'offset_free'")
     c.estimate = bool(estimate)
+    c.offset_free = estimate == "offset_free"
     c.replan = bool(replan)
     c.abort = bool(abort)
     if isinstance(reference, GenerationResult):
@@ -190,12 +193,14 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
 
     One closed loop from t0 to t_f with the Dryden gusts of `seed` (the run perch_track
     --seed=SEED --runs=1 flies) in scenario.plant (the model by default). estimate: the
-    controller sees the sensors only (an EKF of state and wind); replan: re-planning in
-    flight (free arrival within replan_tf_range=(lo, hi) s when given); abort: the go-around.
+    controller sees the sensors only (an EKF of state and wind; "offset_free": the filter that
+    estimates the lift, drag and moment scale factors too); replan: re-planning in flight
+    (free arrival within replan_tf_range=(lo, hi) s when given); abort: the go-around, with
+    the arrival predicted at the decision point (TrackResult.predicted_arrival).
     Returns a TrackResult: t, states (K, 6), inputs (K, 2), applied_inputs, estimates,
     wind (K, 4), reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met,
     requirements (the success test at t_f), outcome ("landed", "aborted", "missed"),
-    replans and abort.
+    scale_estimates (K, 3), replans, abort and predicted_arrival.
     """
     if seed < 0:
         raise ValueError("seed must not be negative")

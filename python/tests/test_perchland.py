@@ -367,6 +367,26 @@ def test_replan_and_abort_in_a_tailwind_past_the_last_feasible_one(aircraft, lan
     assert len(run.replans) >= 1 and set(run.replans[0]) >= {"t", "status", "handed_over"}
 
 
+def test_offset_free_filter_estimates_the_drag_and_predicts_the_arrival(aircraft, landing):
+    s = perchland.load_scenario()
+    plant = s.plant
+    mismatch = plant.mismatch
+    mismatch.drag = 1.1
+    plant.mismatch = mismatch
+    sensors = plant.sensors
+    sensors.noise = perchland.default_sensor_noise()
+    plant.sensors = sensors
+    s.plant = plant
+    run = perchland.track(aircraft, s, landing, seed=2, gusts=False, estimate="offset_free",
+                          abort=True)
+    assert abs(run.scale_estimates[-1, 1] - 1.1) < 0.03
+    assert run.predicted_arrival is not None
+    assert run.predicted_arrival["steps"] == 20 and len(run.predicted_arrival["state"]) == 6
+    assert run.outcome in ("landed", "aborted", "missed")
+    with pytest.raises(ValueError, match="estimate"):
+        perchland.track(aircraft, s, landing, estimate="yes")
+
+
 def test_a_bad_plant_is_refused_with_its_key(aircraft, landing):
     s = perchland.load_scenario()
     plant = s.plant
