@@ -174,13 +174,17 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
                    {"threaded", r.threaded},
                    {"max_seconds", r.replan.generation.max_seconds},
                    {"arrival_per_wind", r.replan.arrival_per_wind},
-                   {"recovery_time", r.replan.recovery_time}};
+                   {"recovery_time", r.replan.recovery_time},
+                   {"model_threshold", r.model_threshold},
+                   {"model_earliest_time", r.model_earliest_time}};
     if (r.arrival_range) j["replan"]["arrival_range"] = {r.arrival_range->lo, r.arrival_range->hi};
   }
   if (a.enabled) {
     j["abort_settings"] = {{"decision_before_tf", a.decision_before_tf},
                            {"position_error", a.position_error},
                            {"wind_error", a.wind_error},
+                           {"model_error", a.model_error},
+                           {"predict_arrival", a.predict_arrival},
                            {"go_around_pitch", a.go_around.pitch},
                            {"safe_height", a.go_around.safe_height}};
   }
