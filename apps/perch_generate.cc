@@ -59,6 +59,76 @@ constexpr int kExitBadInput = 2;  // could not run
 
 }  // namespace
 
+namespace perchland {
+namespace {
+
+// The scenario of --scenario with the flags applied. Throws InputError.
+Scenario ScenarioOfFlags() {
+  Scenario scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
+  app::RequireFinite("wind", FLAGS_wind);
+  app::RequireFinite("x0", FLAGS_x0);
+  app::RequireFinite("z0", FLAGS_z0);
+  if (app::FlagSet("x0")) scenario.x0 = FLAGS_x0;
+  if (app::FlagSet("z0")) scenario.z0 = FLAGS_z0;
+  app::ApplyArrivalTimeFlags(FLAGS_tf, FLAGS_tf_range, &scenario);
+  if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
+  ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
+  return scenario;
+}
+
+// --initial_guess (with --guess_wind: a continuation from that wind) into *options. Throws
+// InputError.
+void ApplyInitialGuess(const Scenario& scenario, GenerationOptions* options) {
+  app::RequireFinite("guess_wind", FLAGS_guess_wind);
+  if (app::FlagSet("guess_wind") && FLAGS_initial_guess.empty())
+    throw InputError("--guess_wind: needs --initial_guess (the landing at that wind)");
+  if (FLAGS_initial_guess.empty()) return;
+  std::error_code ec;  // the output may not exist yet
+  if (std::filesystem::equivalent(FLAGS_initial_guess, FLAGS_out_dir + "/reference.csv", ec))
+    throw InputError("--initial_guess: " + FLAGS_initial_guess +
+                     " is this run's output, which a failed run removes; copy it or choose "
+                     "another --out_dir");
+  Trajectory guess = ReadTrajectoryCsv(FLAGS_initial_guess);
+  if (app::FlagSet("guess_wind") && FLAGS_guess_wind != scenario.wind_us) {
+    if (app::FlagSet("tf") || scenario.tf_range)
+      throw InputError(
+          "--guess_wind: continues over the headwind-stretched t_f, not a given or free t_f");
+    std::string error;
+    if (!FitLandingToWind(scenario, FLAGS_guess_wind, &guess, &error))
+      throw InputError("--initial_guess: " + FLAGS_initial_guess + ": " + error);
+    options->continuation_plan = PlanFromLanding(scenario, guess, FLAGS_guess_wind);
+  } else {
+    // GenerateLanding checks that the guess spans this scenario's horizon.
+    guess.tf_index = static_cast<int>(std::lround(scenario.tf / guess.dt));
+    options->initial_guess = std::move(guess);
+  }
+}
+
+// The generator's options of the flags. Throws InputError.
+GenerationOptions OptionsOfFlags(const AircraftParams& aircraft, const Scenario& scenario) {
+  GenerationOptions options;
+  app::RequireFinite("max_seconds", FLAGS_max_seconds);
+  if (FLAGS_max_seconds < 0) throw InputError("--max_seconds: must not be negative");
+  if (FLAGS_max_seconds > 0) options.max_seconds = FLAGS_max_seconds;
+  ApplyInitialGuess(scenario, &options);
+  if (FLAGS_initial_state.empty() != FLAGS_initial_input.empty())
+    throw InputError("--initial_state and --initial_input: give both or neither");
+  if (!FLAGS_initial_state.empty()) {
+    const std::vector<double> x = app::ParseNumbers("initial_state", FLAGS_initial_state, 6);
+    const std::vector<double> u = app::ParseNumbers("initial_input", FLAGS_initial_input, 2);
+    State state;
+    Input input;
+    for (int i = 0; i < kStateSize; ++i) state[i] = x[i];
+    for (int i = 0; i < kInputSize; ++i) input[i] = u[i];
+    // The input held for the recovery's second (the bounds its response breaks are widened).
+    options.start = RecoveringStart(aircraft, scenario, state, input, input.transpose(), 1.0);
+  }
+  return options;
+}
+
+}  // namespace
+}  // namespace perchland
+
 int main(int argc, char** argv) {
   using namespace perchland;
   app::Init(&argc, &argv, "perch_generate: optimal deep-stall + perch landing trajectory");
@@ -67,61 +137,13 @@ int main(int argc, char** argv) {
   GenerationOptions options;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
-    scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
-    app::RequireFinite("wind", FLAGS_wind);
-    app::RequireFinite("x0", FLAGS_x0);
-    app::RequireFinite("z0", FLAGS_z0);
-    app::RequireFinite("max_seconds", FLAGS_max_seconds);
-    if (FLAGS_max_seconds < 0) throw InputError("--max_seconds: must not be negative");
-    if (app::FlagSet("x0")) scenario.x0 = FLAGS_x0;
-    if (app::FlagSet("z0")) scenario.z0 = FLAGS_z0;
-    app::ApplyArrivalTimeFlags(FLAGS_tf, FLAGS_tf_range, &scenario);
-    if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
-    ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
-    app::RequireFinite("guess_wind", FLAGS_guess_wind);
-    if (app::FlagSet("guess_wind") && FLAGS_initial_guess.empty())
-      throw InputError("--guess_wind: needs --initial_guess (the landing at that wind)");
-    if (!FLAGS_initial_guess.empty()) {
-      std::error_code ec;  // the output may not exist yet
-      if (std::filesystem::equivalent(FLAGS_initial_guess, FLAGS_out_dir + "/reference.csv", ec))
-        throw InputError("--initial_guess: " + FLAGS_initial_guess +
-                         " is this run's output, which a failed run removes; copy it or choose "
-                         "another --out_dir");
-      Trajectory guess = ReadTrajectoryCsv(FLAGS_initial_guess);
-      if (app::FlagSet("guess_wind") && FLAGS_guess_wind != scenario.wind_us) {
-        if (app::FlagSet("tf") || scenario.tf_range)
-          throw InputError(
-              "--guess_wind: continues over the headwind-stretched t_f, not a given or free "
-              "t_f");
-        std::string error;
-        if (!FitLandingToWind(scenario, FLAGS_guess_wind, &guess, &error))
-          throw InputError("--initial_guess: " + FLAGS_initial_guess + ": " + error);
-        options.continuation_plan = PlanFromLanding(scenario, guess, FLAGS_guess_wind);
-      } else {
-        // GenerateLanding checks that the guess spans this scenario's horizon.
-        guess.tf_index = static_cast<int>(std::lround(scenario.tf / guess.dt));
-        options.initial_guess = std::move(guess);
-      }
-    }
-    if (FLAGS_initial_state.empty() != FLAGS_initial_input.empty())
-      throw InputError("--initial_state and --initial_input: give both or neither");
-    if (!FLAGS_initial_state.empty()) {
-      const std::vector<double> x = app::ParseNumbers("initial_state", FLAGS_initial_state, 6);
-      const std::vector<double> u = app::ParseNumbers("initial_input", FLAGS_initial_input, 2);
-      State state;
-      Input input;
-      for (int i = 0; i < kStateSize; ++i) state[i] = x[i];
-      for (int i = 0; i < kInputSize; ++i) input[i] = u[i];
-      // The input held for the recovery's second (the bounds its response breaks are widened).
-      options.start = RecoveringStart(aircraft, scenario, state, input, input.transpose(), 1.0);
-    }
+    scenario = ScenarioOfFlags();
+    options = OptionsOfFlags(aircraft, scenario);
     app::MakeDirectories(FLAGS_out_dir);
   } catch (const std::exception& e) {
     std::cerr << "perch_generate: " << e.what() << "\n";
     return kExitBadInput;
   }
-
-  if (FLAGS_max_seconds > 0) options.max_seconds = FLAGS_max_seconds;
   const GenerationResult result = GenerateLanding(aircraft, scenario, options);
   LOG(INFO) << "\n" << result.FullReport();
   const std::string csv = FLAGS_out_dir + "/reference.csv";

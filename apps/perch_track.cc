@@ -90,93 +90,105 @@ DEFINE_bool(abort, false,
             "command a go-around when a re-plan finds no landing or the estimate leaves the plan, "
             "before the decision point");
 
+namespace perchland {
+namespace {
+
+// The scenario of --scenario with the flags applied (wind, t_f, plant, horizon). Throws
+// InputError.
+Scenario ScenarioOfFlags() {
+  Scenario scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
+  app::RequireFinite("wind", FLAGS_wind);
+  app::ApplyArrivalTimeFlags(FLAGS_tf, "", &scenario);
+  if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
+  app::ApplyPlantFlags({FLAGS_wind_error, FLAGS_wind_change, FLAGS_mismatch, FLAGS_sensor_noise,
+                        FLAGS_actuator_lag, FLAGS_sensor_delay, FLAGS_actuator_delay},
+                       &scenario.plant);
+  if (FLAGS_horizon < 0) throw InputError("--horizon: must not be negative");
+  if (FLAGS_horizon > 0) scenario.nmpc.horizon = FLAGS_horizon;
+  ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
+  return scenario;
+}
+
+// The re-planning settings of the flags. Throws InputError.
+void ApplyReplanFlags(InFlightReplanOptions* replanning) {
+  app::RequireFinite("replan_wind_threshold", FLAGS_replan_wind_threshold);
+  if (!(FLAGS_replan_wind_threshold > 0))
+    throw InputError("--replan_wind_threshold: must be positive");
+  replanning->enabled = FLAGS_replan;
+  replanning->wind_threshold = FLAGS_replan_wind_threshold;
+  replanning->threaded = FLAGS_replan_threaded;
+  if (!FLAGS_replan_times.empty()) {
+    const size_t count =
+        static_cast<size_t>(std::count(FLAGS_replan_times.begin(), FLAGS_replan_times.end(), ','));
+    replanning->times = app::ParseNumbers("replan_times", FLAGS_replan_times, count + 1);
+  }
+  if (!FLAGS_replan_tf_range.empty()) {
+    const std::vector<double> r = app::ParseNumbers("replan_tf_range", FLAGS_replan_tf_range, 2);
+    if (r[0] > r[1]) throw InputError("--replan_tf_range: lo above hi");
+    replanning->arrival_range = Interval{r[0], r[1]};
+  }
+}
+
+// The Monte Carlo of the flags: runs, shard, the closed loop's settings. Throws InputError.
+MonteCarloOptions MonteCarloOfFlags() {
+  if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
+  app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
+  if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
+  if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
+  if (FLAGS_sqp_iterations < 0) throw InputError("--sqp_iterations: must not be negative");
+  app::RequireFinite("kkt_tolerance", FLAGS_kkt_tolerance);
+  if (FLAGS_kkt_tolerance < 0) throw InputError("--kkt_tolerance: must not be negative");
+  MonteCarloOptions mo;
+  app::ParseShard(FLAGS_shard, FLAGS_runs, &mo.shard_index, &mo.shard_count);
+  mo.runs = FLAGS_runs;
+  mo.seed = FLAGS_seed;
+  mo.threads = FLAGS_threads;
+  mo.ignore_time_budget = !FLAGS_realtime;
+  SimulationOptions& sim = mo.simulation;
+  sim.gusts = FLAGS_gusts;
+  sim.estimate_state = FLAGS_estimate;
+  if (FLAGS_estimate_scales) sim.estimator = EstimatorOptions::OffsetFree();
+  ApplyReplanFlags(&sim.replanning);
+  sim.abort.enabled = FLAGS_abort;
+  sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
+  if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;
+  if (FLAGS_kkt_tolerance > 0) sim.nmpc.kkt_tolerance = FLAGS_kkt_tolerance;
+  mo.stop = app::StopOnInterrupt();
+  return mo;
+}
+
+}  // namespace
+}  // namespace perchland
+
 int main(int argc, char** argv) {
   using namespace perchland;
   app::Init(&argc, &argv, "perch_track: NMPC tracking of a landing reference under gusts");
   AircraftParams aircraft;
   Scenario scenario;
   Trajectory reference;
-  std::string source;
-  int shard_index = 0, shard_count = 1;
-  std::vector<double> replan_times;
-  std::optional<Multipliers> reference_multipliers;
-  std::optional<Interval> replan_tf_range;
+  MonteCarloOptions mo;
+  MonteCarloStudyOptions study;
   try {
     aircraft = app::LoadAircraftOrDefault(FLAGS_aircraft);
-    scenario = app::LoadScenarioOrDefault(FLAGS_scenario);
-    app::RequireFinite("wind", FLAGS_wind);
-    app::ApplyArrivalTimeFlags(FLAGS_tf, "", &scenario);
-    if (app::FlagSet("wind")) scenario = WithSteadyWind(scenario, FLAGS_wind, !app::FlagSet("tf"));
-    app::ApplyPlantFlags({FLAGS_wind_error, FLAGS_wind_change, FLAGS_mismatch, FLAGS_sensor_noise,
-                          FLAGS_actuator_lag, FLAGS_sensor_delay, FLAGS_actuator_delay},
-                         &scenario.plant);
-    app::RequireFinite("replan_wind_threshold", FLAGS_replan_wind_threshold);
-    if (!(FLAGS_replan_wind_threshold > 0))
-      throw InputError("--replan_wind_threshold: must be positive");
-    if (!FLAGS_replan_times.empty()) {
-      replan_times =
-          app::ParseNumbers("replan_times", FLAGS_replan_times,
-                            static_cast<size_t>(std::count(FLAGS_replan_times.begin(),
-                                                           FLAGS_replan_times.end(), ',')) +
-                                1);
-    }
-    if (!FLAGS_replan_tf_range.empty()) {
-      const std::vector<double> r = app::ParseNumbers("replan_tf_range", FLAGS_replan_tf_range, 2);
-      if (r[0] > r[1]) throw InputError("--replan_tf_range: lo above hi");
-      replan_tf_range = Interval{r[0], r[1]};
-    }
-    if (FLAGS_runs < 1) throw InputError("--runs: must be at least 1");
-    app::RequireFinite("time_budget_ms", FLAGS_time_budget_ms);
-    if (!(FLAGS_time_budget_ms > 0)) throw InputError("--time_budget_ms: must be positive");
-    if (FLAGS_threads < 0) throw InputError("--threads: must not be negative");
-    if (FLAGS_horizon < 0) throw InputError("--horizon: must not be negative");
-    if (FLAGS_horizon > 0) scenario.nmpc.horizon = FLAGS_horizon;
-    if (FLAGS_sqp_iterations < 0) throw InputError("--sqp_iterations: must not be negative");
-    app::RequireFinite("kkt_tolerance", FLAGS_kkt_tolerance);
-    if (FLAGS_kkt_tolerance < 0) throw InputError("--kkt_tolerance: must not be negative");
-    app::ParseShard(FLAGS_shard, FLAGS_runs, &shard_index, &shard_count);
-    ThrowIfProblems("scenario after flags", ValidateScenario(scenario));
+    scenario = ScenarioOfFlags();
+    mo = MonteCarloOfFlags();
     app::MakeDirectories(FLAGS_out_dir);
-    reference = app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &source,
-                                             &reference_multipliers);
+    reference =
+        app::LoadOrGenerateReference(FLAGS_reference, aircraft, &scenario, &study.reference_source,
+                                     &mo.simulation.replanning.reference_multipliers);
   } catch (const std::exception& e) {
     std::cerr << "perch_track: " << e.what() << "\n";
     return 2;
   }
-
-  MonteCarloOptions mo;
-  mo.runs = FLAGS_runs;
-  mo.seed = FLAGS_seed;
-  mo.threads = FLAGS_threads;
-  mo.simulation.gusts = FLAGS_gusts;
-  mo.simulation.estimate_state = FLAGS_estimate;
-  if (FLAGS_estimate_scales) mo.simulation.estimator = EstimatorOptions::OffsetFree();
-  mo.simulation.replanning.enabled = FLAGS_replan;
-  mo.simulation.replanning.wind_threshold = FLAGS_replan_wind_threshold;
-  mo.simulation.replanning.threaded = FLAGS_replan_threaded;
-  mo.simulation.abort.enabled = FLAGS_abort;
-  mo.simulation.replanning.times = replan_times;
-  mo.simulation.replanning.arrival_range = replan_tf_range;
-  mo.simulation.replanning.reference_multipliers = reference_multipliers;
-  mo.simulation.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
-  NmpcOptions& nmpc = mo.simulation.nmpc;
-  if (FLAGS_sqp_iterations > 0) nmpc.max_sqp_iterations = FLAGS_sqp_iterations;
-  if (FLAGS_kkt_tolerance > 0) nmpc.kkt_tolerance = FLAGS_kkt_tolerance;
-  mo.ignore_time_budget = !FLAGS_realtime;
-  mo.shard_index = shard_index;
-  mo.shard_count = shard_count;
-  const RunRange range = ShardRange(FLAGS_runs, shard_index, shard_count);
-  const int shard_runs = range.end - range.first;
+  const RunRange range = ShardRange(FLAGS_runs, mo.shard_index, mo.shard_count);
   std::optional<app::ProgressLine> progress;  // started once the resumed runs are known
   std::uint64_t last_seed = 0;  // on_run and progress are called one after the other, locked
   mo.on_run = [&](int, const SimulationLog& log) { last_seed = log.seed; };
   mo.progress = [&](int done, int) {
-    if (shard_runs > 1) progress->Update(done, "seed " + std::to_string(last_seed) + " done");
+    if (range.end - range.first > 1)
+      progress->Update(done, "seed " + std::to_string(last_seed) + " done");
   };
-  mo.stop = app::StopOnInterrupt();
-  MonteCarloStudyOptions study;
   study.out_dir = FLAGS_out_dir;
-  study.reference_source = source;
   study.resume = FLAGS_resume;
   study.on_start = [&](int resumed, int runs) {
     if (FLAGS_resume)

@@ -43,6 +43,9 @@ add_library(perchland
   io/simulation_io.cc
   io/monte_carlo_study.cc
   io/study_io.cc
+  io/study_directory.cc
+  io/generation_study.cc
+  io/series_study.cc
 )
 add_library(perchland::perchland ALIAS perchland)
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include)

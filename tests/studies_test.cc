@@ -23,15 +23,17 @@ TEST(WindStudy, KeepsTheLowerOfTheSolveFromTheGuessAndTheChainBack) {
   // a case is feasible, no higher than its own solve from the guess, and counts both solves.
   const std::vector<StudyCase> cases = WindStudyCases(Nominal(), -0.25, -0.5, 0.25);
   ASSERT_EQ(cases.size(), 2u);
-  GenerationOptions o;
-  o.log_progress = false;
+  StudyOptions so;
+  so.generation.log_progress = false;
+  so.threads = 2;
   int last_done = 0, last_total = 0;
-  const std::vector<StudyCaseResult> study =
-      RunWindStudy(Aerosonde(), cases, o, 2, [&](int done, int total) {
-        EXPECT_GT(done, last_done);
-        last_done = done;
-        last_total = total;
-      });
+  so.progress = [&](int done, int total) {
+    EXPECT_GT(done, last_done);
+    last_done = done;
+    last_total = total;
+  };
+  const GenerationOptions& o = so.generation;
+  const std::vector<StudyCaseResult> study = RunWindStudy(Aerosonde(), cases, so);
   EXPECT_EQ(last_done, 3);  // two cases out, one back
   EXPECT_EQ(last_total, 3);
   const GenerationResult cold = GenerateLanding(Aerosonde(), cases[0].scenario, o);
@@ -57,21 +59,19 @@ TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
   const std::vector<StudyCase> cases =
       StartGridCases(Nominal(), -280.0, -276.0, -210.0, -208.0, 2.0);
   ASSERT_EQ(cases.size(), 6u);
-  GenerationOptions o;
-  o.log_progress = false;
-  const std::vector<StudyCaseResult> cold = RunStudy(Aerosonde(), cases, o, 2, nullptr);
+  StudyOptions so;
+  so.generation.log_progress = false;
+  so.threads = 2;
+  const std::vector<StudyCaseResult> cold = RunStudy(Aerosonde(), cases, so);
   std::vector<std::string> keys;
-  StudyHooks hooks;
-  hooks.on_solved = [&](const std::string& key, const StudyCaseResult&) { keys.push_back(key); };
+  so.hooks.on_solved = [&](const std::string& key, const StudyCaseResult&) { keys.push_back(key); };
   int last_done = 0, last_total = 0;
-  const std::vector<StudyCaseResult> study = RunStartStudy(
-      Aerosonde(), cases, o, 2,
-      [&](int done, int total) {
-        EXPECT_GT(done, last_done);
-        last_done = done;
-        last_total = total;
-      },
-      6, hooks);
+  so.progress = [&](int done, int total) {
+    EXPECT_GT(done, last_done);
+    last_done = done;
+    last_total = total;
+  };
+  const std::vector<StudyCaseResult> study = RunStartStudy(Aerosonde(), cases, so);
   ASSERT_EQ(study.size(), cases.size());
   EXPECT_EQ(last_done, last_total);
   EXPECT_GT(last_total, 6) << "no neighbour round ran";
@@ -84,7 +84,8 @@ TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
     EXPECT_GE(study[i].iterations, cold[i].iterations) << "the rounds' solves count too";
     if (study[i].objective < cold[i].objective - 1e-6) {
       ++lowered;
-      EXPECT_EQ(study[i].found_by, GenerationStage::kNeighbourStart);
+      EXPECT_EQ(study[i].move, StudyMove::kNeighbourStart);
+      EXPECT_STREQ(FoundByName(study[i]), "neighbour_start");
     }
     double gap = 0.0;
     EXPECT_LE(ReintegratedViolation(cases[i].scenario, study[i].trajectory, &gap), 1e-6);
@@ -97,8 +98,32 @@ TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
   ASSERT_NE(corner, study.end());
   EXPECT_LT(corner->objective, 1150.0) << "the neighbour's basin was not reached";
   // Without rounds the study is RunStudy.
-  const std::vector<StudyCaseResult> none = RunStartStudy(Aerosonde(), cases, o, 2, nullptr, 0);
+  so.progress = nullptr;
+  so.hooks = StudyHooks();
+  so.neighbour_rounds = 0;
+  const std::vector<StudyCaseResult> none = RunStartStudy(Aerosonde(), cases, so);
   for (size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(none[i].objective, cold[i].objective);
+}
+
+TEST(StudyMove, FoundByNamesParseBack) {
+  StudyCaseResult r;
+  for (StudyMove m :
+       {StudyMove::kFromTheGuess, StudyMove::kChainBack, StudyMove::kNeighbourStart}) {
+    for (int s = 0; s <= static_cast<int>(GenerationStage::kFeasibilityRestoration); ++s) {
+      r.move = m;
+      r.stage = static_cast<GenerationStage>(s);
+      StudyMove move;
+      GenerationStage stage;
+      ASSERT_TRUE(ParseFoundBy(FoundByName(r), &move, &stage)) << FoundByName(r);
+      EXPECT_EQ(move, m);
+      if (m == StudyMove::kFromTheGuess) {
+        EXPECT_EQ(stage, r.stage);
+      }
+    }
+  }
+  StudyMove move;
+  GenerationStage stage;
+  EXPECT_FALSE(ParseFoundBy("chain back", &move, &stage));
 }
 
 }  // namespace

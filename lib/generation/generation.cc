@@ -125,10 +125,6 @@ const char* GenerationStageName(GenerationStage stage) {
       return "horizon_continuation";
     case GenerationStage::kFeasibilityRestoration:
       return "feasibility_restoration";
-    case GenerationStage::kChainBack:
-      return "chain_back";
-    case GenerationStage::kNeighbourStart:
-      return "neighbour_start";
   }
   return "?";
 }

@@ -33,11 +33,9 @@ enum class GenerationStage {
   kHomotopyWarmStart,    // the true problem from the homotopy's solution
   kColdStart,            // the direct solve from the guess
   kHorizonContinuation,  // a continuation plan (continuation.h): t_f / wind for headwinds
-  kChainBack,            // RunWindStudy's chain back from a stronger headwind
   // Nothing feasible found: the infeasibility minimised from the last iterate
   // (ocp/feasibility.h); a feasible point found there is solved again from it.
   kFeasibilityRestoration,
-  kNeighbourStart,  // RunStartStudy's rounds: from a neighbouring start's landing
 };
 // "warm_start", "thrust_homotopy", ... (snake_case, as in summary.json and study.csv).
 const char* GenerationStageName(GenerationStage stage);

@@ -24,7 +24,7 @@ void WriteStudyCaseResult(const std::string& path, const StudyCaseResult& r,
                             {"deep_stall_alpha", r.deep_stall_alpha},
                             {"z_tf", r.z_tf},
                             {"airspeed_tf", r.airspeed_tf},
-                            {"found_by", static_cast<int>(r.found_by)},
+                            {"found_by", FoundByName(r)},
                             {"dt", t.dt},
                             {"tf_index", t.tf_index},
                             {"states", states},
@@ -53,10 +53,7 @@ std::optional<StudyCaseResult> ReadStudyCaseResult(const std::string& path,
     r.deep_stall_alpha = j.at("deep_stall_alpha").get<double>();
     r.z_tf = j.at("z_tf").get<double>();
     r.airspeed_tf = j.at("airspeed_tf").get<double>();
-    const int stage = j.at("found_by").get<int>();
-    if (stage < 0 || stage > static_cast<int>(GenerationStage::kNeighbourStart))
-      return std::nullopt;
-    r.found_by = static_cast<GenerationStage>(stage);
+    if (!ParseFoundBy(j.at("found_by").get<std::string>(), &r.move, &r.stage)) return std::nullopt;
     r.trajectory.dt = j.at("dt").get<double>();
     r.trajectory.tf_index = j.at("tf_index").get<int>();
     const std::vector<double> states = j.at("states").get<std::vector<double>>();

@@ -67,7 +67,7 @@ StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
     r.airspeed_tf = ComputeAirData(xf, s.SteadyWind()).Va;
   }
   r.trajectory = g.trajectory;
-  r.found_by = g.found_by;
+  r.stage = g.found_by;
   return r;
 }
 
@@ -140,6 +140,38 @@ bool NotRun(const StudyCaseResult& r) {
   return r.status == GenerationStatus::kInvalidInput && r.reason == kNotRun;
 }
 
+const char* FoundByName(const StudyCaseResult& r) {
+  switch (r.move) {
+    case StudyMove::kChainBack:
+      return "chain_back";
+    case StudyMove::kNeighbourStart:
+      return "neighbour_start";
+    case StudyMove::kFromTheGuess:
+      break;
+  }
+  return GenerationStageName(r.stage);
+}
+
+bool ParseFoundBy(const std::string& name, StudyMove* move, GenerationStage* stage) {
+  for (StudyMove m : {StudyMove::kChainBack, StudyMove::kNeighbourStart}) {
+    StudyCaseResult r;
+    r.move = m;
+    if (name == FoundByName(r)) {
+      *move = m;
+      return true;
+    }
+  }
+  for (int i = 0; i <= static_cast<int>(GenerationStage::kFeasibilityRestoration); ++i) {
+    const GenerationStage g = static_cast<GenerationStage>(i);
+    if (name == GenerationStageName(g)) {
+      *move = StudyMove::kFromTheGuess;
+      *stage = g;
+      return true;
+    }
+  }
+  return false;
+}
+
 namespace {
 
 // Folds a case's second solve into its result *r: a placeholder (the study was stopped)
@@ -169,18 +201,27 @@ bool KeepLower(StudyCaseResult second, const char* what, StudyCaseResult* r) {
 
 }  // namespace
 
+namespace {
+
+int StudyThreads(const StudyOptions& options) {
+  return options.threads > 0 ? options.threads
+                             : static_cast<int>(std::thread::hardware_concurrency());
+}
+
+}  // namespace
+
 std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::vector<StudyCase>& cases,
-                                      const GenerationOptions& options, int threads,
-                                      const std::function<void(int, int)>& progress,
-                                      const StudyHooks& hooks) {
+                                      const StudyOptions& options) {
   const int total = static_cast<int>(cases.size());
   std::vector<StudyCaseResult> results(total);
   std::atomic<int> done{0};
   std::mutex mutex;
-  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = StudyThreads(options);
+  const StudyHooks& hooks = options.hooks;
+  const auto& progress = options.progress;
   // The cases already fill the cores: each generation runs its two paths one after the other.
-  GenerationOptions per_case = options;
+  GenerationOptions per_case = options.generation;
   if (std::min(threads, total) > 1) per_case.threads = 1;
   internal::ParallelFor(total, threads, [&](int i) {
     results[i] = SolveOrRecall(aircraft, cases[i], per_case, cases[i].label, hooks);
@@ -195,21 +236,21 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 
 std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
                                            const std::vector<StudyCase>& cases,
-                                           const GenerationOptions& options, int threads,
-                                           const std::function<void(int, int)>& progress,
-                                           int neighbour_rounds, const StudyHooks& hooks) {
+                                           const StudyOptions& options) {
   const int n = static_cast<int>(cases.size());
-  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = StudyThreads(options);
+  const StudyHooks& hooks = options.hooks;
   int total = n, done = 0;
   std::mutex mutex;
   auto report = [&]() {
     std::lock_guard<std::mutex> lock(mutex);
     ++done;
-    if (progress) progress(done, total);
+    if (options.progress) options.progress(done, total);
   };
-  std::vector<StudyCaseResult> results = RunStudy(
-      aircraft, cases, options, threads, [&](int, int) { report(); }, hooks);
-  GenerationOptions from_neighbour = options;
+  StudyOptions first = options;
+  first.progress = [&](int, int) { report(); };
+  std::vector<StudyCaseResult> results = RunStudy(aircraft, cases, first);
+  GenerationOptions from_neighbour = options.generation;
   if (std::min(threads, n) > 1) from_neighbour.threads = 1;  // the starts fill the cores
   from_neighbour.warm_start_multipliers.reset();
   from_neighbour.continuation_plan.reset();
@@ -219,7 +260,7 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
   const std::vector<std::vector<int>> neighbours = StartNeighbours(cases);
   std::vector<bool> changed(n);
   for (int i = 0; i < n; ++i) changed[i] = results[i].Feasible();
-  for (int round = 1; round <= neighbour_rounds; ++round) {
+  for (int round = 1; round <= options.neighbour_rounds; ++round) {
     std::vector<int> todo;  // starts with a neighbour that changed
     for (int i = 0; i < n; ++i)
       if (!NotRun(results[i]) && std::any_of(neighbours[i].begin(), neighbours[i].end(),
@@ -255,7 +296,7 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
         }
         lowest.solve_seconds = seconds;
         lowest.iterations = iterations;
-        lowest.found_by = GenerationStage::kNeighbourStart;
+        lowest.move = StudyMove::kNeighbourStart;
         return lowest;
       });
       now_changed[i] = KeepLower(best, nullptr, &next[i]);
@@ -269,12 +310,12 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
 
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
-                                          const GenerationOptions& options, int threads,
-                                          const std::function<void(int, int)>& progress,
-                                          bool chain_back, const StudyHooks& hooks) {
+                                          const StudyOptions& options) {
   const int total = static_cast<int>(cases.size());
-  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
+  const int threads = StudyThreads(options);
+  const StudyHooks& hooks = options.hooks;
   // The chain back continues over the headwind-stretched t_f; a free t_f has none.
+  bool chain_back = options.chain_back;
   for (const StudyCase& c : cases) chain_back = chain_back && !c.scenario.tf_range;
   std::vector<int> headwinds;  // weakest first
   for (int i = 0; i < total; ++i)
@@ -295,9 +336,9 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
   auto report = [&](int n) {
     std::lock_guard<std::mutex> lock(mutex);
     done += n;
-    if (progress) progress(done, total + back_cases);
+    if (options.progress) options.progress(done, total + back_cases);
   };
-  GenerationOptions per_case = options;
+  GenerationOptions per_case = options.generation;
   if (std::min(threads, total) > 1) per_case.threads = 1;  // the cases fill the cores
   internal::ParallelFor(total, threads, [&](int j) {
     const int i = order[j];
@@ -315,7 +356,7 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     if (results[headwinds[h]].Feasible()) strongest = static_cast<int>(h);
   if (back_cases > std::max(0, strongest)) report(back_cases - std::max(0, strongest));
   if (strongest <= 0) return results;
-  GenerationOptions back = options;
+  GenerationOptions back = options.generation;
   back.cold_start_after_continuation = false;
   Trajectory back_landing = results[headwinds[strongest]].trajectory;
   double back_wind = cases[headwinds[strongest]].scenario.wind_us;
@@ -326,7 +367,7 @@ std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
     if (b.Feasible()) {
       back_landing = b.trajectory;
       back_wind = cases[i].scenario.wind_us;
-      b.found_by = GenerationStage::kChainBack;
+      b.move = StudyMove::kChainBack;
     }
     KeepLower(std::move(b), "chain back", &results[i]);
     report(1);

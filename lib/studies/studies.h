@@ -21,6 +21,13 @@ struct StudyCase {
   Scenario scenario;
 };
 
+// A study's moves beyond one GenerateLanding from the case's guess.
+enum class StudyMove {
+  kFromTheGuess,    // GenerateLanding on the case alone
+  kChainBack,       // RunWindStudy's chain back from a stronger headwind
+  kNeighbourStart,  // RunStartStudy's rounds: from a neighbouring start's landing
+};
+
 struct StudyCaseResult {
   StudyCase study_case;
   GenerationStatus status = GenerationStatus::kInvalidInput;
@@ -31,13 +38,22 @@ struct StudyCaseResult {
   double max_defect = 0.0, max_violation = 0.0;  // by independent re-integration
   double deep_stall_alpha = 0.0;                 // rad (0 when no stable window)
   double z_tf = 0.0, airspeed_tf = 0.0;
-  // GenerationResult::found_by, or kChainBack for a landing of RunWindStudy's chain back.
-  GenerationStage found_by = GenerationStage::kColdStart;
+  // How the landing was found: the study's own move (from the guess, the wind study's chain
+  // back, the start study's neighbour rounds), and the generator's stage in that solve
+  // (GenerationResult::found_by).
+  StudyMove move = StudyMove::kFromTheGuess;
+  GenerationStage stage = GenerationStage::kColdStart;
   Trajectory trajectory;
   bool Feasible() const {
     return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
   }
 };
+
+// "chain_back" and "neighbour_start" for those moves, else the stage's GenerationStageName
+// (the study.csv column found_by).
+const char* FoundByName(const StudyCaseResult& result);
+// The inverse of FoundByName; false for a name that is neither.
+bool ParseFoundBy(const std::string& name, StudyMove* move, GenerationStage* stage);
 
 // Hooks of a study run: streaming each solve to disk as it finishes, resuming from what an
 // interrupted run stored, stopping early. A solve is named by a key: the case label for
@@ -60,12 +76,20 @@ std::vector<StudyCase> WindStudyCases(const Scenario& base, double from, double 
 std::vector<StudyCase> StartGridCases(const Scenario& base, double x_lo, double x_hi, double z_lo,
                                       double z_hi, double spacing);
 
-// Solves every case (threads: 0 = all cores); results in case order whatever the threads.
+struct StudyOptions {
+  GenerationOptions generation;  // every solve's (its threads set to 1 when cases run side by side)
+  int threads = 0;               // cases solved side by side (0: all cores)
+  // Called after each solve (serialised); total grows when a study adds solves.
+  std::function<void(int done, int total)> progress;
+  StudyHooks hooks;
+  int neighbour_rounds = 6;  // RunStartStudy: at most this many rounds (0: none)
+  bool chain_back = true;    // RunWindStudy: the chain back (not with a free t_f)
+};
+
+// Solves every case; results in case order whatever the threads.
 std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
                                       const std::vector<StudyCase>& cases,
-                                      const GenerationOptions& options, int threads,
-                                      const std::function<void(int done, int total)>& progress,
-                                      const StudyHooks& hooks = StudyHooks());
+                                      const StudyOptions& options);
 
 // The start-grid study (paper section IV-B, Fig. 6): every start from the guess (as RunStudy),
 // then rounds of neighbour starts: the landing OCP has many local optima over the grid (the
@@ -74,8 +98,8 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 // solved again from the landing of each neighbour that changed in the round before (in the
 // first, of every feasible neighbour) by the direct solve (GenerationOptions::
 // cold_start_paths = one path capped at kNeighbourStartIterations, no continuation, no
-// feasibility restoration), and keeps the lowest landing (found_by kNeighbourStart); the rounds
-// stop when no start changed or after `neighbour_rounds`. Two starts are neighbours when they
+// feasibility restoration), and keeps the lowest landing (move kNeighbourStart); the rounds
+// stop when no start changed or after options.neighbour_rounds. Two starts are neighbours when they
 // share everything but (x0, z0) and lie at the smallest distance between any two starts (the
 // grid spacing) of each other. A round reads only the round before, so the results do not
 // depend on the threads. Keys (StudyHooks): the case label for the first solve,
@@ -84,24 +108,17 @@ std::vector<StudyCaseResult> RunStudy(const AircraftParams& aircraft,
 constexpr int kNeighbourStartIterations = 100;
 std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
                                            const std::vector<StudyCase>& cases,
-                                           const GenerationOptions& options, int threads,
-                                           const std::function<void(int done, int total)>& progress,
-                                           int neighbour_rounds = 6,
-                                           const StudyHooks& hooks = StudyHooks());
+                                           const StudyOptions& options);
 
 // The wind study: every case from the guess alone (GenerateLanding, the default continuation
-// plan for headwinds), side by side on `threads`. With `chain_back` (and no free t_f: its
-// continuation runs over the stretched t_f), then back from the
-// strongest feasible headwind to the weakest, each continued from the previous landing of that
-// chain (the direction of docs/method.md, "Choices where the paper is silent"); a case keeps
-// the lower of its landings (lower by more than round-off), and its solve_seconds and iterations
-// count both.
+// plan for headwinds), side by side on options.threads. With options.chain_back (and no free t_f:
+// its continuation runs over the stretched t_f), then back from the strongest feasible headwind to
+// the weakest, each continued from the previous landing of that chain (the direction of
+// docs/method.md, "Choices where the paper is silent"); a case keeps the lower of its landings
+// (lower by more than round-off), and its solve_seconds and iterations count both.
 std::vector<StudyCaseResult> RunWindStudy(const AircraftParams& aircraft,
                                           const std::vector<StudyCase>& cases,
-                                          const GenerationOptions& options, int threads,
-                                          const std::function<void(int done, int total)>& progress,
-                                          bool chain_back = true,
-                                          const StudyHooks& hooks = StudyHooks());
+                                          const StudyOptions& options);
 
 // True when the result is a placeholder for a solve a stopped study did not run.
 bool NotRun(const StudyCaseResult& result);
