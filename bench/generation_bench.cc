@@ -44,8 +44,7 @@ void BM_GenerateNominalCold(benchmark::State& state) {
   for (auto _ : state) {
     const GenerationResult r = GenerateLanding(Aircraft(), Nominal(), Quiet());
     if (r.status != GenerationStatus::kConverged) state.SkipWithError(r.reason.c_str());
-    iterations = 0;
-    for (const StageReport& st : r.stages) iterations += st.iterations;
+    iterations = r.Totals().iterations;
     objective = r.objective;
   }
   state.counters["ip_iterations"] = iterations;

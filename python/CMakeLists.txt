@@ -12,7 +12,8 @@ set(PERCHLAND_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages"
     "Where cmake --install puts the perchland Python package (relative to the prefix)")
 set(package_dir ${PROJECT_BINARY_DIR}/python/perchland)
 
-pybind11_add_module(_perchland NO_EXTRAS perchland_module.cc)
+pybind11_add_module(_perchland NO_EXTRAS perchland_module.cc bindings_common.cc bind_problem.cc
+                    bind_generation.cc bind_tracking.cc)
 target_link_libraries(_perchland PRIVATE perchland::perchland)
 target_compile_options(_perchland PRIVATE -Wall -Wextra)
 target_compile_definitions(_perchland PRIVATE

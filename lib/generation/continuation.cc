@@ -207,18 +207,15 @@ class PlanRunner {
     out_.last = start ? solve_(p, nullptr, *start)
                       : solve_(p, &landing_, ContinuationStartKind::kGivenLanding);
     ++out_.solves;
-    int iterations = 0;
-    for (const StageReport& st : out_.last.stages) {
-      iterations += st.iterations;
-      out_.totals.exact_iterations += st.exact_iterations;
-      out_.totals.inertia_corrections += st.inertia_corrections;
-    }
-    out_.totals.iterations += iterations;
+    const StageReport t = out_.last.Totals();
+    out_.totals.iterations += t.iterations;
+    out_.totals.exact_iterations += t.exact_iterations;
+    out_.totals.inertia_corrections += t.inertia_corrections;
     const bool ok = out_.last.Feasible();
     if (log_)
       LOG(INFO) << what << " continuation: u_s = " << p.wind_us << " m/s, t_f = " << p.tf
                 << " s: " << GenerationStatusName(out_.last.status)
-                << ", J = " << out_.last.objective << ", " << iterations << " iterations, "
+                << ", J = " << out_.last.objective << ", " << t.iterations << " iterations, "
                 << out_.last.solve_seconds << " s";
     if (ok) landing_ = out_.last.trajectory;
     return ok;

@@ -111,6 +111,16 @@ Trajectory TimeStretchedGuess(const Trajectory& src, const ShootingTranscription
   return Regrid(src, target, tf_src / tf_dst);
 }
 
+StageReport GenerationResult::Totals() const {
+  StageReport t;
+  for (const StageReport& st : stages) {
+    t.iterations += st.iterations;
+    t.exact_iterations += st.exact_iterations;
+    t.inertia_corrections += st.inertia_corrections;
+  }
+  return t;
+}
+
 const char* GenerationStageName(GenerationStage stage) {
   switch (stage) {
     case GenerationStage::kWarmStart:

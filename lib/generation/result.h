@@ -110,6 +110,9 @@ struct GenerationResult {
   bool Feasible() const {
     return status == GenerationStatus::kConverged || status == GenerationStatus::kFeasible;
   }
+  // The iterations, exact-Hessian iterations and inertia corrections of every stage, summed
+  // (the other fields of the report left at their defaults).
+  StageReport Totals() const;
   std::string BriefReport() const;
   std::string FullReport() const;
 };

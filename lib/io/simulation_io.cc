@@ -258,20 +258,69 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
   return j.dump();
 }
 
+namespace {
+
+nlohmann::json RequirementsObject(const RequirementsResult& r) {
+  return {{"met", r.met},
+          {"failed", r.failed},
+          {"x", r.x},
+          {"z", r.z},
+          {"Va", r.airspeed},
+          {"xdot", r.xdot},
+          {"airspeed_ok", r.airspeed_ok},
+          {"height_ok", r.height_ok},
+          {"position_ok", r.position_ok}};
+}
+
+}  // namespace
+
+std::string RequirementsJson(const RequirementsResult& r) { return RequirementsObject(r).dump(); }
+
+std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const ReplanEvent& e : replans)
+    a.push_back(
+        {{"t", e.t},
+         {"handover_t", e.handover_t},
+         {"seconds", e.seconds},
+         {"late", e.late},
+         {"trigger", e.trigger},
+         {"wind_us", e.wind.us},
+         {"wind_ws", e.wind.ws},
+         {"lift_scale", e.lift_scale},
+         {"drag_scale", e.drag_scale},
+         {"moment_scale", e.moment_scale},
+         {"status", GenerationStatusName(e.status)},
+         {"handed_over", e.handed_over},
+         {"time_limit_reached", e.time_limit_reached},
+         {"tf", e.tf},
+         {"objective", std::isfinite(e.objective) ? nlohmann::json(e.objective) : nlohmann::json()},
+         {"reason", e.reason}});
+  return a.dump();
+}
+
+std::string AbortJson(const AbortRecord& a) {
+  return nlohmann::json{{"t", a.t},
+                        {"reason", a.reason},
+                        {"safe", a.safe},
+                        {"safe_t", a.safe_t},
+                        {"failure", a.failure}}
+      .dump();
+}
+
+std::string ArrivalPredictionJson(const ArrivalPrediction& p) {
+  nlohmann::json j = RequirementsObject(p.requirements);
+  j["state"] = std::vector<double>(p.at_tf.data(), p.at_tf.data() + kStateSize);
+  j["steps"] = p.steps;
+  j["seconds"] = p.seconds;
+  return j.dump();
+}
+
 void WriteRunRecord(const std::string& path, const RunRecord& r, const std::string& fingerprint) {
   nlohmann::json j = {{"fingerprint", fingerprint},
                       {"seed", r.seed},
                       {"tracked", r.tracked},
-                      {"requirements",
-                       {{"met", r.requirements.met},
-                        {"failed", r.requirements.failed},
-                        {"x", r.requirements.x},
-                        {"z", r.requirements.z},
-                        {"Va", r.requirements.airspeed},
-                        {"xdot", r.requirements.xdot},
-                        {"airspeed_ok", r.requirements.airspeed_ok},
-                        {"height_ok", r.requirements.height_ok},
-                        {"position_ok", r.requirements.position_ok}}},
+                      {"requirements", RequirementsObject(r.requirements)},
                       {"max_position_error", r.max_position_error},
                       {"final_position_error", r.final_position_error},
                       {"over_budget_steps", r.over_budget_steps},

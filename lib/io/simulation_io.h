@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "perchland/problem/scenario.h"
 #include "perchland/tracking/simulation.h"
@@ -43,6 +44,17 @@ void WriteRunRecord(const std::string& path, const RunRecord& record,
 // `csv_path` is given, that CSV exists with one row per step; nullopt otherwise.
 std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::string& fingerprint,
                                        const std::string& csv_path = "");
+
+// One run's events as compact JSON texts (the Python module's dicts are parsed from them):
+// the requirements at t_f as run_NNN.json holds them (met, failed, x, z, Va, xdot,
+// airspeed_ok, height_ok, position_ok); the re-plans (an array: t, handover_t, seconds, late,
+// trigger, wind_us, wind_ws, lift_scale, drag_scale, moment_scale, status, handed_over,
+// time_limit_reached, tf, objective, reason); the go-around (t, reason, safe, safe_t,
+// failure); the predicted arrival (its requirements' keys, state, steps, seconds).
+std::string RequirementsJson(const RequirementsResult& requirements);
+std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans);
+std::string AbortJson(const AbortRecord& abort);
+std::string ArrivalPredictionJson(const ArrivalPrediction& prediction);
 
 // Checks that a reference read from a file fits the scenario: its dt, its length (at least
 // t_f + T_p), its start at (x0, z0). Throws InputError naming the file and the mismatch.

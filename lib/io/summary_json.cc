@@ -34,54 +34,73 @@ std::string ArrivalTimeJson(const ArrivalTimeReport& a) {
       .dump();
 }
 
+namespace {
+
+nlohmann::json PhasesObject(const LandingPhases& p) {
+  return {{"critical_alpha_deg", p.critical_alpha * kRadToDeg},
+          {"stall_entry_s", p.stall_entry_time},
+          {"deep_stall_start_s", p.deep_stall_start},
+          {"deep_stall_end_s", p.deep_stall_end},
+          {"deep_stall_alpha_deg", p.deep_stall_alpha * kRadToDeg},
+          {"deep_stall_airspeed", p.deep_stall_airspeed},
+          {"stall_exit_s", p.stall_exit_time}};
+}
+
+nlohmann::json StagesArray(const std::vector<StageReport>& stages) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const StageReport& st : stages)
+    a.push_back({{"name", GenerationStageName(st.stage)},
+                 {"converged", st.converged},
+                 {"message", st.message},
+                 {"iterations", st.iterations},
+                 {"exact_hessian_iterations", st.exact_iterations},
+                 {"inertia_corrections", st.inertia_corrections},
+                 {"seconds", st.seconds},
+                 {"objective", Num(st.objective)},
+                 {"max_defect", Num(st.max_defect)},
+                 {"max_violation", Num(st.max_violation)},
+                 {"thrust_weight_factor", st.thrust_weight_factor}});
+  return a;
+}
+
+nlohmann::json VerificationObject(const VerificationReport& v) {
+  return {{"max_defect", Num(v.max_defect)},
+          {"max_violation", Num(v.max_violation)},
+          {"worst_constraint", v.worst_constraint},
+          {"max_reintegration_error", Num(v.max_reintegration_error)},
+          {"max_window_reintegration_error", Num(v.max_window_reintegration_error)},
+          {"rk4_vs_10_substeps", Num(v.fine_integration_gap)}};
+}
+
+}  // namespace
+
+std::string PhasesJson(const LandingPhases& phases) { return PhasesObject(phases).dump(); }
+std::string StagesJson(const std::vector<StageReport>& stages) {
+  return StagesArray(stages).dump();
+}
+std::string VerificationJson(const VerificationReport& verification) {
+  return VerificationObject(verification).dump();
+}
+
 std::string GenerationSummaryJson(const GenerationResult& r, const Scenario& s) {
   nlohmann::json j;
   j["status"] = GenerationStatusName(r.status);
   j["reason"] = r.reason;
   j["time_limit_reached"] = r.time_limit_reached;
   j["objective"] = Num(r.objective);
-  j["max_defect"] = Num(r.verification.max_defect);
-  j["max_violation"] = Num(r.verification.max_violation);
-  j["worst_constraint"] = r.verification.worst_constraint;
-  j["max_reintegration_error"] = Num(r.verification.max_reintegration_error);
-  j["max_window_reintegration_error"] = Num(r.verification.max_window_reintegration_error);
-  j["rk4_vs_10_substeps"] = Num(r.verification.fine_integration_gap);
+  j.update(VerificationObject(r.verification));
   j["kkt_error"] = Num(r.kkt_error);
   j["lagrangian_gradient_inf_norm"] = Num(r.stationarity);
   j["solve_seconds"] = r.solve_seconds;
-  int total = 0, exact = 0, inertia = 0;
-  nlohmann::json stages = nlohmann::json::array();
-  for (const StageReport& st : r.stages) {
-    total += st.iterations;
-    exact += st.exact_iterations;
-    inertia += st.inertia_corrections;
-    stages.push_back({{"name", GenerationStageName(st.stage)},
-                      {"converged", st.converged},
-                      {"message", st.message},
-                      {"iterations", st.iterations},
-                      {"exact_hessian_iterations", st.exact_iterations},
-                      {"inertia_corrections", st.inertia_corrections},
-                      {"seconds", st.seconds},
-                      {"objective", Num(st.objective)},
-                      {"max_defect", Num(st.max_defect)},
-                      {"max_violation", Num(st.max_violation)},
-                      {"thrust_weight_factor", st.thrust_weight_factor}});
-  }
-  j["iterations"] = {{"total", total},
-                     {"gauss_newton", total - exact},
-                     {"exact_hessian", exact},
-                     {"inertia_corrections", inertia}};
-  j["stages"] = stages;
+  const StageReport totals = r.Totals();
+  j["iterations"] = {{"total", totals.iterations},
+                     {"gauss_newton", totals.iterations - totals.exact_iterations},
+                     {"exact_hessian", totals.exact_iterations},
+                     {"inertia_corrections", totals.inertia_corrections}};
+  j["stages"] = StagesArray(r.stages);
   j["found_by"] = GenerationStageName(r.found_by);
   if (r.arrival_time) j["arrival_time"] = nlohmann::json::parse(ArrivalTimeJson(*r.arrival_time));
-  const LandingPhases& p = r.phases;
-  j["phases"] = {{"critical_alpha_deg", p.critical_alpha * kRadToDeg},
-                 {"stall_entry_s", p.stall_entry_time},
-                 {"deep_stall_start_s", p.deep_stall_start},
-                 {"deep_stall_end_s", p.deep_stall_end},
-                 {"deep_stall_alpha_deg", p.deep_stall_alpha * kRadToDeg},
-                 {"deep_stall_airspeed", p.deep_stall_airspeed},
-                 {"stall_exit_s", p.stall_exit_time}};
+  j["phases"] = PhasesObject(r.phases);
   j["trim"] = {{"airspeed", s.airspeed0},
                {"alpha_deg", r.trim.alpha * kRadToDeg},
                {"delta_e_deg", r.trim.delta_e * kRadToDeg},

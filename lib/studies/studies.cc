@@ -57,7 +57,7 @@ StudyCaseResult Solve(const AircraftParams& aircraft, const StudyCase& c,
   r.reason = g.reason;
   r.objective = g.objective;
   r.solve_seconds = g.solve_seconds;
-  for (const StageReport& st : g.stages) r.iterations += st.iterations;
+  r.iterations = g.Totals().iterations;
   r.max_defect = g.verification.max_defect;
   r.max_violation = g.verification.max_violation;
   r.deep_stall_alpha = g.phases.deep_stall_alpha;

@@ -217,9 +217,9 @@ def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gust
     reference: a GenerationResult, a Trajectory, or the path of a reference.csv.
     Returns (summary, per_run): summary is the dict perch_track writes as summary.json
     (runs, tracked, met_requirements, final x/z/Va statistics, NMPC step times, settings);
-    per_run holds numpy arrays by run index: seed, tracked, met, x, z, airspeed (at t_f)
-    and max_position_error, and outcome (a list of "landed", "aborted", "missed"). The
-    controller keywords are track()'s.
+    per_run holds numpy arrays by run index, named as the fields of summary.json's per_run:
+    seed, tracked, met_requirements, x, z, Va (at t_f) and max_position_error, and outcome (a
+    list of "landed", "aborted", "missed"). The controller keywords are track()'s.
 
     With out_dir the study is written there as perch_track writes it (run_NNN.csv,
     run_NNN.json, summary.json) and (summary, None) is returned. shard=(i, n) runs only shard

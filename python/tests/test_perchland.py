@@ -58,6 +58,12 @@ def test_generation_equals_the_app(landing, app_landing):
     assert landing.feasible and landing.status == "converged"
     assert landing.objective == pytest.approx(summary["objective"], rel=1e-12, abs=0)
     assert np.max(np.abs(landing.states - states)) <= 1e-12
+    # The dicts are summary.json's own pieces: the same keys, the same values (the stages'
+    # wall-clock seconds aside).
+    assert landing.phases == summary["phases"]
+    assert landing.verification == {k: summary[k] for k in landing.verification}
+    assert [{k: v for k, v in s.items() if k != "seconds"} for s in landing.stages] == \
+        [{k: v for k, v in s.items() if k != "seconds"} for s in summary["stages"]]
 
 
 def test_arrays_have_the_documented_shapes_and_dtypes(landing, scenario):
@@ -67,7 +73,7 @@ def test_arrays_have_the_documented_shapes_and_dtypes(landing, scenario):
     assert landing.t.shape == (n + 1,)
     assert landing.t[1] == pytest.approx(scenario.dt)
     assert landing.trajectory.tf_index == int(round(scenario.tf / scenario.dt))
-    assert set(landing.phases) >= {"stall_entry_time", "deep_stall_start", "stall_exit_time"}
+    assert set(landing.phases) >= {"stall_entry_s", "deep_stall_start_s", "stall_exit_s"}
     assert "verification (re-integrated inputs)" in landing.report()
     assert landing.verification["max_defect"] < 1e-6
 
@@ -83,7 +89,8 @@ def test_track_equals_the_app_run(aircraft, scenario, landing, app_landing, tmp_
     assert np.max(np.abs(run.states - app_states)) <= 1e-12
     assert run.inputs.shape == (run.states.shape[0], 2)
     assert run.gusts.shape == (run.states.shape[0], 2)
-    assert set(run.requirements) >= {"met", "x", "z", "airspeed", "failed"}
+    with open(tmp_path / "run_000.json") as f:
+        assert run.requirements == json.load(f)["requirements"]
 
 
 def test_monte_carlo_equals_the_app_summary(aircraft, scenario, landing, app_landing, tmp_path):
@@ -102,8 +109,8 @@ def test_monte_carlo_equals_the_app_summary(aircraft, scenario, landing, app_lan
         for key in ("seed", "tracked", "met_requirements", "x", "z", "Va", "max_position_error"):
             assert mine[key] == theirs[key], key
     assert list(per_run["seed"]) == [5, 6, 7, 8]
-    assert per_run["met"].dtype == np.bool_ and per_run["x"].dtype == np.float64
-    assert int(per_run["met"].sum()) == summary["met_requirements"]
+    assert per_run["met_requirements"].dtype == np.bool_ and per_run["x"].dtype == np.float64
+    assert int(per_run["met_requirements"].sum()) == summary["met_requirements"]
 
 
 def test_initial_guess_from_a_result_or_arrays(aircraft, scenario, landing):
