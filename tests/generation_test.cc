@@ -417,6 +417,21 @@ TEST(GenerateLanding, StopsAtTheTimeLimitWithTheBestLandingSoFar) {
   EXPECT_FALSE(NominalResult().time_limit_reached);
 }
 
+TEST(GenerateLanding, RefusesTheSolverFieldsItSetsItself) {
+  // One knob a setting: threads and max_seconds, not the solver's copies of them.
+  GenerationOptions o;
+  o.log_progress = false;
+  o.solver.threads = 2;
+  GenerationResult r = GenerateLanding(Aerosonde(), Nominal(), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
+  EXPECT_NE(r.reason.find("solver.threads"), std::string::npos) << r.reason;
+  o.solver.threads = 1;
+  o.solver.deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  r = GenerateLanding(Aerosonde(), Nominal(), o);
+  EXPECT_EQ(r.status, GenerationStatus::kInvalidInput);
+  EXPECT_NE(r.reason.find("max_seconds"), std::string::npos) << r.reason;
+}
+
 }  // namespace
 }  // namespace perchland
 

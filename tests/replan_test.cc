@@ -143,7 +143,7 @@ TEST(NmpcTracker, TakesAReplanInFlightWithoutAnInputJump) {
       tracker.SetReference(r.trajectory, k);
     }
     const NmpcStepReport rep = tracker.Step(k, x);
-    ASSERT_NE(rep.status, NmpcStepStatus::kFallback) << "step " << k;
+    ASSERT_NE(rep.status(), NmpcStepStatus::kFallback) << "step " << k;
     const double change = (rep.input - last).cwiseAbs().maxCoeff();
     if (k == handover) jump = change;
     if (k > 0 && k != handover) largest_step = std::max(largest_step, change);

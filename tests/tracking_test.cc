@@ -227,8 +227,8 @@ TEST(NmpcTracker, TimeBudgetIsHonouredWithASafeInput) {
   NmpcTracker tracker(Aerosonde(), s, Reference(), o);
   const NmpcStepReport r = tracker.Step(0, Reference().StateAt(0));
   EXPECT_TRUE(r.over_budget);
-  EXPECT_EQ(r.status, NmpcStepStatus::kOverBudget);
-  EXPECT_STREQ(NmpcStepStatusName(r.status), "over_budget");
+  EXPECT_EQ(r.status(), NmpcStepStatus::kOverBudget);
+  EXPECT_STREQ(NmpcStepStatusName(r.status()), "over_budget");
   EXPECT_TRUE(r.input.allFinite());
   EXPECT_TRUE(s.delta_e.Contains(r.input[kDeltaE]));
   EXPECT_TRUE(s.delta_t.Contains(r.input[kDeltaT]));
@@ -254,7 +254,7 @@ TEST(NmpcTracker, SolvesToAKktPointOnTheHardPullUpState) {
   o.time_budget = kInf;
   NmpcTracker sqp(a, s, Reference(), o);
   const NmpcStepReport r = sqp.Step(k, measured);
-  ASSERT_TRUE(r.converged) << NmpcStepStatusName(r.status);
+  ASSERT_TRUE(r.converged) << NmpcStepStatusName(r.status());
   EXPECT_FALSE(r.softened);
   EXPECT_LE(r.max_defect, 1e-8);
   EXPECT_LE(r.max_violation, 1e-8);

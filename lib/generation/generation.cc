@@ -191,6 +191,9 @@ Trajectory LinearInitialGuess(const ShootingTranscription& ocp, const Scenario& 
 
 namespace {
 
+GenerationResult GenerateNested(const AircraftParams& aircraft, const Scenario& scenario,
+                                const GenerationOptions& given);
+
 // The landing's start: the given one, or the scenario's trimmed level flight.
 LandingStart StartOf(const Scenario& s, const GenerationOptions& o, const TrimResult& trim) {
   return o.start ? *o.start : TrimmedStart(s, trim);
@@ -294,7 +297,7 @@ void RunPlan(const AircraftParams& aircraft, const Scenario& scenario,
       bad.reason = problems.front();
       return bad;
     }
-    if (start == ContinuationStartKind::kColdStart) return GenerateLanding(aircraft, s, cold);
+    if (start == ContinuationStartKind::kColdStart) return GenerateNested(aircraft, s, cold);
     // A step (from the previous landing stretched onto its grid) or the direct start: one
     // direct solve and no feasibility restoration, whose certificate a failed step does not
     // need (it is retried shorter; the pipeline certifies the scenario once, at its end).
@@ -693,8 +696,12 @@ GenerationResult GenerateWithFreeArrivalTime(const AircraftParams& aircraft,
 
 }  // namespace
 
-GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
-                                 const GenerationOptions& given) {
+namespace {
+
+// GenerateLanding without its check of the solver's two derived fields: the nested calls (a
+// continuation's cold start) pass the deadline on in options.solver.deadline.
+GenerationResult GenerateNested(const AircraftParams& aircraft, const Scenario& scenario,
+                                const GenerationOptions& given) {
   const auto start = Clock::now();
   std::string invalid;
   if (!given.Validate(&invalid)) {
@@ -728,6 +735,27 @@ GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario&
     res.reason = os.str() + (res.reason.empty() ? "" : "; " + res.reason);
   }
   return res;
+}
+
+}  // namespace
+
+GenerationResult GenerateLanding(const AircraftParams& aircraft, const Scenario& scenario,
+                                 const GenerationOptions& options) {
+  // One knob a setting: the solver's threads and deadline are GenerateLanding's to set.
+  const char* shadowed =
+      options.solver.threads != InteriorPointOptions().threads
+          ? "GenerationOptions::solver.threads: set from GenerationOptions::threads; set that"
+      : options.solver.deadline != InteriorPointOptions().deadline
+          ? "GenerationOptions::solver.deadline: set from GenerationOptions::max_seconds; set "
+            "that"
+          : nullptr;
+  if (shadowed) {
+    GenerationResult bad;
+    bad.status = GenerationStatus::kInvalidInput;
+    bad.reason = shadowed;
+    return bad;
+  }
+  return GenerateNested(aircraft, scenario, options);
 }
 
 std::string GenerationResult::BriefReport() const {

@@ -74,6 +74,8 @@ struct GenerationOptions {
   std::optional<Trajectory> initial_guess;
   std::optional<Multipliers> warm_start_multipliers;
 
+  // The interior point's settings, but its threads and deadline: those are set from `threads`
+  // and `max_seconds` below (GenerateLanding refuses other values there).
   InteriorPointOptions solver;
   // The cold start: each path solves from the start above on its own (on up to `threads`
   // threads); the lowest converged landing is kept (ties: the earlier path). Over the start

@@ -106,10 +106,12 @@ struct InteriorPointOptions {
   // Threads for the loops over the stages inside the solve (the evaluation of the pieces and
   // of each line-search trial point, the stage blocks, the step to the boundary), kept for the
   // solve's length (helpers wait between loops). 1: this thread only. The iterates are the
-  // same bit for bit for any count. GenerateLanding sets it from GenerationOptions::threads.
+  // same bit for bit for any count. GenerateLanding sets it from GenerationOptions::threads
+  // (and refuses options whose solver.threads is not the default).
   int threads = 1;
   // Wall-clock deadline: checked before each iteration; reached, the solve stops with the
-  // message "time limit".
+  // message "time limit". GenerateLanding sets it from GenerationOptions::max_seconds (and
+  // refuses options whose solver.deadline is not the default).
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 
   // True when every field is usable; else *error names each bad field and why.

@@ -126,17 +126,13 @@ struct NmpcTracker::Impl {
     return rep;
   }
 
-  // Clamps the input to U, stamps the time and the status.
+  // Clamps the input to U, stamps the time (and the budget flag).
   void Finish(Clock::time_point start, NmpcStepReport* rep) {
     rep->input = u.row(0).transpose();
     rep->input[kDeltaE] = std::clamp(rep->input[kDeltaE], scenario.delta_e.lo, scenario.delta_e.hi);
     rep->input[kDeltaT] = std::clamp(rep->input[kDeltaT], scenario.delta_t.lo, scenario.delta_t.hi);
     rep->solve_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     if (rep->solve_seconds > options.time_budget) rep->over_budget = true;
-    rep->status = rep->fallback      ? NmpcStepStatus::kFallback
-                  : rep->over_budget ? NmpcStepStatus::kOverBudget
-                  : rep->converged   ? NmpcStepStatus::kConverged
-                                     : NmpcStepStatus::kNotConverged;
   }
 
   Scenario scenario;
@@ -153,6 +149,13 @@ struct NmpcTracker::Impl {
   bool warm = false;
   std::unique_ptr<internal::TrackingSqp> sqp;
 };
+
+NmpcStepStatus NmpcStepReport::status() const {
+  return fallback      ? NmpcStepStatus::kFallback
+         : over_budget ? NmpcStepStatus::kOverBudget
+         : converged   ? NmpcStepStatus::kConverged
+                       : NmpcStepStatus::kNotConverged;
+}
 
 const char* NmpcStepStatusName(NmpcStepStatus status) {
   switch (status) {

@@ -62,7 +62,9 @@ struct NmpcStepReport {
   double stationarity = 0.0;  // max |grad_u L|
   double max_defect = 0.0;
   double max_violation = 0.0;
-  NmpcStepStatus status = NmpcStepStatus::kNotConverged;
+  // The step's outcome in one word, from the flags above (fallback, then over budget, then
+  // converged): what the run CSV's status column says.
+  NmpcStepStatus status() const;
 };
 
 class NmpcTracker {

@@ -324,7 +324,7 @@ class ClosedLoop {
     command_ = rep.input;
     st->input = rep.input;
     st->solve_seconds = rep.solve_seconds + observe_seconds_;
-    st->status = rep.status;
+    st->status = rep.status();
     log_.over_budget_steps += rep.over_budget;
     log_.fallback_steps += rep.fallback;
     log_.not_converged_steps += !rep.converged;
