@@ -82,3 +82,24 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/perchlandConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/perchlandConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/perchland)
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/perchland)
+
+# A Debian package of what is installed (cpack -G DEB in the build tree; scripts/test.sh
+# --package builds it portable and checks it). Its dependencies are the Debian packages the
+# installed interface and the apps need.
+set(CPACK_PACKAGE_NAME perchland)
+set(CPACK_PACKAGE_VENDOR "perchland")
+set(CPACK_PACKAGE_CONTACT "perchland maintainers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Deep-stall perch landing of a fixed-wing UAV: optimal trajectory and NMPC tracking")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "libceres-dev, libeigen3-dev, libgoogle-glog-dev, libgflags-dev, libyaml-cpp-dev, nlohmann-json3-dev")
+if(PERCHLAND_BUILD_PYTHON)
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", python3, python3-numpy")
+endif()
+if(PERCHLAND_NATIVE_ARCH)
+  message(WARNING "PERCHLAND_NATIVE_ARCH=ON: a package of this build runs on this CPU only")
+endif()
+include(CPack)

@@ -44,8 +44,8 @@ TEST(GenerateLanding, NominalIsFeasibleByIndependentReintegration) {
 TEST(GenerateLanding, NominalObjectiveAtTheBestKnownOptimum) {
   const GenerationResult& r = NominalResult();
   EXPECT_NEAR(r.objective, kReferenceObjective, 0.1 * kReferenceObjective);
-  // Issue 4: at most 997 (within 0.5 % of 992.07); issue 12: at most 910, the lowest optimum
-  // known (908.61, reached by the x5.5 thrust-weight homotopy).
+  // At most 910: the lowest optimum known (908.61, reached by the x5.5 thrust-weight
+  // homotopy), below the IPOPT anchor's 992.07.
   EXPECT_LE(r.objective, 910.0);
   EXPECT_NEAR(r.objective, 908.61, 0.01);
   // The reported objective is the sum of docs/method.md, recomputed here from the inputs.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The 121-start grid (perch_sweep --study=start, the bundled nominal scenario) lands every
-# start of tests/reference/start_study.csv with no objective above it (issue 12, item 2).
+# start of tests/reference/start_study.csv with no objective above it.
 set -u
 sweep=$1
 root=$2
