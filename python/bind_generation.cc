@@ -186,7 +186,10 @@ void BindGeneration(py::module_& m) {
       .def("report", &GenerationResult::FullReport, "The full report (every stage, the checks).")
       .def("brief_report", &GenerationResult::BriefReport)
       .def("__repr__", &GenerationResult::BriefReport);
+}
 
+// The interior point's and the generator's options.
+void BindGenerationOptions(py::module_& m) {
   py::class_<InteriorPointOptions> ipo(m, "InteriorPointOptions",
                                        "The interior point's options (ocp/interior_point.h); "
                                        "GenerateLanding sets threads and the deadline itself");
@@ -290,7 +293,10 @@ void BindGeneration(py::module_& m) {
         std::string error;
         return o.Validate(&error) ? std::string() : error;
       });
+}
 
+// GenerateLanding and Replan.
+void BindGenerate(py::module_& m) {
   m.def(
       "_generate",
       [](const AircraftParams& a, const Scenario& s, const GenerationOptions& o) {

@@ -79,6 +79,10 @@ void BindTracking(py::module_& m) {
       .def("use_multipliers_of",
            [](Controller& c, const GenerationResult& r) { c.multipliers = r.multipliers; })
       .def_readwrite("replan_tf_range", &Controller::replan_tf_range);
+}
+
+// One closed loop as arrays and its events.
+void BindTrackResult(py::module_& m) {
   py::class_<TrackResult>(m, "TrackResult", "One closed loop, t0 to t_f, as arrays.")
       .def_property_readonly("seed", [](const TrackResult& r) { return r.log.seed; })
       .def_property_readonly("tracked", [](const TrackResult& r) { return r.log.tracked; })
@@ -193,7 +197,10 @@ void BindTracking(py::module_& m) {
            << ">";
         return os.str();
       });
+}
 
+// track, the Monte Carlo (in memory or on disk) and the merge of its shards.
+void BindClosedLoops(py::module_& m) {
   m.def(
       "_track",
       [](const AircraftParams& a, const Scenario& s, const Trajectory& reference,

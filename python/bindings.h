@@ -67,8 +67,12 @@ auto AssignTo(M C::*member) {
 void BindData(py::module_& m);  // the aircraft, the scenario, trajectories
 void BindPlant(py::module_& m);
 void BindContinuation(py::module_& m);
-void BindGeneration(py::module_& m);
-void BindTracking(py::module_& m);
+void BindGeneration(py::module_& m);  // the result
+void BindGenerationOptions(py::module_& m);
+void BindGenerate(py::module_& m);
+void BindTracking(py::module_& m);  // the controller's keywords
+void BindTrackResult(py::module_& m);
+void BindClosedLoops(py::module_& m);
 
 }  // namespace bindings
 }  // namespace perchland

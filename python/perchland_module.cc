@@ -17,7 +17,11 @@ PYBIND11_MODULE(_perchland, m) {
   BindPlant(m);
   BindContinuation(m);
   BindGeneration(m);
+  BindGenerationOptions(m);
+  BindGenerate(m);
   BindTracking(m);
+  BindTrackResult(m);
+  BindClosedLoops(m);
   m.def(
       "load_aircraft",
       [](std::optional<std::string> path) {
