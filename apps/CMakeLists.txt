@@ -3,9 +3,6 @@ function(perchland_app name)
   add_executable(${name} ${name}.cc app_common.cc)
   target_link_libraries(${name} PRIVATE perchland::perchland gflags ${ARGN})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  target_compile_definitions(${name} PRIVATE
-    PERCHLAND_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    PERCHLAND_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/perchland")
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "perchland/generation/generation.h"
+#include "perchland/io/data_files.h"
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/trajectory_csv.h"
 #include "perchland/io/yaml_loader.h"
@@ -18,18 +19,12 @@
 namespace perchland {
 namespace app {
 
-std::string DefaultDataFile(const std::string& relative) {
-  const std::string source = std::string(PERCHLAND_SOURCE_DATA_DIR) + "/" + relative;
-  if (std::filesystem::exists(source)) return source;
-  return std::string(PERCHLAND_INSTALL_DATA_DIR) + "/" + relative;
-}
-
 AircraftParams LoadAircraftOrDefault(const std::string& path) {
-  return LoadAircraft(path.empty() ? DefaultDataFile("aircraft/aerosonde.yaml") : path);
+  return LoadAircraft(path.empty() ? BundledDataFile("aircraft/aerosonde.yaml") : path);
 }
 
 Scenario LoadScenarioOrDefault(const std::string& path) {
-  return LoadScenario(path.empty() ? DefaultDataFile("scenarios/nominal.yaml") : path);
+  return LoadScenario(path.empty() ? BundledDataFile("scenarios/nominal.yaml") : path);
 }
 
 void ParseShard(const std::string& flag, int runs, int* index, int* count) {

@@ -15,9 +15,6 @@
 namespace perchland {
 namespace app {
 
-// data/<relative> from the source tree when it exists, else from the install prefix.
-std::string DefaultDataFile(const std::string& relative);
-
 // The aircraft / scenario file of a flag value, or the bundled default when it is empty.
 // Throws InputError.
 AircraftParams LoadAircraftOrDefault(const std::string& path);

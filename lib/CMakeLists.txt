@@ -43,6 +43,7 @@ add_library(perchland
   io/simulation_io.cc
   io/monte_carlo_study.cc
   io/study_io.cc
+  io/data_files.cc
   io/study_directory.cc
   io/generation_study.cc
   io/series_study.cc
@@ -57,6 +58,9 @@ target_link_libraries(perchland
   PUBLIC Ceres::ceres Eigen3::Eigen glog::glog Threads::Threads
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_options(perchland PRIVATE -Wall -Wextra)
+# Where BundledDataFile (io/data_files.h) looks: the source tree, then the install prefix.
+set_source_files_properties(io/data_files.cc PROPERTIES COMPILE_DEFINITIONS
+  "PERCHLAND_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\";PERCHLAND_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/perchland\"")
 if(PERCHLAND_NATIVE_ARCH)
   # The Jet and HessianJet arithmetic of the solvers vectorises over the derivative lanes: with
   # AVX2 the first-order evaluation is 2.7x and the second-order 1.8x faster (bench/).

@@ -16,9 +16,6 @@ pybind11_add_module(_perchland NO_EXTRAS perchland_module.cc bindings_common.cc 
                     bind_generation.cc bind_tracking.cc)
 target_link_libraries(_perchland PRIVATE perchland::perchland)
 target_compile_options(_perchland PRIVATE -Wall -Wextra)
-target_compile_definitions(_perchland PRIVATE
-  PERCHLAND_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  PERCHLAND_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/perchland")
 set_target_properties(_perchland PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 configure_file(perchland/__init__.py ${package_dir}/__init__.py COPYONLY)
 

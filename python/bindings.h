@@ -19,9 +19,6 @@ namespace bindings {
 
 namespace py = pybind11;
 
-// data/<relative> from the source tree when it exists, else from the install prefix.
-std::string DefaultDataFile(const std::string& relative);
-
 // A JSON text (io/'s summary pieces) as Python objects: the module's dicts are parsed from the
 // same code that writes summary.json and run_NNN.json, so their keys are the files'.
 py::object FromJson(const std::string& text);

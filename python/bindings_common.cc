@@ -6,12 +6,6 @@
 namespace perchland {
 namespace bindings {
 
-std::string DefaultDataFile(const std::string& relative) {
-  const std::string source = std::string(PERCHLAND_SOURCE_DATA_DIR) + "/" + relative;
-  if (std::filesystem::exists(source)) return source;
-  return std::string(PERCHLAND_INSTALL_DATA_DIR) + "/" + relative;
-}
-
 py::object FromJson(const std::string& text) {
   return py::module_::import("json").attr("loads")(text);
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "bindings.h"
+#include "perchland/io/data_files.h"
 #include "perchland/io/yaml_loader.h"
 
 PYBIND11_MODULE(_perchland, m) {
@@ -25,19 +26,19 @@ PYBIND11_MODULE(_perchland, m) {
   m.def(
       "load_aircraft",
       [](std::optional<std::string> path) {
-        return LoadAircraft(path ? *path : DefaultDataFile("aircraft/aerosonde.yaml"));
+        return LoadAircraft(path ? *path : BundledDataFile("aircraft/aerosonde.yaml"));
       },
       py::arg("path") = py::none(),
       "Reads an aircraft YAML (default: the bundled Aerosonde). Raises ValueError on bad data.");
   m.def(
       "load_scenario",
       [](std::optional<std::string> path) {
-        return LoadScenario(path ? *path : DefaultDataFile("scenarios/nominal.yaml"));
+        return LoadScenario(path ? *path : BundledDataFile("scenarios/nominal.yaml"));
       },
       py::arg("path") = py::none(),
       "Reads a scenario YAML (default: the bundled nominal one). Raises ValueError on bad data.");
   m.def("default_data_dir", []() {
-    return std::filesystem::path(DefaultDataFile("scenarios/nominal.yaml"))
+    return std::filesystem::path(BundledDataFile("scenarios/nominal.yaml"))
         .parent_path()
         .parent_path()
         .string();

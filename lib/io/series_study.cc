@@ -84,30 +84,6 @@ class CaseRecords {
   std::string write_error_;
 };
 
-// Runs `run_series` (RunTurbulenceStudy or RunRobustnessStudy with the progress and configure
-// callbacks given) on the records of `cases` under `sub`.
-template <typename Results, typename RunSeries>
-Results RunOnRecords(const std::string& sub, const std::vector<MonteCarloCase>& cases,
-                     const Trajectory& reference, const SeriesStudyOptions& options,
-                     const RunSeries& run_series) {
-  CaseRecords records(sub, cases, reference, options);
-  const MonteCarloOptions& mo = options.monte_carlo;
-  const RunRange range = ShardRange(mo.runs, mo.shard_index, mo.shard_count);
-  if (options.on_start)
-    options.on_start(records.resumed(), (range.end - range.first) * static_cast<int>(cases.size()));
-  int current = 0;
-  Results results = run_series(
-      [&](int done, int total) {
-        if (options.progress) options.progress(done, total, current);
-      },
-      [&](int c, const Scenario&, MonteCarloOptions* o) {
-        current = c;
-        records.Configure(c, o);
-      });
-  if (!records.write_error().empty()) throw std::runtime_error(records.write_error());
-  return results;
-}
-
 nlohmann::json StatisticJson(const Statistic& s) {
   return nlohmann::json{{"mean", s.mean}, {"std", s.stddev}};
 }
@@ -200,6 +176,43 @@ void AddPoint(const RobustnessPointResult& r, std::ostringstream* csv, nlohmann:
         {{"median", m.solve_ms_median}, {"p99.9", m.solve_ms_p999}, {"max", m.solve_ms_max}}}});
 }
 
+// Runs `run_series` (RunTurbulenceStudy or RunRobustnessStudy with the progress and configure
+// callbacks given) on the records of `cases` under `sub`, then writes `csv_name` (`header`,
+// then a row a case by `add`, which also appends the case's summary.json entry) and
+// summary.json ({"study": study, ..., sub: the entries}).
+template <typename Result, typename RunSeries, typename AddCase>
+std::vector<Result> RunSeriesOnDisk(const std::string& study, const std::string& sub,
+                                    const std::string& csv_name, const char* header,
+                                    const std::vector<MonteCarloCase>& cases,
+                                    const Trajectory& reference, const SeriesStudyOptions& options,
+                                    const RunSeries& run_series, const AddCase& add) {
+  CaseRecords records(sub, cases, reference, options);
+  const MonteCarloOptions& mo = options.monte_carlo;
+  const RunRange range = ShardRange(mo.runs, mo.shard_index, mo.shard_count);
+  if (options.on_start)
+    options.on_start(records.resumed(), (range.end - range.first) * static_cast<int>(cases.size()));
+  int current = 0;
+  const std::vector<Result> results = run_series(
+      [&](int done, int total) {
+        if (options.progress) options.progress(done, total, current);
+      },
+      [&](int c, const Scenario&, MonteCarloOptions* o) {
+        current = c;
+        records.Configure(c, o);
+      });
+  if (!records.write_error().empty()) throw std::runtime_error(records.write_error());
+  std::ostringstream csv;
+  csv << header;
+  nlohmann::json list = nlohmann::json::array();
+  bool partial = false;
+  for (const Result& r : results) {
+    partial = partial || r.summary.partial;
+    add(r, &csv, &list);
+  }
+  WriteSeriesFiles(options, study, csv_name, csv.str(), sub, list, partial);
+  return results;
+}
+
 }  // namespace
 
 std::vector<TurbulenceLevelResult> RunTurbulenceStudyOnDisk(
@@ -208,22 +221,16 @@ std::vector<TurbulenceLevelResult> RunTurbulenceStudyOnDisk(
   std::vector<MonteCarloCase> cases;
   for (const TurbulenceLevel& l : levels)
     cases.push_back(TurbulenceCase(scenario, options.monte_carlo.simulation, l));
-  const auto results = RunOnRecords<std::vector<TurbulenceLevelResult>>(
-      "levels", cases, reference, options, [&](const auto& progress, const auto& configure) {
+  return RunSeriesOnDisk<TurbulenceLevelResult>(
+      "turbulence", "levels", "levels.csv",
+      "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
+      "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n",
+      cases, reference, options,
+      [&](const auto& progress, const auto& configure) {
         return RunTurbulenceStudy(aircraft, scenario, reference, levels, options.monte_carlo,
                                   progress, configure);
-      });
-  std::ostringstream csv;
-  csv << "noise_std,clip,runs,tracked,met,met_fraction,met_ci95_lo,met_ci95_hi,x_mean,x_std,"
-         "z_mean,z_std,Va_mean,Va_std,not_converged_steps,solve_ms_median,solve_ms_p99\n";
-  nlohmann::json list = nlohmann::json::array();
-  bool partial = false;
-  for (const TurbulenceLevelResult& r : results) {
-    partial = partial || r.summary.partial;
-    AddLevel(r, &csv, &list);
-  }
-  WriteSeriesFiles(options, "turbulence", "levels.csv", csv.str(), "levels", list, partial);
-  return results;
+      },
+      AddLevel);
 }
 
 std::vector<RobustnessPointResult> RunRobustnessStudyOnDisk(
@@ -233,24 +240,18 @@ std::vector<RobustnessPointResult> RunRobustnessStudyOnDisk(
   std::vector<MonteCarloCase> cases;
   for (const RobustnessPoint& p : points)
     cases.push_back(RobustnessCase(scenario, options.monte_carlo.simulation, p, arrival_range));
-  const auto results = RunOnRecords<std::vector<RobustnessPointResult>>(
-      "points", cases, reference, options, [&](const auto& progress, const auto& configure) {
+  return RunSeriesOnDisk<RobustnessPointResult>(
+      "robustness", "points", "points.csv",
+      "factor,value,replanning,runs,landed,aborted,missed,landed_ci95_lo,landed_ci95_hi,"
+      "aborted_ci95_lo,aborted_ci95_hi,missed_ci95_lo,missed_ci95_hi,x_mean,x_std,z_mean,"
+      "z_std,Va_mean,Va_std,replans,replans_handed_over,replans_late,replan_ms_median,"
+      "replan_ms_max,max_wind_error,step_ms_median,step_ms_p999,step_ms_max\n",
+      cases, reference, options,
+      [&](const auto& progress, const auto& configure) {
         return RunRobustnessStudy(aircraft, scenario, reference, points, arrival_range,
                                   options.monte_carlo, progress, configure);
-      });
-  std::ostringstream csv;
-  csv << "factor,value,replanning,runs,landed,aborted,missed,landed_ci95_lo,landed_ci95_hi,"
-         "aborted_ci95_lo,aborted_ci95_hi,missed_ci95_lo,missed_ci95_hi,x_mean,x_std,z_mean,"
-         "z_std,Va_mean,Va_std,replans,replans_handed_over,replans_late,replan_ms_median,"
-         "replan_ms_max,max_wind_error,step_ms_median,step_ms_p999,step_ms_max\n";
-  nlohmann::json list = nlohmann::json::array();
-  bool partial = false;
-  for (const RobustnessPointResult& r : results) {
-    partial = partial || r.summary.partial;
-    AddPoint(r, &csv, &list);
-  }
-  WriteSeriesFiles(options, "robustness", "points.csv", csv.str(), "points", list, partial);
-  return results;
+      },
+      AddPoint);
 }
 
 }  // namespace perchland
