@@ -88,6 +88,43 @@ int ParseDelay(const char* name, int steps) {
 
 }  // namespace
 
+void ParseNamedValues(const char* flag, const std::string& value,
+                      const std::vector<std::pair<std::string, double*>>& keys) {
+  std::stringstream in(value);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    auto it = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
+    if (eq == std::string::npos || it == keys.end()) {
+      std::string names;
+      for (const auto& k : keys) names += (names.empty() ? "" : ", ") + k.first;
+      throw InputError(std::string("--") + flag + ": '" + item +
+                       "' is not name=value with a name of " + names);
+    }
+    *it->second = ParseNumbers(flag, item.substr(eq + 1), 1)[0];
+  }
+}
+
+FaultInjection ParseFaults(const std::string& value) {
+  FaultInjection f;
+  double burst = f.burst_steps;
+  ParseNamedValues("faults", value,
+                   {{"measurement_missing", &f.measurement_missing},
+                    {"measurement_nan", &f.measurement_nan},
+                    {"measurement_stale", &f.measurement_stale},
+                    {"nmpc_failure", &f.nmpc_failure},
+                    {"late_step", &f.late_step},
+                    {"replan_failure", &f.replan_failure},
+                    {"burst", &burst}});
+  if (!(burst >= 1 && burst <= 1e6 && burst == std::floor(burst)))
+    throw InputError("--faults: burst must be a whole number of steps >= 1");
+  f.burst_steps = static_cast<int>(burst);
+  std::string error;
+  if (!f.Validate(&error)) throw InputError("--faults: " + error);
+  return f;
+}
+
 void ApplyPlantFlags(const PlantFlags& f, PlantSpec* p) {
   if (!f.wind_error.empty()) {
     const std::vector<double> v = ParseSome("wind_error", f.wind_error, 1, 2);
@@ -109,24 +146,14 @@ void ApplyPlantFlags(const PlantFlags& f, PlantSpec* p) {
     }
   }
   if (!f.mismatch.empty()) {
-    std::stringstream in(f.mismatch);
-    std::string item;
     ModelMismatch& m = p->mismatch;
-    const std::vector<std::pair<std::string, double*>> keys = {
-        {"lift", &m.lift}, {"drag", &m.drag},       {"moment", &m.moment},
-        {"mass", &m.mass}, {"inertia", &m.inertia}, {"propeller", &m.propeller}};
-    while (std::getline(in, item, ',')) {
-      const size_t eq = item.find('=');
-      const std::string key = item.substr(0, eq);
-      auto it =
-          std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
-      if (eq == std::string::npos || it == keys.end()) {
-        throw InputError("--mismatch: '" + item +
-                         "' is not name=factor with a name of lift, drag, moment, mass, inertia, "
-                         "propeller");
-      }
-      *it->second = ParseNumbers("mismatch", item.substr(eq + 1), 1)[0];
-    }
+    ParseNamedValues("mismatch", f.mismatch,
+                     {{"lift", &m.lift},
+                      {"drag", &m.drag},
+                      {"moment", &m.moment},
+                      {"mass", &m.mass},
+                      {"inertia", &m.inertia},
+                      {"propeller", &m.propeller}});
   }
   if (f.sensor_noise >= 0.0) p->sensors.noise = DefaultSensorNoise().Scaled(f.sensor_noise);
   if (f.sensor_delay >= 0) p->sensors.delay_steps = ParseDelay("sensor_delay", f.sensor_delay);

@@ -5,12 +5,14 @@
 #include <atomic>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "perchland/model/aircraft_params.h"
 #include "perchland/ocp/multipliers.h"
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
+#include "perchland/tracking/faults.h"
 
 namespace perchland {
 namespace app {
@@ -41,6 +43,15 @@ struct PlantFlags {
   int sensor_delay = -1, actuator_delay = -1;
 };
 void ApplyPlantFlags(const PlantFlags& flags, PlantSpec* plant);
+
+// "name=value,name=value": each value (finite) into the double its name points to. Throws
+// InputError naming the flag, the item and the names allowed.
+void ParseNamedValues(const char* flag, const std::string& value,
+                      const std::vector<std::pair<std::string, double*>>& keys);
+
+// --faults: "measurement_missing=0.01,nmpc_failure=0.01,burst=3" (the FaultInjection fields,
+// burst for burst_steps). Throws InputError naming the flag.
+FaultInjection ParseFaults(const std::string& value);
 
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* scenario);
 

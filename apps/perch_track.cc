@@ -89,6 +89,11 @@ DEFINE_bool(replan_threaded, false,
 DEFINE_bool(abort, false,
             "command a go-around when a re-plan finds no landing or the estimate leaves the plan, "
             "before the decision point");
+DEFINE_string(faults, "",
+              "faults injected into every run: name=rate per step,... of measurement_missing, "
+              "measurement_nan, measurement_stale, nmpc_failure, late_step, replan_failure "
+              "(per re-plan), and burst=steps a fault lasts (default 1); the counts go to "
+              "run_NNN.json and summary.json (\"faults\")");
 
 namespace perchland {
 namespace {
@@ -150,6 +155,7 @@ MonteCarloOptions MonteCarloOfFlags() {
   if (FLAGS_estimate_scales) sim.estimator = EstimatorOptions::OffsetFree();
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
+  if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;
   if (FLAGS_kkt_tolerance > 0) sim.nmpc.kkt_tolerance = FLAGS_kkt_tolerance;

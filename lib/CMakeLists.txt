@@ -29,6 +29,7 @@ add_library(perchland
   tracking/gusts.cc
   tracking/sensors.cc
   tracking/state_estimator.cc
+  tracking/faults.cc
   tracking/arrival_prediction.cc
   tracking/go_around.cc
   tracking/in_flight_replan.cc

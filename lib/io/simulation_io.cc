@@ -13,6 +13,36 @@
 
 namespace perchland {
 
+namespace {
+
+nlohmann::json FaultCountsObject(const FaultCounts& f) {
+  return {{"measurements_missing", f.measurements_missing},
+          {"measurements_nan", f.measurements_nan},
+          {"measurements_stale", f.measurements_stale},
+          {"nmpc_failures", f.nmpc_failures},
+          {"late_steps", f.late_steps},
+          {"replan_failures", f.replan_failures},
+          {"fallback_inputs", f.fallback_inputs},
+          {"reference_inputs", f.reference_inputs}};
+}
+
+// A record's "faults" (zeros when it has none: a record of before, of a study without faults).
+FaultCounts FaultCountsOf(const nlohmann::json& j) {
+  FaultCounts f;
+  if (!j.is_object()) return f;
+  f.measurements_missing = j.value("measurements_missing", 0);
+  f.measurements_nan = j.value("measurements_nan", 0);
+  f.measurements_stale = j.value("measurements_stale", 0);
+  f.nmpc_failures = j.value("nmpc_failures", 0);
+  f.late_steps = j.value("late_steps", 0);
+  f.replan_failures = j.value("replan_failures", 0);
+  f.fallback_inputs = j.value("fallback_inputs", 0);
+  f.reference_inputs = j.value("reference_inputs", 0);
+  return f;
+}
+
+}  // namespace
+
 void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   std::ostringstream out;
   out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
@@ -74,6 +104,7 @@ nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
   j["steps"] = m.steps;
   j["over_budget_steps"] = m.over_budget_steps;
   j["fallback_steps"] = m.fallback_steps;
+  j["faults"] = FaultCountsObject(m.faults);
   j["not_converged_steps"] = m.not_converged_steps;
   j["softened_steps"] = m.softened_steps;
   j["outcomes"] = {{"landed", m.landed}, {"aborted", m.aborted}, {"missed", m.missed}};
@@ -255,6 +286,10 @@ std::string MonteCarloFingerprint(const MonteCarloOptions& o, const Scenario& s,
         PlantJson(s.plant, o.simulation.estimate_state, o.simulation.estimator));
   const nlohmann::json controller = ControllerJson(o.simulation);
   if (!controller.is_null()) j["controller"] = controller;
+  const FaultInjection& f = o.simulation.faults;
+  if (f.Any())
+    j["faults"] = {f.measurement_missing, f.measurement_nan, f.measurement_stale, f.nmpc_failure,
+                   f.late_step,           f.replan_failure,  f.burst_steps};
   return j.dump();
 }
 
@@ -337,7 +372,8 @@ void WriteRunRecord(const std::string& path, const RunRecord& r, const std::stri
                       {"replans_late", r.replans_late},
                       {"replan_ms", r.replan_ms},
                       {"abort_t", r.abort_t},
-                      {"abort_reason", r.abort_reason}};
+                      {"abort_reason", r.abort_reason},
+                      {"faults", FaultCountsObject(r.faults)}};
   WriteTextFileAtomically(path, j.dump() + "\n");
 }
 
@@ -389,6 +425,7 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     r.replan_ms = j.value("replan_ms", std::vector<double>());
     r.abort_t = j.value("abort_t", -1.0);
     r.abort_reason = j.value("abort_reason", std::string());
+    if (j.contains("faults")) r.faults = FaultCountsOf(j.at("faults"));
     if (!csv_path.empty()) {
       // The run's CSV: a header and one row per step.
       std::ifstream csv(csv_path);

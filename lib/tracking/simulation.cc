@@ -27,7 +27,10 @@ bool SimulationOptions::Validate(std::string* error) const {
   const bool estimator_ok = estimator.Validate(&estimator_error);
   const bool replanning_ok = replanning.Validate(&replanning_error);
   const bool abort_ok = abort.Validate(&abort_error);
+  std::string faults_error;
+  const bool faults_ok = faults.Validate(&faults_error);
   return internal::OptionChecks("SimulationOptions")
+      .Nested(faults_ok, "SimulationOptions::faults: " + faults_error)
       .AtLeast("substeps", substeps, 1)
       .Nested(estimator_ok, "SimulationOptions::estimator: " + estimator_error)
       .Nested(replanning_ok, "SimulationOptions::replanning: " + replanning_error)
@@ -117,6 +120,9 @@ State StateFromMeasurement(const Measurement& y) {
   return x;
 }
 
+// A measurement's fault at one step (FaultInjection).
+enum class MeasurementFault { kNone, kMissing, kNan, kStale };
+
 // What the controller knows at each step: the state and steady wind it hands the NMPC, from
 // the plant's state (the paper's loop) or from the sensors through the estimator.
 class ControllerView {
@@ -134,16 +140,38 @@ class ControllerView {
         sensors_(s.plant.sensors.noise, o.seed) {}
 
   // Step k: the plant at `x` in the air `air` (held over the last step); `last_command`
-  // the command sent over the last step (ignored at k = 0).
-  void Observe(int k, const State& x, const Wind& air, const Input& last_command) {
-    const Measurement y = exact_ ? Measurement::Zero().eval() : sensors_.Sample(x, air);
-    const State x_seen = exact_ ? x : StateFromMeasurement(y);
+  // the command sent over the last step (ignored at k = 0). `fault`: the measurement of this
+  // step does not arrive, arrives with a NaN or arrives stale (FaultInjection; not at k = 0).
+  void Observe(int k, const State& x, const Wind& air, const Input& last_command,
+               MeasurementFault fault = MeasurementFault::kNone) {
+    Measurement y = exact_ ? Measurement::Zero().eval() : sensors_.Sample(x, air);
+    State x_seen = exact_ ? x : StateFromMeasurement(y);
+    if (k > 0 && fault == MeasurementFault::kStale) {
+      y = last_received_y_;
+      x_seen = last_received_x_;
+    }
+    if (k > 0 && fault == MeasurementFault::kNan) {
+      y[k % kMeasurementSize] = std::numeric_limits<double>::quiet_NaN();
+      x_seen[k % kStateSize] = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (k > 0 && fault == MeasurementFault::kMissing) {
+      y.setConstant(std::numeric_limits<double>::quiet_NaN());
+      x_seen.setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    if (y.allFinite() && x_seen.allFinite()) {
+      last_received_y_ = y;
+      last_received_x_ = x_seen;
+    }
     const State delayed_x = (delay_ > 0 && k > 0) ? previous_x_ : x_seen;
     const Measurement delayed_y = (delay_ > 0 && k > 0) ? previous_y_ : y;
     previous_x_ = x_seen;
     previous_y_ = y;
     if (!estimate_state_) {
-      state_ = delayed_x;
+      // A measurement that did not arrive or is not finite is never used: the state is the
+      // model's prediction from the last one through the command flown since.
+      state_ = delayed_x.allFinite() || k == 0
+                   ? delayed_x
+                   : Rk4Step<double>(model_, state_, last_command, planned_, dt_);
       wind_ = planned_;
       return;
     }
@@ -181,8 +209,8 @@ class ControllerView {
   Sensors sensors_;
   std::optional<StateWindEstimator> estimator_;
   AircraftParams estimated_model_;
-  State state_ = State::Zero(), previous_x_ = State::Zero();
-  Measurement previous_y_ = Measurement::Zero();
+  State state_ = State::Zero(), previous_x_ = State::Zero(), last_received_x_ = State::Zero();
+  Measurement previous_y_ = Measurement::Zero(), last_received_y_ = Measurement::Zero();
   Wind wind_;
   Input command_before_last_ = Input::Zero();
 };
@@ -208,7 +236,8 @@ class ClosedLoop {
         replanner_(aircraft, s, reference, o.replanning),
         reference_(reference),
         x_(reference.StateAt(0)),
-        command_(reference.InputAt(0)) {
+        command_(reference.InputAt(0)),
+        faults_(o.faults, o.seed) {
     log_.seed = o.seed;
     log_.tracked = true;
   }
@@ -278,7 +307,8 @@ class ClosedLoop {
     }
     // The air over the last step (its gust), which the air data saw.
     const auto start = std::chrono::steady_clock::now();
-    view_.Observe(k, x_, Wind{st->true_wind.us, st->true_wind.ws, g_[0], g_[1]}, command_);
+    view_.Observe(k, x_, Wind{st->true_wind.us, st->true_wind.ws, g_[0], g_[1]}, command_,
+                  MeasurementFaultAt(k));
     observe_seconds_ =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     st->estimate = view_.state();
@@ -293,9 +323,28 @@ class ClosedLoop {
     return true;
   }
 
+  // The measurement fault injected at step k (none at k = 0), counted.
+  MeasurementFault MeasurementFaultAt(int k) {
+    // Every kind draws at every step, so that each kind's faults do not move with the others'.
+    const bool missing = faults_.Strikes(FaultKind::kMeasurementMissing);
+    const bool nan = faults_.Strikes(FaultKind::kMeasurementNan);
+    const bool stale = faults_.Strikes(FaultKind::kMeasurementStale);
+    if (k == 0) return MeasurementFault::kNone;
+    FaultCounts& n = log_.faults;
+    if (missing) return ++n.measurements_missing, MeasurementFault::kMissing;
+    if (nan) return ++n.measurements_nan, MeasurementFault::kNan;
+    if (stale) return ++n.measurements_stale, MeasurementFault::kStale;
+    return MeasurementFault::kNone;
+  }
+
   // A re-plan that ends at step k: handed to the NMPC when it found a landing.
   void HandOver(int k) {
     if (std::optional<ReplanEvent> e = replanner_.Poll(k)) {
+      if (faults_.Strikes(FaultKind::kReplanFailure)) {
+        ++log_.faults.replan_failures;
+        e->handed_over = false;
+        e->reason = "fault injected: the re-plan's result was lost";
+      }
       if (e->handed_over) tracker_.SetReference(replanner_.plan(), replanner_.plan_first_step());
       last_replan_failed_ = !e->handed_over;
       log_.replans.push_back(*std::move(e));
@@ -320,9 +369,20 @@ class ClosedLoop {
       tracker_.SetSteadyWind(view_.wind());
       tracker_.SetModel(view_.model());
     }
-    const NmpcStepReport rep = tracker_.Step(k, view_.state());
-    command_ = rep.input;
-    st->input = rep.input;
+    // The input to fall back on: the plan of the step before, one step on (the reference's
+    // at the first step).
+    const InputMatrix& plan = tracker_.PredictedInputs();
+    const Input fallback =
+        k > 0 && plan.rows() > 1 ? Input(plan.row(1).transpose()) : st->reference_input;
+    NmpcStepReport rep = tracker_.Step(k, view_.state());
+    if (faults_.Strikes(FaultKind::kNmpcFailure)) {
+      ++log_.faults.nmpc_failures;
+      rep.input.setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    const bool late = faults_.Strikes(FaultKind::kLateStep);
+    log_.faults.late_steps += late;
+    command_ = SafeInput(late ? command_ : rep.input, fallback, st->reference_input);
+    st->input = command_;
     st->solve_seconds = rep.solve_seconds + observe_seconds_;
     st->status = rep.status();
     log_.over_budget_steps += rep.over_budget;
@@ -340,6 +400,22 @@ class ClosedLoop {
     }
     if (o_.gusts) g_ = gust_.Next();
     st->applied_input = actuators_.Apply(command_);
+  }
+
+  // `u` when it is finite and inside U; else `fallback`, else `reference` (counted): the
+  // controller never sends a non-finite or out-of-bounds input.
+  Input SafeInput(const Input& u, const Input& fallback, const Input& reference) {
+    auto usable = [&](const Input& v) {
+      return v.allFinite() && v[kDeltaE] >= s_.delta_e.lo && v[kDeltaE] <= s_.delta_e.hi &&
+             v[kDeltaT] >= s_.delta_t.lo && v[kDeltaT] <= s_.delta_t.hi;
+    };
+    if (usable(u)) return u;
+    if (usable(fallback)) {
+      ++log_.faults.fallback_inputs;
+      return fallback;
+    }
+    ++log_.faults.reference_inputs;
+    return reference;
   }
 
   // The state expected at the hand-over step k + handover_steps and the input flown then:
@@ -459,6 +535,7 @@ class ClosedLoop {
   bool last_replan_failed_ = false;
   bool aborting_ = false;
   int abort_step_ = 0;
+  FaultSchedule faults_;
   SimulationLog log_;
 };
 
@@ -546,6 +623,7 @@ RunRecord RecordOf(const SimulationLog& log) {
     r.abort_t = log.abort->t;
     r.abort_reason = log.abort->reason;
   }
+  r.faults = log.faults;
   return r;
 }
 
@@ -574,6 +652,7 @@ MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
     replan_ms.insert(replan_ms.end(), l.replan_ms.begin(), l.replan_ms.end());
     sum.over_budget_steps += l.over_budget_steps;
     sum.fallback_steps += l.fallback_steps;
+    sum.faults += l.faults;
     sum.not_converged_steps += l.not_converged_steps;
     sum.softened_steps += l.softened_steps;
     solve_ms.insert(solve_ms.end(), l.solve_ms.begin(), l.solve_ms.end());

@@ -17,6 +17,7 @@
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
 #include "perchland/tracking/arrival_prediction.h"
+#include "perchland/tracking/faults.h"
 #include "perchland/tracking/go_around.h"
 #include "perchland/tracking/in_flight_replan.h"
 #include "perchland/tracking/nmpc.h"
@@ -85,6 +86,8 @@ struct SimulationOptions {
   // A run whose position leaves the reference by more than this [m], or whose state turns
   // non-finite, is "not tracked" and stops there.
   double envelope_position_error = 10.0;
+  // Faults injected into the loop (none by default; faults.h).
+  FaultInjection faults;
 
   // True when every field (nmpc's too) is usable; else *error names each bad field.
   bool Validate(std::string* error = nullptr) const;
@@ -132,6 +135,7 @@ struct SimulationLog {
   // not in the step's solve_seconds.
   std::optional<ArrivalPrediction> predicted_arrival;
   RunOutcome outcome = RunOutcome::kMissed;
+  FaultCounts faults;  // injected (SimulationOptions::faults) and the inputs replaced
 };
 
 // The closed loop of docs/method.md, "NMPC tracking": the plant (scenario.plant: its aircraft,
@@ -157,6 +161,7 @@ struct RunRecord {
   std::vector<double> replan_ms;  // every re-plan, in order
   double abort_t = -1.0;          // the abort's time [s], -1 without one
   std::string abort_reason;
+  FaultCounts faults;
 };
 RunRecord RecordOf(const SimulationLog& log);
 
@@ -212,6 +217,7 @@ struct MonteCarloSummary {
   // Over every NMPC step of every run.
   double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_p99 = 0.0, solve_ms_p999 = 0.0,
          solve_ms_max = 0.0;
+  FaultCounts faults;  // summed over the runs
   int steps = 0, over_budget_steps = 0, fallback_steps = 0, not_converged_steps = 0,
       softened_steps = 0;
   double seconds = 0.0;
