@@ -8,6 +8,7 @@
 #include <string>
 
 #include "perchland/io/simulation_io.h"
+#include "perchland/model/dynamics.h"
 #include "perchland/tracking/simulation.h"
 #include "test_support.h"
 
@@ -86,21 +87,24 @@ TEST(Faults, MissingAndNanMeasurementsArePredictedThrough) {
   EXPECT_TRUE(est.tracked) << est.reason;
 }
 
-TEST(Faults, StaleMeasurementsAreUsedAsIfNew) {
-  // Every measurement stale: the controller sees the first state throughout.
+TEST(Faults, StaleMeasurementsAreDetectedAndPredictedThrough) {
+  // Every measurement stale: the controller never takes the first state again; it predicts
+  // (dead reckoning from the first state through the commands flown).
   SimulationOptions o = Offline(3);
   o.faults.measurement_stale = 1.0;
   const SimulationLog log = SimulateLanding(Aerosonde(), Nominal(), NominalResult().trajectory, o);
   ASSERT_GT(log.steps.size(), 3u);
-  int observed = 0;  // the steps after the first that the controller ran (flying blind, the
-                     // run leaves the envelope soon)
+  int observed = 0;  // the steps after the first that the controller ran
+  State predicted = log.steps[0].state;
   for (size_t k = 1; k < log.steps.size(); ++k) {
-    if (log.steps[k].status) {
-      ++observed;
-      EXPECT_EQ(log.steps[k].estimate, log.steps[0].state) << k;
-    }
+    if (!log.steps[k].status) continue;
+    ++observed;
+    predicted = Rk4Step<double>(Aerosonde(), predicted, log.steps[k - 1].input,
+                                Nominal().SteadyWind(), Nominal().dt);
+    EXPECT_EQ(log.steps[k].estimate, predicted) << k;
   }
-  EXPECT_EQ(log.faults.measurements_stale, observed);
+  // The t_f row is observed too (no NMPC step there) when the run got that far.
+  EXPECT_EQ(log.faults.measurements_stale, observed + (log.tracked ? 1 : 0));
   ExpectSafeInputs(Nominal(), log);
 }
 

@@ -21,7 +21,8 @@ struct FaultInjection {
   // One with a NaN in one channel: detected (a non-finite measurement is never used) and
   // treated as missing.
   double measurement_nan = 0.0;
-  // The previous step's measurement again, not detected: used as if it were new.
+  // The last measurement received again: detected (equal to it in every channel, as a real
+  // bus's time stamps would tell) and treated as missing.
   double measurement_stale = 0.0;
   // An NMPC step whose input is non-finite: the controller falls back to its previous plan's
   // next input (then the reference's).

@@ -154,7 +154,10 @@ class ControllerView {
       y[k % kMeasurementSize] = std::numeric_limits<double>::quiet_NaN();
       x_seen[k % kStateSize] = std::numeric_limits<double>::quiet_NaN();
     }
-    if (k > 0 && fault == MeasurementFault::kMissing) {
+    // A measurement that is the last one received again is stale (what a real sensor bus's
+    // time stamps tell): not used, as one that did not arrive.
+    const bool stale = k > 0 && y == last_received_y_ && x_seen == last_received_x_;
+    if ((k > 0 && fault == MeasurementFault::kMissing) || stale) {
       y.setConstant(std::numeric_limits<double>::quiet_NaN());
       x_seen.setConstant(std::numeric_limits<double>::quiet_NaN());
     }
@@ -402,20 +405,22 @@ class ClosedLoop {
     st->applied_input = actuators_.Apply(command_);
   }
 
-  // `u` when it is finite and inside U; else `fallback`, else `reference` (counted): the
-  // controller never sends a non-finite or out-of-bounds input.
+  // `u` when it is finite and inside U; else `fallback` (a plan's input, inside U to the
+  // solver's tolerance: clamped into it), else `reference` (counted): the controller never
+  // sends a non-finite or out-of-bounds input.
   Input SafeInput(const Input& u, const Input& fallback, const Input& reference) {
-    auto usable = [&](const Input& v) {
-      return v.allFinite() && v[kDeltaE] >= s_.delta_e.lo && v[kDeltaE] <= s_.delta_e.hi &&
-             v[kDeltaT] >= s_.delta_t.lo && v[kDeltaT] <= s_.delta_t.hi;
+    auto clamped = [&](Input v) {
+      v[kDeltaE] = std::clamp(v[kDeltaE], s_.delta_e.lo, s_.delta_e.hi);
+      v[kDeltaT] = std::clamp(v[kDeltaT], s_.delta_t.lo, s_.delta_t.hi);
+      return v;
     };
-    if (usable(u)) return u;
-    if (usable(fallback)) {
+    if (u.allFinite() && clamped(u) == u) return u;
+    if (fallback.allFinite()) {
       ++log_.faults.fallback_inputs;
-      return fallback;
+      return clamped(fallback);
     }
     ++log_.faults.reference_inputs;
-    return reference;
+    return clamped(reference);
   }
 
   // The state expected at the hand-over step k + handover_steps and the input flown then:
