@@ -230,6 +230,9 @@ const std::atomic<bool>* StopOnInterrupt() {
 bool Verbose() { return FLAGS_minloglevel < 2; }
 
 void Init(int* argc, char*** argv, const char* usage) {
+  // A file size limit (ulimit -f) fails the write with EFBIG, reported with the file's name,
+  // instead of killing the process mid-study.
+  std::signal(SIGXFSZ, SIG_IGN);
   FLAGS_logtostderr = true;
   gflags::SetUsageMessage(usage);
   gflags::ParseCommandLineFlags(argc, argv, true);

@@ -77,6 +77,15 @@ if(PERCHLAND_BUILD_APPS)
   set_tests_properties(start_study_reference PROPERTIES TIMEOUT 900)
 endif()
 
+# Failed writes (a file size limit) and files cut short: no result lost or faked.
+if(PERCHLAND_BUILD_APPS)
+  add_test(NAME app_disk_full
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app_disk_full_test.sh
+            $<TARGET_FILE:perch_generate> $<TARGET_FILE:perch_track> $<TARGET_FILE:perch_merge>
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(app_disk_full PROPERTIES TIMEOUT 600)
+endif()
+
 # Interrupted studies (SIGKILL, SIGINT) resume to the uninterrupted results.
 if(PERCHLAND_BUILD_APPS)
   add_test(NAME app_resume

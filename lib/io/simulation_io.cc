@@ -427,12 +427,16 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     r.abort_reason = j.value("abort_reason", std::string());
     if (j.contains("faults")) r.faults = FaultCountsOf(j.at("faults"));
     if (!csv_path.empty()) {
-      // The run's CSV: a header and one row per step.
-      std::ifstream csv(csv_path);
+      // The run's CSV: a header and one row per step, the last line ended (not cut short).
+      std::ifstream csv(csv_path, std::ios::binary);
       if (!csv) return std::nullopt;
-      std::string line;
+      std::stringstream text;
+      text << csv.rdbuf();
+      const std::string& s = text.str();
+      if (s.empty() || s.back() != '\n') return std::nullopt;
       size_t rows = 0;
-      while (std::getline(csv, line))
+      std::string line;
+      while (std::getline(text, line))
         if (!line.empty()) ++rows;
       if (rows != static_cast<size_t>(r.rows) + 1) return std::nullopt;
     }

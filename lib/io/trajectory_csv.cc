@@ -1,5 +1,6 @@
 #include "perchland/io/trajectory_csv.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -55,8 +56,16 @@ void WriteTrajectoryCsv(const std::string& path, const Trajectory& t, const Wind
 }
 
 Trajectory ReadTrajectoryCsv(const std::string& path, double tf) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError(path + ": cannot open file");
+  std::stringstream in;
+  in << file.rdbuf();
+  // A file cut short (a full disk, an interrupted copy) ends inside a line: every line the
+  // writer writes ends with its newline.
+  const std::string& text = in.str();
+  if (!text.empty() && text.back() != '\n')
+    throw InputError(path + ":" + std::to_string(std::count(text.begin(), text.end(), '\n') + 1) +
+                     ": the last line has no end (the file is cut short)");
   std::string line;
   if (!std::getline(in, line)) throw InputError(path + ": empty file");
   std::vector<std::string> header;
@@ -114,6 +123,10 @@ Trajectory ReadTrajectoryCsv(const std::string& path, double tf) {
     }
   }
   t.tf_index = tf > 0 ? static_cast<int>(std::lround((tf - rows[0][0]) / t.dt)) : n;
+  if (t.tf_index < 0 || t.tf_index > n)
+    throw InputError(path + ": its " + std::to_string(n + 1) + " rows (t = " +
+                     std::to_string(rows[0][0]) + " ... " + std::to_string(rows[n][0]) +
+                     " s) do not reach t_f = " + std::to_string(tf) + " s");
   return t;
 }
 
