@@ -29,6 +29,7 @@ perchland_test(arrival_time_test arrival_time_test.cc)
 perchland_test(tracking_solvers_test tracking_solvers_test.cc)
 perchland_test(closed_loop_test closed_loop_test.cc)
 perchland_test(faults_test faults_test.cc)
+perchland_test(property_test property_test.cc)
 
 # A consumer project built against the installed package (find_package(perchland)).
 add_test(NAME install_consumer

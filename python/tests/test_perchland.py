@@ -218,6 +218,33 @@ def test_the_gil_is_released_during_a_solve(aircraft, scenario):
     assert ticks > 20  # the main thread ran while the solve did (about 1 s)
 
 
+def test_calls_from_several_threads_at_once_equal_the_serial_calls(aircraft, scenario, landing):
+    # The GIL released in every solve: landings, closed loops and a Monte Carlo side by side on
+    # four Python threads give exactly what the same calls give one after the other.
+    moved = scenario.with_wind(0.0)
+    moved.x0 = scenario.x0 + 5.0
+    calls = [
+        lambda: perchland.generate(aircraft, scenario, threads=1).states,
+        lambda: perchland.generate(aircraft, moved, threads=1).states,
+        lambda: perchland.track(aircraft, scenario, landing, seed=7).states,
+        lambda: perchland.monte_carlo(aircraft, scenario, landing, runs=3, seed=2,
+                                      threads=1)[1]["x"],
+    ]
+    serial = [call() for call in calls]
+    results = [None] * len(calls)
+
+    def run(i):
+        results[i] = calls[i]()
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(calls))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for mine, theirs in zip(results, serial):
+        assert np.array_equal(mine, theirs)
+
+
 def test_default_headwind_plan_is_data_that_ends_at_the_scenario(scenario):
     windy = scenario.with_wind(-3.0)
     plan = perchland.default_headwind_plan(windy)
