@@ -29,6 +29,25 @@ option(PERCHLAND_NATIVE_ARCH
        OFF)
 
 
+# libFuzzer targets (tests/fuzz/): clang only; everything compiled with coverage and the
+# sanitizers, nothing else built.
+option(PERCHLAND_FUZZ "Build the libFuzzer targets of the parsers (clang)" OFF)
+if(PERCHLAND_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PERCHLAND_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ThreadSanitizer (scripts/test.sh --tsan runs the tests that start threads under it).
+option(PERCHLAND_TSAN "Build with ThreadSanitizer" OFF)
+if(PERCHLAND_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
+endif()
+
 if(PERCHLAND_SANITIZE)
   # Everything this project compiles; the Debian libraries (Ceres, glog, yaml-cpp) are not.
   # Any report fails the run (no recovery), so a finding cannot pass unnoticed.
@@ -59,6 +78,9 @@ if(PERCHLAND_BUILD_PYTHON)
 endif()
 if(PERCHLAND_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(PERCHLAND_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(PERCHLAND_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -102,6 +102,14 @@ TEST(LoadScenario, MalformedYaml) {
   ExpectError(LoadScenario, Variant(kScenario, "  x: -280", "  x: [-280"), {"malformed YAML"});
 }
 
+TEST(LoadScenario, AKeyThatIsNotANameIsAnError) {
+  // Found by fuzzing: a complex key ("? [...]") threw yaml-cpp's BadConversion.
+  ExpectError(LoadScenario, Variant(kScenario, "  z: [-4.7, -1.7]", "? z: [-4.7, -1.7]"),
+              {"a key that is not a name"});
+  ExpectError(LoadAircraft, Variant(kAircraft, "mass: 13.5", "? [mass]: 13.5"),
+              {"a key that is not a name"});
+}
+
 TEST(LoadScenario, MissingNestedKey) {
   ExpectError(LoadScenario, Variant(kScenario, "  dt: 0.1 ", "  # no dt "),
               {"timing.dt", "missing key"});

@@ -44,7 +44,11 @@ class Reader {
   void CheckKeys(const YAML::Node& map, const std::string& path,
                  const std::set<std::string>& allowed) {
     for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) {  // a "? [a, b]" or "? {a: b}" key
+        Problem(path.empty() ? "(top level)" : path, "a key that is not a name");
+        continue;
+      }
+      const std::string k = kv.first.Scalar();
       if (!allowed.count(k)) Problem(Join(path, k), "unknown key");
     }
   }
@@ -192,7 +196,20 @@ void ThrowIfProblems(const std::string& where, const std::vector<std::string>& p
   throw InputError(msg);
 }
 
-AircraftParams LoadAircraft(const std::string& path) {
+namespace {
+
+// What a YAML library call may still throw past the reader's checks, as the InputError of the
+// file (found by fuzzing: a key that is not a scalar).
+template <typename Load>
+auto Guarded(const std::string& path, const Load& load) {
+  try {
+    return load();
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": malformed YAML: " + e.what());
+  }
+}
+
+AircraftParams ReadAircraftFile(const std::string& path) {
   const YAML::Node root = ParseFile(path);
   std::vector<std::string> problems;
   Reader r(path, &problems);
@@ -241,8 +258,6 @@ AircraftParams LoadAircraft(const std::string& path) {
   ThrowIfProblems("", problems);
   return a;
 }
-
-namespace {
 
 void ReadStartNetTimingWindInputs(Reader& r, const YAML::Node& root, Scenario* s) {
   const YAML::Node start = r.Map(root, "", "start", {"x", "z", "airspeed"});
@@ -407,9 +422,7 @@ void ReadPlant(Reader& r, const YAML::Node& root, PlantSpec* p) {
   p->actuator.delay_steps = delay == 0.0 ? 0 : delay == 1.0 ? 1 : -1;
 }
 
-}  // namespace
-
-Scenario LoadScenario(const std::string& path) {
+Scenario ReadScenarioFile(const std::string& path) {
   const YAML::Node root = ParseFile(path);
   std::vector<std::string> problems;
   Reader r(path, &problems);
@@ -428,6 +441,16 @@ Scenario LoadScenario(const std::string& path) {
   }
   ThrowIfProblems("", problems);
   return s;
+}
+
+}  // namespace
+
+AircraftParams LoadAircraft(const std::string& path) {
+  return Guarded(path, [&] { return ReadAircraftFile(path); });
+}
+
+Scenario LoadScenario(const std::string& path) {
+  return Guarded(path, [&] { return ReadScenarioFile(path); });
 }
 
 }  // namespace perchland

@@ -132,8 +132,9 @@ void CheckStartNetAndTiming(const Scenario& s, ScenarioChecks* c) {
   }
   if (s.tf_range) {
     const Interval& r = *s.tf_range;
-    const bool finite =
-        c->Finite("timing.tf (lower end)", r.lo) & c->Finite("timing.tf (upper end)", r.hi);
+    const bool lo_finite = c->Finite("timing.tf (lower end)", r.lo);  // both reported
+    const bool hi_finite = c->Finite("timing.tf (upper end)", r.hi);
+    const bool finite = lo_finite && hi_finite;
     if (finite) c->Ordered("timing.tf", r);
     if (finite && r.lo <= r.hi && std::isfinite(s.dt) && s.dt > 0) {
       if (r.lo < 2 * s.dt) c->Add("timing.tf", "the interval must start at two arcs or later");
