@@ -47,6 +47,7 @@ struct Controller {
   bool offset_free = false;  // the offset-free filter (EstimatorOptions::OffsetFree)
   std::optional<Multipliers> multipliers;
   std::optional<std::pair<double, double>> replan_tf_range;
+  FaultInjection faults;  // none by default
 };
 
 MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads, bool gusts,
@@ -64,12 +65,24 @@ MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads,
     mo.simulation.replanning.arrival_range =
         Interval{c.replan_tf_range->first, c.replan_tf_range->second};
   mo.simulation.abort.enabled = c.abort;
+  mo.simulation.faults = c.faults;
   mo.keep_logs = false;
   std::string error;
   if (!mo.Validate(&error)) throw std::invalid_argument(error);
   return mo;
 }
 void BindTracking(py::module_& m) {
+  py::class_<FaultInjection>(m, "Faults",
+                             "Faults injected into the closed loop, rates per step "
+                             "(tracking/faults.h; none by default)")
+      .def(py::init<>())
+      .def_readwrite("measurement_missing", &FaultInjection::measurement_missing)
+      .def_readwrite("measurement_nan", &FaultInjection::measurement_nan)
+      .def_readwrite("measurement_stale", &FaultInjection::measurement_stale)
+      .def_readwrite("nmpc_failure", &FaultInjection::nmpc_failure)
+      .def_readwrite("late_step", &FaultInjection::late_step)
+      .def_readwrite("replan_failure", &FaultInjection::replan_failure, "per re-plan")
+      .def_readwrite("burst_steps", &FaultInjection::burst_steps);
   py::class_<Controller>(m, "_Controller")
       .def(py::init<>())
       .def_readwrite("estimate", &Controller::estimate)
@@ -78,7 +91,8 @@ void BindTracking(py::module_& m) {
       .def_readwrite("abort", &Controller::abort)
       .def("use_multipliers_of",
            [](Controller& c, const GenerationResult& r) { c.multipliers = r.multipliers; })
-      .def_readwrite("replan_tf_range", &Controller::replan_tf_range);
+      .def_readwrite("replan_tf_range", &Controller::replan_tf_range)
+      .def_readwrite("faults", &Controller::faults);
 }
 
 // One closed loop as arrays and its events.
@@ -184,6 +198,9 @@ void BindTrackResult(py::module_& m) {
           },
           "None, or the arrival predicted at the decision point (with abort): the "
           "requirements' keys of the predicted state at t_f, its state, steps, seconds")
+      .def_property_readonly(
+          "faults", [](const TrackResult& r) { return FromJson(FaultCountsJson(r.log.faults)); },
+          "the faults injected and the inputs replaced (the keys of run_NNN.json's faults)")
       .def(
           "write_csv",
           [](const TrackResult& r, const std::string& path) { WriteSimulationCsv(path, r.log); },

@@ -39,7 +39,8 @@ if [ "${1:-}" = --sanitize ]; then
   slow+='install_consumer|SameLandingOnOneOrTwoThreads|app_resume|NineteenOfTwenty|plot_tool|'
   slow+='app_perch_sweep|WarmStartFromNeighbour|AcceptsAUserGuess|RestartWithTighterTolerance|'
   slow+='StopsAtTheTimeLimit|start_study_reference|ReplanLandsWhatTheNmpcAloneMisses|'
-  slow+='ThreadedReplanTakesOverAfterItsBudget|AbortsWhenTheNetIsUnreachable|ReplanAfterAWindStepLands'
+  slow+='ThreadedReplanTakesOverAfterItsBudget|AbortsWhenTheNetIsUnreachable|ReplanAfterAWindStepLands|'
+  slow+='EveryReturnedLandingVerifies'
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   ctest --output-on-failure -j"${JOBS:-2}" -E "$slow" "$@"
@@ -58,7 +59,7 @@ if [ "${1:-}" = --tsan ]; then
   cd "$build"
   export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
   tests='WorkerTeam|SameLandingOnOneOrTwoThreads|StartStudy|GenerationStudy|'
-  tests+='SameResultsWhateverTheThreadCount|ThreadedReplanTakesOverAfterItsBudget'
+  tests+='SameResultsWhateverTheThreadCount|ThreadedReplanRunsBesideTheLoop'
   ctest --output-on-failure -j"${JOBS:-2}" -R "$tests" "$@"
   exit
 fi

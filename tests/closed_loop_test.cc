@@ -311,6 +311,22 @@ TEST(ClosedLoop, ThreadedReplanTakesOverAfterItsBudget) {
   EXPECT_EQ(log.outcome, RunOutcome::kLanded) << log.requirements.failed;
 }
 
+// A re-plan on its own thread at a fixed time, beside the control loop (the ThreadSanitizer
+// build runs this one: nothing in it depends on how fast the machine is).
+TEST(ClosedLoop, ThreadedReplanRunsBesideTheLoop) {
+  SimulationOptions o = Offline(2);
+  o.replanning.enabled = true;
+  o.replanning.threaded = true;
+  o.replanning.times = {3.0};
+  o.replanning.reference_multipliers = NominalResult().multipliers;
+  o.replanning.replan.generation.max_seconds = 120.0;
+  const SimulationLog log = SimulateLanding(Aerosonde(), Nominal(), NominalResult().trajectory, o);
+  ASSERT_EQ(log.replans.size(), 1u);
+  EXPECT_EQ(log.replans[0].trigger, "time");
+  EXPECT_GE(log.replans[0].handover_t, 3.0 + o.replanning.handover_steps * Nominal().dt - 1e-9);
+  for (const SimulationStep& st : log.steps) ASSERT_TRUE(st.input.allFinite()) << st.t;
+}
+
 // A tailwind 2 m/s stronger than planned (past the last feasible one, docs/results.md): no
 // landing is left, the go-around is commanded before the decision point and reaches the
 // safe height.

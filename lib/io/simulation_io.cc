@@ -309,6 +309,8 @@ nlohmann::json RequirementsObject(const RequirementsResult& r) {
 
 }  // namespace
 
+std::string FaultCountsJson(const FaultCounts& counts) { return FaultCountsObject(counts).dump(); }
+
 std::string RequirementsJson(const RequirementsResult& r) { return RequirementsObject(r).dump(); }
 
 std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans) {

@@ -55,6 +55,8 @@ std::string RequirementsJson(const RequirementsResult& requirements);
 std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans);
 std::string AbortJson(const AbortRecord& abort);
 std::string ArrivalPredictionJson(const ArrivalPrediction& prediction);
+// The faults' counts (run_NNN.json's and summary.json's "faults").
+std::string FaultCountsJson(const FaultCounts& counts);
 
 // Checks that a reference read from a file fits the scenario: its dt, its length (at least
 // t_f + T_p), its start at (x0, z0). Throws InputError naming the file and the mismatch.

@@ -258,7 +258,7 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
   from_neighbour.restore_feasibility = false;
   from_neighbour.cold_start_paths = {ColdStartPath{1.0, std::nullopt, kNeighbourStartIterations}};
   const std::vector<std::vector<int>> neighbours = StartNeighbours(cases);
-  std::vector<bool> changed(n);
+  std::vector<char> changed(n);
   for (int i = 0; i < n; ++i) changed[i] = results[i].Feasible();
   for (int round = 1; round <= options.neighbour_rounds; ++round) {
     std::vector<int> todo;  // starts with a neighbour that changed
@@ -272,7 +272,9 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
       total += static_cast<int>(todo.size());
     }
     std::vector<StudyCaseResult> next = results;
-    std::vector<bool> now_changed(n, false);
+    // char, not bool: the rounds' threads write their own entries, which must not share a word
+    // (found by ThreadSanitizer: std::vector<bool> packs them into bits).
+    std::vector<char> now_changed(n, 0);
     const std::string suffix = "/round" + std::to_string(round);
     internal::ParallelFor(static_cast<int>(todo.size()), threads, [&](int t) {
       const int i = todo[t];

@@ -169,8 +169,15 @@ def plan_from_landing(scenario, landing, from_wind_us):
     return _perchland._plan_from_landing(scenario, trajectory, float(from_wind_us))
 
 
-def _controller(reference, estimate, replan, abort, replan_tf_range):
+def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None):
     c = _perchland._Controller()
+    if faults is not None:
+        f = _perchland.Faults()
+        for key, value in dict(faults).items():
+            if not hasattr(f, key):
+                raise ValueError(f"faults: unknown key {key!r}")
+            setattr(f, key, value)
+        c.faults = f
     if estimate not in (False, True, "offset_free"):
         raise ValueError("estimate: expected False, True or 'offset_free'")
     c.estimate = bool(estimate)
@@ -188,7 +195,7 @@ def _controller(reference, estimate, replan, abort, replan_tf_range):
 
 
 def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, replan=False,
-          abort=False, replan_tf_range=None):
+          abort=False, replan_tf_range=None, faults=None):
     """Flies `reference` (a GenerationResult or Trajectory) with the NMPC in the plant.
 
     One closed loop from t0 to t_f with the Dryden gusts of `seed` (the run perch_track
@@ -196,22 +203,24 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     controller sees the sensors only (an EKF of state and wind; "offset_free": the filter that
     estimates the lift, drag and moment scale factors too); replan: re-planning in flight
     (free arrival within replan_tf_range=(lo, hi) s when given); abort: the go-around, with
-    the arrival predicted at the decision point (TrackResult.predicted_arrival).
+    the arrival predicted at the decision point (TrackResult.predicted_arrival); faults: a
+    dict of perchland.Faults fields (rates per step, burst_steps) injected into the loop.
     Returns a TrackResult: t, states (K, 6), inputs (K, 2), applied_inputs, estimates,
     wind (K, 4), reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met,
     requirements (the success test at t_f), outcome ("landed", "aborted", "missed"),
-    scale_estimates (K, 3), replans, abort and predicted_arrival.
+    scale_estimates (K, 3), replans, abort, predicted_arrival and faults (the counts).
     """
     if seed < 0:
         raise ValueError("seed must not be negative")
     return _perchland._track(aircraft, scenario, _trajectory(reference, scenario, "reference"),
                              int(seed), bool(gusts),
-                             _controller(reference, estimate, replan, abort, replan_tf_range))
+                             _controller(reference, estimate, replan, abort, replan_tf_range,
+                                         faults))
 
 
 def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True,
                 shard=None, out_dir=None, estimate=False, replan=False, abort=False,
-                replan_tf_range=None):
+                replan_tf_range=None, faults=None):
     """The gusty Monte Carlo: runs seeded seed, seed + 1, ... on `threads` (0: all cores).
 
     reference: a GenerationResult, a Trajectory, or the path of a reference.csv.
@@ -235,14 +244,14 @@ def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gust
         path = _perchland._monte_carlo_study(
             aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
             int(shard_index), int(shard_count), _os.fspath(out_dir), source,
-            _controller(reference, estimate, replan, abort, replan_tf_range))
+            _controller(reference, estimate, replan, abort, replan_tf_range, faults))
         with open(path) as f:
             return _json.load(f), None
     if shard is not None:
         raise ValueError("shard needs out_dir: shards are joined from their directories")
     text, per_run = _perchland._monte_carlo(
         aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
-        _controller(reference, estimate, replan, abort, replan_tf_range))
+        _controller(reference, estimate, replan, abort, replan_tf_range, faults))
     return _json.loads(text), per_run
 
 

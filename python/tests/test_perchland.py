@@ -245,6 +245,26 @@ def test_calls_from_several_threads_at_once_equal_the_serial_calls(aircraft, sce
         assert np.array_equal(mine, theirs)
 
 
+def test_faults_in_the_loop_equal_the_app_run(aircraft, scenario, landing, app_landing,
+                                              tmp_path):
+    reference_csv, _, _ = app_landing
+    subprocess.run([os.environ["PERCH_TRACK"], f"--reference={reference_csv}", "--runs=1",
+                    "--seed=2", "--faults=nmpc_failure=0.05,measurement_missing=0.05,burst=2",
+                    f"--out_dir={tmp_path}", "--minloglevel=2"], check=True)
+    run = perchland.track(aircraft, scenario, landing, seed=2,
+                          faults={"nmpc_failure": 0.05, "measurement_missing": 0.05,
+                                  "burst_steps": 2})
+    assert np.max(np.abs(run.states - read_run_csv(tmp_path / "run_000.csv"))) <= 1e-12
+    with open(tmp_path / "run_000.json") as f:
+        assert run.faults == json.load(f)["faults"]
+    assert run.faults["nmpc_failures"] > 0 and run.faults["measurements_missing"] > 0
+    assert np.all(np.isfinite(run.inputs))
+    with pytest.raises(ValueError, match="faults: unknown key"):
+        perchland.track(aircraft, scenario, landing, faults={"nmpc": 0.1})
+    with pytest.raises(ValueError, match="nmpc_failure"):
+        perchland.track(aircraft, scenario, landing, faults={"nmpc_failure": 2.0})
+
+
 def test_default_headwind_plan_is_data_that_ends_at_the_scenario(scenario):
     windy = scenario.with_wind(-3.0)
     plan = perchland.default_headwind_plan(windy)
