@@ -19,13 +19,7 @@ namespace {
 using test::Aerosonde;
 using test::Nominal;
 using test::NominalResult;
-
-SimulationOptions Offline(std::uint64_t seed) {
-  SimulationOptions o;
-  o.seed = seed;
-  o.nmpc.time_budget = std::numeric_limits<double>::infinity();
-  return o;
-}
+using test::Offline;
 
 TEST(PlantSpec, DefaultIsTheModel) {
   const PlantSpec p;

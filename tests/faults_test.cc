@@ -18,13 +18,7 @@ namespace {
 using test::Aerosonde;
 using test::Nominal;
 using test::NominalResult;
-
-SimulationOptions Offline(std::uint64_t seed) {
-  SimulationOptions o;
-  o.seed = seed;
-  o.nmpc.time_budget = std::numeric_limits<double>::infinity();
-  return o;
-}
+using test::Offline;
 
 // Every command of the run finite and inside U.
 void ExpectSafeInputs(const Scenario& s, const SimulationLog& log) {

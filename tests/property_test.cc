@@ -22,42 +22,6 @@ using test::Aerosonde;
 using test::Nominal;
 using test::NominalResult;
 
-// Every bound on every node and input, the states re-integrated from the returned inputs,
-// restarted from the returned state each `window` arcs; the largest violation, and in *gap
-// the largest distance between a returned and a re-integrated state.
-double WindowedViolation(const Scenario& s, const Trajectory& t, int window, double* gap) {
-  const AircraftParams p = Aerosonde();
-  const Wind wind = s.SteadyWind();
-  const TrimResult trim = ComputeTrim(p, s.airspeed0, wind);
-  State x = trim.state;
-  x[kX] = s.x0;
-  x[kZ] = s.z0;
-  *gap = (t.StateAt(0) - x).cwiseAbs().maxCoeff();
-  double worst = 0.0;
-  auto check = [&](double v, const Interval& iv) {
-    worst = std::max({worst, iv.lo - v, v - iv.hi});
-  };
-  for (int k = 0; k < t.NumArcs(); ++k) {
-    if (k % window == 0) x = t.StateAt(k);
-    const Input u = t.InputAt(k);
-    check(u[kDeltaE], s.delta_e);
-    check(u[kDeltaT], s.delta_t);
-    x = Rk4Step(p, x, u, wind, s.dt);
-    *gap = std::max(*gap, (x - t.StateAt(k + 1)).cwiseAbs().maxCoeff());
-    const int node = k + 1;
-    const StateConstraintSet& set = node < s.ArcsToTf()    ? s.generation.before_tf
-                                    : node == s.ArcsToTf() ? s.generation.at_tf
-                                                           : s.generation.after_tf;
-    const AirData<double> air = ComputeAirData(x, wind);
-    check(x[kX], set.x);
-    check(x[kZ], set.z);
-    check(air.Va, set.airspeed);
-    check(air.alpha, set.alpha);
-    check(x[kTheta], set.theta);
-  }
-  return worst;
-}
-
 TEST(Property, EveryReturnedLandingVerifiesEveryFailureHasAReason) {
   std::mt19937_64 rng(20261224);
   auto uniform = [&](double lo, double hi) {
@@ -85,7 +49,7 @@ TEST(Property, EveryReturnedLandingVerifiesEveryFailureHasAReason) {
     if (r.Feasible()) {
       ++landed;
       double gap = 0.0;
-      EXPECT_LE(WindowedViolation(s, r.trajectory, 10, &gap), 1e-6) << what;
+      EXPECT_LE(test::ReintegratedViolation(s, r.trajectory, &gap, 10), 1e-6) << what;
       EXPECT_LE(gap, 1e-6) << what;
       EXPECT_TRUE(std::isfinite(r.objective)) << what;
     } else {

@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 
 #include "perchland/generation/generation.h"
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/dynamics.h"
+#include "perchland/tracking/simulation.h"
 
 namespace perchland {
 namespace test {
@@ -32,8 +35,11 @@ inline const GenerationResult& NominalResult() {
 // The test's own check, sharing nothing with the solver or verification.cc: integrate the
 // returned inputs from the trimmed start with RK4 and test every bound of docs/method.md,
 // "Generation OCP", on every node. Returns the largest violation; *max_gap gets the largest
-// distance between the returned and the re-integrated states.
-inline double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap) {
+// distance between the returned and the re-integrated states. With `window` > 0 the
+// integration restarts from the returned state every `window` arcs (open-loop unstable
+// landings drift from round-off over the whole horizon: docs/method.md, "Verification").
+inline double ReintegratedViolation(const Scenario& s, const Trajectory& t, double* max_gap,
+                                    int window = 0) {
   const AircraftParams p = Aerosonde();
   const Wind wind = s.SteadyWind();
   const TrimResult trim = ComputeTrim(p, s.airspeed0, wind);
@@ -48,6 +54,7 @@ inline double ReintegratedViolation(const Scenario& s, const Trajectory& t, doub
   const int n = t.NumArcs();
   EXPECT_EQ(n, s.TotalArcs());
   for (int k = 0; k < n; ++k) {
+    if (window > 0 && k > 0 && k % window == 0) x = t.StateAt(k);
     const Input u = t.InputAt(k);
     check(u[kDeltaE], s.delta_e);
     check(u[kDeltaT], s.delta_t);
@@ -68,6 +75,15 @@ inline double ReintegratedViolation(const Scenario& s, const Trajectory& t, doub
     check(air.alpha, set.alpha);
   }
   return worst;
+}
+
+// Closed-loop options of a study run offline: the steps bounded by their iteration counts,
+// not by the wall clock, so that a seed always gives the same run.
+inline SimulationOptions Offline(std::uint64_t seed) {
+  SimulationOptions o;
+  o.seed = seed;
+  o.nmpc.time_budget = std::numeric_limits<double>::infinity();
+  return o;
 }
 
 }  // namespace test
