@@ -126,6 +126,12 @@ TEST(Faults, ALostReplanIsNotHandedOver) {
     EXPECT_NE(e.reason.find("fault injected"), std::string::npos) << e.reason;
   }
   EXPECT_EQ(log.faults.replan_failures, 2);
+  // The plan flown stays the reference: a lost result is not adopted anywhere.
+  const Trajectory& reference = NominalResult().trajectory;
+  for (size_t k = 0; k < log.steps.size(); ++k)
+    ASSERT_EQ(log.steps[k].reference_state,
+              reference.StateAt(std::min<int>(static_cast<int>(k), reference.NumArcs())))
+        << k;
   ExpectSafeInputs(Nominal(), log);
 }
 

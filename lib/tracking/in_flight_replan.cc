@@ -116,7 +116,13 @@ void InFlightReplanner::Start(int k, const State& predicted, const Input& input,
   pending_ = std::move(p);
 }
 
-std::optional<ReplanEvent> InFlightReplanner::Poll(int k) {
+bool InFlightReplanner::Ready(int k) const {
+  if (!pending_ || k < pending_->handover_step) return false;
+  return pending_->result ||
+         pending_->future.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+std::optional<ReplanEvent> InFlightReplanner::Poll(int k, bool lost) {
   if (!pending_ || k < pending_->handover_step) return std::nullopt;
   Pending& p = *pending_;
   if (!p.result) {
@@ -132,7 +138,9 @@ std::optional<ReplanEvent> InFlightReplanner::Poll(int k) {
   e.status = r.status;
   e.objective = r.objective;
   e.time_limit_reached = r.time_limit_reached;
-  if (r.Feasible()) {
+  if (lost) {
+    e.reason = "fault injected: the re-plan's result was lost";
+  } else if (r.Feasible()) {
     e.handed_over = true;
     plan_ = r;
     plan_first_step_ = p.handover_step;

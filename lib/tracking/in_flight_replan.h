@@ -103,9 +103,12 @@ class InFlightReplanner {
   // handover_steps) flying `input` then, in the steady wind `wind`, with `model`.
   void Start(int k, const State& predicted, const Input& input, const Wind& wind,
              const AircraftParams& model, const std::string& trigger);
+  // True when a re-plan ends at step k (Poll returns its event).
+  bool Ready(int k) const;
   // At step k: the event of a re-plan that ends now (handed over or failed), if any. When
-  // handed over, plan() is the new plan, from plan_first_step().
-  std::optional<ReplanEvent> Poll(int k);
+  // handed over, plan() is the new plan, from plan_first_step(). `lost`: its result is lost
+  // (a fault injected, faults.h): not handed over, the plan kept.
+  std::optional<ReplanEvent> Poll(int k, bool lost = false);
   bool Busy() const { return pending_.has_value(); }
 
   const Trajectory& plan() const { return plan_.trajectory; }

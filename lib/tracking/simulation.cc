@@ -342,12 +342,11 @@ class ClosedLoop {
 
   // A re-plan that ends at step k: handed to the NMPC when it found a landing.
   void HandOver(int k) {
-    if (std::optional<ReplanEvent> e = replanner_.Poll(k)) {
-      if (faults_.Strikes(FaultKind::kReplanFailure)) {
-        ++log_.faults.replan_failures;
-        e->handed_over = false;
-        e->reason = "fault injected: the re-plan's result was lost";
-      }
+    // A lost result (a fault injected) is drawn once per re-plan that ends, before the
+    // re-planner would adopt it.
+    const bool lost = replanner_.Ready(k) && faults_.Strikes(FaultKind::kReplanFailure);
+    log_.faults.replan_failures += lost;
+    if (std::optional<ReplanEvent> e = replanner_.Poll(k, lost)) {
       if (e->handed_over) tracker_.SetReference(replanner_.plan(), replanner_.plan_first_step());
       last_replan_failed_ = !e->handed_over;
       log_.replans.push_back(*std::move(e));
