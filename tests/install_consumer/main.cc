@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   const perchland::GenerationResult r = perchland::GenerateLanding(a, s, o);
   std::printf("%s\n", r.BriefReport().c_str());
   // The paper's nominal landing as docs/results.md reports it (J = 908.61).
-  return r.status == perchland::GenerationStatus::kConverged && std::abs(r.objective - 908.61) < 0.01
+  return r.status == perchland::GenerationStatus::kConverged &&
+                 std::abs(r.objective - 908.61) < 0.01
              ? 0
              : 1;
 }
