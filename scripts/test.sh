@@ -40,7 +40,12 @@ if [ "${1:-}" = --sanitize ]; then
   slow+='app_perch_sweep|WarmStartFromNeighbour|AcceptsAUserGuess|RestartWithTighterTolerance|'
   slow+='StopsAtTheTimeLimit|start_study_reference|ReplanLandsWhatTheNmpcAloneMisses|'
   slow+='ThreadedReplanTakesOverAfterItsBudget|AbortsWhenTheNetIsUnreachable|ReplanAfterAWindStepLands|'
-  slow+='EveryReturnedLandingVerifies'
+  slow+='EveryReturnedLandingVerifies|'
+  # Their paths run in tests kept: the neighbour rounds in SameResultsOnOneOrTwoThreads, the
+  # feasibility restoration in Replan.ToAChangedWindLands, the t_f search in the other
+  # FreeArrivalTime tests.
+  slow+='NeighbourRoundsNeverRaiseAStart|TailwindOfOneMetrePerSecondIsLocallyInfeasible|'
+  slow+='AtMostTheBestOfAFixedSweep'
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   ctest --output-on-failure -j"${JOBS:-2}" -E "$slow" "$@"
@@ -58,7 +63,8 @@ if [ "${1:-}" = --tsan ]; then
   cmake --build "$build" -j"${JOBS:-2}" --target "${threaded[@]}"
   cd "$build"
   export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-  tests='WorkerTeam|SameLandingOnOneOrTwoThreads|StartStudy|GenerationStudy|'
+  tests='WorkerTeam|SameLandingOnOneOrTwoThreads|StartStudy.SameResultsOnOneOrTwoThreads|'
+  tests+='GenerationStudy|'
   tests+='SameResultsWhateverTheThreadCount|ThreadedReplanRunsBesideTheLoop'
   ctest --output-on-failure -j"${JOBS:-2}" -R "$tests" "$@"
   exit

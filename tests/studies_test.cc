@@ -105,6 +105,31 @@ TEST(StartStudy, NeighbourRoundsNeverRaiseAStartAndReachLowerBasins) {
   for (size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(none[i].objective, cold[i].objective);
 }
 
+TEST(StartStudy, SameResultsOnOneOrTwoThreads) {
+  // Two neighbouring starts, so that a neighbour round runs: the rounds' solves side by side
+  // on two threads end where they end on one (the ThreadSanitizer build runs this one).
+  const std::vector<StudyCase> cases =
+      StartGridCases(Nominal(), -278.0, -276.0, -210.0, -210.0, 2.0);
+  ASSERT_EQ(cases.size(), 2u);
+  StudyOptions so;
+  so.generation.log_progress = false;
+  int total = 0;
+  so.progress = [&](int, int t) { total = t; };
+  so.threads = 1;
+  const std::vector<StudyCaseResult> one = RunStartStudy(Aerosonde(), cases, so);
+  EXPECT_GT(total, 2) << "no neighbour round ran";
+  so.threads = 2;
+  const std::vector<StudyCaseResult> two = RunStartStudy(Aerosonde(), cases, so);
+  ASSERT_EQ(one.size(), 2u);
+  ASSERT_EQ(two.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_TRUE(one[i].Feasible()) << one[i].reason;
+    EXPECT_EQ(one[i].objective, two[i].objective) << cases[i].label;
+    EXPECT_EQ(one[i].move, two[i].move) << cases[i].label;
+    EXPECT_EQ(one[i].iterations, two[i].iterations) << cases[i].label;
+  }
+}
+
 TEST(StudyMove, FoundByNamesParseBack) {
   StudyCaseResult r;
   for (StudyMove m :
