@@ -3,12 +3,15 @@
 // changed by range(1) / 10 m/s. Each Replan is timed on its own; the counters give the
 // distribution (median, p95, max) and how the re-plans ended; with range(2) = 1, how their J
 // compares with the cold multi-start of the same problem; with range(3) = 1 the arrival time is
-// free (timing.tf in [15, 90] s: the plan, the re-plans and the cold starts).
+// free (timing.tf in [15, 90] s: the plan, the re-plans and the cold starts). With
+// PERCHLAND_REPLAN_DUMP set, each re-plan's stages and fixed-t_f solves go to stderr.
 //   build/bench/replan_bench --benchmark_filter=BM_Replan/20/0
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "perchland/generation/replan.h"
@@ -52,13 +55,15 @@ void BM_Replan(benchmark::State& state) {
     }
   }
   ReplanOptions ro;
-  ro.generation = go;
-  std::vector<double> ms, arrival_shift;
+  ro.generation.log_progress = false;
+  ro.generation.threads = 1;
+  std::vector<double> ms, arrival_shift, solves;
   int converged = 0, feasible = 0, infeasible = 0, above_cold = 0, cold_only = 0;
   double worst_gap = 0.0;
   for (auto _ : state) {
     ms.clear();
     arrival_shift.clear();
+    solves.clear();
     converged = feasible = infeasible = above_cold = cold_only = 0;
     worst_gap = 0.0;
     for (const ReplanStart& s : starts) {
@@ -69,6 +74,20 @@ void BM_Replan(benchmark::State& state) {
       if (r.status == GenerationStatus::kConverged) ++converged;
       if (r.Feasible()) ++feasible;
       if (!r.Feasible()) ++infeasible;
+      if (r.arrival_time) solves.push_back(static_cast<double>(r.arrival_time->samples.size()));
+      if (std::getenv("PERCHLAND_REPLAN_DUMP")) {  // each re-plan's solves, on stderr
+        std::fprintf(stderr, "replan now=%.1f %s %.0f ms:", s.now, GenerationStatusName(r.status),
+                     ms.back());
+        for (const StageReport& st : r.stages)
+          std::fprintf(stderr, " <%s %d it %.0fms>", GenerationStageName(st.stage), st.iterations,
+                       1e3 * st.seconds);
+        if (r.arrival_time)
+          for (const ArrivalTimeSample& a : r.arrival_time->samples)
+            std::fprintf(stderr, " [%.1f %s%s J=%.2f %.0fms]", a.tf, a.from_guess ? "g" : "w",
+                         a.status == GenerationStatus::kConverged ? "" : "!", a.objective,
+                         1e3 * a.seconds);
+        std::fprintf(stderr, "\n");
+      }
       if (r.Feasible() && r.arrival_time)  // the arrival moved by [s]
         arrival_shift.push_back(s.now + r.arrival_time->tf -
                                 plan.trajectory.tf_index * scenario.dt);
@@ -100,6 +119,10 @@ void BM_Replan(benchmark::State& state) {
   state.counters["median_ms"] = Percentile(ms, 0.5);
   state.counters["p95_ms"] = Percentile(ms, 0.95);
   state.counters["max_ms"] = Percentile(ms, 1.0);
+  if (!solves.empty()) {  // fixed-t_f solves per re-plan of the arrival-time search
+    state.counters["solves_median"] = Percentile(solves, 0.5);
+    state.counters["solves_max"] = Percentile(solves, 1.0);
+  }
   if (!arrival_shift.empty()) {
     state.counters["arrival_shift_median_s"] = Percentile(arrival_shift, 0.5);
     state.counters["arrival_shift_max_s"] = Percentile(arrival_shift, 1.0);

@@ -314,6 +314,9 @@ void BindGenerate(py::module_& m) {
       },
       py::arg("aircraft"), py::arg("scenario"), py::arg("options"));
 
+  m.def("_replan_generation_options", &ReplanOptions::DefaultGeneration,
+        "GenerationOptions with a re-plan's arrival-time search (replan.h)");
+
   m.def(
       "_replan",
       [](const AircraftParams& a, const Scenario& s, const GenerationResult& previous, double now,

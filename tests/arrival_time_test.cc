@@ -59,11 +59,12 @@ struct ModelProblem {
   }
 };
 
-GenerationResult Search(ModelProblem* p, const Interval& range, double start, bool later) {
+GenerationResult Search(ModelProblem* p, const Interval& range, double start, bool later,
+                        const ArrivalTimeOptions& options = ArrivalTimeOptions()) {
   auto solve = [p](double tf, FixedArrivalStart how, const GenerationResult* warm) {
     return (*p)(tf, how, warm);
   };
-  return SearchArrivalTime(range, 0.1, start, later, solve, ArrivalTimeOptions());
+  return SearchArrivalTime(range, 0.1, start, later, solve, options);
 }
 
 TEST(ArrivalTimeSearch, FindsTheGridMinimumOfASmoothJ) {
@@ -80,6 +81,33 @@ TEST(ArrivalTimeSearch, FindsTheGridMinimumOfASmoothJ) {
     EXPECT_LE(t, 90.0 + 1e-9);
     EXPECT_NEAR(t / 0.1, std::round(t / 0.1), 1e-6) << t << " is not on the grid";
   }
+}
+
+TEST(ArrivalTimeSearch, AReplansSearchStartsAtOneArcAndDoubles) {
+  // At its optimum a re-plan's search solves the start and one arc either side; 0.7 s away it
+  // walks there with doubling steps, never solving a t_f twice, in fewer solves than the
+  // landing's search from 2 s steps.
+  const ArrivalTimeOptions replan = ArrivalTimeOptions::ForReplan();
+  ModelProblem at{{10.0, 40.0}, 24.0};
+  GenerationResult r = Search(&at, {15.0, 90.0}, 24.0, true, replan);
+  ASSERT_TRUE(r.Feasible());
+  EXPECT_NEAR(r.arrival_time->tf, 24.0, 1e-9);
+  EXPECT_EQ(at.solved.size(), 3u);
+  ModelProblem away{{10.0, 40.0}, 24.7};
+  r = Search(&away, {15.0, 90.0}, 24.0, true, replan);
+  EXPECT_NEAR(r.arrival_time->tf, 24.7, 1e-9);
+  std::vector<double> sorted = away.solved;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end(),
+                               [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+            sorted.end())
+      << "a t_f solved twice";
+  ModelProblem wide{{10.0, 40.0}, 24.7};
+  Search(&wide, {15.0, 90.0}, 24.0, true);
+  EXPECT_LT(away.solved.size(), wide.solved.size());
+  ArrivalTimeOptions bad = replan;
+  bad.grow = 0.5;
+  EXPECT_FALSE(bad.Validate());
 }
 
 TEST(ArrivalTimeSearch, KeepsToTheInterval) {
@@ -204,12 +232,13 @@ TEST(FreeArrivalTime, ReplanInAStrongerHeadwindMovesTheArrival) {
   const Scenario rest =
       ReplanScenario(s, plan.trajectory.tf_index, start, ReplanOptions().arrival_per_wind);
   ASSERT_TRUE(rest.tf_range.has_value());
-  // The search starts at the plan's t_f left (19 s) moved 1 s per m/s of headwind gained.
-  EXPECT_NEAR(rest.tf, 19.5, 1e-9);
+  // The search starts at the plan's t_f left (19 s) moved 1 s per m/s of headwind gained for
+  // the whole landing, times the part left (19 of 24 s): 0.4 s, on the grid.
+  EXPECT_NEAR(rest.tf, 19.4, 1e-9);
   EXPECT_NEAR(rest.tf_range->lo, 10.0, 1e-9);
   EXPECT_NEAR(rest.tf_range->hi, 85.0, 1e-9);
   ReplanOptions o;
-  o.generation = Quiet();
+  o.generation.log_progress = false;
   const GenerationResult r = Replan(Aerosonde(), s, start, plan, o);
   ASSERT_TRUE(r.Feasible()) << r.reason;
   ASSERT_TRUE(r.arrival_time.has_value());

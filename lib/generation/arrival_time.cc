@@ -15,10 +15,21 @@ bool ArrivalTimeOptions::Validate(std::string* error) const {
     e = "ArrivalTimeOptions::first_step must be positive and finite";
   else if (!(std::isfinite(probe_step) && probe_step > 0))
     e = "ArrivalTimeOptions::probe_step must be positive and finite";
+  else if (!(std::isfinite(grow) && grow >= 1.0))
+    e = "ArrivalTimeOptions::grow must be finite and >= 1";
   else if (max_step_iterations < 1)
     e = "ArrivalTimeOptions::max_step_iterations must be at least 1";
   if (error) *error = e;
   return e.empty();
+}
+
+ArrivalTimeOptions ArrivalTimeOptions::ForReplan() {
+  ArrivalTimeOptions o;
+  o.first_step = 0.1;
+  o.grow = 2.0;
+  o.resolve_landed = false;
+  o.max_step_iterations = 60;
+  return o;
 }
 
 std::string ArrivalTimeReport::Describe() const {
@@ -97,6 +108,7 @@ class Search {
     s.infeasibility = InfeasibilityOf(r);
     s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     report_.samples.push_back(s);
+    if (r.Feasible()) landed_.insert(k);
     if (r.status == GenerationStatus::kInvalidInput) invalid_ = true;
     const bool better =
         r.Feasible() &&
@@ -162,20 +174,21 @@ class Search {
   }
 
   // Step 3: the pattern search around the best landing.
-  void Descend(int first_step) {
+  void Descend(int first_step, double grow, bool resolve_landed) {
     int step = first_step, dir = 1;
     std::map<int, int> tried;  // node -> version_ of the best it was tried from
     while (step >= 1 && !Expired()) {
       bool moved = false;
       for (int d : {dir, -dir}) {
         const int k = best_k_ + d * step;
-        if (!InRange(k)) continue;
+        if (!InRange(k) || (!resolve_landed && landed_.count(k))) continue;
         auto it = tried.find(k);
         if (it != tried.end() && it->second == version_) continue;
         tried[k] = version_;
         if (Sample(k, FixedArrivalStart::kWarm)) {
           dir = d;
           moved = true;
+          step = std::max(step, static_cast<int>(std::lround(step * grow)));
           break;
         }
         if (Expired()) break;
@@ -214,6 +227,7 @@ class Search {
   bool has_landing_ = false, has_any_ = false, invalid_ = false;
   bool positive_ = true;     // every certified probe's infeasibility > 0
   std::vector<int> probes_;  // step 2's grid
+  std::set<int> landed_;     // the nodes a solve has landed at
   int version_ = 0;          // bumped with every new best landing
 };
 
@@ -227,7 +241,8 @@ GenerationResult SearchArrivalTime(const Interval& range, double dt, double tf_s
   search.Sample(k0, FixedArrivalStart::kGuess);
   if (!search.Done()) search.Probe(k0, prefer_later);
   if (!search.Done()) search.Certify(k0);
-  if (search.has_landing()) search.Descend(search.Arcs(options.first_step));
+  if (search.has_landing())
+    search.Descend(search.Arcs(options.first_step), options.grow, options.resolve_landed);
   return search.Finish(search.Time(k0));
 }
 

@@ -16,9 +16,9 @@
 //      (the report lists them);
 //   3. a pattern search of J*: the t_f one step either side of the best landing, each solved
 //      warm from that landing stretched onto its grid (TimeStretchedGuess); a lower landing
-//      moves the best there (the same direction is tried first next), else the step halves,
-//      down to one arc. It ends at a landing whose neighbours one arc either side are not
-//      lower (a local minimum of J* on the grid).
+//      moves the best there (the same direction is tried first next, the step times `grow`),
+//      else the step halves, down to one arc. It ends at a landing whose neighbours one arc
+//      either side are not lower (a local minimum of J* on the grid).
 #ifndef PERCHLAND_GENERATION_ARRIVAL_TIME_H_
 #define PERCHLAND_GENERATION_ARRIVAL_TIME_H_
 
@@ -33,10 +33,26 @@ namespace perchland {
 struct ArrivalTimeOptions {
   double first_step = 2.0;  // [s] the pattern search's first step (rounded to whole arcs)
   double probe_step = 2.5;  // [s] the spacing of step 2's probes (rounded to whole arcs)
+  // The factor the pattern search's step grows by after a step that lowered J (>= 1). A
+  // landing's search starts wide (2 s) and only shrinks; a re-plan's starts at one arc from
+  // the plan's t_f, near its optimum, and doubles (ForReplan).
+  double grow = 1.0;
+  // Whether the pattern search solves a t_f again that has landed, when the best has moved
+  // since (a warm start from another landing can end in another local minimum of that
+  // fixed-t_f problem). A re-plan's does not: those solves were a third of its time.
+  bool resolve_landed = true;
   // Interior-point iterations of a pattern-search step (a warm start that has not converged
   // by then has failed: the step halves).
   int max_step_iterations = 300;
-  bool Validate(std::string* error = nullptr) const;  // positive and finite
+  bool Validate(std::string* error = nullptr) const;  // positive and finite, grow >= 1
+
+  // A re-plan's search (ReplanOptions' default): first step one arc of 0.1 s, doubling, no
+  // t_f solved twice, 60 iterations a step. The plan's t_f is near a local minimum of J*, and
+  // steps of 0.5-2 s from it, warm from a landing stretched that much, mostly failed at their
+  // cap: they were 80 % of a free re-plan's time; a step of one arc from the landing's
+  // primal-dual point lands in 10-30 iterations or wanders for hundreds (docs/results.md,
+  // 2026-12-24).
+  static ArrivalTimeOptions ForReplan();
 };
 
 // How a fixed-t_f landing of the search starts.

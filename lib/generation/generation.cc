@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "perchland/generation/internal/multiplier_map.h"
 #include "perchland/internal/option_checks.h"
 #include "perchland/internal/parallel_for.h"
 #include "perchland/model/aircraft_params.h"
@@ -48,6 +49,8 @@ bool GenerationOptions::Validate(std::string* error) const {
             "each needs a finite thrust_weight_factor >= 1, a finite "
             "exact_hessian_after_error when set and max_iterations >= 0")
       .Above("homotopy_tolerance", homotopy_tolerance, 0.0)
+      .That(std::isfinite(warm_start_exact_hessian_after_error),
+            "warm_start_exact_hessian_after_error", "must be finite")
       .AtLeast("threads", threads, 0)
       .Above("feasibility_tolerance", feasibility_tolerance, 0.0)
       .Above("max_seconds", max_seconds, 0.0, /*allow_infinity=*/true)
@@ -481,6 +484,18 @@ void SolveThrustHomotopy(const AircraftParams& aircraft, const Scenario& scenari
                std::move(m), MultiplierStart::kWarmStart, solver, res);
 }
 
+// The warm start from a primal-dual point (`guess`, `m`: a neighbouring problem's landing) into
+// *res, with the warm start's Hessian (GenerationOptions::warm_start_exact_hessian_after_error).
+void SolveWarmStart(const AircraftParams& aircraft, const Scenario& scenario,
+                    const GenerationOptions& options, const ShootingTranscription& ocp,
+                    const Trajectory& guess, Multipliers m, InteriorPoint* solver,
+                    GenerationResult* res) {
+  GenerationOptions warm = options;
+  warm.solver.exact_hessian_after_error = options.warm_start_exact_hessian_after_error;
+  SolveStage(aircraft, scenario, warm, ocp, GenerationStage::kWarmStart, PrepareGuess(ocp, guess),
+             std::move(m), MultiplierStart::kWarmStart, solver, res);
+}
+
 // The cold start from `guess`: every path of options.cold_start_paths on its own result
 // (independent: on up to options.threads threads, each on its own copy of the
 // transcription), merged in path order so that the outcome does not depend on the threads:
@@ -632,9 +647,8 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   }
 
   if (options.initial_guess && options.warm_start_multipliers) {
-    SolveStage(aircraft, scenario, options, ocp, GenerationStage::kWarmStart,
-               PrepareGuess(ocp, *options.initial_guess), *options.warm_start_multipliers,
-               MultiplierStart::kWarmStart, solver, &res);
+    SolveWarmStart(aircraft, scenario, options, ocp, *options.initial_guess,
+                   *options.warm_start_multipliers, solver, &res);
     if (res.Feasible()) return done();
     if (options.log_progress) LOG(INFO) << "warm start failed (" << res.reason << "); cold start";
   }
@@ -683,8 +697,29 @@ GenerationResult GenerateWithFreeArrivalTime(const AircraftParams& aircraft,
                                    how == FixedArrivalStart::kCertify);
     }
     o = step;
-    o.initial_guess = TimeStretchedGuess(
-        warm->trajectory, BuildLandingOcp(aircraft, s, StartOf(s, options, warm->trim)));
+    const ShootingTranscription to = BuildLandingOcp(aircraft, s, StartOf(s, options, warm->trim));
+    o.initial_guess = TimeStretchedGuess(warm->trajectory, to);
+    // First from the primal-dual point: the landing's multipliers too, node for node at the
+    // stretched times, when the two problems' rows match (a re-plan's steps of one arc took
+    // twice its warm solve from the guess alone); then, when that has not landed, from the
+    // stretched guess alone (the cold-start paths from it), as a step without them was.
+    const Trajectory& w = warm->trajectory;
+    const Scenario ws = scenario.WithArrivalTime(w.tf_index * w.dt);
+    const ShootingTranscription from =
+        BuildLandingOcp(aircraft, ws, StartOf(ws, options, warm->trim));
+    Multipliers m;
+    if (from.num_arcs == w.NumArcs() &&
+        internal::MapMultipliers(
+            from, to, warm->multipliers,
+            [&](int j) { return internal::StretchedNode(j, to.tf_index, w.tf_index); }, &m)) {
+      const auto t0 = Clock::now();
+      GenerationResult r;
+
+      if (!RejectBeforeSolving(aircraft, s, o.start, &r))
+        SolveWarmStart(aircraft, s, o, to, *o.initial_guess, std::move(m), solver, &r);
+      r.solve_seconds = Seconds(t0);
+      if (r.Feasible() || r.status == GenerationStatus::kInvalidInput) return r;
+    }
     return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver, false);
   };
   GenerationResult best =

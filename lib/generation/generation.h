@@ -73,6 +73,13 @@ struct GenerationOptions {
   // falls back to a cold start from the linear guess.
   std::optional<Trajectory> initial_guess;
   std::optional<Multipliers> warm_start_multipliers;
+  // The interior point's exact_hessian_after_error in that warm start (the other solves use
+  // solver's): exact from the first iteration by default. A primal-dual point near a KKT
+  // point is where Newton converges fast; Gauss-Newton there (solver's 1e-3, right from the
+  // linear guess) converges linearly: a re-plan after a 0.5 m/s wind change took 80-450
+  // Gauss-Newton iterations, median 32 ms, p95 186 ms, and 12 / 22 ms exact, to the same
+  // landings (docs/results.md, 2026-12-24).
+  double warm_start_exact_hessian_after_error = 0.0;
 
   // The interior point's settings, but its threads and deadline: those are set from `threads`
   // and `max_seconds` below (GenerateLanding refuses other values there).

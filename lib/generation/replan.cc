@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "perchland/generation/internal/multiplier_map.h"
 #include "perchland/model/dynamics.h"
 #include "perchland/ocp/ocp_factory.h"
 
@@ -26,29 +27,6 @@ int ArcsFlown(const Trajectory& previous, double now, std::string* error) {
   }
   *error = os.str();
   return error->empty() ? k0 : -1;
-}
-
-// `m` of the problem `from` as multipliers of `to`, whose node j is node j + k0 of `from` and
-// whose arc j is arc j + k0: false when the two do not match row for row.
-bool ShiftMultipliers(const ShootingTranscription& from, const ShootingTranscription& to, int k0,
-                      const Multipliers& m, Multipliers* out) {
-  if (m.lambda.size() != kStateSize * from.num_arcs || m.mu.size() != from.NumInequalities())
-    return false;
-  out->lambda = m.lambda.tail(kStateSize * to.num_arcs);
-  out->mu.resize(to.NumInequalities());
-  for (int j = 1; j <= to.num_arcs; ++j) {
-    const auto& a = to.node_constraints[j];
-    const auto& b = from.node_constraints[j + k0];
-    const int rows = a ? a->Size() : 0;
-    if (rows != (b ? b->Size() : 0)) return false;
-    for (int i = 0; i < rows; ++i)
-      out->mu[to.NodeRowOffset(j) + i] = m.mu[from.NodeRowOffset(j + k0) + i];
-  }
-  const int per_arc = to.input_constraints ? to.input_constraints->Size() : 0;
-  for (int j = to.FirstFreeInput(); j < to.num_arcs; ++j)
-    for (int i = 0; i < per_arc; ++i)
-      out->mu[to.InputRowOffset(j) + i] = m.mu[from.InputRowOffset(j + k0) + i];
-  return true;
 }
 
 }  // namespace
@@ -76,7 +54,12 @@ Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const R
   const int k0 = static_cast<int>(std::lround(start.now / scenario.dt));
   s.tf = (previous_tf_index - k0) * scenario.dt;
   if (s.tf_range) {
-    const double shift = arrival_per_wind * (scenario.wind_us - start.wind.us);
+    // The shift for a whole landing, scaled by the part of it left (the headwind acts over
+    // the time left): from 0.5 m/s more headwind the free re-plans' optima moved by +0.5 s at
+    // 2 s, +0.2-0.4 s at 10 s and 0-0.1 s at 19 s of the 24 s plan; the shift in full started
+    // those late re-plans 10 % off, and their first solve failed (docs/results.md, 2026-12-24).
+    const double left = s.tf / (previous_tf_index * scenario.dt);
+    const double shift = arrival_per_wind * (scenario.wind_us - start.wind.us) * left;
     s.tf = std::max(2 * scenario.dt, s.tf + scenario.dt * std::round(shift / scenario.dt));
   }
   // A free t_f: the interval of the arrival time left, the search starting at the plan's.
@@ -124,7 +107,9 @@ GenerationResult Replan(const AircraftParams& aircraft, const Scenario& scenario
   options.initial_guess.reset();
   options.warm_start_multipliers.reset();
   // The remaining part of the plan, node k0 on as node 0 on (the start replaced by the state
-  // flown), when it spans the re-plan's horizon (it does when it spanned the scenario's).
+  // flown); with a free t_f whose search starts elsewhere (arrival_per_wind), stretched onto
+  // that t_f. Before, such a re-plan's first solve, after a change of the wind, was a cold
+  // start from the linear guess: 100-380 ms where the warm one takes 10-20.
   Trajectory rest;
   rest.dt = plan.dt;
   rest.tf_index = plan.tf_index - k0;
@@ -132,18 +117,22 @@ GenerationResult Replan(const AircraftParams& aircraft, const Scenario& scenario
   rest.inputs = plan.inputs.bottomRows(plan.NumArcs() - k0);
   rest.states.row(0) = start.state.transpose();
   rest.inputs.row(0) = start.input.transpose();
-  if (rest.SpansHorizon(s.tf + s.Tp)) {
-    options.initial_guess = rest;
+  const ShootingTranscription to = BuildLandingOcp(aircraft, s, *options.start);
+  const bool stretched = to.tf_index != rest.tf_index;
+  if (stretched || rest.SpansHorizon(s.tf + s.Tp)) {
+    options.initial_guess = stretched ? TimeStretchedGuess(rest, to) : rest;
     // Its multipliers too, row for row, when the plan was solved on this scenario's grid (the
     // row layouts of the plan's problem and of this one).
     Scenario flown = scenario;
     flown.tf = plan.tf_index * plan.dt;
     const ShootingTranscription from =
         BuildLandingOcp(aircraft, flown, LandingStart{plan.StateAt(0), plan.InputAt(0), {}});
-    const ShootingTranscription to = BuildLandingOcp(aircraft, s, *options.start);
+    const int rest_tf = rest.tf_index;
     Multipliers m;
-    if (from.num_arcs == plan.NumArcs() && to.num_arcs == rest.NumArcs() &&
-        ShiftMultipliers(from, to, k0, previous.multipliers, &m))
+    if (from.num_arcs == plan.NumArcs() && (stretched || to.num_arcs == rest.NumArcs()) &&
+        internal::MapMultipliers(
+            from, to, previous.multipliers,
+            [&](int j) { return k0 + internal::StretchedNode(j, to.tf_index, rest_tf); }, &m))
       options.warm_start_multipliers = m;
   }
   return GenerateLanding(aircraft, s, options);

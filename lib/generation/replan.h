@@ -35,14 +35,16 @@ LandingStart RecoveringStart(const AircraftParams& aircraft, const Scenario& sce
 // prediction part kept, the steady wind `start.wind`, the start at start.state (x0, z0). With
 // a free t_f (tf_range) the interval is moved by the time flown (its lower end at least two
 // arcs), the search starting at the time left to the plan's t_f moved by
-// arrival_per_wind [s per m/s] times the headwind gained (scenario.wind_us - start.wind.us).
+// arrival_per_wind [s per m/s] times the headwind gained (scenario.wind_us - start.wind.us)
+// times the part of the plan left (time left / the plan's t_f).
 Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const ReplanStart& start,
                         double arrival_per_wind = 0.0);
 
 struct ReplanOptions {
   // The generator's options; `start`, `initial_guess` and `warm_start_multipliers` are set by
-  // Replan.
-  GenerationOptions generation;
+  // Replan. Their arrival-time search defaults to a re-plan's (ArrivalTimeOptions::ForReplan:
+  // from one arc around the plan's t_f, not 2 s).
+  GenerationOptions generation = DefaultGeneration();
   // The recovery [s]: the bounds of the nodes within it are widened to hold the states that
   // the previous plan's inputs, flown from the start, pass through (LandingStart::held). A
   // state a gust has pushed across a bound the plan rides (the approach holds pitch >= 0 with
@@ -51,9 +53,16 @@ struct ReplanOptions {
   // keeps are not touched; 0: node 1 only.
   double recovery_time = 1.0;
   // With a free t_f: where the arrival-time search starts, relative to the plan's t_f, per
-  // m/s of headwind gained [s per m/s] (ReplanScenario). The free-t_f wind study's optima move
-  // by about 1 s per m/s (docs/results.md); 0 starts at the plan's t_f.
+  // m/s of headwind gained [s per m/s] for a whole landing, scaled by the part left
+  // (ReplanScenario). The free-t_f wind study's optima move by about 1 s per m/s
+  // (docs/results.md); 0 starts at the plan's t_f.
   double arrival_per_wind = 1.0;
+
+  static GenerationOptions DefaultGeneration() {
+    GenerationOptions o;
+    o.arrival_time = ArrivalTimeOptions::ForReplan();
+    return o;
+  }
 };
 
 // The rest of the landing from `start`: GenerateLanding of ReplanScenario from start.state and

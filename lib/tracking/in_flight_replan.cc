@@ -13,7 +13,6 @@ ReplanOptions InFlightReplanOptions::DefaultReplanOptions() {
   r.generation.threads = 1;  // the Monte Carlo runs one run per core
   r.generation.log_progress = false;
   r.generation.max_seconds = 1.5;
-  r.generation.arrival_time.first_step = 0.5;
   return r;
 }
 

@@ -58,7 +58,8 @@ struct InFlightReplanOptions {
   std::optional<Multipliers> reference_multipliers;
   // The re-plan's settings; by default one thread, at most the latency budget (1.5 s: a
   // re-plan that has not landed by then is dropped and tried again, not handed over late) and,
-  // with a free t_f, the arrival-time search from the wind-shifted t_f in 0.5 s steps.
+  // with a free t_f, a re-plan's arrival-time search (ArrivalTimeOptions::ForReplan) from
+  // the wind-shifted t_f.
   ReplanOptions replan = DefaultReplanOptions();
 
   static ReplanOptions DefaultReplanOptions();

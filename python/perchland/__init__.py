@@ -75,9 +75,10 @@ _OPTION_NAMES = (
 )
 
 
-def _generation_options(caller, options):
-    """GenerationOptions (quiet) with the named fields set; ValueError naming an unknown one."""
-    o = GenerationOptions()
+def _generation_options(caller, options, base=None):
+    """GenerationOptions (quiet; `base` or the defaults) with the named fields set; ValueError
+    naming an unknown one."""
+    o = GenerationOptions() if base is None else base
     o.log_progress = False
     for name, value in options.items():
         if name not in _OPTION_NAMES:
@@ -139,7 +140,7 @@ def replan(aircraft, scenario, previous, now, state, input, wind_us=None, wind_w
     widened (generation/replan.h). options: as generate's. The result's trajectory starts at
     `now` (its node k at now + k dt). Invalid input raises ValueError.
     """
-    o = _generation_options("replan", options)
+    o = _generation_options("replan", options, _perchland._replan_generation_options())
     us = scenario.wind_us if wind_us is None else wind_us
     ws = scenario.wind_ws if wind_ws is None else wind_ws
     return _perchland._replan(aircraft, scenario, previous, float(now), list(state), list(input),
