@@ -28,6 +28,7 @@ ArrivalTimeOptions ArrivalTimeOptions::ForReplan() {
   o.first_step = 0.1;
   o.grow = 2.0;
   o.resolve_landed = false;
+  o.primal_dual_steps = true;
   o.max_step_iterations = 60;
   return o;
 }

@@ -41,16 +41,22 @@ struct ArrivalTimeOptions {
   // since (a warm start from another landing can end in another local minimum of that
   // fixed-t_f problem). A re-plan's does not: those solves were a third of its time.
   bool resolve_landed = true;
+  // Whether a step starts from the best landing's primal-dual point (its multipliers mapped
+  // onto the step's t_f; then, when that has not landed, from its trajectory alone) or from
+  // its trajectory alone. A re-plan's steps of one arc land from there in 10-30 iterations;
+  // the landing's steps of 0.5-2 s mostly did not, and tried twice the free wind study at
+  // -5 and -6 m/s took 5.2 and 5.9 s instead of 4.6 and 4.9.
+  bool primal_dual_steps = false;
   // Interior-point iterations of a pattern-search step (a warm start that has not converged
   // by then has failed: the step halves).
   int max_step_iterations = 300;
   bool Validate(std::string* error = nullptr) const;  // positive and finite, grow >= 1
 
   // A re-plan's search (ReplanOptions' default): first step one arc of 0.1 s, doubling, no
-  // t_f solved twice, 60 iterations a step. The plan's t_f is near a local minimum of J*, and
-  // steps of 0.5-2 s from it, warm from a landing stretched that much, mostly failed at their
-  // cap: they were 80 % of a free re-plan's time; a step of one arc from the landing's
-  // primal-dual point lands in 10-30 iterations or wanders for hundreds (docs/results.md,
+  // t_f solved twice, 60 iterations a step, primal-dual steps. The plan's t_f is near a local
+  // minimum of J*, and steps of 0.5-2 s from it, warm from a landing stretched that much, mostly
+  // failed at their cap: they were 80 % of a free re-plan's time; a step of one arc from the
+  // landing's primal-dual point lands in 10-30 iterations or wanders for hundreds (docs/results.md,
   // 2026-12-24).
   static ArrivalTimeOptions ForReplan();
 };

@@ -699,26 +699,27 @@ GenerationResult GenerateWithFreeArrivalTime(const AircraftParams& aircraft,
     o = step;
     const ShootingTranscription to = BuildLandingOcp(aircraft, s, StartOf(s, options, warm->trim));
     o.initial_guess = TimeStretchedGuess(warm->trajectory, to);
-    // First from the primal-dual point: the landing's multipliers too, node for node at the
-    // stretched times, when the two problems' rows match (a re-plan's steps of one arc took
-    // twice its warm solve from the guess alone); then, when that has not landed, from the
-    // stretched guess alone (the cold-start paths from it), as a step without them was.
+    // With primal_dual_steps first from the primal-dual point: the landing's multipliers too,
+    // node for node at the stretched times, when the two problems' rows match (a re-plan's
+    // steps of one arc took twice its warm solve from the guess alone); then, when that has
+    // not landed, from the stretched guess alone (the cold-start paths from it).
     const Trajectory& w = warm->trajectory;
-    const Scenario ws = scenario.WithArrivalTime(w.tf_index * w.dt);
-    const ShootingTranscription from =
-        BuildLandingOcp(aircraft, ws, StartOf(ws, options, warm->trim));
-    Multipliers m;
-    if (from.num_arcs == w.NumArcs() &&
-        internal::MapMultipliers(
-            from, to, warm->multipliers,
-            [&](int j) { return internal::StretchedNode(j, to.tf_index, w.tf_index); }, &m)) {
-      const auto t0 = Clock::now();
-      GenerationResult r;
-
-      if (!RejectBeforeSolving(aircraft, s, o.start, &r))
-        SolveWarmStart(aircraft, s, o, to, *o.initial_guess, std::move(m), solver, &r);
-      r.solve_seconds = Seconds(t0);
-      if (r.Feasible() || r.status == GenerationStatus::kInvalidInput) return r;
+    if (options.arrival_time.primal_dual_steps) {
+      const Scenario ws = scenario.WithArrivalTime(w.tf_index * w.dt);
+      const ShootingTranscription from =
+          BuildLandingOcp(aircraft, ws, StartOf(ws, options, warm->trim));
+      Multipliers m;
+      if (from.num_arcs == w.NumArcs() &&
+          internal::MapMultipliers(
+              from, to, warm->multipliers,
+              [&](int j) { return internal::StretchedNode(j, to.tf_index, w.tf_index); }, &m)) {
+        const auto t0 = Clock::now();
+        GenerationResult r;
+        if (!RejectBeforeSolving(aircraft, s, o.start, &r))
+          SolveWarmStart(aircraft, s, o, to, *o.initial_guess, std::move(m), solver, &r);
+        r.solve_seconds = Seconds(t0);
+        if (r.Feasible() || r.status == GenerationStatus::kInvalidInput) return r;
+      }
     }
     return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver, false);
   };
