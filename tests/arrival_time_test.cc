@@ -246,6 +246,9 @@ TEST(FreeArrivalTime, ReplanInAStrongerHeadwindMovesTheArrival) {
   EXPECT_LE(r.arrival_time->tf, 85.0);
   EXPECT_EQ(r.trajectory.StateAt(0), start.state);
   EXPECT_NEAR(r.arrival_time->samples.front().tf, rest.tf, 1e-9);
+  // The first solve is the warm start from the plan stretched onto the moved t_f (it was
+  // silently a cold start when the plan's rest did not span the moved horizon).
+  EXPECT_EQ(r.arrival_time->samples.front().found_by, GenerationStage::kWarmStart);
   EXPECT_LE(r.verification.max_window_reintegration_error, 1e-6);
 }
 

@@ -105,6 +105,7 @@ class Search {
     s.from_guess = how != FixedArrivalStart::kWarm;
     s.certified = how == FixedArrivalStart::kCertify;
     s.status = r.status;
+    s.found_by = r.found_by;
     s.objective = r.objective;
     s.infeasibility = InfeasibilityOf(r);
     s.seconds = std::chrono::duration<double>(Clock::now() - start).count();

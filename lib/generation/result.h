@@ -60,9 +60,14 @@ struct StageReport {
 
 // One fixed-t_f landing of a free-arrival-time search (arrival_time.h).
 struct ArrivalTimeSample {
-  double tf = 0.0;          // [s]
-  bool from_guess = false;  // from the linear guess (else warm from the best landing then)
-  bool certified = false;   // solved with the infeasibility minimised when nothing landed
+  double tf = 0.0;  // [s]
+  // From the start's guess (the linear guess, or the caller's: a re-plan's plan flown), else
+  // warm from the best landing then (a step of the pattern search).
+  bool from_guess = false;
+  bool certified = false;  // solved with the infeasibility minimised when nothing landed
+  // The stage whose solve the sample's result is (GenerationResult::found_by): kWarmStart
+  // for a re-plan's first solve from its plan and for a primal-dual step.
+  GenerationStage found_by = GenerationStage::kColdStart;
   GenerationStatus status = GenerationStatus::kInfeasible;
   double objective = 0.0;
   // max(defect, violation) of the landing by re-integration; for a landing from the guess

@@ -21,6 +21,7 @@ std::string ArrivalTimeJson(const ArrivalTimeReport& a) {
     samples.push_back({{"tf", x.tf},
                        {"from_guess", x.from_guess},
                        {"certified", x.certified},
+                       {"found_by", GenerationStageName(x.found_by)},
                        {"status", GenerationStatusName(x.status)},
                        {"objective", Num(x.objective)},
                        {"infeasibility", Num(x.infeasibility)},
