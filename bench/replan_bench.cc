@@ -4,7 +4,8 @@
 // distribution (median, p95, max) and how the re-plans ended; with range(2) = 1, how their J
 // compares with the cold multi-start of the same problem; with range(3) = 1 the arrival time is
 // free (timing.tf in [15, 90] s: the plan, the re-plans and the cold starts). With
-// PERCHLAND_REPLAN_DUMP set, each re-plan's stages and fixed-t_f solves go to stderr.
+// PERCHLAND_REPLAN_DUMP set, each re-plan's stages and fixed-t_f solves go to stderr (and with
+// range(2) = 1 the cold multi-start's J, t_f and stages).
 //   build/bench/replan_bench --benchmark_filter=BM_Replan/20/0
 #include <benchmark/benchmark.h>
 
@@ -103,6 +104,14 @@ void BM_Replan(benchmark::State& state) {
       GenerationOptions cold = go;
       cold.start = RecoveringStart(aircraft, rest, s.state, s.input, next, ro.recovery_time);
       const GenerationResult c = GenerateLanding(aircraft, rest, cold);
+      if (std::getenv("PERCHLAND_REPLAN_DUMP")) {
+        std::fprintf(stderr, "  cold: %s J=%.2f t_f=%.1f\n", GenerationStatusName(c.status),
+                     c.objective, c.arrival_time ? c.arrival_time->tf : rest.tf);
+        for (const StageReport& st : c.stages)
+          std::fprintf(stderr, " <%s %d it %.0fms J=%.2f%s>", GenerationStageName(st.stage),
+                       st.iterations, 1e3 * st.seconds, st.objective, st.converged ? "" : "!");
+        std::fprintf(stderr, "\n");
+      }
       if (c.Feasible() && !r.Feasible()) ++cold_only;
       if (c.Feasible() && r.Feasible()) {
         const double gap = (r.objective - c.objective) / c.objective;

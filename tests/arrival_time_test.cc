@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "perchland/generation/generation.h"
@@ -108,6 +109,24 @@ TEST(ArrivalTimeSearch, AReplansSearchStartsAtOneArcAndDoubles) {
   ArrivalTimeOptions bad = replan;
   bad.grow = 0.5;
   EXPECT_FALSE(bad.Validate());
+}
+
+// A re-plan's search takes J* as unimodal: with the optimum one arc from the start it solves
+// the start, the optimum, two arcs past it and one arc past it, not the t_f beyond the start
+// (higher than the optimum) that the grown step back would reach.
+TEST(ArrivalTimeSearch, AUnimodalSearchDoesNotStepBackPastAHigherLanding) {
+  ArrivalTimeOptions replan = ArrivalTimeOptions::ForReplan();
+  ASSERT_TRUE(replan.assume_unimodal);
+  ModelProblem p{{10.0, 40.0}, 24.1};
+  GenerationResult r = Search(&p, {15.0, 90.0}, 24.0, true, replan);
+  EXPECT_NEAR(r.arrival_time->tf, 24.1, 1e-9);
+  ASSERT_EQ(p.solved.size(), 4u);
+  for (double t : p.solved) EXPECT_GT(t, 24.0 - 1e-9) << "stepped back past 24.0 s to " << t;
+  replan.assume_unimodal = false;
+  ModelProblem q{{10.0, 40.0}, 24.1};
+  r = Search(&q, {15.0, 90.0}, 24.0, true, replan);
+  EXPECT_NEAR(r.arrival_time->tf, 24.1, 1e-9);
+  EXPECT_EQ(q.solved.size(), 5u);
 }
 
 TEST(ArrivalTimeSearch, KeepsToTheInterval) {
@@ -250,6 +269,37 @@ TEST(FreeArrivalTime, ReplanInAStrongerHeadwindMovesTheArrival) {
   // silently a cold start when the plan's rest did not span the moved horizon).
   EXPECT_EQ(r.arrival_time->samples.front().found_by, GenerationStage::kWarmStart);
   EXPECT_LE(r.verification.max_window_reintegration_error, 1e-6);
+}
+
+// A re-plan at t = 2 s with a tailwind of 0.5 m/s gained: warm from the plan the landing costs
+// far more than the plan's rest (another basin is better in that wind), and the direct solve
+// from the linear guess beside it finds the lower landing (GenerationOptions::
+// solve_from_guess_above_warm_cost, ReplanOptions' default 10 %).
+TEST(FreeArrivalTime, ReplanInAGainedTailwindAlsoSolvesFromTheGuess) {
+  Scenario s = Nominal();
+  s.tf_range = Interval{15.0, 90.0};
+  const GenerationResult plan = GenerateLanding(Aerosonde(), s, Quiet());
+  ASSERT_TRUE(plan.Feasible()) << plan.reason;
+  ReplanStart start;
+  start.now = 2.0;
+  start.state = plan.trajectory.StateAt(20);
+  start.input = plan.trajectory.InputAt(20);
+  start.wind = Wind{0.5, 0.0, 0.0, 0.0};
+  ReplanOptions o;
+  o.generation.log_progress = false;
+  ReplanOptions warm_only = o;
+  warm_only.generation.solve_from_guess_above_warm_cost = std::numeric_limits<double>::infinity();
+  const GenerationResult both = Replan(Aerosonde(), s, start, plan, o);
+  const GenerationResult warm = Replan(Aerosonde(), s, start, plan, warm_only);
+  ASSERT_TRUE(both.Feasible()) << both.reason;
+  ASSERT_TRUE(warm.Feasible()) << warm.reason;
+  const std::vector<StageReport>& first = both.stages;
+  EXPECT_TRUE(std::any_of(first.begin(), first.end(), [](const StageReport& st) {
+    return st.stage == GenerationStage::kColdStart;
+  }));
+  EXPECT_LT(both.objective, 0.95 * warm.objective)
+      << "with the solve from the guess " << both.objective << ", warm only " << warm.objective;
+  EXPECT_LE(both.verification.max_window_reintegration_error, 1e-6);
 }
 
 // A headwind's landing at the stall is open-loop unstable: flown from x_0 over the whole

@@ -136,6 +136,15 @@ TEST(GenerateLanding, KeepsTheLowestLandingOfTheColdStartPaths) {
   ASSERT_EQ(direct.stages.size(), 1u);
   EXPECT_EQ(direct.stages[0].stage, GenerationStage::kColdStart);
   EXPECT_GT(direct.objective, r.objective);
+  // Up to the first path that lands: the direct solve lands here, so it alone runs, and its
+  // landing is the one-path landing, not the lowest of all paths.
+  o.cold_start_paths = DefaultColdStartPaths();
+  o.cold_start_until_landed = true;
+  const GenerationResult first = GenerateLanding(Aerosonde(), Nominal(), o);
+  ASSERT_EQ(first.status, GenerationStatus::kConverged);
+  ASSERT_EQ(first.stages.size(), 1u);
+  EXPECT_EQ(first.stages[0].thrust_weight_factor, 1.0);
+  EXPECT_EQ(first.objective, direct.objective);
 }
 
 TEST(GenerateLanding, NominalPhasesMatchThePaper) {
@@ -451,8 +460,12 @@ TEST(GenerationOptions, ValidateNamesTheBadField) {
   o.continuation_plan->paths[0].legs[0].rule.min_step = 0.0;  // would never end a failing leg
   o.solver.kappa_tau = 1.5;
   o.cold_start_paths.push_back(ColdStartPath{0.5, std::nullopt, 0});
+  o.warm_start_max_iterations = -1;
+  o.solve_from_guess_above_warm_cost = -0.1;
   EXPECT_FALSE(o.Validate(&error));
   EXPECT_NE(error.find("cold_start_paths"), std::string::npos) << error;
+  EXPECT_NE(error.find("warm_start_max_iterations"), std::string::npos) << error;
+  EXPECT_NE(error.find("solve_from_guess_above_warm_cost"), std::string::npos) << error;
   EXPECT_NE(error.find("GenerationOptions::continuation_plan: ContinuationPlan: path 0, leg 0"),
             std::string::npos)
       << error;

@@ -30,6 +30,7 @@ ArrivalTimeOptions ArrivalTimeOptions::ForReplan() {
   o.resolve_landed = false;
   o.primal_dual_steps = true;
   o.max_step_iterations = 60;
+  o.assume_unimodal = true;
   return o;
 }
 
@@ -176,14 +177,22 @@ class Search {
   }
 
   // Step 3: the pattern search around the best landing.
-  void Descend(int first_step, double grow, bool resolve_landed) {
+  // A landing strictly between the best and node k (J* rises there: none is below the best).
+  bool RiseBefore(int k) const {
+    const int lo = std::min(k, best_k_), hi = std::max(k, best_k_);
+    auto it = landed_.upper_bound(lo);
+    return it != landed_.end() && *it < hi;
+  }
+
+  void Descend(int first_step, double grow, bool resolve_landed, bool unimodal) {
     int step = first_step, dir = 1;
     std::map<int, int> tried;  // node -> version_ of the best it was tried from
     while (step >= 1 && !Expired()) {
       bool moved = false;
       for (int d : {dir, -dir}) {
         const int k = best_k_ + d * step;
-        if (!InRange(k) || (!resolve_landed && landed_.count(k))) continue;
+        if (!InRange(k) || (!resolve_landed && landed_.count(k)) || (unimodal && RiseBefore(k)))
+          continue;
         auto it = tried.find(k);
         if (it != tried.end() && it->second == version_) continue;
         tried[k] = version_;
@@ -244,7 +253,8 @@ GenerationResult SearchArrivalTime(const Interval& range, double dt, double tf_s
   if (!search.Done()) search.Probe(k0, prefer_later);
   if (!search.Done()) search.Certify(k0);
   if (search.has_landing())
-    search.Descend(search.Arcs(options.first_step), options.grow, options.resolve_landed);
+    search.Descend(search.Arcs(options.first_step), options.grow, options.resolve_landed,
+                   options.assume_unimodal);
   return search.Finish(search.Time(k0));
 }
 

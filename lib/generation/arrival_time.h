@@ -47,17 +47,23 @@ struct ArrivalTimeOptions {
   // the landing's steps of 0.5-2 s mostly did not, and tried twice the free wind study at
   // -5 and -6 m/s took 5.2 and 5.9 s instead of 4.6 and 4.9.
   bool primal_dual_steps = false;
+  // Whether the pattern search takes J* as unimodal around its best: a t_f is then not tried
+  // when a landing between it and the best is higher (past a rise, J* is taken to rise on).
+  // After a step that lowered J and grew, the step back the other way lands beyond the t_f
+  // it came from: in the re-plans after a 1 m/s wind change one solve in five was that step,
+  // none of them lower (docs/results.md, 2026-12-24, third part).
+  bool assume_unimodal = false;
   // Interior-point iterations of a pattern-search step (a warm start that has not converged
   // by then has failed: the step halves).
   int max_step_iterations = 300;
   bool Validate(std::string* error = nullptr) const;  // positive and finite, grow >= 1
 
   // A re-plan's search (ReplanOptions' default): first step one arc of 0.1 s, doubling, no
-  // t_f solved twice, 60 iterations a step, primal-dual steps. The plan's t_f is near a local
-  // minimum of J*, and steps of 0.5-2 s from it, warm from a landing stretched that much, mostly
-  // failed at their cap: they were 80 % of a free re-plan's time; a step of one arc from the
-  // landing's primal-dual point lands in 10-30 iterations or wanders for hundreds (docs/results.md,
-  // 2026-12-24).
+  // t_f solved twice, 60 iterations a step, primal-dual steps, J* taken as unimodal. The plan's t_f
+  // is near a local minimum of J*, and steps of 0.5-2 s from it, warm from a landing stretched that
+  // much, mostly failed at their cap: they were 80 % of a free re-plan's time; a step of one arc
+  // from the landing's primal-dual point lands in 10-30 iterations or wanders for hundreds
+  // (docs/results.md, 2026-12-24).
   static ArrivalTimeOptions ForReplan();
 };
 

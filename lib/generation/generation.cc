@@ -51,6 +51,9 @@ bool GenerationOptions::Validate(std::string* error) const {
       .Above("homotopy_tolerance", homotopy_tolerance, 0.0)
       .That(std::isfinite(warm_start_exact_hessian_after_error),
             "warm_start_exact_hessian_after_error", "must be finite")
+      .AtLeast("warm_start_max_iterations", warm_start_max_iterations, 0)
+      .That(solve_from_guess_above_warm_cost >= 0.0, "solve_from_guess_above_warm_cost",
+            "must be >= 0 (infinity: never)")
       .AtLeast("threads", threads, 0)
       .Above("feasibility_tolerance", feasibility_tolerance, 0.0)
       .Above("max_seconds", max_seconds, 0.0, /*allow_infinity=*/true)
@@ -492,6 +495,9 @@ void SolveWarmStart(const AircraftParams& aircraft, const Scenario& scenario,
                     GenerationResult* res) {
   GenerationOptions warm = options;
   warm.solver.exact_hessian_after_error = options.warm_start_exact_hessian_after_error;
+  if (options.warm_start_max_iterations > 0)
+    warm.solver.max_iterations =
+        std::min(warm.solver.max_iterations, options.warm_start_max_iterations);
   SolveStage(aircraft, scenario, warm, ocp, GenerationStage::kWarmStart, PrepareGuess(ocp, guess),
              std::move(m), MultiplierStart::kWarmStart, solver, res);
 }
@@ -512,18 +518,14 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
   const int per_path = std::max(1, threads / std::min(n, threads));
   // Paths side by side solve with solvers of their own; one after the other, with this thread's.
   const bool side_by_side = std::min(n, threads) > 1;
-  // Started last path first: the homotopies (listed after the direct solve) take longer.
-  internal::ParallelFor(n, threads, [&](int started) {
-    const int i = n - 1 - started;
+  auto run = [&](int i, int path_threads, InteriorPoint* path_solver) {
     const ColdStartPath& path = paths[i];
     GenerationOptions po = options;
-    po.threads = per_path;
+    po.threads = path_threads;
     if (path.exact_hessian_after_error)
       po.solver.exact_hessian_after_error = *path.exact_hessian_after_error;
     if (path.max_iterations > 0) po.solver.max_iterations = path.max_iterations;
     const ShootingTranscription path_ocp = ocp;
-    InteriorPoint own;
-    InteriorPoint* path_solver = side_by_side ? &own : solver;
     out[i].stages.clear();
     if (path.thrust_weight_factor > 1.0) {
       SolveThrustHomotopy(aircraft, scenario, po, path.thrust_weight_factor, path_ocp, guess,
@@ -536,7 +538,21 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
     const GenerationStage last =
         out[i].stages.empty() ? GenerationStage::kThrustHomotopy : out[i].stages.back().stage;
     solved[i] = last != GenerationStage::kThrustHomotopy;
-  });
+  };
+  if (options.cold_start_until_landed) {
+    // In list order on every thread, up to the first path that lands; the others not run.
+    for (GenerationResult& r : out) r.stages.clear();
+    for (int i = 0; i < n; ++i) {
+      run(i, threads, solver);
+      if (out[i].Feasible()) break;
+    }
+  } else {
+    // Started last path first: the homotopies (listed after the direct solve) take longer.
+    internal::ParallelFor(n, threads, [&](int started) {
+      InteriorPoint own;
+      run(n - 1 - started, per_path, side_by_side ? &own : solver);
+    });
+  }
   int best = 0;
   auto rank_of = [&](int i) {
     const GenerationResult& r = out[i];
@@ -562,6 +578,26 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
   if (options.log_progress && n > 1)
     LOG(INFO) << "cold start: path " << best + 1 << " of " << n << " kept (thrust weight x"
               << paths[best].thrust_weight_factor << ", J = " << res->objective << ")";
+}
+
+// GenerationOptions::solve_from_guess_above_warm_cost: beside the warm start's landing in *res, the
+// first cold-start path from the start's linear guess; the lower landing is kept, both stages
+// listed.
+void SolveFromGuessToo(const AircraftParams& aircraft, const Scenario& scenario,
+                       const GenerationOptions& options, const ShootingTranscription& ocp,
+                       InteriorPoint* solver, GenerationResult* res) {
+  GenerationOptions direct = options;
+  direct.cold_start_paths = {options.cold_start_paths.front()};
+  GenerationResult rival = *res;
+  SolveCold(aircraft, scenario, direct, ocp, StartGuess(ocp, scenario, options, res->trim), solver,
+            &rival);
+  const bool lower =
+      rival.Feasible() && rival.objective < res->objective - 1e-9 * std::abs(res->objective);
+  if (lower) {
+    *res = std::move(rival);
+  } else {
+    res->stages = std::move(rival.stages);
+  }
 }
 
 // Nothing feasible so far: minimise the infeasibility from the last iterate of this
@@ -649,7 +685,12 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
   if (options.initial_guess && options.warm_start_multipliers) {
     SolveWarmStart(aircraft, scenario, options, ocp, *options.initial_guess,
                    *options.warm_start_multipliers, solver, &res);
-    if (res.Feasible()) return done();
+    if (res.Feasible()) {
+      const double guess_cost = ocp.Objective(PrepareGuess(ocp, *options.initial_guess));
+      if (res.objective > (1.0 + options.solve_from_guess_above_warm_cost) * guess_cost)
+        SolveFromGuessToo(aircraft, scenario, options, ocp, solver, &res);
+      return done();
+    }
     if (options.log_progress) LOG(INFO) << "warm start failed (" << res.reason << "); cold start";
   }
   const Trajectory guess = options.initial_guess && !options.warm_start_multipliers

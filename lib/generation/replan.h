@@ -58,9 +58,20 @@ struct ReplanOptions {
   // (docs/results.md); 0 starts at the plan's t_f.
   double arrival_per_wind = 1.0;
 
+  // ReplanOptions' generation: the re-plan's arrival-time search (ArrivalTimeOptions::
+  // ForReplan); the warm start capped at 100 iterations and the direct solve at 200 (the
+  // ones that land take 15-120 and 50-150; the failing ones ran the solver's 1500, 1.2-2.1
+  // s); the cold start's paths up to the first that lands (the homotopies only when the
+  // direct solve has not); the direct solve from the guess beside a warm landing 10 % above
+  // the plan's cost to go (a basin the changed wind has made poor). docs/results.md,
+  // 2026-12-24, third part.
   static GenerationOptions DefaultGeneration() {
     GenerationOptions o;
     o.arrival_time = ArrivalTimeOptions::ForReplan();
+    o.warm_start_max_iterations = 100;
+    o.cold_start_paths.front().max_iterations = 200;
+    o.cold_start_until_landed = true;
+    o.solve_from_guess_above_warm_cost = 0.1;
     return o;
   }
 };
