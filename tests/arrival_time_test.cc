@@ -129,6 +129,40 @@ TEST(ArrivalTimeSearch, AUnimodalSearchDoesNotStepBackPastAHigherLanding) {
   EXPECT_EQ(q.solved.size(), 5u);
 }
 
+// A step that stops at its cap lands a lower J that is no KKT point (kFeasible); a re-plan's
+// search solves its best on to a KKT point at the end (ArrivalTimeOptions::polish), and keeps
+// the converged landing.
+TEST(ArrivalTimeSearch, PolishesABestThatIsNoKktPoint) {
+  ModelProblem p{{10.0, 40.0}, 24.1};
+  int polished = 0;
+  auto solve = [&](double tf, FixedArrivalStart how, const GenerationResult* warm) {
+    GenerationResult r =
+        p(tf, how == FixedArrivalStart::kPolish ? FixedArrivalStart::kWarm : how, warm);
+    if (how == FixedArrivalStart::kWarm) {
+      r.status = GenerationStatus::kFeasible;  // stopped at its cap: J a little above J*
+      r.objective += 0.1;
+    }
+    if (how == FixedArrivalStart::kPolish) {
+      ++polished;
+      EXPECT_NE(warm, nullptr);
+      EXPECT_NEAR(tf, 24.1, 1e-9);  // the best t_f
+    }
+    return r;
+  };
+  ArrivalTimeOptions o = ArrivalTimeOptions::ForReplan();
+  ASSERT_TRUE(o.polish);
+  GenerationResult r = SearchArrivalTime({15.0, 90.0}, 0.1, 24.0, true, solve, o);
+  EXPECT_EQ(polished, 1);
+  EXPECT_EQ(r.status, GenerationStatus::kConverged);
+  EXPECT_NEAR(r.arrival_time->tf, 24.1, 1e-9);
+  EXPECT_NEAR(r.objective, 100.0, 1e-9);
+  o.polish = false;
+  polished = 0;
+  r = SearchArrivalTime({15.0, 90.0}, 0.1, 24.0, true, solve, o);
+  EXPECT_EQ(polished, 0);
+  EXPECT_EQ(r.status, GenerationStatus::kFeasible);
+}
+
 TEST(ArrivalTimeSearch, KeepsToTheInterval) {
   ModelProblem p{{20.0, 35.0}, 26.33};
   const GenerationResult r = Search(&p, {22.0, 25.0}, 24.0, true);

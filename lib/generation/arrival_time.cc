@@ -29,8 +29,9 @@ ArrivalTimeOptions ArrivalTimeOptions::ForReplan() {
   o.grow = 2.0;
   o.resolve_landed = false;
   o.primal_dual_steps = true;
-  o.max_step_iterations = 60;
+  o.max_step_iterations = 40;
   o.assume_unimodal = true;
+  o.polish = true;
   return o;
 }
 
@@ -101,16 +102,7 @@ class Search {
   bool Sample(int k, FixedArrivalStart how) {
     const auto start = Clock::now();
     GenerationResult r = solve_(Time(k), how, how == FixedArrivalStart::kWarm ? &best_ : nullptr);
-    ArrivalTimeSample s;
-    s.tf = Time(k);
-    s.from_guess = how != FixedArrivalStart::kWarm;
-    s.certified = how == FixedArrivalStart::kCertify;
-    s.status = r.status;
-    s.found_by = r.found_by;
-    s.objective = r.objective;
-    s.infeasibility = InfeasibilityOf(r);
-    s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    report_.samples.push_back(s);
+    Record(k, how, r, start);
     if (r.Feasible()) landed_.insert(k);
     if (r.status == GenerationStatus::kInvalidInput) invalid_ = true;
     const bool better =
@@ -127,6 +119,32 @@ class Search {
       }
     }
     return better;
+  }
+
+  // The best landing, when it is not a KKT point (a step that stopped at its iteration cap),
+  // solved on from its own primal-dual point at its t_f; the converged landing replaces it
+  // when it is not higher (to 1e-6).
+  void Polish() {
+    if (!has_landing_ || best_.status == GenerationStatus::kConverged || Expired()) return;
+    const auto start = Clock::now();
+    GenerationResult r = solve_(Time(best_k_), FixedArrivalStart::kPolish, &best_);
+    Record(best_k_, FixedArrivalStart::kPolish, r, start);
+    if (r.status == GenerationStatus::kConverged &&
+        r.objective <= best_.objective + 1e-6 * std::abs(best_.objective))
+      best_ = std::move(r);
+  }
+
+  void Record(int k, FixedArrivalStart how, const GenerationResult& r, Clock::time_point start) {
+    ArrivalTimeSample s;
+    s.tf = Time(k);
+    s.from_guess = how != FixedArrivalStart::kWarm && how != FixedArrivalStart::kPolish;
+    s.certified = how == FixedArrivalStart::kCertify;
+    s.status = r.status;
+    s.found_by = r.found_by;
+    s.objective = r.objective;
+    s.infeasibility = InfeasibilityOf(r);
+    s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report_.samples.push_back(s);
   }
   bool Done() { return has_landing_ || invalid_ || Expired(); }
 
@@ -255,6 +273,7 @@ GenerationResult SearchArrivalTime(const Interval& range, double dt, double tf_s
   if (search.has_landing())
     search.Descend(search.Arcs(options.first_step), options.grow, options.resolve_landed,
                    options.assume_unimodal);
+  if (options.polish) search.Polish();
   return search.Finish(search.Time(k0));
 }
 

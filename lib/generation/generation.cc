@@ -733,11 +733,16 @@ GenerationResult GenerateWithFreeArrivalTime(const AircraftParams& aircraft,
     const Scenario s = scenario.WithArrivalTime(tf);
     GenerationOptions o = first ? given : cold;
     first = false;
-    if (how != FixedArrivalStart::kWarm) {
+    if (how == FixedArrivalStart::kGuess || how == FixedArrivalStart::kCertify) {
       return GenerateLandingWithin(aircraft, s, o, Clock::now(), solver,
                                    how == FixedArrivalStart::kCertify);
     }
     o = step;
+    // A polish runs as long as a warm start may.
+    if (how == FixedArrivalStart::kPolish)
+      o.solver.max_iterations = options.warm_start_max_iterations > 0
+                                    ? options.warm_start_max_iterations
+                                    : options.solver.max_iterations;
     const ShootingTranscription to = BuildLandingOcp(aircraft, s, StartOf(s, options, warm->trim));
     o.initial_guess = TimeStretchedGuess(warm->trajectory, to);
     // With primal_dual_steps first from the primal-dual point: the landing's multipliers too,
