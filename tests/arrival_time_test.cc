@@ -327,10 +327,10 @@ TEST(FreeArrivalTime, ReplanInAGainedTailwindAlsoSolvesFromTheGuess) {
   const GenerationResult warm = Replan(Aerosonde(), s, start, plan, warm_only);
   ASSERT_TRUE(both.Feasible()) << both.reason;
   ASSERT_TRUE(warm.Feasible()) << warm.reason;
-  const std::vector<StageReport>& first = both.stages;
-  EXPECT_TRUE(std::any_of(first.begin(), first.end(), [](const StageReport& st) {
-    return st.stage == GenerationStage::kColdStart;
-  }));
+  // The first solve's stages: the warm start from the plan, then the direct solve beside it.
+  ASSERT_FALSE(both.arrival_time->samples.empty());
+  EXPECT_EQ(both.arrival_time->samples.front().found_by, GenerationStage::kColdStart);
+  EXPECT_EQ(warm.arrival_time->samples.front().found_by, GenerationStage::kWarmStart);
   EXPECT_LT(both.objective, 0.95 * warm.objective)
       << "with the solve from the guess " << both.objective << ", warm only " << warm.objective;
   EXPECT_LE(both.verification.max_window_reintegration_error, 1e-6);

@@ -53,10 +53,12 @@ struct ArrivalTimeOptions {
   // it came from: in the re-plans after a 1 m/s wind change one solve in five was that step,
   // none of them lower (docs/results.md, 2026-12-24, third part).
   bool assume_unimodal = false;
-  // Whether the search ends by solving its best landing on from its own primal-dual point
-  // when that is not a KKT point (a step that stopped at max_step_iterations with a lower
-  // feasible J): 12 of 100 re-plans after a 1 m/s wind change ended so with 60 iterations a
-  // step (docs/results.md, 2026-12-24, third part).
+  // Whether the search ends by solving its best landing on at its t_f when that is not a KKT
+  // point (a step that stopped at max_step_iterations with a lower feasible J), as a step is
+  // solved (from its primal-dual point with primal_dual_steps, else from its trajectory) but
+  // with the warm start's cap; a converged landing not higher replaces it. 12 of 100 re-plans
+  // after a 1 m/s wind change ended at such a step with 60 iterations a step (docs/results.md,
+  // 2026-12-24, third part).
   bool polish = false;
   // Interior-point iterations of a pattern-search step (a warm start that has not converged
   // by then has failed: the step halves).
@@ -64,13 +66,13 @@ struct ArrivalTimeOptions {
   bool Validate(std::string* error = nullptr) const;  // positive and finite, grow >= 1
 
   // A re-plan's search (ReplanOptions' default): first step one arc of 0.1 s, doubling, no
-  // t_f solved twice, 40 iterations a step, primal-dual steps, J* taken as unimodal, the best
-  // polished to a KKT point. The plan's t_f is near a local minimum of J*, and steps of 0.5-2 s
-  // from it, warm from a landing stretched that much, mostly failed at their cap: they were 80 %
-  // of a free re-plan's time; a step of one arc from the landing's primal-dual point lands in
-  // 10-30 iterations or wanders for hundreds. With 60 iterations a step and no polish: median
-  // 75 / 94 ms after wind changes of -1 / +0.5 m/s, 88 / 92 of 100 KKT points; with 40 and the
-  // polish 62 / 80 ms, 99 / 98 (docs/results.md, 2026-12-24, first and third parts).
+  // t_f solved twice (but the polish's), 40 iterations a step, primal-dual steps, J* taken as
+  // unimodal, the best polished to a KKT point. The plan's t_f is near a local minimum of J*, and
+  // steps of 0.5-2 s from it, warm from a landing stretched that much, mostly failed at their cap:
+  // they were 80 % of a free re-plan's time; a step of one arc from the landing's primal-dual point
+  // lands in 10-30 iterations or wanders for hundreds. With 60 iterations a step and no polish:
+  // median 75 / 94 ms after wind changes of -1 / +0.5 m/s, 88 / 92 of 100 KKT points; with 40 and
+  // the polish 62 / 80 ms, 99 / 98 (docs/results.md, 2026-12-24, first and third parts).
   static ArrivalTimeOptions ForReplan();
 };
 

@@ -506,6 +506,8 @@ void SolveWarmStart(const AircraftParams& aircraft, const Scenario& scenario,
 // (independent: on up to options.threads threads, each on its own copy of the
 // transcription), merged in path order so that the outcome does not depend on the threads:
 // the lowest converged landing, else the lowest feasible one, else the nearest to feasible.
+// With options.cold_start_until_landed the paths run one after another, up to the first that
+// lands, and the merge is over those run.
 void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
                const GenerationOptions& options, const ShootingTranscription& ocp,
                const Trajectory& guess, InteriorPoint* solver, GenerationResult* res) {
@@ -686,8 +688,9 @@ GenerationResult GenerateLandingWithin(const AircraftParams& aircraft, const Sce
     SolveWarmStart(aircraft, scenario, options, ocp, *options.initial_guess,
                    *options.warm_start_multipliers, solver, &res);
     if (res.Feasible()) {
-      const double guess_cost = ocp.Objective(PrepareGuess(ocp, *options.initial_guess));
-      if (res.objective > (1.0 + options.solve_from_guess_above_warm_cost) * guess_cost)
+      if (std::isfinite(options.solve_from_guess_above_warm_cost) &&
+          res.objective > (1.0 + options.solve_from_guess_above_warm_cost) *
+                              ocp.Objective(PrepareGuess(ocp, *options.initial_guess)))
         SolveFromGuessToo(aircraft, scenario, options, ocp, solver, &res);
       return done();
     }

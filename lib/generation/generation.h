@@ -80,20 +80,22 @@ struct GenerationOptions {
   // Gauss-Newton iterations, median 32 ms, p95 186 ms, and 12 / 22 ms exact, to the same
   // landings (docs/results.md, 2026-12-24).
   double warm_start_exact_hessian_after_error = 0.0;
-  // Caps the warm start's interior-point iterations when > 0 (else solver.max_iterations): a
-  // warm start that has not landed by then has failed, and the cold start follows. A
-  // re-plan's warm starts that land take 15-350 iterations; the ones that failed ran the
-  // solver's 1500 (1.2-1.7 s) before the cold start found the landing (docs/results.md,
-  // 2026-12-24, third part).
+  // Caps every solve from a primal-dual point when > 0 (else solver.max_iterations): the warm
+  // start, and a free t_f's primal-dual steps and polish, which keep the lower of this and
+  // their own cap. A warm start that has not landed by then has failed, and the cold start
+  // follows. A re-plan's warm starts that land take 15-120 iterations (one in the plan's
+  // poor basin at +0.5 m/s took 352); the ones that failed ran the solver's 1500 (1.2-1.7 s)
+  // before the cold start found the landing (docs/results.md, 2026-12-24, third part).
   int warm_start_max_iterations = 0;
   // With a warm start that landed at a J above (1 + this) times the J of its own guess (the
   // neighbouring solution's cost on this problem): the first cold-start path (the direct
-  // solve) from the start's linear guess as well, the lower of the two landings kept (the
-  // stages of both reported). A neighbouring problem may have its optimum in another basin:
-  // after a change of the steady wind by +0.5 m/s, 33 of 100 re-plans warm from the plan
-  // landed 1-136 % above the direct solve from the guess (docs/results.md, 2026-12-24, third
-  // part); a landing that costs much more than the plan it came from is where that happens.
-  // Infinity (the default): never.
+  // solve) from the start's linear guess as well, the lower of the two landings kept, a
+  // feasible one too (SolveCold's paths rank converged first; here the J decides, as the
+  // point is to leave a poor basin), the stages of both reported. A neighbouring problem may have
+  // its optimum in another basin: after a change of the steady wind by +0.5 m/s, 33 of 100 re-plans
+  // warm from the plan landed 1-136 % above the direct solve from the guess (docs/results.md,
+  // 2026-12-24, third part); a landing that costs much more than the plan it came from is where
+  // that happens. Infinity (the default): never.
   double solve_from_guess_above_warm_cost = std::numeric_limits<double>::infinity();
 
   // The interior point's settings, but its threads and deadline: those are set from `threads`
