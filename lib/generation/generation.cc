@@ -754,9 +754,13 @@ GenerationResult GenerateWithFreeArrivalTime(const AircraftParams& aircraft,
     // not landed, from the stretched guess alone (the cold-start paths from it).
     const Trajectory& w = warm->trajectory;
     if (options.arrival_time.primal_dual_steps) {
-      const Scenario ws = scenario.WithArrivalTime(w.tf_index * w.dt);
-      const ShootingTranscription from =
-          BuildLandingOcp(aircraft, ws, StartOf(ws, options, warm->trim));
+      // The landing's own problem: this one when the t_f is the same (a polish).
+      std::optional<ShootingTranscription> other;
+      if (w.tf_index != to.tf_index) {
+        const Scenario ws = scenario.WithArrivalTime(w.tf_index * w.dt);
+        other = BuildLandingOcp(aircraft, ws, StartOf(ws, options, warm->trim));
+      }
+      const ShootingTranscription& from = other ? *other : to;
       Multipliers m;
       if (from.num_arcs == w.NumArcs() &&
           internal::MapMultipliers(
