@@ -39,26 +39,22 @@ struct ArrivalTimeOptions {
   double grow = 1.0;
   // Whether the pattern search solves a t_f again that has landed, when the best has moved
   // since (a warm start from another landing can end in another local minimum of that
-  // fixed-t_f problem). A re-plan's does not: those solves were a third of its time.
+  // fixed-t_f problem). A re-plan's does not: the repeats cost more than they found.
   bool resolve_landed = true;
   // Whether a step starts from the best landing's primal-dual point (its multipliers mapped
   // onto the step's t_f; then, when that has not landed, from its trajectory alone) or from
-  // its trajectory alone. A re-plan's steps of one arc land from there in 10-30 iterations;
-  // the landing's steps of 0.5-2 s mostly did not, and tried twice the free wind study at
-  // -5 and -6 m/s took 5.2 and 5.9 s instead of 4.6 and 4.9.
+  // its trajectory alone. A re-plan's one-arc steps land fast from there; the landing's wide
+  // steps mostly do not, and would be tried twice (docs/results.md, 2026-12-24).
   bool primal_dual_steps = false;
   // Whether the pattern search takes J* as unimodal around its best: a t_f is then not tried
-  // when a landing between it and the best is higher (past a rise, J* is taken to rise on).
-  // After a step that lowered J and grew, the step back the other way lands beyond the t_f
-  // it came from: in the re-plans after a 1 m/s wind change one solve in five was that step,
-  // none of them lower (docs/results.md, 2026-12-24, third part).
+  // when a landing between it and the best is higher (past a rise, J* is taken to rise on):
+  // saves the grown step back past the t_f the search came from (docs/results.md).
   bool assume_unimodal = false;
   // Whether the search ends by solving its best landing on at its t_f when that is not a KKT
   // point (a step that stopped at max_step_iterations with a lower feasible J), as a step is
   // solved (from its primal-dual point with primal_dual_steps, else from its trajectory) but
-  // with the warm start's cap; a converged landing not higher replaces it. 12 of 100 re-plans
-  // after a 1 m/s wind change ended at such a step with 60 iterations a step (docs/results.md,
-  // 2026-12-24, third part).
+  // with the warm start's cap; a converged landing not higher replaces it. Lets the steps stop
+  // early without ending the search off a KKT point (docs/results.md).
   bool polish = false;
   // Interior-point iterations of a pattern-search step (a warm start that has not converged
   // by then has failed: the step halves).
@@ -67,12 +63,9 @@ struct ArrivalTimeOptions {
 
   // A re-plan's search (ReplanOptions' default): first step one arc of 0.1 s, doubling, no
   // t_f solved twice (but the polish's), 40 iterations a step, primal-dual steps, J* taken as
-  // unimodal, the best polished to a KKT point. The plan's t_f is near a local minimum of J*, and
-  // steps of 0.5-2 s from it, warm from a landing stretched that much, mostly failed at their cap:
-  // they were 80 % of a free re-plan's time; a step of one arc from the landing's primal-dual point
-  // lands in 10-30 iterations or wanders for hundreds. With 60 iterations a step and no polish:
-  // median 75 / 94 ms after wind changes of -1 / +0.5 m/s, 88 / 92 of 100 KKT points; with 40 and
-  // the polish 62 / 80 ms, 99 / 98 (docs/results.md, 2026-12-24, first and third parts).
+  // unimodal, the best polished to a KKT point. Why: the plan's t_f is near a local minimum of
+  // J*, where wide steps mostly fail and one-arc steps from the primal-dual point land or wander
+  // (the measurements: docs/results.md, 2026-12-24).
   static ArrivalTimeOptions ForReplan();
 };
 

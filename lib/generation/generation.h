@@ -76,26 +76,21 @@ struct GenerationOptions {
   // The interior point's exact_hessian_after_error in that warm start (the other solves use
   // solver's): exact from the first iteration by default. A primal-dual point near a KKT
   // point is where Newton converges fast; Gauss-Newton there (solver's 1e-3, right from the
-  // linear guess) converges linearly: a re-plan after a 0.5 m/s wind change took 80-450
-  // Gauss-Newton iterations, median 32 ms, p95 186 ms, and 12 / 22 ms exact, to the same
-  // landings (docs/results.md, 2026-12-24).
+  // linear guess) converges linearly (docs/results.md, 2026-12-24).
   double warm_start_exact_hessian_after_error = 0.0;
   // Caps every solve from a primal-dual point when > 0 (else solver.max_iterations): the warm
   // start, and a free t_f's primal-dual steps and polish, which keep the lower of this and
   // their own cap. A warm start that has not landed by then has failed, and the cold start
-  // follows. A re-plan's warm starts that land take 15-120 iterations (one in the plan's
-  // poor basin at +0.5 m/s took 352); the ones that failed ran the solver's 1500 (1.2-1.7 s)
-  // before the cold start found the landing (docs/results.md, 2026-12-24, third part).
+  // follows: a warm start that lands does so quickly, and one that fails would otherwise run
+  // the solver's whole budget first (docs/results.md, 2026-12-24, third part).
   int warm_start_max_iterations = 0;
   // With a warm start that landed at a J above (1 + this) times the J of its own guess (the
   // neighbouring solution's cost on this problem): the first cold-start path (the direct
   // solve) from the start's linear guess as well, the lower of the two landings kept, a
   // feasible one too (SolveCold's paths rank converged first; here the J decides, as the
   // point is to leave a poor basin), the stages of both reported. A neighbouring problem may have
-  // its optimum in another basin: after a change of the steady wind by +0.5 m/s, 33 of 100 re-plans
-  // warm from the plan landed 1-136 % above the direct solve from the guess (docs/results.md,
-  // 2026-12-24, third part); a landing that costs much more than the plan it came from is where
-  // that happens. Infinity (the default): never.
+  // its optimum in another basin, and a landing that costs much more than the plan it came from
+  // is where that shows (docs/results.md, 2026-12-24, third part). Infinity (the default): never.
   double solve_from_guess_above_warm_cost = std::numeric_limits<double>::infinity();
 
   // The interior point's settings, but its threads and deadline: those are set from `threads`
@@ -107,7 +102,7 @@ struct GenerationOptions {
   std::vector<ColdStartPath> cold_start_paths = DefaultColdStartPaths();
   // Runs the paths one after another in list order, stopping at the first that lands (a
   // quick landing rather than the lowest of all paths): a re-plan's fallback, where the
-  // direct solve lands and the homotopies after it took 250 ms more (ReplanOptions).
+  // direct solve usually lands and the homotopies would only add time (ReplanOptions).
   bool cold_start_until_landed = false;
   double homotopy_tolerance = 1e-4;  // KKT and constraint tolerance of a homotopy's first solve
   // Threads of the generator: 0 = one per core, 1 = this thread only (e.g. inside a study that

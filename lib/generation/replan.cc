@@ -54,10 +54,8 @@ Scenario ReplanScenario(const Scenario& scenario, int previous_tf_index, const R
   const int k0 = static_cast<int>(std::lround(start.now / scenario.dt));
   s.tf = (previous_tf_index - k0) * scenario.dt;
   if (s.tf_range) {
-    // The shift for a whole landing, scaled by the part of it left (the headwind acts over
-    // the time left): from 0.5 m/s more headwind the free re-plans' optima moved by +0.5 s at
-    // 2 s, +0.2-0.4 s at 10 s and 0-0.1 s at 19 s of the 24 s plan; the shift in full started
-    // those late re-plans 10 % off, and their first solve failed (docs/results.md, 2026-12-24).
+    // The shift for a whole landing, scaled by the part of it left: the headwind acts over the
+    // time left, and late re-plans' optima barely move (docs/results.md, 2026-12-24).
     const double left = s.tf / (previous_tf_index * scenario.dt);
     const double shift = arrival_per_wind * (scenario.wind_us - start.wind.us) * left;
     s.tf = std::max(2 * scenario.dt, s.tf + scenario.dt * std::round(shift / scenario.dt));
@@ -108,8 +106,7 @@ GenerationResult Replan(const AircraftParams& aircraft, const Scenario& scenario
   options.warm_start_multipliers.reset();
   // The remaining part of the plan, node k0 on as node 0 on (the start replaced by the state
   // flown); with a free t_f whose search starts elsewhere (arrival_per_wind), stretched onto
-  // that t_f. Before, such a re-plan's first solve, after a change of the wind, was a cold
-  // start from the linear guess: 100-380 ms where the warm one takes 10-20.
+  // that t_f, so that a re-plan after a change of the wind still starts warm.
   Trajectory rest;
   rest.dt = plan.dt;
   rest.tf_index = plan.tf_index - k0;

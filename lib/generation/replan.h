@@ -59,12 +59,10 @@ struct ReplanOptions {
   double arrival_per_wind = 1.0;
 
   // ReplanOptions' generation: the re-plan's arrival-time search (ArrivalTimeOptions::
-  // ForReplan); the warm start capped at 100 iterations and the direct solve at 200 (the
-  // ones that land take 15-120 and 50-150; the failing ones ran the solver's 1500, 1.2-2.1
-  // s); the cold start's paths up to the first that lands (the homotopies only when the
-  // direct solve has not); the direct solve from the guess beside a warm landing 10 % above
-  // the plan's cost to go (a basin the changed wind has made poor). docs/results.md,
-  // 2026-12-24, third part.
+  // ForReplan); the warm start capped at 100 iterations and the direct solve at 200 (a solve
+  // that lands does so well within them); the cold start's paths up to the first that lands;
+  // the direct solve from the guess beside a warm landing 10 % above the plan's cost to go (a
+  // basin the changed wind has made poor). Measurements: docs/results.md, 2026-12-24.
   static GenerationOptions DefaultGeneration() {
     GenerationOptions o;
     o.arrival_time = ArrivalTimeOptions::ForReplan();
