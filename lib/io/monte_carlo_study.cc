@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "perchland/io/atomic_file.h"
+#include "perchland/io/internal/json_integer.h"
 #include "perchland/io/internal/monte_carlo_json.h"
 #include "perchland/io/simulation_io.h"
 
@@ -87,13 +88,15 @@ Shard ReadShard(const std::string& dir) {
            "perch_sweep --merge_from)");
     if (!s.summary.contains("shard")) Fail(path, "not a shard's summary (no \"shard\" block)");
     const nlohmann::json& b = s.summary.at("shard");
-    s.index = b.at("index").get<int>();
-    s.count = b.at("count").get<int>();
-    s.first_run = b.at("first_run").get<int>();
-    s.total_runs = b.at("total_runs").get<int>();
-    s.runs = s.summary.at("runs").get<int>();
+    s.index = internal::JsonInteger<int>(b, "index");
+    s.count = internal::JsonInteger<int>(b, "count");
+    s.first_run = internal::JsonInteger<int>(b, "first_run");
+    s.total_runs = internal::JsonInteger<int>(b, "total_runs");
+    s.runs = internal::JsonInteger<int>(s.summary, "runs");
     if (s.summary.at("partial").get<bool>()) Fail(path, "the shard is partial (--resume it first)");
   } catch (const nlohmann::json::exception& e) {
+    Fail(path, std::string("unreadable: ") + e.what());
+  } catch (const internal::JsonIntegerError& e) {
     Fail(path, std::string("unreadable: ") + e.what());
   }
   return s;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "perchland/io/internal/json_integer.h"
 #include "perchland/io/internal/monte_carlo_json.h"
 #include "perchland/io/summary_json.h"
 #include "perchland/io/yaml_loader.h"
@@ -30,14 +31,14 @@ nlohmann::json FaultCountsObject(const FaultCounts& f) {
 FaultCounts FaultCountsOf(const nlohmann::json& j) {
   FaultCounts f;
   if (!j.is_object()) return f;
-  f.measurements_missing = j.value("measurements_missing", 0);
-  f.measurements_nan = j.value("measurements_nan", 0);
-  f.measurements_stale = j.value("measurements_stale", 0);
-  f.nmpc_failures = j.value("nmpc_failures", 0);
-  f.late_steps = j.value("late_steps", 0);
-  f.replan_failures = j.value("replan_failures", 0);
-  f.fallback_inputs = j.value("fallback_inputs", 0);
-  f.reference_inputs = j.value("reference_inputs", 0);
+  f.measurements_missing = internal::JsonIntegerOr<int>(j, "measurements_missing", 0);
+  f.measurements_nan = internal::JsonIntegerOr<int>(j, "measurements_nan", 0);
+  f.measurements_stale = internal::JsonIntegerOr<int>(j, "measurements_stale", 0);
+  f.nmpc_failures = internal::JsonIntegerOr<int>(j, "nmpc_failures", 0);
+  f.late_steps = internal::JsonIntegerOr<int>(j, "late_steps", 0);
+  f.replan_failures = internal::JsonIntegerOr<int>(j, "replan_failures", 0);
+  f.fallback_inputs = internal::JsonIntegerOr<int>(j, "fallback_inputs", 0);
+  f.reference_inputs = internal::JsonIntegerOr<int>(j, "reference_inputs", 0);
   return f;
 }
 
@@ -387,7 +388,7 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     const nlohmann::json j = nlohmann::json::parse(in);
     if (j.at("fingerprint").get<std::string>() != fingerprint) return std::nullopt;
     RunRecord r;
-    r.seed = j.at("seed").get<std::uint64_t>();
+    r.seed = internal::JsonInteger<std::uint64_t>(j, "seed");
     r.tracked = j.at("tracked").get<bool>();
     const nlohmann::json& q = j.at("requirements");
     r.requirements.met = q.at("met").get<bool>();
@@ -401,13 +402,13 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     r.requirements.position_ok = q.at("position_ok").get<bool>();
     r.max_position_error = j.at("max_position_error").get<double>();
     r.final_position_error = j.at("final_position_error").get<double>();
-    r.over_budget_steps = j.at("over_budget_steps").get<int>();
-    r.fallback_steps = j.at("fallback_steps").get<int>();
-    r.not_converged_steps = j.at("not_converged_steps").get<int>();
-    r.softened_steps = j.at("softened_steps").get<int>();
+    r.over_budget_steps = internal::JsonInteger<int>(j, "over_budget_steps");
+    r.fallback_steps = internal::JsonInteger<int>(j, "fallback_steps");
+    r.not_converged_steps = internal::JsonInteger<int>(j, "not_converged_steps");
+    r.softened_steps = internal::JsonInteger<int>(j, "softened_steps");
     r.solve_ms = j.at("solve_ms").get<std::vector<double>>();
     // Records written before the closed loop had outcomes: the outcome from the requirements.
-    r.rows = j.value("rows", static_cast<int>(r.solve_ms.size()) + 1);
+    r.rows = internal::JsonIntegerOr<int>(j, "rows", static_cast<int>(r.solve_ms.size()) + 1);
     const std::string outcome =
         j.value("outcome", std::string(r.tracked && r.requirements.met ? "landed" : "missed"));
     if (outcome == "landed") {
@@ -421,9 +422,9 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     }
     r.max_wind_error = j.value("max_wind_error", 0.0);
     r.final_wind_error = j.value("final_wind_error", 0.0);
-    r.replans = j.value("replans", 0);
-    r.replans_handed_over = j.value("replans_handed_over", 0);
-    r.replans_late = j.value("replans_late", 0);
+    r.replans = internal::JsonIntegerOr<int>(j, "replans", 0);
+    r.replans_handed_over = internal::JsonIntegerOr<int>(j, "replans_handed_over", 0);
+    r.replans_late = internal::JsonIntegerOr<int>(j, "replans_late", 0);
     r.replan_ms = j.value("replan_ms", std::vector<double>());
     r.abort_t = j.value("abort_t", -1.0);
     r.abort_reason = j.value("abort_reason", std::string());

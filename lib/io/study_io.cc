@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "perchland/io/internal/json_integer.h"
 #include "perchland/io/summary_json.h"
 
 namespace perchland {
@@ -40,14 +41,14 @@ std::optional<StudyCaseResult> ReadStudyCaseResult(const std::string& path,
     const nlohmann::json j = nlohmann::json::parse(in);
     if (j.at("fingerprint").get<std::string>() != fingerprint) return std::nullopt;
     StudyCaseResult r;
-    const int status = j.at("status").get<int>();
+    const int status = internal::JsonInteger<int>(j, "status");
     if (status < 0 || status > static_cast<int>(GenerationStatus::kInvalidInput))
       return std::nullopt;
     r.status = static_cast<GenerationStatus>(status);
     r.reason = j.at("reason").get<std::string>();
     r.objective = j.at("objective").get<double>();
     r.solve_seconds = j.at("solve_seconds").get<double>();
-    r.iterations = j.at("iterations").get<int>();
+    r.iterations = internal::JsonInteger<int>(j, "iterations");
     r.max_defect = j.at("max_defect").get<double>();
     r.max_violation = j.at("max_violation").get<double>();
     r.deep_stall_alpha = j.at("deep_stall_alpha").get<double>();
@@ -55,7 +56,7 @@ std::optional<StudyCaseResult> ReadStudyCaseResult(const std::string& path,
     r.airspeed_tf = j.at("airspeed_tf").get<double>();
     if (!ParseFoundBy(j.at("found_by").get<std::string>(), &r.move, &r.stage)) return std::nullopt;
     r.trajectory.dt = j.at("dt").get<double>();
-    r.trajectory.tf_index = j.at("tf_index").get<int>();
+    r.trajectory.tf_index = internal::JsonInteger<int>(j, "tf_index");
     const std::vector<double> states = j.at("states").get<std::vector<double>>();
     const std::vector<double> inputs = j.at("inputs").get<std::vector<double>>();
     if (states.size() % kStateSize || inputs.size() % kInputSize) return std::nullopt;
