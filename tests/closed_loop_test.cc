@@ -8,6 +8,7 @@
 
 #include "perchland/io/simulation_io.h"
 #include "perchland/io/yaml_loader.h"
+#include "perchland/tracking/in_flight_replan.h"
 #include "perchland/tracking/robustness_study.h"
 #include "perchland/tracking/simulation.h"
 #include "perchland/tracking/state_estimator.h"
@@ -284,6 +285,27 @@ TEST(ClosedLoop, ReplanAfterAWindStepLands) {
   for (const ReplanEvent& e : with.replans)
     after_step = after_step || (e.t >= 5.0 && e.handed_over);
   EXPECT_TRUE(after_step);
+}
+
+// The vertical wind estimate moves a re-plan's wind only past vertical_wind_threshold: a
+// 0.3 m/s updraft estimate neither triggers a re-plan nor goes into one started for the
+// horizontal wind; a 0.6 m/s one does both.
+TEST(InFlightReplanner, TakesTheVerticalWindOnlyPastItsThreshold) {
+  InFlightReplanOptions o;
+  o.enabled = true;
+  const InFlightReplanner planner(Aerosonde(), Nominal(), NominalResult().trajectory, o);
+  const int k = 30;
+  EXPECT_EQ(planner.Due(k, Wind{0.0, -0.3, 0.0, 0.0}, Aerosonde()), "");
+  const Wind horizontal = planner.ReplanWind(Wind{-0.5, -0.3, 0.0, 0.0});
+  EXPECT_EQ(horizontal.us, -0.5);
+  EXPECT_EQ(horizontal.ws, 0.0);
+  EXPECT_EQ(planner.Due(k, Wind{-0.5, -0.3, 0.0, 0.0}, Aerosonde()), "wind");
+  EXPECT_EQ(planner.Due(k, Wind{0.0, -0.6, 0.0, 0.0}, Aerosonde()), "wind");
+  EXPECT_EQ(planner.ReplanWind(Wind{0.0, -0.6, 0.0, 0.0}).ws, -0.6);
+  // Without the threshold's effect (0 < threshold below the change): the old behaviour.
+  o.vertical_wind_threshold = 1e-9;
+  const InFlightReplanner every(Aerosonde(), Nominal(), NominalResult().trajectory, o);
+  EXPECT_EQ(every.Due(k, Wind{0.0, -0.3, 0.0, 0.0}, Aerosonde()), "wind");
 }
 
 // The same re-plan on a second thread while the NMPC keeps its rate: it takes over once both

@@ -23,6 +23,7 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
   for (double t : times) times_ok = times_ok && std::isfinite(t) && t >= 0.0;
   return internal::OptionChecks("InFlightReplanOptions")
       .Above("wind_threshold", wind_threshold, 0.0)
+      .Above("vertical_wind_threshold", vertical_wind_threshold, 0.0, /*allow_infinity=*/true)
       .Above("model_threshold", model_threshold, 0.0)
       .That(std::isfinite(model_earliest_time) && model_earliest_time >= 0.0, "model_earliest_time",
             "must be finite and >= 0")
@@ -66,7 +67,8 @@ std::string InFlightReplanner::Due(int k, const Wind& wind, const AircraftParams
   if (!options_.enabled || pending_ || k * dt_ < options_.earliest_time - 1e-9) return "";
   if ((final_step() - k) * dt_ < options_.latest_before_tf - 1e-9) return "";
   if (last_start_ && (k - *last_start_) * dt_ < options_.min_interval - 1e-9) return "";
-  if (std::hypot(wind.us - plan_wind_.us, wind.ws - plan_wind_.ws) > options_.wind_threshold)
+  const Wind w = ReplanWind(wind);
+  if (std::hypot(w.us - plan_wind_.us, w.ws - plan_wind_.ws) > options_.wind_threshold)
     return "wind";
   if (k * dt_ >= options_.model_earliest_time - 1e-9 &&
       ScaleChange(model, plan_model_) > options_.model_threshold)
@@ -88,7 +90,7 @@ void InFlightReplanner::Start(int k, const State& predicted, const Input& input,
   p.handover_step = k + options_.handover_steps;
   p.event.t = k * dt_;
   p.event.trigger = trigger;
-  p.event.wind = Wind{wind.us, wind.ws, 0.0, 0.0};
+  p.event.wind = ReplanWind(wind);
   p.event.lift_scale = model.lift_scale;
   p.event.drag_scale = model.drag_scale;
   p.event.moment_scale = model.moment_scale;
@@ -113,6 +115,11 @@ void InFlightReplanner::Start(int k, const State& predicted, const Input& input,
     if (time <= p.event.t + 1e-9) times_done_.push_back(time);
   last_start_ = k;
   pending_ = std::move(p);
+}
+
+Wind InFlightReplanner::ReplanWind(const Wind& estimate) const {
+  const bool vertical = std::abs(estimate.ws - plan_wind_.ws) > options_.vertical_wind_threshold;
+  return Wind{estimate.us, vertical ? estimate.ws : plan_wind_.ws, 0.0, 0.0};
 }
 
 bool InFlightReplanner::Ready(int k) const {

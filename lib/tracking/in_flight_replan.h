@@ -25,6 +25,13 @@ struct InFlightReplanOptions {
   // Re-plan when the steady-wind estimate is farther than this from the wind the plan
   // flown was made for [m/s].
   double wind_threshold = 0.2;
+  // The vertical steady wind is taken from the estimate (and its change triggers a re-plan)
+  // only when it is farther than this from the plan's [m/s]; else a re-plan keeps the plan's.
+  // The filter cannot tell a steady vertical wind from the vertical gusts (L_w = 50 m: 2 s),
+  // its estimate wanders by 0.1-0.2 m/s, and a landing is far more sensitive to it than to
+  // the horizontal one: re-plans for a 0.2 m/s updraft that is not there had no landing
+  // (docs/results.md, "Re-plans for a vertical wind that is not there").
+  double vertical_wind_threshold = 0.5;
   // And when a scale factor of the estimated model (lift, drag, moment: state_estimator.h)
   // is farther than this from the one of the model the plan was made with.
   double model_threshold = 0.05;
@@ -101,7 +108,8 @@ class InFlightReplanner {
   // latest start.
   std::string Due(int k, const Wind& wind, const AircraftParams& model) const;
   // Starts a re-plan at step k from `predicted` (the state expected at step k +
-  // handover_steps) flying `input` then, in the steady wind `wind`, with `model`.
+  // handover_steps) flying `input` then, in the steady wind `wind` (its vertical part the
+  // plan's unless beyond vertical_wind_threshold), with `model`.
   void Start(int k, const State& predicted, const Input& input, const Wind& wind,
              const AircraftParams& model, const std::string& trigger);
   // True when a re-plan ends at step k (Poll returns its event).
@@ -117,6 +125,9 @@ class InFlightReplanner {
   // The last step of the landing (t_f / dt from the run's start), moved by free-t_f re-plans.
   int final_step() const { return plan_first_step_ + plan_.trajectory.tf_index; }
   const Wind& plan_wind() const { return plan_wind_; }
+  // The steady wind a re-plan is made for when the estimate is `estimate`: its horizontal
+  // part, and its vertical part only beyond vertical_wind_threshold from the plan's.
+  Wind ReplanWind(const Wind& estimate) const;
   // The model the plan flown was made with.
   const AircraftParams& plan_model() const { return plan_model_; }
 

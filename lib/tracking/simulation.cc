@@ -449,7 +449,8 @@ class ClosedLoop {
     const double estimated_error = std::hypot(st.estimate[kX] - st.reference_state[kX],
                                               st.estimate[kZ] - st.reference_state[kZ]);
     const Wind& planned = replanner_.plan_wind();
-    const double wind_off = std::hypot(view_.wind().us - planned.us, view_.wind().ws - planned.ws);
+    const Wind seen = replanner_.ReplanWind(view_.wind());  // as a re-plan would take it
+    const double wind_off = std::hypot(seen.us - planned.us, seen.ws - planned.ws);
     // A re-plan stopped by its time limit is tried again until the decision point.
     const bool no_landing =
         last_replan_failed_ && (!log_.replans.back().time_limit_reached || k == decision);
