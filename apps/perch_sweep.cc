@@ -34,6 +34,9 @@ DEFINE_bool(estimate_scales, false,
             "estimated, the NMPC and the re-plans flying the estimated model)");
 DEFINE_string(replan_tf_range, "15,60",
               "robustness study: the re-plans' arrival time, free within lo,hi [s]");
+DEFINE_double(replan_vertical_wind_threshold, 0.0,
+              "robustness study: re-plans take the vertical wind estimate only past this change "
+              "[m/s] (0: as estimated)");
 DEFINE_string(reference, "",
               "turbulence study: reference.csv to track (default: generate the nominal landing)");
 DEFINE_int32(runs, 200, "turbulence and robustness studies: runs per level or point");
@@ -241,6 +244,11 @@ int RunRobustness() {
   if (points.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
   if (FLAGS_estimate_scales)
     x.options.monte_carlo.simulation.estimator = EstimatorOptions::OffsetFree();
+  app::RequireFinite("replan_vertical_wind_threshold", FLAGS_replan_vertical_wind_threshold);
+  if (FLAGS_replan_vertical_wind_threshold < 0)
+    throw InputError("--replan_vertical_wind_threshold: must not be negative");
+  x.options.monte_carlo.simulation.replanning.vertical_wind_threshold =
+      FLAGS_replan_vertical_wind_threshold;
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

@@ -80,6 +80,9 @@ DEFINE_bool(replan, false,
             "--replan_wind_threshold (needs --estimate to see a wind the plan was not made for)");
 DEFINE_double(replan_wind_threshold, 0.2, "wind change that triggers a re-plan [m/s]");
 DEFINE_string(replan_times, "", "also re-plan at these times [s], comma-separated");
+DEFINE_double(replan_vertical_wind_threshold, 0.0,
+              "re-plans take the vertical wind estimate only past this change [m/s] (0: as "
+              "estimated)");
 DEFINE_string(replan_tf_range, "",
               "lo,hi [s]: re-plans choose the arrival time within it (a free t_f); empty: the "
               "plan's t_f kept");
@@ -119,6 +122,10 @@ void ApplyReplanFlags(InFlightReplanOptions* replanning) {
   app::RequireFinite("replan_wind_threshold", FLAGS_replan_wind_threshold);
   if (!(FLAGS_replan_wind_threshold > 0))
     throw InputError("--replan_wind_threshold: must be positive");
+  app::RequireFinite("replan_vertical_wind_threshold", FLAGS_replan_vertical_wind_threshold);
+  if (FLAGS_replan_vertical_wind_threshold < 0)
+    throw InputError("--replan_vertical_wind_threshold: must not be negative");
+  replanning->vertical_wind_threshold = FLAGS_replan_vertical_wind_threshold;
   replanning->enabled = FLAGS_replan;
   replanning->wind_threshold = FLAGS_replan_wind_threshold;
   replanning->threaded = FLAGS_replan_threaded;

@@ -287,12 +287,13 @@ TEST(ClosedLoop, ReplanAfterAWindStepLands) {
   EXPECT_TRUE(after_step);
 }
 
-// The vertical wind estimate moves a re-plan's wind only past vertical_wind_threshold: a
-// 0.3 m/s updraft estimate neither triggers a re-plan nor goes into one started for the
+// With vertical_wind_threshold = 0.5 the vertical wind estimate moves a re-plan's wind only past
+// it: a 0.3 m/s updraft estimate neither triggers a re-plan nor goes into one started for the
 // horizontal wind; a 0.6 m/s one does both.
 TEST(InFlightReplanner, TakesTheVerticalWindOnlyPastItsThreshold) {
   InFlightReplanOptions o;
   o.enabled = true;
+  o.vertical_wind_threshold = 0.5;
   const InFlightReplanner planner(Aerosonde(), Nominal(), NominalResult().trajectory, o);
   const int k = 30;
   EXPECT_EQ(planner.Due(k, Wind{0.0, -0.3, 0.0, 0.0}, Aerosonde()), "");
@@ -302,8 +303,8 @@ TEST(InFlightReplanner, TakesTheVerticalWindOnlyPastItsThreshold) {
   EXPECT_EQ(planner.Due(k, Wind{-0.5, -0.3, 0.0, 0.0}, Aerosonde()), "wind");
   EXPECT_EQ(planner.Due(k, Wind{0.0, -0.6, 0.0, 0.0}, Aerosonde()), "wind");
   EXPECT_EQ(planner.ReplanWind(Wind{0.0, -0.6, 0.0, 0.0}).ws, -0.6);
-  // Without the threshold's effect (0 < threshold below the change): the old behaviour.
-  o.vertical_wind_threshold = 1e-9;
+  // The default, 0: the estimate's vertical wind as it is.
+  o.vertical_wind_threshold = 0.0;
   const InFlightReplanner every(Aerosonde(), Nominal(), NominalResult().trajectory, o);
   EXPECT_EQ(every.Due(k, Wind{0.0, -0.3, 0.0, 0.0}, Aerosonde()), "wind");
 }
@@ -423,8 +424,10 @@ TEST(ClosedLoop, InvalidOptionsNamed) {
   o.replanning.handover_steps = 0;
   o.abort.go_around.throttle = 2.0;
   o.estimator.wind_noise = -1.0;
+  o.replanning.vertical_wind_threshold = -1.0;
   std::string error;
   EXPECT_FALSE(o.Validate(&error));
+  EXPECT_NE(error.find("vertical_wind_threshold"), std::string::npos) << error;
   EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;
   EXPECT_NE(error.find("throttle"), std::string::npos) << error;
   EXPECT_NE(error.find("wind_noise"), std::string::npos) << error;

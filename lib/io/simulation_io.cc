@@ -208,8 +208,10 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
                    {"arrival_per_wind", r.replan.arrival_per_wind},
                    {"recovery_time", r.replan.recovery_time},
                    {"model_threshold", r.model_threshold},
-                   {"model_earliest_time", r.model_earliest_time},
-                   {"vertical_wind_threshold", r.vertical_wind_threshold}};
+                   {"model_earliest_time", r.model_earliest_time}};
+    // Only when set, so that the fingerprints of studies from before it stay as they were.
+    if (r.vertical_wind_threshold > 0.0)
+      j["replan"]["vertical_wind_threshold"] = r.vertical_wind_threshold;
     if (r.arrival_range) j["replan"]["arrival_range"] = {r.arrival_range->lo, r.arrival_range->hi};
   }
   if (a.enabled) {

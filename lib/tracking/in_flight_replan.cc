@@ -23,7 +23,8 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
   for (double t : times) times_ok = times_ok && std::isfinite(t) && t >= 0.0;
   return internal::OptionChecks("InFlightReplanOptions")
       .Above("wind_threshold", wind_threshold, 0.0)
-      .Above("vertical_wind_threshold", vertical_wind_threshold, 0.0, /*allow_infinity=*/true)
+      .That(vertical_wind_threshold >= 0.0, "vertical_wind_threshold",
+            "must be >= 0 (+inf allowed)")
       .Above("model_threshold", model_threshold, 0.0)
       .That(std::isfinite(model_earliest_time) && model_earliest_time >= 0.0, "model_earliest_time",
             "must be finite and >= 0")

@@ -25,13 +25,14 @@ struct InFlightReplanOptions {
   // Re-plan when the steady-wind estimate is farther than this from the wind the plan
   // flown was made for [m/s].
   double wind_threshold = 0.2;
-  // The vertical steady wind is taken from the estimate (and its change triggers a re-plan)
-  // only when it is farther than this from the plan's [m/s]; else a re-plan keeps the plan's.
-  // The filter cannot tell a steady vertical wind from the vertical gusts (L_w = 50 m: 2 s),
-  // its estimate wanders by 0.1-0.2 m/s, and a landing is far more sensitive to it than to
-  // the horizontal one: re-plans for a 0.2 m/s updraft that is not there had no landing
-  // (docs/results.md, "Re-plans for a vertical wind that is not there").
-  double vertical_wind_threshold = 0.5;
+  // With a threshold > 0, the vertical steady wind is taken from the estimate (and its change
+  // triggers a re-plan) only when it is farther than this from the plan's [m/s]; else a
+  // re-plan keeps the plan's. The filter cannot tell a steady vertical wind from the vertical
+  // gusts (L_w = 50 m: 2 s) and re-plans for an updraft that is not there time out; at 0.5
+  // they time out 4-20x less often, but the 1 m/s headwind error lands fewer runs
+  // (docs/results.md, "Re-plans for a vertical wind that is not there"). 0 (default): the
+  // estimate's vertical wind as it is.
+  double vertical_wind_threshold = 0.0;
   // And when a scale factor of the estimated model (lift, drag, moment: state_estimator.h)
   // is farther than this from the one of the model the plan was made with.
   double model_threshold = 0.05;
