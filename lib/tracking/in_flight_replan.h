@@ -27,9 +27,9 @@ struct InFlightReplanOptions {
   double wind_threshold = 0.2;
   // With a threshold > 0, the vertical steady wind is taken from the estimate (and its change
   // triggers a re-plan) only when it is farther than this from the plan's [m/s]; else a
-  // re-plan keeps the plan's. The filter cannot tell a steady vertical wind from the vertical
-  // gusts (L_w = 50 m: 2 s) and re-plans for an updraft that is not there time out; at 0.5
-  // they time out 4-20x less often, but the 1 m/s headwind error lands fewer runs
+  // re-plan keeps the plan's. Why: the filter cannot tell a steady vertical wind from the
+  // vertical gusts, and re-plans for an updraft that is not there time out; off by default
+  // because it also drops what the vertical estimate carries in a horizontal wind error
   // (docs/results.md, "Re-plans for a vertical wind that is not there"). 0 (default): the
   // estimate's vertical wind as it is.
   double vertical_wind_threshold = 0.0;
