@@ -74,6 +74,7 @@ void BM_NmpcStep(benchmark::State& state) {
   std::vector<double> step_ms;
   step_ms.reserve(state.max_iterations);
   int not_converged = 0;
+  long long sqp_iterations = 0, qp_iterations = 0;
   const double steal0 = StealSeconds();
   // Thread CPU time next to wall time: on this VM a step's wall time occasionally includes
   // tens of milliseconds the hypervisor gave to someone else.
@@ -92,6 +93,8 @@ void BM_NmpcStep(benchmark::State& state) {
     max_seconds = std::max(max_seconds, sec);
     step_ms.push_back(1e3 * sec);
     not_converged += !r.converged;
+    sqp_iterations += r.outer_iterations;
+    qp_iterations += r.inner_iterations;
     const Eigen::Vector2d g = gust->Next();
     const Wind air = s.WindWithGust(g[0], g[1]);
     x = PlantStep(a, x, r.input, air, s.dt, SimulationOptions().substeps);
@@ -108,6 +111,8 @@ void BM_NmpcStep(benchmark::State& state) {
   state.counters["max_ms"] = 1e3 * max_seconds;
   state.counters["max_cpu_ms"] = 1e3 * max_cpu_seconds;
   state.counters["not_converged"] = not_converged;
+  state.counters["sqp_per_step"] = static_cast<double>(sqp_iterations) / step_ms.size();
+  state.counters["qp_ip_per_step"] = static_cast<double>(qp_iterations) / step_ms.size();
   const double steal1 = StealSeconds();
   if (steal0 >= 0 && steal1 >= 0) state.counters["steal_ms"] = 1e3 * (steal1 - steal0);
 }

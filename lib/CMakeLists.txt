@@ -24,6 +24,7 @@ add_library(perchland
   generation/generation.cc
   generation/replan.cc
   tracking/dense_qp.cc
+  tracking/dual_active_set_qp.cc
   tracking/tracking_sqp.cc
   tracking/nmpc.cc
   tracking/gusts.cc

@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
 #include "perchland/ocp/ocp_factory.h"
 #include "perchland/tracking/internal/dense_qp.h"
+#include "perchland/tracking/internal/dual_active_set_qp.h"
 #include "perchland/tracking/internal/tracking_sqp.h"
 
 namespace perchland {
@@ -17,6 +19,8 @@ namespace {
 using internal::DenseQpOptions;
 using internal::DenseQpResult;
 using internal::DenseQpSolver;
+using internal::DualActiveSetQp;
+using internal::DualActiveSetStatus;
 using internal::SolveDenseQp;
 constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 
@@ -78,6 +82,118 @@ TEST(DenseQp, TheSolverObjectRepeatsAFreshSolve) {
     EXPECT_EQ(r.v, fresh.v) << "c = " << c;
     EXPECT_EQ(r.iterations, fresh.iterations);
   }
+}
+
+// The soft-row test again, by path: the active set solves the hard QP when its multiplier
+// (2) is within the weight, and hands over to the interior point when it is not.
+TEST(DenseQp, TheActiveSetSolvesWhatNeedsNoSlackAndHandsTheRestOver) {
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::VectorXd h = Eigen::VectorXd::Constant(1, -3.0);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(1);
+  const DenseQpResult within = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, 5.0));
+  EXPECT_TRUE(within.by_active_set);
+  EXPECT_NEAR(within.z[0], 2.0, 1e-14);
+  const DenseQpResult over = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, 0.5));
+  EXPECT_FALSE(over.by_active_set);
+  EXPECT_NEAR(over.v[0], 2.5, 1e-8);
+  DenseQpOptions ip_only;
+  ip_only.active_set_first = false;
+  const DenseQpResult ip = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, 5.0), ip_only);
+  EXPECT_FALSE(ip.by_active_set);
+  EXPECT_NEAR(ip.v[0], 1.0, 1e-8);
+}
+
+// The KKT conditions of min 1/2 v'Hv + h'v s.t. Av <= b at (v, z), as the largest residual:
+// stationarity, primal feasibility, z >= 0 and complementarity.
+double KktResidual(const Eigen::MatrixXd& H, const Eigen::VectorXd& h, const Eigen::MatrixXd& A,
+                   const Eigen::VectorXd& b, const Eigen::VectorXd& v, const Eigen::VectorXd& z) {
+  const Eigen::VectorXd slack = b - A * v;
+  double r = (H * v + h + A.transpose() * z).cwiseAbs().maxCoeff();
+  r = std::max(r, (-slack).cwiseMax(0.0).maxCoeff());
+  r = std::max(r, (-z).cwiseMax(0.0).maxCoeff());
+  return std::max(r, z.cwiseProduct(slack).cwiseAbs().maxCoeff());
+}
+
+// QPs of the NMPC's size (10 variables, 65 rows) with random data, each feasible by
+// construction (b from a strictly feasible point): the dual active set reaches a KKT point in
+// every one, the interior point's where that converges, with several rows active.
+TEST(DualActiveSetQp, MatchesTheInteriorPointOnRandomQpsOfTheNmpcsSize) {
+  const int n = 10, m = 65;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> margin(0.01, 1.0);
+  DualActiveSetQp qp(n, m);
+  DenseQpSolver ip(n, m);
+  DenseQpResult ip_result = ip.MakeResult();
+  DenseQpOptions ip_only;
+  ip_only.active_set_first = false;
+  const Eigen::VectorXd hard = Eigen::VectorXd::Constant(m, kUnbounded);
+  int with_active_rows = 0, max_active = 0, ip_converged = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::MatrixXd M(n, n), A(m, n);
+    for (int i = 0; i < n * n; ++i) M.data()[i] = normal(rng);
+    for (int i = 0; i < m * n; ++i) A.data()[i] = normal(rng);
+    const Eigen::MatrixXd H = M * M.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd h(n), v0(n), b(m);
+    for (int i = 0; i < n; ++i) h[i] = 10.0 * normal(rng);
+    for (int i = 0; i < n; ++i) v0[i] = normal(rng);
+    b = A * v0;
+    for (int i = 0; i < m; ++i) b[i] += margin(rng);
+    Eigen::VectorXd v(n), z(m);
+    int changes = 0;
+    ASSERT_EQ(qp.Solve(H, h, A, b, 1000, &v, &z, &changes), DualActiveSetStatus::kSolved)
+        << "trial " << trial;
+    EXPECT_LE(KktResidual(H, h, A, b, v, z), 1e-9 * (1.0 + h.cwiseAbs().maxCoeff()))
+        << "trial " << trial;
+    ip.Solve(H, h, A, b, hard, ip_only, &ip_result);
+    if (!ip_result.converged) continue;  // its 60 iterations were not enough (a few trials)
+    ++ip_converged;
+    EXPECT_LE((v - ip_result.v).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + v.cwiseAbs().maxCoeff()))
+        << "trial " << trial;
+    with_active_rows += qp.ActiveRows() > 0;
+    max_active = std::max(max_active, qp.ActiveRows());
+  }
+  EXPECT_GE(ip_converged, 190);
+  EXPECT_GE(with_active_rows, 150);
+  EXPECT_GE(max_active, 3);
+}
+
+// Degenerate: at the optimum (0, 0) three rows are active in two variables (one of them the
+// sum of the others) and one row is repeated; the multipliers still satisfy the KKT
+// conditions.
+TEST(DualActiveSetQp, SolvesADegenerateVertex) {
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::VectorXd h = Eigen::Vector2d(-1.0, -2.0);  // pulls towards (1, 2)
+  Eigen::MatrixXd A(4, 2);
+  A << 1, 0, 0, 1, 1, 1, 0, 1;
+  const Eigen::VectorXd b = Eigen::VectorXd::Zero(4);
+  DualActiveSetQp qp(2, 4);
+  Eigen::VectorXd v(2), z(4);
+  int changes = 0;
+  ASSERT_EQ(qp.Solve(H, h, A, b, 100, &v, &z, &changes), DualActiveSetStatus::kSolved);
+  EXPECT_LE(v.cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_LE(KktResidual(H, h, A, b, v, z), 1e-12);
+}
+
+TEST(DualActiveSetQp, NamesAnInfeasibleAndANonConvexQp) {
+  // v <= -1 and -v <= -1 (v >= 1): no v.
+  const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(1, 1);
+  const Eigen::VectorXd h = Eigen::VectorXd::Zero(1);
+  Eigen::MatrixXd A(2, 1);
+  A << 1, -1;
+  const Eigen::Vector2d b(-1.0, -1.0);
+  DualActiveSetQp qp(1, 2);
+  Eigen::VectorXd v(1), z(2);
+  int changes = 0;
+  EXPECT_EQ(qp.Solve(H, h, A, b, 100, &v, &z, &changes), DualActiveSetStatus::kInfeasible);
+  EXPECT_EQ(qp.Solve(-H, h, A, b, 100, &v, &z, &changes), DualActiveSetStatus::kNotConvex);
+  // The dense QP's soft rows make the infeasible pair solvable: the interior point takes it.
+  const DenseQpResult r = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(2, 10.0));
+  EXPECT_TRUE(r.converged);
+  EXPECT_FALSE(r.by_active_set);
+  EXPECT_NEAR(r.v[0], 0.0, 1e-8);
+  EXPECT_STREQ(internal::DualActiveSetStatusName(DualActiveSetStatus::kInfeasible), "infeasible");
 }
 
 // The SQP on the NMPC's problem with a reference the dynamics fly exactly (trimmed flight

@@ -358,4 +358,10 @@ double LagrangianGradientNorm(const ShootingTranscription& ocp, const Trajectory
   return internal::LagrangianGradient(ocp, t, m).cwiseAbs().maxCoeff();
 }
 
+void EvaluateTranscriptionPieces(const ShootingTranscription& ocp, const Trajectory& t,
+                                 const Multipliers& m, bool second_order,
+                                 TranscriptionPieces* pieces) {
+  internal::EvaluatePieces(ocp, internal::Layout(ocp), t, m, second_order, pieces);
+}
+
 }  // namespace perchland

@@ -193,7 +193,10 @@ class DenseQpSolver::Iterate {
 };
 
 DenseQpSolver::DenseQpSolver(int num_variables, int num_rows)
-    : n_(num_variables), m_(num_rows), ip_(std::make_unique<Iterate>(num_variables, num_rows)) {}
+    : n_(num_variables),
+      m_(num_rows),
+      ip_(std::make_unique<Iterate>(num_variables, num_rows)),
+      active_set_(num_variables, num_rows) {}
 DenseQpSolver::~DenseQpSolver() = default;
 
 DenseQpResult DenseQpSolver::MakeResult() const {
@@ -215,6 +218,21 @@ void DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
   CHECK_EQ(A.rows(), m_);
   CHECK_EQ(A.cols(), n_);
   CHECK_EQ(soft_weight.size(), m_);
+  r->by_active_set = false;
+  if (options.active_set_first) {
+    int changes = 0;
+    const DualActiveSetStatus status =
+        active_set_.Solve(H, h, A, b, options.max_active_set_iterations, &r->v, &r->z, &changes);
+    bool within_weights = status == DualActiveSetStatus::kSolved;
+    for (int i = 0; within_weights && i < m_; ++i) within_weights = r->z[i] <= soft_weight[i];
+    if (within_weights) {
+      r->converged = true;
+      r->by_active_set = true;
+      r->iterations = changes;
+      r->t.setZero();
+      return;
+    }
+  }
   Iterate& ip = *ip_;
   ip.Bind(H, h, A, b, soft_weight);
   ip.Start();

@@ -10,30 +10,26 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "perchland/internal/second_order.h"
+#include "perchland/ocp/pieces.h"
 
 namespace perchland {
 namespace internal {
 namespace {
 
-constexpr int kArcSize = kStateSize + kInputSize;
-constexpr int kMaxNodeRows = TrackingSqp::kMaxNodeRows;
-using ArcJacobian = Eigen::Matrix<double, kStateSize, kArcSize>;
-using ArcHessian = Eigen::Matrix<double, kArcSize, kArcSize>;
-using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize>;
-using NodeHessian = Eigen::Matrix<double, kStateSize, kStateSize>;
+// Every row of one node's g_X over x_j (the pieces' NodeJacobian holds the curved rows only).
+using NodeRowsJacobian = Eigen::Matrix<double, TrackingSqp::kMaxNodeRows, kStateSize>;
 
 }  // namespace
 
-// Everything one iteration needs at the current point.
+// Everything one iteration needs at the current point: the transcription's pieces (arc
+// Jacobians and curvature, the curved node rows' Jacobians and curvature, defects, g; four
+// arcs or nodes per pass, exact), and the node rows' full Jacobians built from them.
 struct TrackingSqp::Linearisation {
-  std::vector<ArcJacobian> F_jac;   // dF/d(x_j, u_j), arc j
-  std::vector<ArcHessian> F_hess;   // -sum_i lambda_j,i d2F_i, arc j
-  Eigen::VectorXd c;                // defects x_{j+1} - F(x_j, u_j), 6N
-  std::vector<NodeJacobian> G;      // dg_X/dx_j, node j (index j, 0 unused)
-  std::vector<NodeHessian> G_hess;  // sum z d2g_X, node j
-  Eigen::VectorXd g;                // node rows (nodes 1..N), then input rows (arcs 0..N-1)
+  TranscriptionPieces pieces;       // A, HA (-sum lambda d2F), G (curved rows), HG, c, g
+  std::vector<NodeRowsJacobian> G;  // dg_X/dx_j, every row of node j (index j, 0 unused)
   Eigen::MatrixXd G_input;          // dg_U/du (ni x 2), constant
+  Trajectory point;                 // the iterate, as the pieces take it
+  Multipliers multipliers;          // lambda_, z_ (the curvature's weights)
 };
 
 namespace {
@@ -51,9 +47,10 @@ void CheckTrackingProblem(const ShootingTranscription& ocp) {
   } else {
     for (int j = 1; j <= ocp.num_arcs; ++j) {
       const auto& fn = ocp.node_constraints[j];
-      if (!fn || fn->Size() != ocp.node_constraints[1]->Size() || fn->Size() > kMaxNodeRows) {
+      if (!fn || fn->Size() != ocp.node_constraints[1]->Size() ||
+          fn->Size() > TrackingSqp::kMaxNodeRows) {
         os << "node " << j << ": every node 1..N needs the same constraint rows (at most "
-           << kMaxNodeRows << ")";
+           << TrackingSqp::kMaxNodeRows << ")";
         break;
       }
     }
@@ -79,7 +76,7 @@ struct TrackingSqp::Workspace {
         lambda(kStateSize * n),
         trial_rows(nr * n),
         b_soc(m),
-        node_rows(kMaxNodeRows),
+        node_rows(TrackingSqp::kMaxNodeRows),
         W(nw, nw),
         W_cost(nw, nw),
         T(nw, nu_vars),
@@ -94,16 +91,16 @@ struct TrackingSqp::Workspace {
         householder(std::max(nu_vars - 1, 1)),
         householder_workspace(nu_vars),
         floored(nu_vars),
+        curvature_check(nu_vars),
         qp_solver(nu_vars, m),
         qp(qp_solver.MakeResult()),
         soc(qp_solver.MakeResult()) {
-    lin.F_jac.resize(n);
-    lin.F_hess.resize(n);
     lin.G.resize(n + 1);
-    lin.G_hess.resize(n + 1);
-    lin.c.resize(kStateSize * n);
-    lin.g.resize(m);
     lin.G_input.setZero(ni, kInputSize);
+    lin.point.states.resize(n + 1, kStateSize);
+    lin.point.inputs.resize(n, kInputSize);
+    lin.multipliers.lambda.resize(kStateSize * n);
+    lin.multipliers.mu.resize(m);
     x_start.resize(n + 1, kStateSize);
     u_start.resize(n, kInputSize);
   }
@@ -114,6 +111,8 @@ struct TrackingSqp::Workspace {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> floored_hessian;
   // FloorCurvature's: the eigen-decomposition of Hc (SelfAdjointEigenSolver's steps).
   Eigen::VectorXd eigenvalues, subdiagonal, householder, householder_workspace, floored;
+  Eigen::LLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+      curvature_check;  // of Hc - min_curvature I
   DenseQpSolver qp_solver;
   DenseQpResult qp, soc;  // the QP's solution and its second-order correction's
   StateMatrix x_start;    // the line search's start
@@ -162,43 +161,31 @@ void TrackingSqp::ShiftMultipliers() {
 
 void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                             Linearisation* lin) const {
-  const ShootingDefect& defect = *ocp_.defect;
-  auto propagate = [&defect](const auto* z, auto* out) {
-    const auto next = defect.Propagate(z, z + kStateSize);
-    for (int i = 0; i < kStateSize; ++i) out[i] = next[i];
-  };
-
-  for (int j = 0; j < n_; ++j) {
-    double arc[kArcSize], next[kStateSize];
-    for (int i = 0; i < kStateSize; ++i) arc[i] = x(j, i);
-    for (int i = 0; i < kInputSize; ++i) arc[kStateSize + i] = u(j, i);
-    if (second_order) {
-      double w[kStateSize];
-      for (int i = 0; i < kStateSize; ++i) w[i] = -lambda_[kStateSize * j + i];
-      EvaluateSecondOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, w, next, &lin->F_jac[j],
-                                                &lin->F_hess[j], true);
-    } else {
-      EvaluateFirstOrder<kArcSize, kStateSize>(propagate, arc, kStateSize, next, &lin->F_jac[j]);
-      lin->F_hess[j].setZero();
-    }
-    for (int i = 0; i < kStateSize; ++i) lin->c[kStateSize * j + i] = x(j + 1, i) - next[i];
+  // The generation's pieces: the node and multiplier layouts are the SQP's (node rows of
+  // nodes 1..N, then the input rows of arcs 0..N-1), so lambda_ and z_ weigh them as they are.
+  lin->point.states = x;
+  lin->point.inputs = u;
+  if (second_order) {
+    lin->multipliers.lambda = lambda_;
+    lin->multipliers.mu = z_;
   }
+  TranscriptionPieces& pc = lin->pieces;
+  EvaluateTranscriptionPieces(ocp_, lin->point, lin->multipliers, second_order, &pc);
+  // Arc 0's input rows (the pieces' start at arc 1, as the generation's u_0 is fixed).
+  (*ocp_.input_constraints)(&u(0, 0), pc.g.data() + ocp_.InputRowOffset(0));
   for (int j = 1; j <= n_; ++j) {
     const StateConstraints& fn = *ocp_.node_constraints[j];
-    auto node_rows = [&fn](const auto* xj, auto* g) { fn(xj, g); };
-    double xj[kStateSize];
-    for (int i = 0; i < kStateSize; ++i) xj[i] = x(j, i);
-    double* g = lin->g.data() + nr_ * (j - 1);
-    if (second_order) {
-      EvaluateSecondOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_, z_.data() + nr_ * (j - 1),
-                                                    g, &lin->G[j], &lin->G_hess[j], true);
-    } else {
-      EvaluateFirstOrder<kStateSize, kMaxNodeRows>(node_rows, xj, nr_, g, &lin->G[j]);
-      lin->G_hess[j].setZero();
+    NodeRowsJacobian& G = lin->G[j];
+    for (int r = 0; r < nr_; ++r) {
+      const StateConstraints::RowGradient& rg = fn.row_gradients()[r];
+      if (rg.state >= 0) {
+        G.row(r).setZero();
+        G(r, rg.state) = rg.sign;
+      } else {
+        G.row(r) = pc.G[j].row(rg.curved_index);
+      }
     }
   }
-  for (int j = 0; j < n_; ++j)
-    (*ocp_.input_constraints)(&u(j, 0), lin->g.data() + nr_ * n_ + ni_ * j);
 }
 
 void TrackingSqp::BackwardDefectMultipliers(const Eigen::VectorXd& grad, const Linearisation& lin,
@@ -210,7 +197,7 @@ void TrackingSqp::BackwardDefectMultipliers(const Eigen::VectorXd& grad, const L
     Eigen::Matrix<double, kStateSize, 1> r =
         -grad.segment<kStateSize>(x_offset + kStateSize * (j - 1)) -
         lin.G[j].topRows(nr_).transpose() * z_.segment(nr_ * (j - 1), nr_);
-    if (j < n_) r += lin.F_jac[j].leftCols<kStateSize>().transpose() * next;
+    if (j < n_) r += lin.pieces.A[j].leftCols<kStateSize>().transpose() * next;
     lambda->segment<kStateSize>(kStateSize * (j - 1)) = r;
     next = r;
   }
@@ -259,15 +246,15 @@ bool TrackingSqp::KktPoint(const TrackingSqpOptions& o, TrackingSqpSummary* sum)
     // G_U^T z_j: one signed multiplier per row (its gradient is sign e_input).
     Eigen::Vector2d gz = Eigen::Vector2d::Zero();
     for (int r = 0; r < ni_; ++r) gz[rows[r].input] += rows[r].sign * z_[m_nodes + ni_ * j + r];
-    const Eigen::Vector2d r =
-        ws.grad.segment<kInputSize>(U(j)) -
-        lin.F_jac[j].rightCols<kInputSize>().transpose() * lam.segment<kStateSize>(kStateSize * j) +
-        gz;
+    const Eigen::Vector2d r = ws.grad.segment<kInputSize>(U(j)) -
+                              lin.pieces.A[j].rightCols<kInputSize>().transpose() *
+                                  lam.segment<kStateSize>(kStateSize * j) +
+                              gz;
     stat = std::max(stat, r.cwiseAbs().maxCoeff());
   }
   double comp = 0.0;
   for (int r = 0; r < m; ++r) {
-    const double gr = lin.g[r];
+    const double gr = lin.pieces.g[r];
     const bool soft_row = r < m_nodes;
     comp = std::max(comp, z_[r] * std::max(-gr, 0.0));
     if (gr > 0 && soft_row) comp = std::max(comp, (o.soft_weight - z_[r]) * gr);
@@ -290,6 +277,12 @@ void TrackingSqp::FloorCurvature(double min_curvature) {
   // workspace itself): scale to [-1, 1], tridiagonalise, accumulate Q, QR on the tridiagonal.
   Workspace& ws = *ws_;
   const int n = ws.nu_vars;
+  // Every eigenvalue above the floor when Hc - floor I has a Cholesky factor: nothing to
+  // floor, and one n x n factorisation instead of the eigen-decomposition.
+  ws.floored_hessian = ws.Hc;
+  ws.floored_hessian.diagonal().array() -= min_curvature;
+  ws.curvature_check.compute(ws.floored_hessian);
+  if (ws.curvature_check.info() == Eigen::Success) return;
   Eigen::MatrixXd& V = ws.eigenvectors;
   Eigen::VectorXd& ev = ws.eigenvalues;
   if (n == 1) {
@@ -331,7 +324,7 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
   W = ws->W_cost;
   if (second_order) {
     for (int j = 0; j < n_; ++j) {
-      const ArcHessian& H = lin.F_hess[j];
+      const TranscriptionPieces::ArcHessian& H = lin.pieces.HA[j];
       W.block<kInputSize, kInputSize>(U(j), U(j)) += H.bottomRightCorner<2, 2>();
       if (j >= 1) {
         W.block<kStateSize, kStateSize>(X(j), X(j)) += H.topLeftCorner<6, 6>();
@@ -339,22 +332,22 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
         W.block<kInputSize, kStateSize>(U(j), X(j)) += H.bottomLeftCorner<2, 6>();
       }
     }
-    for (int j = 1; j <= n_; ++j) W.block<kStateSize, kStateSize>(X(j), X(j)) += lin.G_hess[j];
+    for (int j = 1; j <= n_; ++j) W.block<kStateSize, kStateSize>(X(j), X(j)) += lin.pieces.HG[j];
   }
   // Condensing: dx_{j+1} = A_j dx_j + B_j du_j - c_j from dx_0 = 0, i.e. w = T du + t0.
   T.setZero();
   t0.setZero();
   T.topRows(nu_vars).setIdentity();
   for (int j = 0; j < n_; ++j) {
-    const auto Aj = lin.F_jac[j].leftCols<kStateSize>();
-    const auto Bj = lin.F_jac[j].rightCols<kInputSize>();
+    const auto Aj = lin.pieces.A[j].leftCols<kStateSize>();
+    const auto Bj = lin.pieces.A[j].rightCols<kInputSize>();
     const int row = X(j + 1);
     if (j >= 1) {
       T.middleRows<kStateSize>(row).noalias() = Aj * T.middleRows<kStateSize>(X(j));
       t0.segment<kStateSize>(row) = Aj * t0.segment<kStateSize>(X(j));
     }
     T.block<kStateSize, kInputSize>(row, U(j)) += Bj;
-    t0.segment<kStateSize>(row) -= lin.c.segment<kStateSize>(kStateSize * j);
+    t0.segment<kStateSize>(row) -= lin.pieces.c.segment<kStateSize>(kStateSize * j);
   }
   // (Small products: coefficient-wise, Eigen's blocked GEMM costs more at these sizes.)
   ws->WT.noalias() = W.lazyProduct(T);
@@ -369,12 +362,12 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
     ws->A.middleRows(nr_ * (j - 1), nr_).noalias() = Gj * T.middleRows<kStateSize>(X(j));
     ws->node_rows.head(nr_).noalias() = Gj * t0.segment<kStateSize>(X(j));
     ws->b.segment(nr_ * (j - 1), nr_) =
-        -lin.g.segment(nr_ * (j - 1), nr_) - ws->node_rows.head(nr_);
+        -lin.pieces.g.segment(nr_ * (j - 1), nr_) - ws->node_rows.head(nr_);
   }
   ws->A.bottomRows(ni_ * n_).setZero();
   for (int j = 0; j < n_; ++j) {
     ws->A.block(m_nodes + ni_ * j, U(j), ni_, kInputSize) = lin.G_input;
-    ws->b.segment(m_nodes + ni_ * j, ni_) = -lin.g.segment(m_nodes + ni_ * j, ni_);
+    ws->b.segment(m_nodes + ni_ * j, ni_) = -lin.pieces.g.segment(m_nodes + ni_ * j, ni_);
   }
   ws->soft.head(m_nodes).setConstant(o.soft_weight);
   ws->soft.tail(ni_ * n_).setConstant(std::numeric_limits<double>::infinity());
@@ -388,7 +381,7 @@ void TrackingSqp::LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& 
   Workspace* ws = ws_.get();
   const int m_nodes = nr_ * n_;
   double violation0 = 0.0;
-  for (int r = 0; r < m_nodes; ++r) violation0 += std::max(ws->lin.g[r], 0.0);
+  for (int r = 0; r < m_nodes; ++r) violation0 += std::max(ws->lin.pieces.g[r], 0.0);
   const double slack_sum = qp.t.head(m_nodes).sum();
   const double slope =
       std::min(0.0, ws->hc.dot(qp.v) - o.soft_weight * std::max(violation0 - slack_sum, 0.0));
@@ -453,8 +446,8 @@ TrackingSqpSummary TrackingSqp::Solve(const TrackingSqpOptions& o, StateMatrix* 
     const bool second_order = o.exact_hessian && have_multipliers_;
     Linearise(*x, *u, second_order, &ws.lin);
     sum.objective = CostAndGradient(*x, *u, &ws.grad);
-    sum.max_defect = ws.lin.c.cwiseAbs().maxCoeff();
-    sum.max_violation = std::max(0.0, ws.lin.g.head(m_nodes).maxCoeff());
+    sum.max_defect = ws.lin.pieces.c.cwiseAbs().maxCoeff();
+    sum.max_violation = std::max(0.0, ws.lin.pieces.g.head(m_nodes).maxCoeff());
     if (have_multipliers_ && KktPoint(o, &sum)) break;
     if (it >= o.max_iterations ||
         std::chrono::duration<double>(Clock::now() - start).count() >= o.time_limit)

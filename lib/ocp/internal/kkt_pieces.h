@@ -11,6 +11,7 @@
 
 #include "perchland/internal/worker_team.h"
 #include "perchland/ocp/multipliers.h"
+#include "perchland/ocp/pieces.h"
 #include "perchland/ocp/transcription.h"
 
 namespace perchland {
@@ -18,12 +19,12 @@ namespace internal {
 
 using Clock = std::chrono::steady_clock;
 using Triplet = Eigen::Triplet<double>;
-constexpr int kArc = kStateSize + kInputSize;  // (x_k, u_k) of one arc
+constexpr int kArc = TranscriptionPieces::kArcSize;  // (x_k, u_k) of one arc
 constexpr int kMaxNodeRows = ShootingTranscription::kMaxNodeRows;
-using ArcJacobian = Eigen::Matrix<double, kStateSize, kArc>;
-using ArcHessian = Eigen::Matrix<double, kArc, kArc>;
-using NodeJacobian = Eigen::Matrix<double, kMaxNodeRows, kStateSize, Eigen::RowMajor>;
-using NodeHessian = Eigen::Matrix<double, kStateSize, kStateSize>;
+using ArcJacobian = TranscriptionPieces::ArcJacobian;
+using ArcHessian = TranscriptionPieces::ArcHessian;
+using NodeJacobian = TranscriptionPieces::NodeJacobian;
+using NodeHessian = TranscriptionPieces::NodeHessian;
 
 inline double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
@@ -50,14 +51,8 @@ struct Layout {
   int n = 0, np = 0, nl = 0, nm = 0, nz = 0;
 };
 
-// First (and optionally second) order pieces of the transcription at one point.
-struct Pieces {
-  std::vector<ArcJacobian> A;   // dF/d(x_k, u_k), arc k
-  std::vector<ArcHessian> HA;   // -sum_i lambda_k,i d2F_i
-  std::vector<NodeJacobian> G;  // dg/dx_k of node k's air-data rows (the others: sign e_j)
-  std::vector<NodeHessian> HG;  // sum_i mu_i d2g_i
-  Eigen::VectorXd c, g;
-};
+// First (and optionally second) order pieces of the transcription at one point (pieces.h).
+using Pieces = TranscriptionPieces;
 
 // Four arcs (x_k, u_k) at once, one per lane of the model's Pack4 arithmetic
 // (internal/pack4.h): z[l] points at arc l's kArc entries. The first `lanes` (1..4) values,

@@ -3,7 +3,8 @@
 //   min  1/2 v^T H v + h^T v + sum_{i soft} w_i t_i
 //   s.t. A v <= b + t,   t >= 0,   t_i = 0 for the hard rows,
 //
-// solved by Mehrotra's predictor-corrector interior point (Nocedal & Wright, 2006, 16.6).
+// solved by the dual active-set method when no soft row needs its slack (dual_active_set_qp.h),
+// else by Mehrotra's predictor-corrector interior point (Nocedal & Wright, 2006, 16.6).
 // A soft row is an exact l1 penalty: its multiplier is boxed to [0, w_i], so the solution is
 // the hard one whenever that is feasible with multipliers below w_i, and the QP always has a
 // solution when the hard rows alone are feasible (the NMPC's hard rows are the input box).
@@ -15,20 +16,28 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "perchland/tracking/internal/dual_active_set_qp.h"
+
 namespace perchland {
 namespace internal {
 
 struct DenseQpOptions {
   int max_iterations = 60;
   double tolerance = 1e-10;  // residuals relative to the data, and the duality measure
+  // First the dual active-set method (dual_active_set_qp.h) with every row hard: its solution
+  // is this QP's whenever it exists with each soft row's multiplier at most the row's weight
+  // (the soft rows' slacks then are zero). Otherwise, and with this off, the interior point.
+  bool active_set_first = true;
+  int max_active_set_iterations = 100;  // active-set changes before the interior point
 };
 
 struct DenseQpResult {
   bool converged = false;
-  int iterations = 0;
-  Eigen::VectorXd v;  // primal solution
-  Eigen::VectorXd z;  // multipliers of A v <= b + t (>= 0; <= w_i on soft rows)
-  Eigen::VectorXd t;  // elastic slacks (0 on hard rows)
+  bool by_active_set = false;  // solved by the dual active-set method (else the interior point)
+  int iterations = 0;          // active-set changes, or interior-point iterations
+  Eigen::VectorXd v;           // primal solution
+  Eigen::VectorXd z;           // multipliers of A v <= b + t (>= 0; <= w_i on soft rows)
+  Eigen::VectorXd t;           // elastic slacks (0 on hard rows)
 };
 
 // The QP's interior point with its workspace: sized once for n variables and m rows, it solves
@@ -53,6 +62,7 @@ class DenseQpSolver {
   class Iterate;
   int n_, m_;
   std::unique_ptr<Iterate> ip_;
+  DualActiveSetQp active_set_;
 };
 
 // One QP with a solver of its own (allocates: for tests and one-off solves).

@@ -1,0 +1,65 @@
+// Internal to the NMPC: a dense strictly convex QP with hard linear inequalities,
+//
+//   min  1/2 v^T H v + h^T v   s.t.  A v <= b,
+//
+// solved by the dual active-set method of Goldfarb and Idnani ("A numerically stable dual
+// method for solving strictly convex quadratic programs", Math. Programming 27, 1983): from
+// the unconstrained minimum, the most violated row enters the active set, rows whose
+// multiplier would turn negative leave it, every iterate dual feasible; the factors (J = L^-T
+// rotated, R upper triangular with J^T N_active = [R; 0]) are updated by Givens rotations, so
+// an iteration costs O(n^2) after one Cholesky factorisation of H. For the NMPC's condensed
+// QP (10 inputs, 65 rows, a handful active) that is a few microseconds where the interior
+// point (dense_qp.h) takes ten Newton systems; docs/nmpc.md has the measurements.
+// The solver owns its workspace, sized once: a solve allocates nothing.
+#ifndef PERCHLAND_SRC_DUAL_ACTIVE_SET_QP_H_
+#define PERCHLAND_SRC_DUAL_ACTIVE_SET_QP_H_
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <vector>
+
+namespace perchland {
+namespace internal {
+
+enum class DualActiveSetStatus {
+  kSolved,          // v optimal, z its multipliers
+  kInfeasible,      // no v meets every row (a row enters with no step that fixes it)
+  kNotConvex,       // H is not positive definite (its Cholesky factorisation failed)
+  kIterationLimit,  // max_iterations active-set changes without an optimum
+};
+const char* DualActiveSetStatusName(DualActiveSetStatus status);
+
+class DualActiveSetQp {
+ public:
+  DualActiveSetQp(int num_variables, int num_rows);
+
+  // H (n x n) symmetric; A (m x n), b (m), h (n) of the construction sizes (CHECKed).
+  // kSolved: *v the minimiser, *z (m) its multipliers (>= 0, zero off the active set:
+  // H v + h + A^T z = 0). Otherwise *v and *z hold the last iterate. *iterations: the active
+  // set's changes (rows added and dropped).
+  DualActiveSetStatus Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
+                            const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int max_iterations,
+                            Eigen::VectorXd* v, Eigen::VectorXd* z, int* iterations);
+
+  int ActiveRows() const { return q_; }
+
+ private:
+  // Adds row p (normal n_p = -A_p, d = J^T n_p) to the active set: rotates J so that d has
+  // zeros below entry q, which becomes R's new column.
+  void AddRow(int p);
+  // Drops active entry l (0 <= l < q) and restores R's triangle by rotations (J alike).
+  void DropRow(int l);
+
+  int n_, m_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd J_, R_;
+  Eigen::VectorXd d_, step_, dual_step_, slack_, u_, normal_;
+  std::vector<int> active_;  // active_[0..q): the rows of R's columns
+  std::vector<char> is_active_;
+  int q_ = 0;
+};
+
+}  // namespace internal
+}  // namespace perchland
+
+#endif  // PERCHLAND_SRC_DUAL_ACTIVE_SET_QP_H_
