@@ -1,5 +1,6 @@
 // One NMPC step (Release), warm-started along gusty closed-loop landings of the nominal
-// reference: only Step() is timed (manual time); the plant runs between steps.
+// reference, the 24000 steps of the 100-run study (seeds 1-100): only Step() is timed (manual
+// time); the plant runs between steps.
 //   build/bench/nmpc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
@@ -116,7 +117,7 @@ void BM_NmpcStep(benchmark::State& state) {
   const double steal1 = StealSeconds();
   if (steal0 >= 0 && steal1 >= 0) state.counters["steal_ms"] = 1e3 * (steal1 - steal0);
 }
-BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(2400);
+BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(24000);
 
 // The paper's study: 100 gusty landings on all cores.
 void BM_MonteCarlo100(benchmark::State& state) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
@@ -85,23 +86,27 @@ TEST(DenseQp, TheSolverObjectRepeatsAFreshSolve) {
 }
 
 // The soft-row test again, by path: the active set solves the hard QP when its multiplier
-// (2) is within the weight, and hands over to the interior point when it is not.
-TEST(DenseQp, TheActiveSetSolvesWhatNeedsNoSlackAndHandsTheRestOver) {
+// (2) is within the weight, and, with the row elastic (its multiplier passed the weight), the
+// penalised one when it is not; the interior point alone gives the same.
+TEST(DenseQp, TheActiveSetSolvesASoftRowOnBothSidesOfItsWeight) {
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(1, 1);
   const Eigen::VectorXd h = Eigen::VectorXd::Constant(1, -3.0);
   const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(1, 1);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(1);
-  const DenseQpResult within = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, 5.0));
-  EXPECT_TRUE(within.by_active_set);
-  EXPECT_NEAR(within.z[0], 2.0, 1e-14);
-  const DenseQpResult over = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, 0.5));
-  EXPECT_FALSE(over.by_active_set);
-  EXPECT_NEAR(over.v[0], 2.5, 1e-8);
   DenseQpOptions ip_only;
   ip_only.active_set_first = false;
-  const DenseQpResult ip = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(1, 5.0), ip_only);
-  EXPECT_FALSE(ip.by_active_set);
-  EXPECT_NEAR(ip.v[0], 1.0, 1e-8);
+  for (double w : {5.0, 0.5}) {
+    const Eigen::VectorXd weight = Eigen::VectorXd::Constant(1, w);
+    const DenseQpResult r = SolveDenseQp(H, h, A, b, weight);
+    EXPECT_TRUE(r.by_active_set) << "w = " << w;
+    const double v = w >= 2.0 ? 1.0 : 3.0 - w;
+    EXPECT_NEAR(r.v[0], v, 1e-14) << "w = " << w;
+    EXPECT_NEAR(r.z[0], std::min(w, 2.0), 1e-14) << "w = " << w;
+    EXPECT_NEAR(r.t[0], v - 1.0, 1e-14) << "w = " << w;
+    const DenseQpResult ip = SolveDenseQp(H, h, A, b, weight, ip_only);
+    EXPECT_FALSE(ip.by_active_set);
+    EXPECT_NEAR(ip.v[0], v, 1e-8) << "w = " << w;
+  }
 }
 
 // The KKT conditions of min 1/2 v'Hv + h'v s.t. Av <= b at (v, z), as the largest residual:
@@ -159,6 +164,90 @@ TEST(DualActiveSetQp, MatchesTheInteriorPointOnRandomQpsOfTheNmpcsSize) {
   EXPECT_GE(max_active, 3);
 }
 
+// The l1 QP's objective 1/2 v'Hv + h'v + sum_soft w_i max(0, A_i v - b_i) at v.
+double L1Objective(const Eigen::MatrixXd& H, const Eigen::VectorXd& h, const Eigen::MatrixXd& A,
+                   const Eigen::VectorXd& b, const Eigen::VectorXd& w, const Eigen::VectorXd& v) {
+  double f = 0.5 * v.dot(H * v) + h.dot(v);
+  const Eigen::VectorXd g = A * v - b;
+  for (int i = 0; i < g.size(); ++i)
+    if (std::isfinite(w[i])) f += w[i] * std::max(0.0, g[i]);
+  return f;
+}
+
+// Soft rows the hard ones push out of reach, as the NMPC's state rows near the net: random
+// QPs of the NMPC's size whose soft rows (45, weights 1 ... 100) are partly infeasible with
+// the 20 hard box rows, each solved in a sequence of 10 nearby ones (h and b moved by 1e-3, as
+// from one SQP iteration to the next) by one solver object, its guess of the violated rows
+// carried from QP to QP; the interior point alone solves each again. The l1 QP's KKT
+// conditions (the soft rows' slacks the violations, their multipliers within the weights),
+// the interior point's optimum where it converges, and after the first of a sequence nearly
+// all by the active set.
+TEST(DenseQp, SoftRowsOutOfReachAreSolvedByTheActiveSetToTheInteriorPointsOptimum) {
+  const int n = 10, m_soft = 45, m = m_soft + 2 * n;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> weight(1.0, 100.0), offset(-0.2, 1.0);
+  DenseQpSolver solver(n, m), ip_solver(n, m);
+  DenseQpResult r = solver.MakeResult(), ip = ip_solver.MakeResult();
+  DenseQpOptions ip_only;
+  ip_only.active_set_first = false;
+  int later_by_active_set = 0, later = 0, with_violation = 0, compared = 0;
+  for (int base = 0; base < 20; ++base) {
+    Eigen::MatrixXd M(n, n), A = Eigen::MatrixXd::Zero(m, n);
+    for (int i = 0; i < n * n; ++i) M.data()[i] = normal(rng);
+    const Eigen::MatrixXd H = M * M.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd h0(n), b0(m), w(m);
+    for (int i = 0; i < n; ++i) h0[i] = 10.0 * normal(rng);
+    for (int i = 0; i < m_soft; ++i) {
+      for (int k = 0; k < n; ++k) A(i, k) = normal(rng);
+      // Offsets below -|A_i|_1 (the box's reach) make a row infeasible within the box.
+      b0[i] = offset(rng) * A.row(i).cwiseAbs().sum();
+      w[i] = weight(rng);
+    }
+    A.bottomRows(2 * n) << Eigen::MatrixXd::Identity(n, n), -Eigen::MatrixXd::Identity(n, n);
+    b0.tail(2 * n).setOnes();  // -1 <= v <= 1, hard
+    w.tail(2 * n).setConstant(kUnbounded);
+    for (int step = 0; step < 10; ++step) {
+      Eigen::VectorXd h = h0, b = b0;
+      for (int i = 0; i < n; ++i) h[i] += 1e-3 * step * normal(rng);
+      for (int i = 0; i < m_soft; ++i) b[i] += 1e-3 * step * normal(rng);
+      solver.Solve(H, h, A, b, w, DenseQpOptions(), &r);
+      ip_solver.Solve(H, h, A, b, w, ip_only, &ip);
+      const std::string at = "base " + std::to_string(base) + " step " + std::to_string(step);
+      if (step > 0) {
+        ++later;
+        later_by_active_set += r.by_active_set;
+      }
+      if (!r.converged) {  // the guesses ran out and the interior point's 60 iterations too
+        EXPECT_FALSE(r.by_active_set) << at;
+        EXPECT_FALSE(ip.converged) << at;
+        continue;
+      }
+      const Eigen::VectorXd g = A * r.v - b;
+      for (int i = 0; i < m_soft; ++i) {
+        EXPECT_NEAR(r.t[i], std::max(0.0, g[i]), 1e-9) << at << " row " << i;
+        EXPECT_LE(r.z[i], w[i]) << at << " row " << i;
+      }
+      EXPECT_LE((H * r.v + h + A.transpose() * r.z).cwiseAbs().maxCoeff(),
+                1e-8 * (1.0 + w.head(m_soft).maxCoeff()))
+          << at;
+      if (ip.converged) {
+        ++compared;
+        const double f = L1Objective(H, h, A, b, w, r.v);
+        const double f_ip = L1Objective(H, h, A, b, w, ip.v);
+        EXPECT_NEAR(f, f_ip, 1e-7 * (1.0 + std::abs(f_ip))) << at;
+        EXPECT_LE((r.v - ip.v).cwiseAbs().maxCoeff(), 1e-5) << at;
+      }
+      with_violation += r.t.maxCoeff() > 1e-6;
+    }
+  }
+  printf("later QPs by the active set %d of %d; compared %d, with a violated soft row %d\n",
+         later_by_active_set, later, compared, with_violation);
+  EXPECT_GE(compared, 180);
+  EXPECT_GE(with_violation, 80);
+  EXPECT_GE(later_by_active_set, 0.9 * later);
+}
+
 // Degenerate: at the optimum (0, 0) three rows are active in two variables (one of them the
 // sum of the others) and one row is repeated; the multipliers still satisfy the KKT
 // conditions.
@@ -188,11 +277,18 @@ TEST(DualActiveSetQp, NamesAnInfeasibleAndANonConvexQp) {
   int changes = 0;
   EXPECT_EQ(qp.Solve(H, h, A, b, 100, &v, &z, &changes), DualActiveSetStatus::kInfeasible);
   EXPECT_EQ(qp.Solve(-H, h, A, b, 100, &v, &z, &changes), DualActiveSetStatus::kNotConvex);
-  // The dense QP's soft rows make the infeasible pair solvable: the interior point takes it.
+  // The dense QP's soft rows make the infeasible pair solvable: the active set takes it with
+  // one row elastic, and the interior point alone finds the same.
   const DenseQpResult r = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(2, 10.0));
   EXPECT_TRUE(r.converged);
-  EXPECT_FALSE(r.by_active_set);
-  EXPECT_NEAR(r.v[0], 0.0, 1e-8);
+  EXPECT_TRUE(r.by_active_set);
+  EXPECT_NEAR(r.v[0], 0.0, 1e-12);
+  EXPECT_NEAR(r.t[0] + r.t[1], 2.0, 1e-12);
+  DenseQpOptions ip_only;
+  ip_only.active_set_first = false;
+  const DenseQpResult ip = SolveDenseQp(H, h, A, b, Eigen::VectorXd::Constant(2, 10.0), ip_only);
+  EXPECT_TRUE(ip.converged);
+  EXPECT_NEAR(ip.v[0], 0.0, 1e-8);
   EXPECT_STREQ(internal::DualActiveSetStatusName(DualActiveSetStatus::kInfeasible), "infeasible");
 }
 

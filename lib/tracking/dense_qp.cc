@@ -196,7 +196,9 @@ DenseQpSolver::DenseQpSolver(int num_variables, int num_rows)
     : n_(num_variables),
       m_(num_rows),
       ip_(std::make_unique<Iterate>(num_variables, num_rows)),
-      active_set_(num_variables, num_rows) {}
+      active_set_(num_variables, num_rows),
+      elastic_(num_rows, 0),
+      h_elastic_(num_variables) {}
 DenseQpSolver::~DenseQpSolver() = default;
 
 DenseQpResult DenseQpSolver::MakeResult() const {
@@ -220,17 +222,12 @@ void DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
   CHECK_EQ(soft_weight.size(), m_);
   r->by_active_set = false;
   if (options.active_set_first) {
-    int changes = 0;
-    const DualActiveSetStatus status =
-        active_set_.Solve(H, h, A, b, options.max_active_set_iterations, &r->v, &r->z, &changes);
-    bool within_weights = status == DualActiveSetStatus::kSolved;
-    for (int i = 0; within_weights && i < m_; ++i) within_weights = r->z[i] <= soft_weight[i];
-    if (within_weights) {
-      r->converged = true;
-      r->by_active_set = true;
-      r->iterations = changes;
-      r->t.setZero();
-      return;
+    int guesses = 0;
+    for (;;) {
+      int correction = -1;
+      if (SolveByActiveSet(H, h, A, b, soft_weight, options, r, &correction)) return;
+      if (correction < 0 || ++guesses > options.max_elastic_guesses) break;
+      elastic_[correction] = !elastic_[correction];
     }
   }
   Iterate& ip = *ip_;
@@ -263,6 +260,68 @@ void DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
     r->iterations = it + 1;
   }
   ip.Result(r);
+  // The soft rows this solution violates: the next solve's first guess (the NMPC's next QP,
+  // its second-order correction or its next iteration, usually violates the same).
+  for (int i = 0; i < m_; ++i)
+    elastic_[i] = std::isfinite(soft_weight[i]) && r->t[i] > 1e-9 * (1.0 + std::abs(b[i]));
+}
+
+bool DenseQpSolver::SolveByActiveSet(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
+                                     const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                     const Eigen::VectorXd& soft_weight,
+                                     const DenseQpOptions& options, DenseQpResult* r,
+                                     int* correction) {
+  *correction = -1;
+  h_elastic_ = h;
+  for (int i = 0; i < m_; ++i) {
+    if (elastic_[i] && !std::isfinite(soft_weight[i])) elastic_[i] = 0;  // a hard row now
+    if (elastic_[i]) h_elastic_.noalias() += soft_weight[i] * A.row(i).transpose();
+  }
+  int changes = 0;
+  const DualActiveSetStatus status = active_set_.Solve(
+      H, h_elastic_, A, b, options.max_active_set_iterations, &r->v, &r->z, &changes, &elastic_);
+  if (status == DualActiveSetStatus::kInfeasible) {
+    // The entering row if it is soft; else (a hard row the active soft rows keep out of
+    // reach) the active soft row with the largest multiplier.
+    const int p = active_set_.InfeasibleRow();
+    if (p >= 0 && std::isfinite(soft_weight[p])) {
+      *correction = p;
+    } else {
+      double largest = -1.0;
+      for (int j = 0; j < active_set_.ActiveRows(); ++j) {
+        const int row = active_set_.ActiveRow(j);
+        if (std::isfinite(soft_weight[row]) && active_set_.ActiveMultiplier(j) > largest) {
+          largest = active_set_.ActiveMultiplier(j);
+          *correction = row;
+        }
+      }
+    }
+    return false;
+  }
+  if (status != DualActiveSetStatus::kSolved) return false;
+  // The l1 QP's conditions: an elastic row violated (slack t = A_i v - b_i >= 0, multiplier
+  // w_i), every other soft row's multiplier within its weight (slack 0).
+  for (int i = 0; i < m_; ++i) {
+    if (elastic_[i]) {
+      const double violation = A.row(i).dot(r->v) - b[i];
+      if (violation < 0.0) {
+        *correction = i;
+        return false;
+      }
+      r->z[i] = soft_weight[i];
+      r->t[i] = violation;
+    } else {
+      if (r->z[i] > soft_weight[i]) {
+        *correction = i;
+        return false;
+      }
+      r->t[i] = 0.0;
+    }
+  }
+  r->converged = true;
+  r->by_active_set = true;
+  r->iterations = changes;
+  return true;
 }
 
 DenseQpResult SolveDenseQp(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,

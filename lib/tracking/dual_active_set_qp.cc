@@ -90,7 +90,8 @@ void DualActiveSetQp::DropRow(int l) {
 DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
                                            const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                            int max_iterations, Eigen::VectorXd* v,
-                                           Eigen::VectorXd* z, int* iterations) {
+                                           Eigen::VectorXd* z, int* iterations,
+                                           const std::vector<char>* ignore) {
   CHECK_EQ(H.rows(), n_);
   CHECK_EQ(H.cols(), n_);
   CHECK_EQ(h.size(), n_);
@@ -99,8 +100,10 @@ DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen
   CHECK_EQ(b.size(), m_);
   CHECK_EQ(v->size(), n_);
   CHECK_EQ(z->size(), m_);
+  CHECK(ignore == nullptr || static_cast<int>(ignore->size()) == m_);
   *iterations = 0;
   q_ = 0;
+  infeasible_row_ = -1;
   std::fill(is_active_.begin(), is_active_.end(), 0);
   std::fill(active_.begin(), active_.end(), -1);
   z->setZero();
@@ -127,7 +130,7 @@ DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen
     int p = -1;
     double worst = 0.0;
     for (int i = 0; i < m_; ++i) {
-      if (is_active_[i]) continue;
+      if (is_active_[i] || (ignore && (*ignore)[i])) continue;
       double ax = 0.0, scale = std::abs(b[i]);
       for (int k = 0; k < n_; ++k) {
         const double t = A(i, k) * (*v)[k];
@@ -170,7 +173,10 @@ DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen
         const double s = b[p] - A.row(p).dot(*v);
         t2 = std::max(0.0, -s / step_.dot(normal_));
       }
-      if (t1 == kInf && t2 == kInf) return DualActiveSetStatus::kInfeasible;
+      if (t1 == kInf && t2 == kInf) {
+        infeasible_row_ = p;
+        return DualActiveSetStatus::kInfeasible;
+      }
       ++*iterations;
       const double t = std::min(t1, t2);
       if (t2 < kInf) v->noalias() += t * step_;

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <vector>
 
 #include "perchland/tracking/internal/dual_active_set_qp.h"
 
@@ -24,10 +25,16 @@ namespace internal {
 struct DenseQpOptions {
   int max_iterations = 60;
   double tolerance = 1e-10;  // residuals relative to the data, and the duality measure
-  // First the dual active-set method (dual_active_set_qp.h) with every row hard: its solution
-  // is this QP's whenever it exists with each soft row's multiplier at most the row's weight
-  // (the soft rows' slacks then are zero). Otherwise, and with this off, the interior point.
+  // First the dual active-set method (dual_active_set_qp.h) on a guess of the soft rows the
+  // solution violates (elastic: moved into the objective as w_i a_i^T v, the l1 penalty of a
+  // row that stays violated; the others hard). Its solution is this QP's when the elastic rows
+  // stay violated and every other soft row's multiplier is at most its weight. The guess
+  // starts from the last solve's and is corrected row by row (a soft row the hard rows cannot
+  // meet, or whose multiplier passes its weight, becomes elastic; an elastic row met becomes
+  // hard again), at most max_elastic_guesses times. Otherwise, and with this off, the
+  // interior point.
   bool active_set_first = true;
+  int max_elastic_guesses = 8;
   int max_active_set_iterations = 100;  // active-set changes before the interior point
 };
 
@@ -60,9 +67,19 @@ class DenseQpSolver {
 
  private:
   class Iterate;
+  // The dual active set with the rows elastic_[i] in the objective; true (and *result
+  // written) when its solution is the QP's, else *correction is the row whose guess was wrong
+  // (-1: none to correct).
+  bool SolveByActiveSet(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
+                        const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                        const Eigen::VectorXd& soft_weight, const DenseQpOptions& options,
+                        DenseQpResult* result, int* correction);
+
   int n_, m_;
   std::unique_ptr<Iterate> ip_;
   DualActiveSetQp active_set_;
+  std::vector<char> elastic_;  // the guess: the soft rows the last solution violates
+  Eigen::VectorXd h_elastic_;
 };
 
 // One QP with a solver of its own (allocates: for tests and one-off solves).

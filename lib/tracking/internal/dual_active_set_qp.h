@@ -36,12 +36,20 @@ class DualActiveSetQp {
   // H (n x n) symmetric; A (m x n), b (m), h (n) of the construction sizes (CHECKed).
   // kSolved: *v the minimiser, *z (m) its multipliers (>= 0, zero off the active set:
   // H v + h + A^T z = 0). Otherwise *v and *z hold the last iterate. *iterations: the active
-  // set's changes (rows added and dropped).
+  // set's changes (rows added and dropped). Rows i with (*ignore)[i] set (ignore null: none)
+  // are not constraints of this solve (their z is 0).
   DualActiveSetStatus Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
                             const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int max_iterations,
-                            Eigen::VectorXd* v, Eigen::VectorXd* z, int* iterations);
+                            Eigen::VectorXd* v, Eigen::VectorXd* z, int* iterations,
+                            const std::vector<char>* ignore = nullptr);
 
   int ActiveRows() const { return q_; }
+  // The rows of the active set at the end of the last solve and their multipliers
+  // (0 <= j < ActiveRows()).
+  int ActiveRow(int j) const { return active_[j]; }
+  double ActiveMultiplier(int j) const { return u_[j]; }
+  // After kInfeasible: the row that entered with no step to meet it.
+  int InfeasibleRow() const { return infeasible_row_; }
 
  private:
   // Adds row p (normal n_p = -A_p, d = J^T n_p) to the active set: rotates J so that d has
@@ -57,6 +65,7 @@ class DualActiveSetQp {
   std::vector<int> active_;  // active_[0..q): the rows of R's columns
   std::vector<char> is_active_;
   int q_ = 0;
+  int infeasible_row_ = -1;
 };
 
 }  // namespace internal
