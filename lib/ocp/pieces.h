@@ -39,7 +39,8 @@ struct TranscriptionPieces {
 
 // The pieces of `ocp` (finalized) at trajectory `t` (N + 1 states, N inputs) and, for the
 // curvature (second_order), multipliers `m` (lambda 6 N, mu NumInequalities()). Writes into
-// *pieces, reusing its storage: a call with the sizes of the last allocates nothing.
+// *pieces, reusing its storage: a call with the sizes of the last allocates nothing. A
+// first-order call leaves HA and HG as they were (a solver may keep an earlier curvature).
 void EvaluateTranscriptionPieces(const ShootingTranscription& ocp, const Trajectory& t,
                                  const Multipliers& m, bool second_order,
                                  TranscriptionPieces* pieces);

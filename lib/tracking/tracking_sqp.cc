@@ -16,6 +16,7 @@ namespace perchland {
 namespace internal {
 namespace {
 
+constexpr int kStageSize = kStateSize + kInputSize;
 // Every row of one node's g_X over x_j (the pieces' NodeJacobian holds the curved rows only).
 using NodeRowsJacobian = Eigen::Matrix<double, TrackingSqp::kMaxNodeRows, kStateSize>;
 
@@ -80,8 +81,9 @@ struct TrackingSqp::Workspace {
         W(nw, nw),
         W_cost(nw, nw),
         T(nw, nu_vars),
-        WT(nw, nu_vars),
         Hc(nu_vars, nu_vars),
+        stage_rows(kStageSize, nu_vars),
+        stage_product(kStageSize, nu_vars),
         eigenvectors(nu_vars, nu_vars),
         scaled_eigenvectors(nu_vars, nu_vars),
         A(m, nu_vars),
@@ -96,6 +98,9 @@ struct TrackingSqp::Workspace {
         qp(qp_solver.MakeResult()),
         soc(qp_solver.MakeResult()) {
     lin.G.resize(n + 1);
+    // Sized here, not at the first curvature (a solve may converge on first-order pieces).
+    lin.pieces.HA.resize(n);
+    lin.pieces.HG.resize(n + 1);
     lin.G_input.setZero(ni, kInputSize);
     lin.point.states.resize(n + 1, kStateSize);
     lin.point.inputs.resize(n, kInputSize);
@@ -107,7 +112,13 @@ struct TrackingSqp::Workspace {
   int nu_vars, nw, m;
   Linearisation lin;
   Eigen::VectorXd grad, t0, hc, b, soft, w, w_grad, lambda, trial_rows, b_soc, node_rows;
-  Eigen::MatrixXd W, W_cost, T, WT, Hc, eigenvectors, scaled_eigenvectors, A;
+  Eigen::MatrixXd W, W_cost, T, Hc;
+  // BuildCondensedQp's, one stage (x_j, u_j) at a time: its rows of T and their product with
+  // its Hessian block (8 x 2N, the leading corner used).
+  Eigen::MatrixXd stage_rows, stage_product;
+  Eigen::MatrixXd eigenvectors, scaled_eigenvectors, A;
+  Eigen::Matrix<double, kStageSize, kStageSize> stage_block;
+  Eigen::Matrix<double, kStageSize, 1> stage_vector, stage_gradient;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> floored_hessian;
   // FloorCurvature's: the eigen-decomposition of Hc (SelfAdjointEigenSolver's steps).
   Eigen::VectorXd eigenvalues, subdiagonal, householder, householder_workspace, floored;
@@ -132,7 +143,13 @@ TrackingSqp::TrackingSqp(ShootingTranscription ocp) : ocp_(std::move(ocp)) {
       return v.input ? U(v.node) + v.index : (v.node >= 1 ? X(v.node) + v.index : -1);
     };
     const int a = index(e.row), b = index(e.col);
-    if (a >= 0 && b >= 0) ws_->W_cost(a, b) += 2.0 * e.value;
+    if (a < 0 || b < 0) continue;
+    // The condensing works stage by stage (x_j with u_j): the cost may not couple stages.
+    if (e.row.node != e.col.node)
+      throw std::invalid_argument(
+          "TrackingSqp: the cost couples the variables of two stages (nodes " +
+          std::to_string(e.row.node) + " and " + std::to_string(e.col.node) + ")");
+    ws_->W_cost(a, b) += 2.0 * e.value;
   }
   const std::vector<InputConstraints::RowGradient>& rows = ocp_.input_constraints->row_gradients();
   for (int r = 0; r < ni_; ++r) ws_->lin.G_input(r, rows[r].input) = rows[r].sign;
@@ -142,12 +159,19 @@ TrackingSqp::TrackingSqp(ShootingTranscription ocp) : ocp_(std::move(ocp)) {
 TrackingSqp::~TrackingSqp() = default;
 
 void TrackingSqp::ResetMultipliers() {
+  have_curvature_ = false;
   lambda_.setZero(kStateSize * n_);
   z_.setZero(nr_ * n_ + ni_ * n_);
   have_multipliers_ = false;
 }
 
 void TrackingSqp::ShiftMultipliers() {
+  if (have_curvature_) {  // arc j + 1's curvature to arc j, node j + 1's to node j; the last stay
+    std::vector<TranscriptionPieces::ArcHessian>& HA = ws_->lin.pieces.HA;
+    std::vector<TranscriptionPieces::NodeHessian>& HG = ws_->lin.pieces.HG;
+    for (int j = 0; j + 1 < n_; ++j) HA[j] = HA[j + 1];
+    for (int j = 1; j < n_; ++j) HG[j] = HG[j + 1];
+  }
   // One arc forward in place (a forward copy: each entry moves to a lower index); the last
   // node's and the last arc's inequality multipliers stay as they were, the last defect's are 0.
   auto shift = [](double* v, int block, int blocks) {
@@ -349,12 +373,41 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
     T.block<kStateSize, kInputSize>(row, U(j)) += Bj;
     t0.segment<kStateSize>(row) -= lin.pieces.c.segment<kStateSize>(kStateSize * j);
   }
-  // (Small products: coefficient-wise, Eigen's blocked GEMM costs more at these sizes.)
-  ws->WT.noalias() = W.lazyProduct(T);
-  ws->Hc.noalias() = T.transpose().lazyProduct(ws->WT);
-  ws->w_grad.noalias() = W * t0;
-  ws->w_grad += ws->grad;
-  ws->hc.noalias() = T.transpose() * ws->w_grad;
+  // Hc = T^T W T and hc = T^T (W t0 + grad), stage by stage: W couples only x_j with u_j, and
+  // stage j's rows of T, Z_j = [dx_j; du_j] in du, are zero past column 2 j + 2.
+  ws->Hc.setZero();
+  ws->hc.setZero();
+  for (int j = 0; j <= n_; ++j) {
+    const int cols = std::min(kInputSize * (j + 1), nu_vars);  // Z_j's nonzero columns
+    const int nx = j >= 1 ? kStateSize : 0, nu = j < n_ ? kInputSize : 0;
+    const int r = nx + nu;
+    auto Z = ws->stage_rows.topLeftCorner(r, cols);
+    auto Wj = ws->stage_block.topLeftCorner(r, r);
+    auto rhs = ws->stage_vector.head(r);
+    if (nx) {
+      Z.topRows(nx) = T.block(X(j), 0, nx, cols);
+      Wj.topLeftCorner(nx, nx) = W.block(X(j), X(j), nx, nx);
+      rhs.head(nx) = t0.segment(X(j), nx);
+    }
+    if (nu) {
+      Z.bottomRows(nu) = T.block(U(j), 0, nu, cols);
+      Wj.bottomRightCorner(nu, nu) = W.block(U(j), U(j), nu, nu);
+      rhs.tail(nu) = t0.segment(U(j), nu);
+    }
+    if (nx && nu) {
+      Wj.topRightCorner(nx, nu) = W.block(X(j), U(j), nx, nu);
+      Wj.bottomLeftCorner(nu, nx) = W.block(U(j), X(j), nu, nx);
+    }
+    auto WZ = ws->stage_product.topLeftCorner(r, cols);
+    WZ.noalias() = Wj.lazyProduct(Z);
+    ws->Hc.topLeftCorner(cols, cols).noalias() += Z.transpose().lazyProduct(WZ);
+    // W t0 + grad on stage j, then its share of hc.
+    auto g = ws->stage_gradient.head(r);
+    g.noalias() = Wj * rhs;
+    if (nx) g.head(nx) += ws->grad.segment(X(j), nx);
+    if (nu) g.tail(nu) += ws->grad.segment(U(j), nu);
+    ws->hc.head(cols).noalias() += Z.transpose() * g;
+  }
   if (second_order) FloorCurvature(o.min_curvature);
   // Linearised inequalities in du: node rows (soft), input rows (hard).
   for (int j = 1; j <= n_; ++j) {
@@ -373,8 +426,8 @@ void TrackingSqp::BuildCondensedQp(bool second_order, const TrackingSqpOptions& 
   ws->soft.tail(ni_ * n_).setConstant(std::numeric_limits<double>::infinity());
 }
 
-void TrackingSqp::LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& o, StateMatrix* x,
-                             InputMatrix* u, double* phi, TrackingSqpSummary* sum) {
+double TrackingSqp::LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& o, StateMatrix* x,
+                               InputMatrix* u, double* phi, TrackingSqpSummary* sum) {
   // Armijo backtracking on the exact-penalty merit f + w |g_X^+|_1 of the inputs; a full step
   // that fails gets one second-order correction (the QP again with the node rows shifted by
   // their values at the trial point) before it is shortened.
@@ -426,7 +479,9 @@ void TrackingSqp::LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& 
     *u = u0;
     *x = x0;
     *phi = phi0;
+    return 0.0;
   }
+  return step;
 }
 
 TrackingSqpSummary TrackingSqp::Solve(const TrackingSqpOptions& o, StateMatrix* x, InputMatrix* u) {
@@ -442,13 +497,29 @@ TrackingSqpSummary TrackingSqp::Solve(const TrackingSqpOptions& o, StateMatrix* 
   // inputs, and the merit needs no defect term (so the second-order growth of the defects
   // along a step cannot make the line search reject it, the Maratos effect).
   double phi = SimulateAndMerit(o.soft_weight, x, *u, &ws.trial_rows);
+  double step = 0.0, stationarity = 0.0, scale = 1.0;  // the last iteration's
+  bool have_curvature = false;  // the pieces hold a curvature (this solve's or shifted)
   for (int it = 0;; ++it) {
     const bool second_order = o.exact_hessian && have_multipliers_;
-    Linearise(*x, *u, second_order, &ws.lin);
+    const bool shifted = second_order && it == 0 && o.shift_curvature && have_curvature_;
+    const bool check_first =
+        second_order && it > 0 && step == 1.0 && stationarity <= o.first_order_check * scale;
+    const bool curvature_now = second_order && !shifted && !check_first;
+    Linearise(*x, *u, curvature_now, &ws.lin);
+    sum.curvature_evaluations += curvature_now;
+    sum.first_order_checks += check_first;
+    have_curvature = have_curvature || curvature_now || shifted;
     sum.objective = CostAndGradient(*x, *u, &ws.grad);
     sum.max_defect = ws.lin.pieces.c.cwiseAbs().maxCoeff();
     sum.max_violation = std::max(0.0, ws.lin.pieces.g.head(m_nodes).maxCoeff());
     if (have_multipliers_ && KktPoint(o, &sum)) break;
+    stationarity = sum.stationarity;
+    scale = 1.0 + ws.grad.lpNorm<Eigen::Infinity>();
+    if (check_first) {  // not a KKT point after all: the curvature for the QP
+      Linearise(*x, *u, true, &ws.lin);
+      ++sum.curvature_evaluations;
+      have_curvature = true;
+    }
     if (it >= o.max_iterations ||
         std::chrono::duration<double>(Clock::now() - start).count() >= o.time_limit)
       break;
@@ -466,8 +537,9 @@ TrackingSqpSummary TrackingSqp::Solve(const TrackingSqpOptions& o, StateMatrix* 
     ws.w_grad += ws.grad;
     BackwardDefectMultipliers(ws.w_grad, ws.lin, &lambda_);
     have_multipliers_ = true;
-    LineSearch(qp, o, x, u, &phi, &sum);
+    step = LineSearch(qp, o, x, u, &phi, &sum);
   }
+  have_curvature_ = have_curvature;
   return sum;
 }
 

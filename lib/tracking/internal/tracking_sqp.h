@@ -39,6 +39,16 @@ struct TrackingSqpOptions {
   double min_curvature = 1e-3;  // eigenvalue floor of the condensed Hessian (exact mode)
   double soft_weight = 1e5;     // l1 weight of the state rows
   double time_limit = 1e30;     // [s], checked between iterations
+  // The curvature (exact mode) is the costliest piece of an iteration, and two of them need
+  // none of it fresh:
+  // - a warm-started solve's first QP takes the last solve's final curvature shifted by one
+  //   arc (ShiftMultipliers), with first-order pieces at the new point;
+  // - after a full step from an iterate whose stationarity was at most
+  //   first_order_check * (1 + |grad f|_inf), Newton's convergence makes the next iterate
+  //   likely a KKT point: it is linearised to first order for the test, the curvature
+  //   evaluated only when the test fails (<= 0: never).
+  bool shift_curvature = true;
+  double first_order_check = 1e-4;
   DenseQpOptions qp;
 };
 
@@ -49,6 +59,8 @@ struct TrackingSqpSummary {
   int qp_iterations = 0;   // interior-point iterations over all QPs
   int line_search_backtracks = 0;
   int second_order_corrections = 0;
+  int curvature_evaluations = 0;  // second-order linearisations (exact mode)
+  int first_order_checks = 0;     // iterates linearised to first order for the KKT test first
   double objective = 0.0;
   double stationarity = 0.0;
   double max_defect = 0.0;
@@ -75,7 +87,8 @@ class TrackingSqp {
   // The multipliers held by the solver are the start (see ShiftMultipliers / ResetMultipliers).
   TrackingSqpSummary Solve(const TrackingSqpOptions& options, StateMatrix* x, InputMatrix* u);
 
-  // Moves the multipliers one arc forward (the warm start of the next control step).
+  // Moves the multipliers one arc forward (the warm start of the next control step), and the
+  // last solve's curvature with them (TrackingSqpOptions::shift_curvature).
   void ShiftMultipliers();
   void ResetMultipliers();
 
@@ -95,9 +108,10 @@ class TrackingSqp {
   bool KktPoint(const TrackingSqpOptions& o, TrackingSqpSummary* sum);
   // The condensed QP in du of the linearisation in ws (Hc, hc, A, b, soft; W, T, t0 too).
   void BuildCondensedQp(bool second_order, const TrackingSqpOptions& o);
-  // Takes a step along the QP's solution (or its correction), updating x, u and the merit.
-  void LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& o, StateMatrix* x,
-                  InputMatrix* u, double* phi, TrackingSqpSummary* sum);
+  // Takes a step along the QP's solution (or its correction), updating x, u and the merit;
+  // returns the step length taken (1 for the correction, 0 when no step decreased the merit).
+  double LineSearch(const DenseQpResult& qp, const TrackingSqpOptions& o, StateMatrix* x,
+                    InputMatrix* u, double* phi, TrackingSqpSummary* sum);
   void Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                  Linearisation* lin) const;
   // The defect multipliers (6N) that zero the x-rows of grad L for the cost gradient `grad`
@@ -114,6 +128,8 @@ class TrackingSqp {
   int n_, nr_, ni_;
   Eigen::VectorXd lambda_, z_;
   bool have_multipliers_ = false;
+  // The workspace's pieces hold a curvature of the last solve (shifted by ShiftMultipliers).
+  bool have_curvature_ = false;
   std::unique_ptr<Workspace> ws_;
 };
 
