@@ -32,6 +32,7 @@ DualActiveSetQp::DualActiveSetQp(int num_variables, int num_rows)
       step_(num_variables),
       dual_step_(num_variables),
       slack_(num_rows),
+      row_norm_(num_rows),
       u_(num_variables),
       normal_(num_variables),
       active_(num_variables, -1),
@@ -43,7 +44,7 @@ void DualActiveSetQp::AddRow(int p) {
   for (int j = n_ - 1; j > q_; --j) {
     const double a = d_[j - 1], b = d_[j];
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b), c = a / h, s = b / h;
+    const double h = std::sqrt(a * a + b * b), c = a / h, s = b / h;
     d_[j - 1] = h;
     d_[j] = 0.0;
     for (int i = 0; i < n_; ++i) {
@@ -70,7 +71,7 @@ void DualActiveSetQp::DropRow(int l) {
   for (int j = l; j + 1 < q_; ++j) {
     const double a = R_(j, j), b = R_(j + 1, j);
     if (b == 0.0) continue;
-    const double h = std::hypot(a, b), c = a / h, s = b / h;
+    const double h = std::sqrt(a * a + b * b), c = a / h, s = b / h;
     for (int k = j; k + 1 < q_; ++k) {
       const double x = R_(j, k), y = R_(j + 1, k);
       R_(j, k) = c * x + s * y;
@@ -107,6 +108,7 @@ DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen
   std::fill(is_active_.begin(), is_active_.end(), 0);
   std::fill(active_.begin(), active_.end(), -1);
   z->setZero();
+  row_norm_.noalias() = A.cwiseAbs().rowwise().sum();
   llt_.compute(H);
   if (llt_.info() != Eigen::Success) return DualActiveSetStatus::kNotConvex;
   // J = L^-T (upper triangular: U J = I with U = L^T), column by column.
@@ -127,19 +129,15 @@ DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen
   for (;;) {
     // The most violated inactive row (violations within round-off of the row's terms do not
     // count).
+    slack_ = b;
+    slack_.noalias() -= A * (*v);
+    const double v_max = v->lpNorm<Eigen::Infinity>();
     int p = -1;
     double worst = 0.0;
     for (int i = 0; i < m_; ++i) {
       if (is_active_[i] || (ignore && (*ignore)[i])) continue;
-      double ax = 0.0, scale = std::abs(b[i]);
-      for (int k = 0; k < n_; ++k) {
-        const double t = A(i, k) * (*v)[k];
-        ax += t;
-        scale += std::abs(t);
-      }
-      const double s = b[i] - ax;
-      slack_[i] = s;
-      if (s < -1e-12 * (1.0 + scale) && s < worst) {
+      const double s = slack_[i];
+      if (s < worst && s < -1e-12 * (1.0 + std::abs(b[i]) + row_norm_[i] * v_max)) {
         worst = s;
         p = i;
       }

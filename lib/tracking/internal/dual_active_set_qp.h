@@ -61,7 +61,7 @@ class DualActiveSetQp {
   int n_, m_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::MatrixXd J_, R_;
-  Eigen::VectorXd d_, step_, dual_step_, slack_, u_, normal_;
+  Eigen::VectorXd d_, step_, dual_step_, slack_, row_norm_, u_, normal_;
   std::vector<int> active_;  // active_[0..q): the rows of R's columns
   std::vector<char> is_active_;
   int q_ = 0;
