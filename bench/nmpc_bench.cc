@@ -1,6 +1,6 @@
 // One NMPC step (Release), warm-started along gusty closed-loop landings of the nominal
-// reference, the 24000 steps of the 100-run study (seeds 1-100): only Step() is timed (manual
-// time); the plant runs between steps.
+// reference, the 24000 steps of the 100-run study (seeds 1-100) and the 240000 of the 1000-run
+// one: only Step() is timed (manual time); the plant runs between steps.
 //   build/bench/nmpc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
@@ -117,7 +117,9 @@ void BM_NmpcStep(benchmark::State& state) {
   const double steal1 = StealSeconds();
   if (steal0 >= 0 && steal1 >= 0) state.counters["steal_ms"] = 1e3 * (steal1 - steal0);
 }
+// The steps of the 100-run study (seeds 1-100) and of the 1000-run one (seeds 1-1000).
 BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(24000);
+BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(240000);
 
 // The paper's study: 100 gusty landings on all cores.
 void BM_MonteCarlo100(benchmark::State& state) {
