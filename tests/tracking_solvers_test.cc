@@ -9,6 +9,7 @@
 
 #include "perchland/io/yaml_loader.h"
 #include "perchland/model/trim.h"
+#include "perchland/ocp/costs.h"
 #include "perchland/ocp/ocp_factory.h"
 #include "perchland/tracking/internal/dense_qp.h"
 #include "perchland/tracking/internal/dual_active_set_qp.h"
@@ -336,6 +337,25 @@ TEST(TrackingSqp, RefusesAProblemWithAFixedFirstInput) {
   TrackingOcp t = BuildTrackingOcp(a, s);
   t.ocp.fixed_initial_input = true;
   EXPECT_THROW(internal::TrackingSqp sqp(t.ocp), std::invalid_argument);
+}
+
+// The condensing goes stage by stage: a cost that couples two stages (the landing's input-rate
+// term couples u_k with u_{k-1}) is refused by name, not condensed wrongly.
+TEST(TrackingSqp, RefusesACostThatCouplesStages) {
+  const AircraftParams a = LoadAircraft(PERCHLAND_DATA_DIR "/aircraft/aerosonde.yaml");
+  const Scenario s = LoadScenario(PERCHLAND_DATA_DIR "/scenarios/nominal.yaml");
+  TrackingOcp t = BuildTrackingOcp(a, s);
+  t.ocp.cost = std::make_shared<InputEffortCost>(1.0, 1.0);
+  try {
+    internal::TrackingSqp sqp(t.ocp);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("couples the variables of two stages"), std::string::npos)
+        << e.what();
+  }
+  // The stage-wise cost of the same problem is taken.
+  t.ocp.cost = std::make_shared<InputEffortCost>(1.0, 0.0);
+  EXPECT_NO_THROW(internal::TrackingSqp sqp(t.ocp));
 }
 
 }  // namespace

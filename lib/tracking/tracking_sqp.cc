@@ -145,7 +145,7 @@ TrackingSqp::TrackingSqp(ShootingTranscription ocp) : ocp_(std::move(ocp)) {
     const int a = index(e.row), b = index(e.col);
     if (a < 0 || b < 0) continue;
     // The condensing works stage by stage (x_j with u_j): the cost may not couple stages.
-    if (e.row.node != e.col.node)
+    if (e.row.node != e.col.node && e.value != 0.0)
       throw std::invalid_argument(
           "TrackingSqp: the cost couples the variables of two stages (nodes " +
           std::to_string(e.row.node) + " and " + std::to_string(e.col.node) + ")");

@@ -7,9 +7,9 @@
 // the unconstrained minimum, the most violated row enters the active set, rows whose
 // multiplier would turn negative leave it, every iterate dual feasible; the factors (J = L^-T
 // rotated, R upper triangular with J^T N_active = [R; 0]) are updated by Givens rotations, so
-// an iteration costs O(n^2) after one Cholesky factorisation of H. For the NMPC's condensed
-// QP (10 inputs, 65 rows, a handful active) that is a few microseconds where the interior
-// point (dense_qp.h) takes ten Newton systems; docs/nmpc.md has the measurements.
+// an iteration costs O(n^2) after one Cholesky factorisation of H. The NMPC's condensed QP
+// has few rows active, so that is far less than the interior point's Newton systems
+// (dense_qp.h); docs/nmpc.md has the measurements.
 // The solver owns its workspace, sized once: a solve allocates nothing.
 #ifndef PERCHLAND_SRC_DUAL_ACTIVE_SET_QP_H_
 #define PERCHLAND_SRC_DUAL_ACTIVE_SET_QP_H_
