@@ -88,6 +88,55 @@ void DualActiveSetQp::DropRow(int l) {
   active_[q_] = -1;
 }
 
+bool DualActiveSetQp::Factorise(const Eigen::MatrixXd& H) {
+  llt_.compute(H);
+  if (llt_.info() != Eigen::Success) return false;
+  // J = L^-T (upper triangular: U J = I with U = L^T), column by column.
+  const auto U = llt_.matrixU();
+  J_.setZero();
+  for (int c = 0; c < n_; ++c) {
+    J_(c, c) = 1.0 / U(c, c);
+    for (int r = c - 1; r >= 0; --r) {
+      double sum = 0.0;
+      for (int k = r + 1; k <= c; ++k) sum += U(r, k) * J_(k, c);
+      J_(r, c) = -sum / U(r, r);
+    }
+  }
+  return true;
+}
+
+int DualActiveSetQp::MostViolatedRow(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                     const Eigen::VectorXd& v, const std::vector<char>* ignore) {
+  // Violations within round-off of the row's terms do not count.
+  slack_ = b;
+  slack_.noalias() -= A * v;
+  const double v_max = v.lpNorm<Eigen::Infinity>();
+  int p = -1;
+  double worst = 0.0;
+  for (int i = 0; i < m_; ++i) {
+    if (is_active_[i] || (ignore && (*ignore)[i])) continue;
+    const double s = slack_[i];
+    if (s < worst && s < -1e-12 * (1.0 + std::abs(b[i]) + row_norm_[i] * v_max)) {
+      worst = s;
+      p = i;
+    }
+  }
+  return p;
+}
+
+void DualActiveSetQp::Directions(const Eigen::MatrixXd& A, int p) {
+  for (int k = 0; k < n_; ++k) normal_[k] = -A(p, k);
+  d_.noalias() = J_.transpose() * normal_;
+  // Primal direction J2 d2 (the columns of J past the active set), dual R^-1 d1.
+  const int free = n_ - q_;
+  step_.noalias() = J_.rightCols(free) * d_.tail(free);
+  for (int j = q_ - 1; j >= 0; --j) {
+    double sum = d_[j];
+    for (int k = j + 1; k < q_; ++k) sum -= R_(j, k) * dual_step_[k];
+    dual_step_[j] = sum / R_(j, j);
+  }
+}
+
 DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& h,
                                            const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                            int max_iterations, Eigen::VectorXd* v,
@@ -109,53 +158,19 @@ DualActiveSetStatus DualActiveSetQp::Solve(const Eigen::MatrixXd& H, const Eigen
   std::fill(active_.begin(), active_.end(), -1);
   z->setZero();
   row_norm_.noalias() = A.cwiseAbs().rowwise().sum();
-  llt_.compute(H);
-  if (llt_.info() != Eigen::Success) return DualActiveSetStatus::kNotConvex;
-  // J = L^-T (upper triangular: U J = I with U = L^T), column by column.
-  const auto U = llt_.matrixU();
-  J_.setZero();
-  for (int c = 0; c < n_; ++c) {
-    J_(c, c) = 1.0 / U(c, c);
-    for (int r = c - 1; r >= 0; --r) {
-      double sum = 0.0;
-      for (int k = r + 1; k <= c; ++k) sum += U(r, k) * J_(k, c);
-      J_(r, c) = -sum / U(r, r);
-    }
-  }
+  if (!Factorise(H)) return DualActiveSetStatus::kNotConvex;
   // The unconstrained minimum v = -H^-1 h = -J J^T h.
   d_.noalias() = J_.transpose() * h;
   v->noalias() = -J_ * d_;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   for (;;) {
-    // The most violated inactive row (violations within round-off of the row's terms do not
-    // count).
-    slack_ = b;
-    slack_.noalias() -= A * (*v);
-    const double v_max = v->lpNorm<Eigen::Infinity>();
-    int p = -1;
-    double worst = 0.0;
-    for (int i = 0; i < m_; ++i) {
-      if (is_active_[i] || (ignore && (*ignore)[i])) continue;
-      const double s = slack_[i];
-      if (s < worst && s < -1e-12 * (1.0 + std::abs(b[i]) + row_norm_[i] * v_max)) {
-        worst = s;
-        p = i;
-      }
-    }
+    const int p = MostViolatedRow(A, b, *v, ignore);
     if (p < 0) break;
     double u_p = 0.0;  // the entering row's multiplier
     for (;;) {
       if (*iterations >= max_iterations) return DualActiveSetStatus::kIterationLimit;
-      for (int k = 0; k < n_; ++k) normal_[k] = -A(p, k);
-      d_.noalias() = J_.transpose() * normal_;
-      // Primal direction J2 d2 (the columns of J past the active set), dual R^-1 d1.
+      Directions(A, p);
       const int free = n_ - q_;
-      step_.noalias() = J_.rightCols(free) * d_.tail(free);
-      for (int j = q_ - 1; j >= 0; --j) {
-        double sum = d_[j];
-        for (int k = j + 1; k < q_; ++k) sum -= R_(j, k) * dual_step_[k];
-        dual_step_[j] = sum / R_(j, j);
-      }
       // Partial step: the first active multiplier to reach zero; full step: the row met.
       double t1 = kInf;
       int l = -1;

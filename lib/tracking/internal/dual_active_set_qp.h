@@ -52,6 +52,14 @@ class DualActiveSetQp {
   int InfeasibleRow() const { return infeasible_row_; }
 
  private:
+  // The Cholesky factor of H and J = L^-T; false when H is not positive definite.
+  bool Factorise(const Eigen::MatrixXd& H);
+  // The most violated row neither active nor ignored at v (-1: none); fills slack_.
+  int MostViolatedRow(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& v,
+                      const std::vector<char>* ignore);
+  // For entering row p: its normal n_p = -A_p, d = J^T n_p, the primal direction
+  // J2 d2 (step_) and the dual one R^-1 d1 (dual_step_).
+  void Directions(const Eigen::MatrixXd& A, int p);
   // Adds row p (normal n_p = -A_p, d = J^T n_p) to the active set: rotates J so that d has
   // zeros below entry q, which becomes R's new column.
   void AddRow(int p);
