@@ -84,10 +84,10 @@ TEST(ArrivalTimeSearch, FindsTheGridMinimumOfASmoothJ) {
   }
 }
 
-TEST(ArrivalTimeSearch, AReplansSearchStartsAtOneArcAndDoubles) {
+TEST(ArrivalTimeSearch, AReplansSearchStepsOneArc) {
   // At its optimum a re-plan's search solves the start and one arc either side; 0.7 s away it
-  // walks there with doubling steps, never solving a t_f twice, in fewer solves than the
-  // landing's search from 2 s steps.
+  // walks there one arc at a time, never solving a t_f twice: the start, the seven arcs and
+  // one past, fewer solves than the landing's 2 s steps; grown steps (`grow`) find it too.
   const ArrivalTimeOptions replan = ArrivalTimeOptions::ForReplan();
   ModelProblem at{{10.0, 40.0}, 24.0};
   GenerationResult r = Search(&at, {15.0, 90.0}, 24.0, true, replan);
@@ -103,6 +103,13 @@ TEST(ArrivalTimeSearch, AReplansSearchStartsAtOneArcAndDoubles) {
                                [](double a, double b) { return std::abs(a - b) < 1e-9; }),
             sorted.end())
       << "a t_f solved twice";
+  EXPECT_EQ(away.solved.size(), 9u);
+  for (double t : away.solved) EXPECT_LE(t, 24.8 + 1e-9) << "stepped past the optimum to " << t;
+  ArrivalTimeOptions grown = replan;
+  grown.grow = 2.0;
+  ModelProblem doubling{{10.0, 40.0}, 24.7};
+  r = Search(&doubling, {15.0, 90.0}, 24.0, true, grown);
+  EXPECT_NEAR(r.arrival_time->tf, 24.7, 1e-9);
   ModelProblem wide{{10.0, 40.0}, 24.7};
   Search(&wide, {15.0, 90.0}, 24.0, true);
   EXPECT_LT(away.solved.size(), wide.solved.size());
@@ -111,12 +118,13 @@ TEST(ArrivalTimeSearch, AReplansSearchStartsAtOneArcAndDoubles) {
   EXPECT_FALSE(bad.Validate());
 }
 
-// A re-plan's search takes J* as unimodal: with the optimum one arc from the start it solves
-// the start, the optimum, two arcs past it and one arc past it, not the t_f beyond the start
-// (higher than the optimum) that the grown step back would reach.
+// A search with grown steps that takes J* as unimodal: with the optimum one arc from the
+// start it solves the start, the optimum, two arcs past it and one arc past it, not the t_f
+// beyond the start (higher than the optimum) that the grown step back would reach.
 TEST(ArrivalTimeSearch, AUnimodalSearchDoesNotStepBackPastAHigherLanding) {
   ArrivalTimeOptions replan = ArrivalTimeOptions::ForReplan();
   ASSERT_TRUE(replan.assume_unimodal);
+  replan.grow = 2.0;
   ModelProblem p{{10.0, 40.0}, 24.1};
   GenerationResult r = Search(&p, {15.0, 90.0}, 24.0, true, replan);
   EXPECT_NEAR(r.arrival_time->tf, 24.1, 1e-9);

@@ -26,7 +26,7 @@ bool ArrivalTimeOptions::Validate(std::string* error) const {
 ArrivalTimeOptions ArrivalTimeOptions::ForReplan() {
   ArrivalTimeOptions o;
   o.first_step = 0.1;
-  o.grow = 2.0;
+  o.grow = 1.0;
   o.resolve_landed = false;
   o.primal_dual_steps = true;
   o.max_step_iterations = 40;

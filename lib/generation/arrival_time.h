@@ -34,8 +34,10 @@ struct ArrivalTimeOptions {
   double first_step = 2.0;  // [s] the pattern search's first step (rounded to whole arcs)
   double probe_step = 2.5;  // [s] the spacing of step 2's probes (rounded to whole arcs)
   // The factor the pattern search's step grows by after a step that lowered J (>= 1). A
-  // landing's search starts wide (2 s) and only shrinks; a re-plan's starts at one arc from
-  // the plan's t_f, near its optimum, and doubles (ForReplan).
+  // landing's search starts wide (2 s) and only shrinks; a re-plan's starts one arc from a t_f
+  // that is already near its optimum (the plan's, moved for a wind change), and keeps to one
+  // arc: the optimum is mostly within an arc there (docs/results.md), and a grown step
+  // overshoots it.
   double grow = 1.0;
   // Whether the pattern search solves a t_f again that has landed, when the best has moved
   // since (a warm start from another landing can end in another local minimum of that
@@ -61,9 +63,10 @@ struct ArrivalTimeOptions {
   int max_step_iterations = 300;
   bool Validate(std::string* error = nullptr) const;  // positive and finite, grow >= 1
 
-  // A re-plan's search (ReplanOptions' default): first step one arc of 0.1 s, doubling, no
+  // A re-plan's search (ReplanOptions' default): steps of one arc of 0.1 s, no
   // t_f solved twice (but the polish's), 40 iterations a step, primal-dual steps, J* taken as
-  // unimodal, the best polished to a KKT point. Why: the plan's t_f is near a local minimum of
+  // unimodal (which only matters once a user grows the steps), the best polished to a KKT
+  // point. Why: the plan's t_f is near a local minimum of
   // J*, where wide steps mostly fail and one-arc steps from the primal-dual point land or wander
   // (the measurements: docs/results.md, 2026-12-24).
   static ArrivalTimeOptions ForReplan();
