@@ -162,6 +162,12 @@ void ApplyPlantFlags(const PlantFlags& f, PlantSpec* p) {
     p->actuator.delay_steps = ParseDelay("actuator_delay", f.actuator_delay);
 }
 
+void ApplyRestorationFlag(int restoration_after, GenerationOptions* options) {
+  if (restoration_after < 0) throw InputError("--restoration_after: must not be negative");
+  for (ColdStartPath& path : options->cold_start_paths)
+    if (path.thrust_weight_factor <= 1.0) path.restoration_after = restoration_after;
+}
+
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {
   if (tf.empty() && tf_range.empty()) return;
   if (!tf.empty() && tf != "free") {

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "perchland/generation/generation.h"
 #include "perchland/model/aircraft_params.h"
 #include "perchland/ocp/multipliers.h"
 #include "perchland/problem/scenario.h"
@@ -54,6 +55,10 @@ void ParseNamedValues(const char* flag, const std::string& value,
 FaultInjection ParseFaults(const std::string& value);
 
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* scenario);
+
+// --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
+// Throws InputError when negative.
+void ApplyRestorationFlag(int restoration_after, GenerationOptions* options);
 
 // --shard: "" is the whole study (0 of 1); "i/n" is shard i (0-based) of n, n <= runs.
 // Throws InputError naming the flag otherwise.

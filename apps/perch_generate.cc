@@ -50,6 +50,10 @@ DEFINE_string(initial_state, "",
               "start from this state instead of trimmed level flight at (x0, z0): "
               "x,z,u,w,theta,omega_y [m, m/s, rad, rad/s], with --initial_input");
 DEFINE_string(initial_input, "", "the input flown at the start: delta_e,delta_t [rad, -]");
+DEFINE_int32(restoration_after, 0,
+             "the direct cold start's restoration phase after this many short steps in a row "
+             "(0: off; lands starts the l1 merit pins far from feasibility, at a cost where "
+             "there is no landing: docs/results.md)");
 DEFINE_string(out_dir, "out/generate", "output directory");
 
 namespace {
@@ -110,6 +114,7 @@ GenerationOptions OptionsOfFlags(const AircraftParams& aircraft, const Scenario&
   app::RequireFinite("max_seconds", FLAGS_max_seconds);
   if (FLAGS_max_seconds < 0) throw InputError("--max_seconds: must not be negative");
   if (FLAGS_max_seconds > 0) options.max_seconds = FLAGS_max_seconds;
+  app::ApplyRestorationFlag(FLAGS_restoration_after, &options);
   ApplyInitialGuess(scenario, &options);
   if (FLAGS_initial_state.empty() != FLAGS_initial_input.empty())
     throw InputError("--initial_state and --initial_input: give both or neither");

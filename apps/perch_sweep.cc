@@ -65,6 +65,9 @@ DEFINE_bool(resume, false,
 DEFINE_double(case_seconds, 0.0,
               "wall-clock limit per case [s] (wind and start studies): a case that has not "
               "converged by then keeps its best feasible landing, or none (0: no limit)");
+DEFINE_int32(restoration_after, 0,
+             "wind and start studies: the direct cold start's restoration phase after this many "
+             "short steps in a row (0: off; docs/results.md has what it lands and costs)");
 DEFINE_string(out_dir, "out/sweep", "output directory");
 DEFINE_string(shard, "",
               "i/n: only shard i (0-based) of n: start study, a block of the grid's cases; "
@@ -144,6 +147,7 @@ int RunGeneration() {
   o.start = {FLAGS_x_lo, FLAGS_x_hi, FLAGS_z_lo, FLAGS_z_hi, FLAGS_spacing};
   o.study.generation.log_progress = false;
   if (FLAGS_case_seconds > 0) o.study.generation.max_seconds = FLAGS_case_seconds;
+  app::ApplyRestorationFlag(FLAGS_restoration_after, &o.study.generation);
   o.study.threads = FLAGS_threads;
   o.study.neighbour_rounds = FLAGS_neighbour_rounds;
   o.study.hooks.stop = app::StopOnInterrupt();

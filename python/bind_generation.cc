@@ -207,6 +207,12 @@ void BindGenerationOptions(py::module_& m) {
       .def_readwrite("acceptable_iterations", &InteriorPointOptions::acceptable_iterations)
       .def_readwrite("stall_iterations", &InteriorPointOptions::stall_iterations)
       .def_readwrite("max_iterations_to_exact", &InteriorPointOptions::max_iterations_to_exact)
+      .def_readwrite("restoration_after", &InteriorPointOptions::restoration_after,
+                     "the restoration phase after this many short steps in a row (0: off)")
+      .def_readwrite("restoration_step", &InteriorPointOptions::restoration_step)
+      .def_readwrite("max_restorations", &InteriorPointOptions::max_restorations)
+      .def_readwrite("restoration_max_iterations",
+                     &InteriorPointOptions::restoration_max_iterations)
       .def_readwrite("exact_hessian_after_error", &InteriorPointOptions::exact_hessian_after_error,
                      "< 0 Gauss-Newton throughout, 0 exact throughout, > 0 the switch")
       .def_readwrite("initial_tau", &InteriorPointOptions::initial_tau)
@@ -236,15 +242,19 @@ void BindGenerationOptions(py::module_& m) {
   py::class_<ColdStartPath>(m, "ColdStartPath",
                             "One cold-start path: thrust_weight_factor 1 is the direct solve, > 1 "
                             "a thrust-weight homotopy; exact_hessian_after_error (None: the "
-                            "solver's) and max_iterations (0: the solver's).")
-      .def(py::init([](double factor, std::optional<double> exact, int max_iterations) {
-             return ColdStartPath{factor, exact, max_iterations};
+                            "solver's), max_iterations (0: the solver's) and restoration_after "
+                            "(None: the solver's; the restoration phase after that many short "
+                            "steps in a row, 0 off).")
+      .def(py::init([](double factor, std::optional<double> exact, int max_iterations,
+                       std::optional<int> restoration_after) {
+             return ColdStartPath{factor, exact, max_iterations, restoration_after};
            }),
            py::arg("thrust_weight_factor") = 1.0, py::arg("exact_hessian_after_error") = py::none(),
-           py::arg("max_iterations") = 0)
+           py::arg("max_iterations") = 0, py::arg("restoration_after") = py::none())
       .def_readwrite("thrust_weight_factor", &ColdStartPath::thrust_weight_factor)
       .def_readwrite("exact_hessian_after_error", &ColdStartPath::exact_hessian_after_error)
       .def_readwrite("max_iterations", &ColdStartPath::max_iterations)
+      .def_readwrite("restoration_after", &ColdStartPath::restoration_after)
       .def("__repr__", [](const ColdStartPath& p) {
         return "ColdStartPath(thrust_weight_factor=" + std::to_string(p.thrust_weight_factor) +
                ", exact_hessian_after_error=" +

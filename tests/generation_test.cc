@@ -459,7 +459,7 @@ TEST(GenerationOptions, ValidateNamesTheBadField) {
   o.continuation_plan = PlanFromLanding(WithSteadyWind(Nominal(), -1.0), at_minus_two, -2.0);
   o.continuation_plan->paths[0].legs[0].rule.min_step = 0.0;  // would never end a failing leg
   o.solver.kappa_tau = 1.5;
-  o.cold_start_paths.push_back(ColdStartPath{0.5, std::nullopt, 0});
+  o.cold_start_paths.push_back(ColdStartPath{0.5, std::nullopt, 0, std::nullopt});
   o.warm_start_max_iterations = -1;
   o.solve_from_guess_above_warm_cost = -0.1;
   EXPECT_FALSE(o.Validate(&error));

@@ -76,5 +76,39 @@ TEST(InteriorPoint, GaussNewtonStepsFarFromFeasibilitySkipCorrectionsBelowTheirL
   EXPECT_GT(always.trial_points, on.trial_points) << "no correction was tried by default";
 }
 
+// A start of the wide region nearer the net, (-265, -200) m, that the IPOPT anchor lands from
+// the linear guess: the direct solve stalls at infeasibility 0.2 with every step cut to
+// nothing (the l1 merit), for any budget; with the restoration phase it leaves that place and
+// lands, a landing the re-integration confirms.
+TEST(InteriorPoint, RestorationPhaseLandsAStartTheMeritPins) {
+  Scenario s = Nominal();
+  s.x0 = -265.0;
+  s.z0 = -200.0;
+  const TrimResult trim = ComputeTrim(Aerosonde(), s.airspeed0, s.SteadyWind());
+  const ShootingTranscription ocp = BuildLandingOcp(Aerosonde(), s, TrimmedStart(s, trim));
+  auto solve = [&](int restoration_after, Trajectory* t) {
+    InteriorPointOptions o;
+    o.log_progress = false;
+    o.restoration_after = restoration_after;
+    *t = LinearInitialGuess(ocp, s, trim);
+    Multipliers m;
+    return SolveInteriorPoint(ocp, o, t, &m);
+  };
+  Trajectory off_t, on_t;
+  const InteriorPointSummary off = solve(0, &off_t);
+  EXPECT_FALSE(off.converged) << "the start lands without a restoration: no test";
+  EXPECT_EQ(off.restorations, 0);
+  const InteriorPointSummary on = solve(50, &on_t);
+  ASSERT_TRUE(on.converged) << on.BriefReport();
+  EXPECT_GE(on.restorations, 1);
+  EXPECT_GT(on.restoration_seconds, 0.0);
+  double gap = 0.0;
+  EXPECT_LE(ReintegratedViolation(s, on_t, &gap, 10), 1e-6);  // one-second windows
+  EXPECT_LE(gap, 1e-6);
+  InteriorPointOptions bad;
+  bad.restoration_after = -1;
+  EXPECT_FALSE(bad.Validate());
+}
+
 }  // namespace
 }  // namespace perchland

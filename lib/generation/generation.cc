@@ -23,8 +23,9 @@ std::vector<ColdStartPath> DefaultColdStartPaths() {
   // at 250 iterations (docs/method.md, "Cold start"); the x5.5 one switching to the exact
   // Hessian early (1e-1), which is how it reaches the nominal's lowest known optimum
   // (908.61).
-  return {ColdStartPath{1.0, std::nullopt, 0}, ColdStartPath{3.0, std::nullopt, 250},
-          ColdStartPath{5.5, 1e-1, 250}};
+  return {ColdStartPath{1.0, std::nullopt, 0, std::nullopt},
+          ColdStartPath{3.0, std::nullopt, 250, std::nullopt},
+          ColdStartPath{5.5, 1e-1, 250, std::nullopt}};
 }
 
 bool GenerationOptions::Validate(std::string* error) const {
@@ -41,6 +42,7 @@ bool GenerationOptions::Validate(std::string* error) const {
       .That(std::all_of(cold_start_paths.begin(), cold_start_paths.end(),
                         [](const ColdStartPath& p) {
                           return p.thrust_weight_factor >= 1.0 &&
+                                 p.restoration_after.value_or(0) >= 0 &&
                                  std::isfinite(p.thrust_weight_factor) &&
                                  std::isfinite(p.exact_hessian_after_error.value_or(0.0)) &&
                                  p.max_iterations >= 0;
@@ -527,6 +529,7 @@ void SolveCold(const AircraftParams& aircraft, const Scenario& scenario,
     if (path.exact_hessian_after_error)
       po.solver.exact_hessian_after_error = *path.exact_hessian_after_error;
     if (path.max_iterations > 0) po.solver.max_iterations = path.max_iterations;
+    if (path.restoration_after) po.solver.restoration_after = *path.restoration_after;
     const ShootingTranscription path_ocp = ocp;
     out[i].stages.clear();
     if (path.thrust_weight_factor > 1.0) {

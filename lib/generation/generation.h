@@ -54,6 +54,9 @@ struct ColdStartPath {
   // Caps each of the path's solves when > 0 (else the solver's max_iterations): a path that
   // has not converged by then is given up, another path may have.
   int max_iterations = 0;
+  // Replaces InteriorPointOptions::restoration_after on this path when set (the solve's
+  // restoration phase after that many short steps in a row; 0 off).
+  std::optional<int> restoration_after;
 };
 
 // The default cold-start paths (docs/method.md, "Cold start"); measured on the start grid.

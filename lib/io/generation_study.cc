@@ -69,8 +69,8 @@ std::vector<StudyCase> AllCases(const Scenario& base, const GenerationStudyOptio
 }
 
 // Where each solve's record goes, and the fingerprint it is stored with: the case (start, wind,
-// t_f and its interval), the key, the case's time limit and, for the start study, the grid
-// (a neighbour round's solves depend on the starts around).
+// t_f and its interval), the key, the case's time limit, a cold start's restoration phase
+// and, for the start study, the grid (a neighbour round's solves depend on the starts around).
 class SolveRecords {
  public:
   SolveRecords(const GenerationStudyOptions& o, const std::vector<StudyCase>& cases) : o_(o) {
@@ -98,6 +98,10 @@ class SolveRecords {
                       {"tf", sc.tf},
                       {"case_seconds", std::isfinite(limit) ? limit : 0.0}};
     if (sc.tf_range) fp["tf_range"] = {sc.tf_range->lo, sc.tf_range->hi};
+    // A cold start's restoration phase changes the solves; in the fingerprint only when on,
+    // so that the records of studies without it stay valid.
+    for (const ColdStartPath& p : o_.study.generation.cold_start_paths)
+      if (p.restoration_after.value_or(0) > 0) fp["restoration_after"] = *p.restoration_after;
     return fp.dump();
   }
 

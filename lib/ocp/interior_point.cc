@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "perchland/internal/option_checks.h"
+#include "perchland/ocp/feasibility.h"
 #include "perchland/ocp/internal/kkt_pieces.h"
 #include "perchland/ocp/internal/riccati.h"
 
@@ -36,6 +37,10 @@ bool InteriorPointOptions::Validate(std::string* error) const {
       .AtLeast("acceptable_iterations", acceptable_iterations, 0)
       .AtLeast("stall_iterations", stall_iterations, 0)
       .AtLeast("max_iterations_to_exact", max_iterations_to_exact, 0)
+      .AtLeast("restoration_after", restoration_after, 0)
+      .Above("restoration_step", restoration_step, 0.0)
+      .AtLeast("max_restorations", max_restorations, 0)
+      .AtLeast("restoration_max_iterations", restoration_max_iterations, 1)
       .That(second_order_correction_infeasibility >= 0.0, "second_order_correction_infeasibility",
             "must be >= 0 (infinity: always)")
       .That(std::isfinite(exact_hessian_after_error), "exact_hessian_after_error", "must be finite")
@@ -129,6 +134,8 @@ std::string InteriorPointSummary::BriefReport() const {
      << ", max violation " << max_violation << ", " << seconds << " s (factorisation "
      << factorization_seconds << " s, evaluation " << evaluation_seconds << " s, line search "
      << line_search_seconds << " s over " << trial_points << " trial points)";
+  if (restorations > 0)
+    os << ", " << restorations << " restoration phases (" << restoration_seconds << " s)";
   return os.str();
 }
 
@@ -183,6 +190,7 @@ class InteriorPointSolver {
             Multipliers* m);
   InteriorPointSummary Iterate(bool use_multipliers);
   void Initialize(bool use_multipliers);
+  void Restore();
   // Evaluates the pieces at the iterate; false when the KKT error is not finite.
   bool Evaluate();
   double KktError(double mu_target) const;
@@ -768,6 +776,23 @@ void InteriorPointSolver::LineSearchAndStep() {
   });
 }
 
+// The restoration phase (InteriorPointOptions::restoration_after): the infeasibility minimised
+// from the iterate, then fresh slacks and multipliers there at the same barrier parameter.
+void InteriorPointSolver::Restore() {
+  const auto t0 = Clock::now();
+  InfeasibilityOptions fo;
+  fo.max_iterations = o_->restoration_max_iterations;
+  if (o_->deadline != Clock::time_point::max())
+    fo.max_seconds = std::max(0.0, std::chrono::duration<double>(o_->deadline - t0).count());
+  const InfeasibilityReport r = MinimizeInfeasibility(*ocp_, t_, fo);
+  const double tau = tau_;
+  Initialize(false);
+  tau_ = tau;
+  ++sum_.restorations;
+  sum_.restoration_seconds += Seconds(t0);
+  if (o_->log_progress && VLOG_IS_ON(1)) VLOG(1) << "  IP restoration: " << r.BriefReport();
+}
+
 bool InteriorPointSolver::EvaluateTrial(double a) {
   const auto t_eval = Clock::now();
   // (p, s) + a (dp, ds), node by node (x_0 and u_0 fixed), then the defects and inequalities
@@ -814,6 +839,7 @@ InteriorPointSummary InteriorPointSolver::Iterate(bool use_multipliers) {
   int acceptable_run = 0;      // iterations in a row at the acceptable level
   int last_tau_decrease = 0;   // iteration of the last barrier decrease (stall_iterations)
   bool reached_exact = false;  // an exact-Hessian iteration so far (max_iterations_to_exact)
+  int short_steps = 0;         // iterations in a row with a step below restoration_step
   for (sum_.iterations = 0; sum_.iterations < o_->max_iterations; ++sum_.iterations) {
     if (Clock::now() >= o_->deadline) {
       sum_.message = "time limit";
@@ -873,6 +899,13 @@ InteriorPointSummary InteriorPointSolver::Iterate(bool use_multipliers) {
     ComputeDirection();
     LineSearchAndStep();
     LogIteration();
+    short_steps =
+        alpha_ < o_->restoration_step && primal_ > o_->constraint_tolerance ? short_steps + 1 : 0;
+    if (o_->restoration_after > 0 && short_steps >= o_->restoration_after &&
+        sum_.restorations < o_->max_restorations) {
+      Restore();
+      short_steps = 0;
+    }
   }
   if (!sum_.converged && sum_.message.empty()) sum_.message = "iteration limit";
   sum_.tau = tau_;

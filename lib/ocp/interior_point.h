@@ -102,6 +102,20 @@ struct InteriorPointOptions {
   // (strongly indefinite through the stall blend) does not; the exact Hessian then
   // converges to the KKT point in a few steps.
   double exact_hessian_after_error = 1e-3;
+  // A restoration phase inside the solve (after IPOPT's, which is entered when the line search
+  // can no longer make progress): after restoration_after iterations in a row whose step is
+  // shorter than restoration_step while the primal infeasibility is above
+  // constraint_tolerance, the infeasibility is minimised from the iterate (ocp/feasibility.h,
+  // capped at restoration_max_iterations) and the solve goes on from there with fresh slacks
+  // and multipliers at the same barrier parameter, at most max_restorations times. Why: far
+  // from feasibility the l1 merit can pin the iterates where every step is cut to nothing,
+  // for any budget; the infeasibility's own descent leaves that place (docs/results.md). 0
+  // turns it off, the default: where no landing exists it spends max_restorations phases
+  // before giving up (docs/results.md has what it lands and what it costs).
+  int restoration_after = 0;
+  double restoration_step = 1e-3;
+  int max_restorations = 5;
+  int restoration_max_iterations = 2000;
   bool log_progress = true;
   // Threads for the loops over the stages inside the solve (the evaluation of the pieces and
   // of each line-search trial point, the stage blocks, the step to the boundary), kept for the
@@ -129,6 +143,8 @@ struct InteriorPointSummary {
   int rejected_steps = 0;            // line searches that found no acceptable point
   int second_order_corrections = 0;  // steps accepted after a second-order correction
   int trial_points = 0;              // points the line searches evaluated (defects, bounds)
+  int restorations = 0;              // restoration phases (InteriorPointOptions::restoration_after)
+  double restoration_seconds = 0.0;
   double tau = 0.0;
   double kkt_error = 0.0;
   double objective = 0.0;  // J

@@ -256,7 +256,8 @@ std::vector<StudyCaseResult> RunStartStudy(const AircraftParams& aircraft,
   from_neighbour.continuation_plan.reset();
   from_neighbour.horizon_continuation = false;
   from_neighbour.restore_feasibility = false;
-  from_neighbour.cold_start_paths = {ColdStartPath{1.0, std::nullopt, kNeighbourStartIterations}};
+  from_neighbour.cold_start_paths = {
+      ColdStartPath{1.0, std::nullopt, kNeighbourStartIterations, std::nullopt}};
   const std::vector<std::vector<int>> neighbours = StartNeighbours(cases);
   std::vector<char> changed(n);
   for (int i = 0; i < n; ++i) changed[i] = results[i].Feasible();

@@ -130,6 +130,14 @@ def test_cold_start_paths_are_options(aircraft, scenario, landing):
     with pytest.raises(ValueError, match="cold_start_paths"):
         perchland.generate(aircraft, scenario,
                            cold_start_paths=[perchland.ColdStartPath(thrust_weight_factor=0.5)])
+    # The restoration phase is a path's option; the nominal's direct solve never needs one.
+    restoring = perchland.ColdStartPath(restoration_after=50)
+    assert restoring.restoration_after == 50 and perchland.ColdStartPath().restoration_after is None
+    again = perchland.generate(aircraft, scenario, cold_start_paths=[restoring])
+    assert again.objective == direct.objective
+    with pytest.raises(ValueError, match="cold_start_paths"):
+        perchland.generate(aircraft, scenario,
+                           cold_start_paths=[perchland.ColdStartPath(restoration_after=-1)])
 
 
 def test_interior_point_options_are_options(aircraft, scenario):
@@ -138,6 +146,7 @@ def test_interior_point_options_are_options(aircraft, scenario):
     assert solver.backtracking == perchland.InteriorPointOptions.Backtracking.HALVING
     assert solver.linear_solver == perchland.InteriorPointOptions.LinearSolver.RICCATI
     assert solver.kappa_tau == 0.2 and solver.armijo == 1e-4
+    assert solver.restoration_after == 0 and solver.max_restorations == 5
     assert solver.validate() == ""
     solver.second_order_correction_infeasibility = 0.0  # as the continuation's steps
     solver.max_iterations = 2000
