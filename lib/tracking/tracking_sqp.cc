@@ -185,8 +185,9 @@ void TrackingSqp::ShiftMultipliers() {
 
 void TrackingSqp::Linearise(const StateMatrix& x, const InputMatrix& u, bool second_order,
                             Linearisation* lin) const {
-  // The generation's pieces: the node and multiplier layouts are the SQP's (node rows of
-  // nodes 1..N, then the input rows of arcs 0..N-1), so lambda_ and z_ weigh them as they are.
+  // The transcription's pieces (ocp/pieces.h), shared with the interior point: the node and
+  // multiplier layouts are the SQP's (node rows of nodes 1..N, then the input rows of arcs
+  // 0..N-1), so lambda_ and z_ weigh them as they are.
   lin->point.states = x;
   lin->point.inputs = u;
   if (second_order) {
