@@ -260,7 +260,9 @@ void BindGenerationOptions(py::module_& m) {
                ", exact_hessian_after_error=" +
                (p.exact_hessian_after_error ? std::to_string(*p.exact_hessian_after_error)
                                             : std::string("None")) +
-               ", max_iterations=" + std::to_string(p.max_iterations) + ")";
+               ", max_iterations=" + std::to_string(p.max_iterations) + ", restoration_after=" +
+               (p.restoration_after ? std::to_string(*p.restoration_after) : std::string("None")) +
+               ")";
       });
 
   py::class_<GenerationOptions>(m, "GenerationOptions")

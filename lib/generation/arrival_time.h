@@ -63,12 +63,12 @@ struct ArrivalTimeOptions {
   int max_step_iterations = 300;
   bool Validate(std::string* error = nullptr) const;  // positive and finite, grow >= 1
 
-  // A re-plan's search (ReplanOptions' default): steps of one arc of 0.1 s, no
-  // t_f solved twice (but the polish's), 40 iterations a step, primal-dual steps, J* taken as
-  // unimodal (which only matters once a user grows the steps), the best polished to a KKT
-  // point. Why: the plan's t_f is near a local minimum of
-  // J*, where wide steps mostly fail and one-arc steps from the primal-dual point land or wander
-  // (the measurements: docs/results.md, 2026-12-24).
+  // A re-plan's search (ReplanOptions' default): steps of one arc of 0.1 s, no t_f solved
+  // twice (but the polish's), 40 iterations a step, primal-dual steps, J* taken as unimodal
+  // (which only matters once a user grows the steps), the best polished to a KKT point. Why:
+  // the plan's t_f is near a local minimum of J*, where wide steps mostly fail and one-arc
+  // steps from the primal-dual point land or wander (the measurements: docs/results.md,
+  // 2026-12-24).
   static ArrivalTimeOptions ForReplan();
 };
 

@@ -133,6 +133,7 @@ def test_cold_start_paths_are_options(aircraft, scenario, landing):
     # The restoration phase is a path's option; the nominal's direct solve never needs one.
     restoring = perchland.ColdStartPath(restoration_after=50)
     assert restoring.restoration_after == 50 and perchland.ColdStartPath().restoration_after is None
+    assert "restoration_after=50" in repr(restoring)
     again = perchland.generate(aircraft, scenario, cold_start_paths=[restoring])
     assert again.objective == direct.objective
     with pytest.raises(ValueError, match="cold_start_paths"):
