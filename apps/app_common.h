@@ -14,6 +14,7 @@
 #include "perchland/problem/scenario.h"
 #include "perchland/problem/trajectory.h"
 #include "perchland/tracking/faults.h"
+#include "perchland/tracking/in_flight_replan.h"
 
 namespace perchland {
 namespace app {
@@ -30,9 +31,6 @@ void RequireFinite(const char* name, double value);
 // the flag otherwise.
 std::vector<double> ParseNumbers(const char* name, const std::string& value, size_t count);
 
-// --tf and --tf_range: tf "" keeps the scenario's timing; a number fixes t_f (the interval
-// dropped); "free" (or a tf_range "lo,hi") makes t_f a decision within tf_range, else the
-// scenario's interval, else [15, 90] s. Throws InputError naming the flag.
 // The plant flags of perch_track and perch_sweep (empty strings and negative numbers leave
 // the scenario's plant as it is): --wind_error=us[,ws], --wind_change=time,us[,ws[,ramp]]
 // (several separated by ';'), --mismatch=lift=0.9,mass=1.1,... , --sensor_noise=factor of
@@ -54,7 +52,18 @@ void ParseNamedValues(const char* flag, const std::string& value,
 // burst for burst_steps). Throws InputError naming the flag.
 FaultInjection ParseFaults(const std::string& value);
 
+// --tf and --tf_range: tf "" keeps the scenario's timing; a number fixes t_f (the interval
+// dropped); "free" (or a tf_range "lo,hi") makes t_f a decision within tf_range, else the
+// scenario's interval, else [15, 90] s. Throws InputError naming the flag.
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* scenario);
+
+// --replan_vertical_wind_threshold, --replan_max_seconds and --replan_max_wind_step of
+// perch_track and perch_sweep: the vertical wind a re-plan takes
+// (InFlightReplanOptions::vertical_wind_threshold, >= 0), a re-plan's wall-clock limit [s] (its
+// GenerationOptions::max_seconds, > 0) and the largest wind change one re-plan plans for
+// (InFlightReplanOptions::max_wind_step, > 0, inf allowed). Throws InputError naming the flag.
+void ApplyReplanLimitFlags(double vertical_wind_threshold, double max_seconds, double max_wind_step,
+                           InFlightReplanOptions* replanning);
 
 // --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
 // Throws InputError when negative.

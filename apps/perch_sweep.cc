@@ -37,6 +37,13 @@ DEFINE_string(replan_tf_range, "15,60",
 DEFINE_double(replan_vertical_wind_threshold, 0.0,
               "robustness study: re-plans take the vertical wind estimate only past this change "
               "[m/s] (0: as estimated)");
+DEFINE_double(replan_max_seconds,
+              perchland::InFlightReplanOptions::DefaultReplanOptions().generation.max_seconds,
+              "robustness study: a re-plan's wall-clock limit [s] (one that has not landed by "
+              "then is dropped and tried again)");
+DEFINE_double(replan_max_wind_step, perchland::InFlightReplanOptions().max_wind_step,
+              "robustness study: a re-plan plans for at most this change of the wind [m/s] (the "
+              "next re-plan goes on; inf: the whole change)");
 DEFINE_string(reference, "",
               "turbulence study: reference.csv to track (default: generate the nominal landing)");
 DEFINE_int32(runs, 200, "turbulence and robustness studies: runs per level or point");
@@ -248,11 +255,9 @@ int RunRobustness() {
   if (points.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
   if (FLAGS_estimate_scales)
     x.options.monte_carlo.simulation.estimator = EstimatorOptions::OffsetFree();
-  app::RequireFinite("replan_vertical_wind_threshold", FLAGS_replan_vertical_wind_threshold);
-  if (FLAGS_replan_vertical_wind_threshold < 0)
-    throw InputError("--replan_vertical_wind_threshold: must not be negative");
-  x.options.monte_carlo.simulation.replanning.vertical_wind_threshold =
-      FLAGS_replan_vertical_wind_threshold;
+  app::ApplyReplanLimitFlags(FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
+                             FLAGS_replan_max_wind_step,
+                             &x.options.monte_carlo.simulation.replanning);
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

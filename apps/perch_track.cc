@@ -83,6 +83,13 @@ DEFINE_string(replan_times, "", "also re-plan at these times [s], comma-separate
 DEFINE_double(replan_vertical_wind_threshold, 0.0,
               "re-plans take the vertical wind estimate only past this change [m/s] (0: as "
               "estimated)");
+DEFINE_double(replan_max_seconds,
+              perchland::InFlightReplanOptions::DefaultReplanOptions().generation.max_seconds,
+              "a re-plan's wall-clock limit [s] (one that has not landed by then is dropped and "
+              "tried again)");
+DEFINE_double(replan_max_wind_step, perchland::InFlightReplanOptions().max_wind_step,
+              "a re-plan plans for at most this change of the wind [m/s] (the next re-plan goes "
+              "on from there; inf: the whole change)");
 DEFINE_string(replan_tf_range, "",
               "lo,hi [s]: re-plans choose the arrival time within it (a free t_f); empty: the "
               "plan's t_f kept");
@@ -122,10 +129,8 @@ void ApplyReplanFlags(InFlightReplanOptions* replanning) {
   app::RequireFinite("replan_wind_threshold", FLAGS_replan_wind_threshold);
   if (!(FLAGS_replan_wind_threshold > 0))
     throw InputError("--replan_wind_threshold: must be positive");
-  app::RequireFinite("replan_vertical_wind_threshold", FLAGS_replan_vertical_wind_threshold);
-  if (FLAGS_replan_vertical_wind_threshold < 0)
-    throw InputError("--replan_vertical_wind_threshold: must not be negative");
-  replanning->vertical_wind_threshold = FLAGS_replan_vertical_wind_threshold;
+  app::ApplyReplanLimitFlags(FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
+                             FLAGS_replan_max_wind_step, replanning);
   replanning->enabled = FLAGS_replan;
   replanning->wind_threshold = FLAGS_replan_wind_threshold;
   replanning->threaded = FLAGS_replan_threaded;

@@ -309,6 +309,30 @@ TEST(InFlightReplanner, TakesTheVerticalWindOnlyPastItsThreshold) {
   EXPECT_EQ(every.Due(k, Wind{0.0, -0.3, 0.0, 0.0}, Aerosonde()), "wind");
 }
 
+// With max_wind_step a re-plan plans for the estimate's change from the plan's wind cut to that
+// length, its direction kept; a change within it as it is. The trigger still sees the whole.
+TEST(InFlightReplanner, StepsTheWindByAtMostMaxWindStep) {
+  InFlightReplanOptions o;
+  o.enabled = true;
+  EXPECT_EQ(o.max_wind_step, 0.5);  // the default
+  const InFlightReplanner planner(Aerosonde(), Nominal(), NominalResult().trajectory, o);
+  const Wind tail = planner.StepWind(Wind{1.0, 0.0, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(tail.us, 0.5);
+  EXPECT_DOUBLE_EQ(tail.ws, 0.0);
+  const Wind slant = planner.StepWind(Wind{0.6, -0.8, 0.0, 0.0});
+  EXPECT_NEAR(slant.us, 0.3, 1e-12);
+  EXPECT_NEAR(slant.ws, -0.4, 1e-12);
+  const Wind small = planner.StepWind(Wind{-0.3, 0.4, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(small.us, -0.3);
+  EXPECT_DOUBLE_EQ(small.ws, 0.4);
+  EXPECT_EQ(planner.ReplanWind(Wind{1.0, 0.0, 0.0, 0.0}).us, 1.0);
+  EXPECT_EQ(planner.Due(30, Wind{1.0, 0.0, 0.0, 0.0}, Aerosonde()), "wind");
+  // Infinity: the whole change.
+  o.max_wind_step = std::numeric_limits<double>::infinity();
+  const InFlightReplanner whole(Aerosonde(), Nominal(), NominalResult().trajectory, o);
+  EXPECT_EQ(whole.StepWind(Wind{1.0, 0.0, 0.0, 0.0}).us, 1.0);
+}
+
 // The same re-plan on a second thread while the NMPC keeps its rate: it takes over once both
 // the latency budget and the solve have passed, and the run lands.
 TEST(ClosedLoop, ThreadedReplanTakesOverAfterItsBudget) {
@@ -425,9 +449,11 @@ TEST(ClosedLoop, InvalidOptionsNamed) {
   o.abort.go_around.throttle = 2.0;
   o.estimator.wind_noise = -1.0;
   o.replanning.vertical_wind_threshold = -1.0;
+  o.replanning.max_wind_step = 0.0;
   std::string error;
   EXPECT_FALSE(o.Validate(&error));
   EXPECT_NE(error.find("vertical_wind_threshold"), std::string::npos) << error;
+  EXPECT_NE(error.find("max_wind_step"), std::string::npos) << error;
   EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;
   EXPECT_NE(error.find("throttle"), std::string::npos) << error;
   EXPECT_NE(error.find("wind_noise"), std::string::npos) << error;

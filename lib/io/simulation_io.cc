@@ -212,6 +212,7 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
     // Only when set, so that the fingerprints of studies from before it stay as they were.
     if (r.vertical_wind_threshold > 0.0)
       j["replan"]["vertical_wind_threshold"] = r.vertical_wind_threshold;
+    if (std::isfinite(r.max_wind_step)) j["replan"]["max_wind_step"] = r.max_wind_step;
     if (r.arrival_range) j["replan"]["arrival_range"] = {r.arrival_range->lo, r.arrival_range->hi};
   }
   if (a.enabled) {

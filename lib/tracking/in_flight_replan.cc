@@ -25,6 +25,7 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
       .Above("wind_threshold", wind_threshold, 0.0)
       .That(vertical_wind_threshold >= 0.0, "vertical_wind_threshold",
             "must be >= 0 (+inf allowed)")
+      .Above("max_wind_step", max_wind_step, 0.0, true)
       .Above("model_threshold", model_threshold, 0.0)
       .That(std::isfinite(model_earliest_time) && model_earliest_time >= 0.0, "model_earliest_time",
             "must be finite and >= 0")
@@ -91,7 +92,7 @@ void InFlightReplanner::Start(int k, const State& predicted, const Input& input,
   p.handover_step = k + options_.handover_steps;
   p.event.t = k * dt_;
   p.event.trigger = trigger;
-  p.event.wind = ReplanWind(wind);
+  p.event.wind = StepWind(wind);
   p.event.lift_scale = model.lift_scale;
   p.event.drag_scale = model.drag_scale;
   p.event.moment_scale = model.moment_scale;
@@ -123,6 +124,18 @@ Wind InFlightReplanner::ReplanWind(const Wind& estimate) const {
   return Wind{estimate.us, vertical ? estimate.ws : plan_wind_.ws, 0.0, 0.0};
 }
 
+Wind InFlightReplanner::StepWind(const Wind& estimate) const {
+  Wind w = ReplanWind(estimate);
+  const double du = w.us - plan_wind_.us, dw = w.ws - plan_wind_.ws;
+  const double change = std::hypot(du, dw);
+  if (change > options_.max_wind_step) {
+    const double f = options_.max_wind_step / change;
+    w.us = plan_wind_.us + f * du;
+    w.ws = plan_wind_.ws + f * dw;
+  }
+  return w;
+}
+
 bool InFlightReplanner::Ready(int k) const {
   if (!pending_ || k < pending_->handover_step) return false;
   return pending_->result ||
@@ -141,7 +154,7 @@ std::optional<ReplanEvent> InFlightReplanner::Poll(int k, bool lost) {
   ReplanEvent e = p.event;
   e.handover_t = k * dt_;
   e.seconds = r.solve_seconds;
-  e.late = r.solve_seconds > options_.handover_steps * dt_;
+  e.late = r.time_limit_reached || r.solve_seconds > options_.handover_steps * dt_;
   e.status = r.status;
   e.objective = r.objective;
   e.time_limit_reached = r.time_limit_reached;

@@ -8,6 +8,7 @@
 #define PERCHLAND_TRACKING_IN_FLIGHT_REPLAN_H_
 
 #include <future>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +34,14 @@ struct InFlightReplanOptions {
   // (docs/results.md, "Re-plans for a vertical wind that is not there"). 0 (default): the
   // estimate's vertical wind as it is.
   double vertical_wind_threshold = 0.0;
+  // A re-plan plans for the wind estimate moved from the plan's wind by at most this [m/s]
+  // (the change scaled down, its direction kept); the next re-plan, due while the estimate is
+  // still past wind_threshold from the new plan's wind, goes on from there. Why: a re-plan
+  // for a large change (a tailwind of 1 m/s the forecast did not have) is a hard problem warm
+  // started from a landing far from it, and times out, where a chain of smaller changes each
+  // start near their solution; in the wind-error study it lands more runs than the whole
+  // change at once (docs/results.md, "Re-plans in wind steps"). Infinity: the whole change.
+  double max_wind_step = 0.5;
   // And when a scale factor of the estimated model (lift, drag, moment: state_estimator.h)
   // is farther than this from the one of the model the plan was made with.
   double model_threshold = 0.05;
@@ -80,9 +89,11 @@ struct ReplanEvent {
   double t = 0.0;           // started [s]
   double handover_t = 0.0;  // when it took over (or was dropped) [s]
   double seconds = 0.0;     // its wall-clock time
-  bool late = false;        // longer than the latency budget
-  std::string trigger;      // "wind", "model" or "time"
-  Wind wind;                // the steady wind it planned for
+  // Longer than the latency budget, or stopped by its own time limit (max_seconds, which may be
+  // shorter) before a verdict.
+  bool late = false;
+  std::string trigger;  // "wind", "model" or "time"
+  Wind wind;            // the steady wind it planned for
   // The scale factors of the model it planned with (lift, drag, moment).
   double lift_scale = 1.0, drag_scale = 1.0, moment_scale = 1.0;
   GenerationStatus status = GenerationStatus::kInvalidInput;
@@ -126,9 +137,12 @@ class InFlightReplanner {
   // The last step of the landing (t_f / dt from the run's start), moved by free-t_f re-plans.
   int final_step() const { return plan_first_step_ + plan_.trajectory.tf_index; }
   const Wind& plan_wind() const { return plan_wind_; }
-  // The steady wind a re-plan is made for when the estimate is `estimate`: its horizontal
-  // part, and its vertical part only beyond vertical_wind_threshold from the plan's.
+  // The steady wind the estimate `estimate` means to a re-plan: its horizontal part, and its
+  // vertical part only beyond vertical_wind_threshold from the plan's.
   Wind ReplanWind(const Wind& estimate) const;
+  // The steady wind a re-plan started now is made for: ReplanWind(estimate), its change from
+  // the plan's wind limited to max_wind_step.
+  Wind StepWind(const Wind& estimate) const;
   // The model the plan flown was made with.
   const AircraftParams& plan_model() const { return plan_model_; }
 
