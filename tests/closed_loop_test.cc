@@ -309,8 +309,8 @@ TEST(InFlightReplanner, TakesTheVerticalWindOnlyPastItsThreshold) {
   EXPECT_EQ(every.Due(k, Wind{0.0, -0.3, 0.0, 0.0}, Aerosonde()), "wind");
 }
 
-// With max_wind_step a re-plan plans for the estimate's change from the plan's wind cut to that
-// length, its direction kept; a change within it as it is. The trigger still sees the whole.
+// With max_wind_step a re-plan plans for the estimate's change from the plan's wind clamped to it
+// in each part; a change within it as it is. The trigger still sees the whole.
 TEST(InFlightReplanner, StepsTheWindByAtMostMaxWindStep) {
   InFlightReplanOptions o;
   o.enabled = true;
@@ -319,12 +319,13 @@ TEST(InFlightReplanner, StepsTheWindByAtMostMaxWindStep) {
   const Wind tail = planner.StepWind(Wind{1.0, 0.0, 0.0, 0.0});
   EXPECT_DOUBLE_EQ(tail.us, 0.5);
   EXPECT_DOUBLE_EQ(tail.ws, 0.0);
-  const Wind slant = planner.StepWind(Wind{0.6, -0.8, 0.0, 0.0});
-  EXPECT_NEAR(slant.us, 0.3, 1e-12);
-  EXPECT_NEAR(slant.ws, -0.4, 1e-12);
-  const Wind small = planner.StepWind(Wind{-0.3, 0.4, 0.0, 0.0});
-  EXPECT_DOUBLE_EQ(small.us, -0.3);
-  EXPECT_DOUBLE_EQ(small.ws, 0.4);
+  const Wind slant = planner.StepWind(Wind{-0.8, 0.6, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(slant.us, -0.5);
+  EXPECT_DOUBLE_EQ(slant.ws, 0.5);
+  // Within the step in each part: as it is (the vector's length, 0.64, does not matter).
+  const Wind small = planner.StepWind(Wind{0.5, -0.4, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(small.us, 0.5);
+  EXPECT_DOUBLE_EQ(small.ws, -0.4);
   EXPECT_EQ(planner.ReplanWind(Wind{1.0, 0.0, 0.0, 0.0}).us, 1.0);
   EXPECT_EQ(planner.Due(30, Wind{1.0, 0.0, 0.0, 0.0}, Aerosonde()), "wind");
   // Infinity: the whole change.

@@ -126,13 +126,9 @@ Wind InFlightReplanner::ReplanWind(const Wind& estimate) const {
 
 Wind InFlightReplanner::StepWind(const Wind& estimate) const {
   Wind w = ReplanWind(estimate);
-  const double du = w.us - plan_wind_.us, dw = w.ws - plan_wind_.ws;
-  const double change = std::hypot(du, dw);
-  if (change > options_.max_wind_step) {
-    const double f = options_.max_wind_step / change;
-    w.us = plan_wind_.us + f * du;
-    w.ws = plan_wind_.ws + f * dw;
-  }
+  const double step = options_.max_wind_step;
+  w.us = std::clamp(w.us, plan_wind_.us - step, plan_wind_.us + step);
+  w.ws = std::clamp(w.ws, plan_wind_.ws - step, plan_wind_.ws + step);
   return w;
 }
 

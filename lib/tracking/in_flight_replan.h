@@ -34,8 +34,9 @@ struct InFlightReplanOptions {
   // (docs/results.md, "Re-plans for a vertical wind that is not there"). 0 (default): the
   // estimate's vertical wind as it is.
   double vertical_wind_threshold = 0.0;
-  // A re-plan plans for the wind estimate moved from the plan's wind by at most this [m/s]
-  // (the change scaled down, its direction kept); the next re-plan, due while the estimate is
+  // A re-plan plans for the wind estimate moved from the plan's wind by at most this [m/s] in
+  // u_s and in w_s (each clamped; a cut of the vector would also shorten the horizontal change
+  // for a vertical estimate that is mostly gusts); the next re-plan, due while the estimate is
   // still past wind_threshold from the new plan's wind, goes on from there. Why: a re-plan
   // for a large change (a tailwind of 1 m/s the forecast did not have) is a hard problem warm
   // started from a landing far from it, and times out, where a chain of smaller changes each
@@ -140,8 +141,8 @@ class InFlightReplanner {
   // The steady wind the estimate `estimate` means to a re-plan: its horizontal part, and its
   // vertical part only beyond vertical_wind_threshold from the plan's.
   Wind ReplanWind(const Wind& estimate) const;
-  // The steady wind a re-plan started now is made for: ReplanWind(estimate), its change from
-  // the plan's wind limited to max_wind_step.
+  // The steady wind a re-plan started now is made for: ReplanWind(estimate), each part's change
+  // from the plan's wind limited to max_wind_step.
   Wind StepWind(const Wind& estimate) const;
   // The model the plan flown was made with.
   const AircraftParams& plan_model() const { return plan_model_; }
