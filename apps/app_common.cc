@@ -168,18 +168,20 @@ void ApplyRestorationFlag(int restoration_after, GenerationOptions* options) {
     if (path.thrust_weight_factor <= 1.0) path.restoration_after = restoration_after;
 }
 
-void ApplyReplanLimitFlags(double vertical_wind_threshold, double max_seconds, double max_wind_step,
-                           InFlightReplanOptions* replanning) {
-  RequireFinite("replan_vertical_wind_threshold", vertical_wind_threshold);
-  if (vertical_wind_threshold < 0)
+void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replanning) {
+  RequireFinite("replan_wind_threshold", flags.wind_threshold);
+  if (!(flags.wind_threshold > 0)) throw InputError("--replan_wind_threshold: must be positive");
+  RequireFinite("replan_vertical_wind_threshold", flags.vertical_wind_threshold);
+  if (flags.vertical_wind_threshold < 0)
     throw InputError("--replan_vertical_wind_threshold: must not be negative");
-  RequireFinite("replan_max_seconds", max_seconds);
-  if (!(max_seconds > 0)) throw InputError("--replan_max_seconds: must be positive");
-  if (!(max_wind_step > 0))
+  RequireFinite("replan_max_seconds", flags.max_seconds);
+  if (!(flags.max_seconds > 0)) throw InputError("--replan_max_seconds: must be positive");
+  if (!(flags.max_wind_step > 0))
     throw InputError("--replan_max_wind_step: must be positive (inf: the whole change)");
-  replanning->vertical_wind_threshold = vertical_wind_threshold;
-  replanning->replan.generation.max_seconds = max_seconds;
-  replanning->max_wind_step = max_wind_step;
+  replanning->wind_threshold = flags.wind_threshold;
+  replanning->vertical_wind_threshold = flags.vertical_wind_threshold;
+  replanning->replan.generation.max_seconds = flags.max_seconds;
+  replanning->max_wind_step = flags.max_wind_step;
 }
 
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {

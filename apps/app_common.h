@@ -57,13 +57,16 @@ FaultInjection ParseFaults(const std::string& value);
 // scenario's interval, else [15, 90] s. Throws InputError naming the flag.
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* scenario);
 
-// --replan_vertical_wind_threshold, --replan_max_seconds and --replan_max_wind_step of
-// perch_track and perch_sweep: the vertical wind a re-plan takes
-// (InFlightReplanOptions::vertical_wind_threshold, >= 0), a re-plan's wall-clock limit [s] (its
-// GenerationOptions::max_seconds, > 0) and the largest wind change one re-plan plans for
-// (InFlightReplanOptions::max_wind_step, > 0, inf allowed). Throws InputError naming the flag.
-void ApplyReplanLimitFlags(double vertical_wind_threshold, double max_seconds, double max_wind_step,
-                           InFlightReplanOptions* replanning);
+// The re-planning flags perch_track and perch_sweep share: --replan_wind_threshold (the wind
+// change that triggers a re-plan, InFlightReplanOptions::wind_threshold, > 0),
+// --replan_vertical_wind_threshold (>= 0), --replan_max_seconds (a re-plan's wall-clock limit,
+// its GenerationOptions::max_seconds, > 0) and --replan_max_wind_step (the largest wind change
+// one re-plan plans for, > 0, inf allowed). Throws InputError naming the flag.
+struct ReplanFlags {
+  double wind_threshold = 0.0, vertical_wind_threshold = 0.0, max_seconds = 0.0,
+         max_wind_step = 0.0;
+};
+void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replanning);
 
 // --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
 // Throws InputError when negative.

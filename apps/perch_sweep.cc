@@ -34,6 +34,8 @@ DEFINE_bool(estimate_scales, false,
             "estimated, the NMPC and the re-plans flying the estimated model)");
 DEFINE_string(replan_tf_range, "15,60",
               "robustness study: the re-plans' arrival time, free within lo,hi [s]");
+DEFINE_double(replan_wind_threshold, perchland::InFlightReplanOptions().wind_threshold,
+              "robustness study: the change of the wind estimate that triggers a re-plan [m/s]");
 DEFINE_double(replan_vertical_wind_threshold, 0.0,
               "robustness study: re-plans take the vertical wind estimate only past this change "
               "[m/s] (0: as estimated)");
@@ -255,9 +257,9 @@ int RunRobustness() {
   if (points.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
   if (FLAGS_estimate_scales)
     x.options.monte_carlo.simulation.estimator = EstimatorOptions::OffsetFree();
-  app::ApplyReplanLimitFlags(FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
-                             FLAGS_replan_max_wind_step,
-                             &x.options.monte_carlo.simulation.replanning);
+  app::ApplyReplanFlags({FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold,
+                         FLAGS_replan_max_seconds, FLAGS_replan_max_wind_step},
+                        &x.options.monte_carlo.simulation.replanning);
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

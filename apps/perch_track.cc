@@ -126,13 +126,10 @@ Scenario ScenarioOfFlags() {
 
 // The re-planning settings of the flags. Throws InputError.
 void ApplyReplanFlags(InFlightReplanOptions* replanning) {
-  app::RequireFinite("replan_wind_threshold", FLAGS_replan_wind_threshold);
-  if (!(FLAGS_replan_wind_threshold > 0))
-    throw InputError("--replan_wind_threshold: must be positive");
-  app::ApplyReplanLimitFlags(FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
-                             FLAGS_replan_max_wind_step, replanning);
+  app::ApplyReplanFlags({FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold,
+                         FLAGS_replan_max_seconds, FLAGS_replan_max_wind_step},
+                        replanning);
   replanning->enabled = FLAGS_replan;
-  replanning->wind_threshold = FLAGS_replan_wind_threshold;
   replanning->threaded = FLAGS_replan_threaded;
   if (!FLAGS_replan_times.empty()) {
     const size_t count =

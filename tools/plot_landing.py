@@ -353,8 +353,9 @@ def plot_robustness(sweep_dir, out):
             x = [q["value"] + shift * span for q in sel]
             for key, style, name in (("landed", "-o", "landed"), ("missed", ":x", "missed")):
                 frac = [100.0 * q[key] / q["runs"] for q in sel]
-                lo = [f - 100.0 * q[key + "_ci95"][0] for f, q in zip(frac, sel)]
-                hi = [100.0 * q[key + "_ci95"][1] - f for f, q in zip(frac, sel)]
+                # Clamped at 0: at 0 or 100 % the interval's end can sit a rounding past it.
+                lo = [max(0.0, f - 100.0 * q[key + "_ci95"][0]) for f, q in zip(frac, sel)]
+                hi = [max(0.0, 100.0 * q[key + "_ci95"][1] - f) for f, q in zip(frac, sel)]
                 ax.errorbar(x, frac, yerr=[lo, hi], fmt=style, color=colour, capsize=3,
                             ms=4, lw=1, label="%s, re-planning %s" % (name,
                                                                        "on" if replanning else "off"))

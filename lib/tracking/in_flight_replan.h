@@ -8,7 +8,6 @@
 #define PERCHLAND_TRACKING_IN_FLIGHT_REPLAN_H_
 
 #include <future>
-#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
