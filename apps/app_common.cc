@@ -178,10 +178,14 @@ void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replannin
   if (!(flags.max_seconds > 0)) throw InputError("--replan_max_seconds: must be positive");
   if (!(flags.max_wind_step > 0))
     throw InputError("--replan_max_wind_step: must be positive (inf: the whole change)");
+  RequireFinite("replan_wind_persistence", flags.wind_persistence);
+  if (flags.wind_persistence < 0)
+    throw InputError("--replan_wind_persistence: must not be negative");
   replanning->wind_threshold = flags.wind_threshold;
   replanning->vertical_wind_threshold = flags.vertical_wind_threshold;
   replanning->replan.generation.max_seconds = flags.max_seconds;
   replanning->max_wind_step = flags.max_wind_step;
+  replanning->wind_persistence = flags.wind_persistence;
 }
 
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {

@@ -61,10 +61,11 @@ void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, S
 // change that triggers a re-plan, InFlightReplanOptions::wind_threshold, > 0),
 // --replan_vertical_wind_threshold (>= 0), --replan_max_seconds (a re-plan's wall-clock limit,
 // its GenerationOptions::max_seconds, > 0) and --replan_max_wind_step (the largest wind change
-// one re-plan plans for, > 0, inf allowed). Throws InputError naming the flag.
+// one re-plan plans for, > 0, inf allowed) and --replan_wind_persistence (how long the estimate
+// stays past the threshold before a wind re-plan [s], >= 0). Throws InputError naming the flag.
 struct ReplanFlags {
   double wind_threshold = 0.0, vertical_wind_threshold = 0.0, max_seconds = 0.0,
-         max_wind_step = 0.0;
+         max_wind_step = 0.0, wind_persistence = 0.0;
 };
 void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replanning);
 

@@ -46,6 +46,8 @@ DEFINE_double(replan_max_seconds,
 DEFINE_double(replan_max_wind_step, perchland::InFlightReplanOptions().max_wind_step,
               "robustness study: a re-plan plans for at most this change of the wind [m/s] (the "
               "next re-plan goes on; inf: the whole change)");
+DEFINE_double(replan_wind_persistence, perchland::InFlightReplanOptions().wind_persistence,
+              "a wind re-plan waits until the estimate has been past the threshold this long [s]");
 DEFINE_string(reference, "",
               "turbulence study: reference.csv to track (default: generate the nominal landing)");
 DEFINE_int32(runs, 200, "turbulence and robustness studies: runs per level or point");
@@ -257,9 +259,10 @@ int RunRobustness() {
   if (points.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
   if (FLAGS_estimate_scales)
     x.options.monte_carlo.simulation.estimator = EstimatorOptions::OffsetFree();
-  app::ApplyReplanFlags({FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold,
-                         FLAGS_replan_max_seconds, FLAGS_replan_max_wind_step},
-                        &x.options.monte_carlo.simulation.replanning);
+  app::ApplyReplanFlags(
+      {FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
+       FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},
+      &x.options.monte_carlo.simulation.replanning);
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

@@ -90,6 +90,8 @@ DEFINE_double(replan_max_seconds,
 DEFINE_double(replan_max_wind_step, perchland::InFlightReplanOptions().max_wind_step,
               "a re-plan plans for at most this change of the wind [m/s] (the next re-plan goes "
               "on from there; inf: the whole change)");
+DEFINE_double(replan_wind_persistence, perchland::InFlightReplanOptions().wind_persistence,
+              "a wind re-plan waits until the estimate has been past the threshold this long [s]");
 DEFINE_string(replan_tf_range, "",
               "lo,hi [s]: re-plans choose the arrival time within it (a free t_f); empty: the "
               "plan's t_f kept");
@@ -126,9 +128,10 @@ Scenario ScenarioOfFlags() {
 
 // The re-planning settings of the flags. Throws InputError.
 void ApplyReplanFlags(InFlightReplanOptions* replanning) {
-  app::ApplyReplanFlags({FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold,
-                         FLAGS_replan_max_seconds, FLAGS_replan_max_wind_step},
-                        replanning);
+  app::ApplyReplanFlags(
+      {FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
+       FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},
+      replanning);
   replanning->enabled = FLAGS_replan;
   replanning->threaded = FLAGS_replan_threaded;
   if (!FLAGS_replan_times.empty()) {

@@ -334,6 +334,35 @@ TEST(InFlightReplanner, StepsTheWindByAtMostMaxWindStep) {
   EXPECT_EQ(whole.StepWind(Wind{1.0, 0.0, 0.0, 0.0}).us, 1.0);
 }
 
+// With wind_persistence a wind re-plan is due only once the estimate has been past the threshold
+// at every step of that long; a step back within the threshold starts the count again.
+TEST(InFlightReplanner, WaitsForTheWindToPersist) {
+  InFlightReplanOptions o;
+  o.enabled = true;
+  EXPECT_EQ(o.wind_persistence, 0.0);  // the default: at once
+  o.wind_persistence = 1.0;
+  InFlightReplanner planner(Aerosonde(), Nominal(), NominalResult().trajectory, o);
+  const Wind off{-0.3, 0.0, 0.0, 0.0}, near{-0.1, 0.0, 0.0, 0.0};
+  for (int k = 20; k < 30; ++k) {
+    planner.ObserveWind(k, off);
+    EXPECT_EQ(planner.Due(k, off, Aerosonde()), "") << "k = " << k;
+  }
+  planner.ObserveWind(30, off);
+  EXPECT_EQ(planner.Due(30, off, Aerosonde()), "wind");  // 1 s past since step 20
+  planner.ObserveWind(31, near);
+  EXPECT_EQ(planner.Due(31, near, Aerosonde()), "");
+  for (int k = 32; k < 42; ++k) {
+    planner.ObserveWind(k, off);
+    EXPECT_EQ(planner.Due(k, off, Aerosonde()), "") << "k = " << k;
+  }
+  planner.ObserveWind(42, off);
+  EXPECT_EQ(planner.Due(42, off, Aerosonde()), "wind");
+  o.wind_persistence = -1.0;
+  std::string error;
+  EXPECT_FALSE(o.Validate(&error));
+  EXPECT_NE(error.find("wind_persistence"), std::string::npos) << error;
+}
+
 // The same re-plan on a second thread while the NMPC keeps its rate: it takes over once both
 // the latency budget and the solve have passed, and the run lands.
 TEST(ClosedLoop, ThreadedReplanTakesOverAfterItsBudget) {
@@ -428,6 +457,20 @@ TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   r.replans = 3;
   r.replans_handed_over = 1;
   r.replan_ms = {12.5, 40.0, 2000.0};
+  ReplanEvent e;
+  e.t = 3.2;
+  e.handover_t = 4.7;
+  e.seconds = 0.04;
+  e.trigger = "wind";
+  e.wind = Wind{-0.5, 0.1, 0.0, 0.0};
+  e.status = GenerationStatus::kInfeasible;
+  e.objective = std::nan("");
+  e.reason = "locally infeasible";
+  r.replan_events = {e, e};
+  r.replan_events[1].handed_over = true;
+  r.replan_events[1].status = GenerationStatus::kConverged;
+  r.replan_events[1].objective = 812.5;
+  r.replan_events[1].tf = 24.3;
   r.abort_t = 6.2;
   r.abort_reason = "re-plan found no landing";
   r.max_wind_error = 0.3;
@@ -439,6 +482,16 @@ TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   EXPECT_EQ(back->outcome, RunOutcome::kAborted);
   EXPECT_EQ(back->replans, 3);
   EXPECT_EQ(back->replan_ms, r.replan_ms);
+  ASSERT_EQ(back->replan_events.size(), 2u);
+  EXPECT_EQ(back->replan_events[0].t, 3.2);
+  EXPECT_EQ(back->replan_events[0].wind.us, -0.5);
+  EXPECT_EQ(back->replan_events[0].status, GenerationStatus::kInfeasible);
+  EXPECT_TRUE(std::isnan(back->replan_events[0].objective));
+  EXPECT_EQ(back->replan_events[0].reason, "locally infeasible");
+  EXPECT_TRUE(back->replan_events[1].handed_over);
+  EXPECT_EQ(back->replan_events[1].status, GenerationStatus::kConverged);
+  EXPECT_EQ(back->replan_events[1].objective, 812.5);
+  EXPECT_EQ(back->replan_events[1].tf, 24.3);
   EXPECT_EQ(back->abort_t, 6.2);
   EXPECT_EQ(back->abort_reason, r.abort_reason);
   EXPECT_EQ(back->max_wind_error, 0.3);
@@ -451,8 +504,10 @@ TEST(ClosedLoop, InvalidOptionsNamed) {
   o.estimator.wind_noise = -1.0;
   o.replanning.vertical_wind_threshold = -1.0;
   o.replanning.max_wind_step = 0.0;
+  o.replanning.wind_persistence = -0.1;
   std::string error;
   EXPECT_FALSE(o.Validate(&error));
+  EXPECT_NE(error.find("wind_persistence"), std::string::npos) << error;
   EXPECT_NE(error.find("vertical_wind_threshold"), std::string::npos) << error;
   EXPECT_NE(error.find("max_wind_step"), std::string::npos) << error;
   EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;

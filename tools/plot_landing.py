@@ -374,16 +374,33 @@ def plot_robustness(sweep_dir, out):
 
 
 def plot_wind_estimate(runs, out):
-    """The estimator's steady-wind error (estimate minus the plant's) over time, every run."""
+    """The estimator's steady-wind error (estimate minus the plant's) over time, every run; with
+    the filter's standard deviation (wind_*_std), the band +-1 sigma it claims beside the runs'
+    root-mean-square error at each time (a filter that claims less than it makes is
+    overconfident)."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.4), sharex=True)
-    for run in runs:
-        for ax, key in zip(axes, ("us", "ws")):
+    for ax, key, name in zip(axes, ("us", "ws"), ("u_s", "w_s")):
+        by_t = {}
+        claimed = {}
+        for run in runs:
             error = [e - t for e, t in zip(run["wind_%s_est" % key], run["wind_%s" % key])]
             ax.plot(run["t"], error, lw=0.5, alpha=0.5)
-    for ax, key in zip(axes, ("u_s", "w_s")):
+            for i, t in enumerate(run["t"]):
+                by_t.setdefault(round(t, 6), []).append(error[i])
+                if "wind_%s_std" % key in run:
+                    claimed.setdefault(round(t, 6), []).append(run["wind_%s_std" % key][i])
+        ts = sorted(t for t in by_t if len(by_t[t]) == len(runs))
+        rms = [math.sqrt(sum(e * e for e in by_t[t]) / len(by_t[t])) for t in ts]
+        ax.plot(ts, rms, "k-", lw=1.8, label="RMS error over the runs")
+        ax.plot(ts, [-r for r in rms], "k-", lw=1.8)
+        if claimed:
+            sigma = [sum(claimed[t]) / len(claimed[t]) for t in ts]
+            ax.plot(ts, sigma, "r--", lw=1.8, label="filter's own sigma")
+            ax.plot(ts, [-v for v in sigma], "r--", lw=1.8)
         ax.set_xlabel("t [s]")
-        ax.set_ylabel("%s estimate - true [m/s]" % key)
+        ax.set_ylabel("%s estimate - true [m/s]" % name)
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
     fig.suptitle("Wind estimate error, %d runs" % len(runs))
     fig.tight_layout()
     fig.savefig(out, dpi=100)

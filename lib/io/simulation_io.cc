@@ -48,8 +48,9 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   std::ostringstream out;
   out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
          "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,wind_us,wind_ws,wind_us_est,"
-         "wind_ws_est,x_est,z_est,u_est,w_est,theta_est,omega_y_est,delta_e_applied,"
-         "delta_t_applied,lift_scale_est,drag_scale_est,moment_scale_est,solve_ms,status\n";
+         "wind_ws_est,wind_us_std,wind_ws_std,x_est,z_est,u_est,w_est,theta_est,omega_y_est,"
+         "delta_e_applied,delta_t_applied,lift_scale_est,drag_scale_est,moment_scale_est,"
+         "solve_ms,status\n";
   char buf[64];
   auto put = [&](double v, bool first = false) {
     std::snprintf(buf, sizeof(buf), first ? "%.17g" : ",%.17g", v);
@@ -71,6 +72,8 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
     put(s.true_wind.ws);
     put(s.wind_estimate.us);
     put(s.wind_estimate.ws);
+    put(s.wind_us_std);
+    put(s.wind_ws_std);
     for (int i = 0; i < kStateSize; ++i) put(s.estimate[i]);
     put(s.applied_input[kDeltaE]);
     put(s.applied_input[kDeltaT]);
@@ -213,6 +216,7 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
     if (r.vertical_wind_threshold > 0.0)
       j["replan"]["vertical_wind_threshold"] = r.vertical_wind_threshold;
     if (std::isfinite(r.max_wind_step)) j["replan"]["max_wind_step"] = r.max_wind_step;
+    if (r.wind_persistence > 0.0) j["replan"]["wind_persistence"] = r.wind_persistence;
     if (r.arrival_range) j["replan"]["arrival_range"] = {r.arrival_range->lo, r.arrival_range->hi};
   }
   if (a.enabled) {
@@ -312,13 +316,8 @@ nlohmann::json RequirementsObject(const RequirementsResult& r) {
           {"position_ok", r.position_ok}};
 }
 
-}  // namespace
-
-std::string FaultCountsJson(const FaultCounts& counts) { return FaultCountsObject(counts).dump(); }
-
-std::string RequirementsJson(const RequirementsResult& r) { return RequirementsObject(r).dump(); }
-
-std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans) {
+// The re-plans as ReplanEventsJson lists them (run_NNN.json's "replan_events").
+nlohmann::json ReplanEventsArray(const std::vector<ReplanEvent>& replans) {
   nlohmann::json a = nlohmann::json::array();
   for (const ReplanEvent& e : replans)
     a.push_back(
@@ -338,7 +337,51 @@ std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans) {
          {"tf", e.tf},
          {"objective", std::isfinite(e.objective) ? nlohmann::json(e.objective) : nlohmann::json()},
          {"reason", e.reason}});
-  return a.dump();
+  return a;
+}
+
+// run_NNN.json's "replan_events" (ReplanEventsArray) read back.
+std::vector<ReplanEvent> ReplanEventsOf(const nlohmann::json& a) {
+  std::vector<ReplanEvent> events;
+  for (const nlohmann::json& o : a) {
+    ReplanEvent e;
+    e.t = o.at("t").get<double>();
+    e.handover_t = o.at("handover_t").get<double>();
+    e.seconds = o.at("seconds").get<double>();
+    e.late = o.at("late").get<bool>();
+    e.trigger = o.at("trigger").get<std::string>();
+    e.wind.us = o.at("wind_us").get<double>();
+    e.wind.ws = o.at("wind_ws").get<double>();
+    e.lift_scale = o.at("lift_scale").get<double>();
+    e.drag_scale = o.at("drag_scale").get<double>();
+    e.moment_scale = o.at("moment_scale").get<double>();
+    const std::string status = o.at("status").get<std::string>();
+    bool known = false;
+    for (GenerationStatus s : {GenerationStatus::kConverged, GenerationStatus::kFeasible,
+                               GenerationStatus::kInfeasible, GenerationStatus::kInvalidInput})
+      if (status == GenerationStatusName(s)) {
+        e.status = s;
+        known = true;
+      }
+    if (!known) throw std::invalid_argument("unknown re-plan status " + status);
+    e.handed_over = o.at("handed_over").get<bool>();
+    e.time_limit_reached = o.at("time_limit_reached").get<bool>();
+    e.tf = o.at("tf").get<double>();
+    e.objective = o.at("objective").is_null() ? std::nan("") : o.at("objective").get<double>();
+    e.reason = o.at("reason").get<std::string>();
+    events.push_back(std::move(e));
+  }
+  return events;
+}
+
+}  // namespace
+
+std::string FaultCountsJson(const FaultCounts& counts) { return FaultCountsObject(counts).dump(); }
+
+std::string RequirementsJson(const RequirementsResult& r) { return RequirementsObject(r).dump(); }
+
+std::string ReplanEventsJson(const std::vector<ReplanEvent>& replans) {
+  return ReplanEventsArray(replans).dump();
 }
 
 std::string AbortJson(const AbortRecord& a) {
@@ -378,6 +421,7 @@ void WriteRunRecord(const std::string& path, const RunRecord& r, const std::stri
                       {"replans_handed_over", r.replans_handed_over},
                       {"replans_late", r.replans_late},
                       {"replan_ms", r.replan_ms},
+                      {"replan_events", ReplanEventsArray(r.replan_events)},
                       {"abort_t", r.abort_t},
                       {"abort_reason", r.abort_reason},
                       {"faults", FaultCountsObject(r.faults)}};
@@ -430,6 +474,8 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     r.replans_handed_over = internal::JsonIntegerOr<int>(j, "replans_handed_over", 0);
     r.replans_late = internal::JsonIntegerOr<int>(j, "replans_late", 0);
     r.replan_ms = j.value("replan_ms", std::vector<double>());
+    // Records written before the events were kept have none.
+    if (j.contains("replan_events")) r.replan_events = ReplanEventsOf(j.at("replan_events"));
     r.abort_t = j.value("abort_t", -1.0);
     r.abort_reason = j.value("abort_reason", std::string());
     if (j.contains("faults")) r.faults = FaultCountsOf(j.at("faults"));

@@ -23,6 +23,8 @@ bool InFlightReplanOptions::Validate(std::string* error) const {
   for (double t : times) times_ok = times_ok && std::isfinite(t) && t >= 0.0;
   return internal::OptionChecks("InFlightReplanOptions")
       .Above("wind_threshold", wind_threshold, 0.0)
+      .That(std::isfinite(wind_persistence) && wind_persistence >= 0.0, "wind_persistence",
+            "must be finite and >= 0")
       .That(vertical_wind_threshold >= 0.0, "vertical_wind_threshold",
             "must be >= 0 (+inf allowed)")
       .Above("max_wind_step", max_wind_step, 0.0, true)
@@ -65,13 +67,27 @@ InFlightReplanner::InFlightReplanner(const AircraftParams& model, const Scenario
 
 InFlightReplanner::~InFlightReplanner() = default;
 
+bool InFlightReplanner::WindPast(const Wind& wind) const {
+  const Wind w = ReplanWind(wind);
+  return std::hypot(w.us - plan_wind_.us, w.ws - plan_wind_.ws) > options_.wind_threshold;
+}
+
+void InFlightReplanner::ObserveWind(int k, const Wind& wind) {
+  if (!WindPast(wind)) {
+    wind_past_since_.reset();
+  } else if (!wind_past_since_) {
+    wind_past_since_ = k;
+  }
+}
+
 std::string InFlightReplanner::Due(int k, const Wind& wind, const AircraftParams& model) const {
   if (!options_.enabled || pending_ || k * dt_ < options_.earliest_time - 1e-9) return "";
   if ((final_step() - k) * dt_ < options_.latest_before_tf - 1e-9) return "";
   if (last_start_ && (k - *last_start_) * dt_ < options_.min_interval - 1e-9) return "";
-  const Wind w = ReplanWind(wind);
-  if (std::hypot(w.us - plan_wind_.us, w.ws - plan_wind_.ws) > options_.wind_threshold)
-    return "wind";
+  const bool persisted =
+      options_.wind_persistence <= 0.0 ||
+      (wind_past_since_ && (k - *wind_past_since_) * dt_ >= options_.wind_persistence - 1e-9);
+  if (WindPast(wind) && persisted) return "wind";
   if (k * dt_ >= options_.model_earliest_time - 1e-9 &&
       ScaleChange(model, plan_model_) > options_.model_threshold)
     return "model";

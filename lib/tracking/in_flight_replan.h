@@ -25,6 +25,12 @@ struct InFlightReplanOptions {
   // Re-plan when the steady-wind estimate is farther than this from the wind the plan
   // flown was made for [m/s].
   double wind_threshold = 0.2;
+  // A "wind" re-plan is due only once the estimate has been past wind_threshold at every step
+  // of this long [s] (ObserveWind). Why: the estimate's excursions past the threshold on a
+  // plant in the wind planned for are short (the sensors' noise and the gusts passing through
+  // the filter), and a re-plan made for one plans for its error; a wind the forecast did not
+  // have stays (docs/results.md, "Re-plans for a wind that is not there"). 0: at once.
+  double wind_persistence = 0.0;
   // With a threshold > 0, the vertical steady wind is taken from the estimate (and its change
   // triggers a re-plan) only when it is farther than this from the plan's [m/s]; else a
   // re-plan keeps the plan's. Why: the filter cannot tell a steady vertical wind from the
@@ -115,6 +121,9 @@ class InFlightReplanner {
   InFlightReplanner(const InFlightReplanner&) = delete;
   InFlightReplanner& operator=(const InFlightReplanner&) = delete;
 
+  // Tells the re-planner the wind estimate at step k (every step, before Due; needed only with
+  // wind_persistence > 0): how long it has been past wind_threshold from the plan's wind.
+  void ObserveWind(int k, const Wind& wind);
   // The trigger of a re-plan due at step k with the wind estimate `wind` and the estimated
   // model `model` ("wind", "model", "time"), or empty: none due, one under way, or past the
   // latest start.
@@ -147,6 +156,9 @@ class InFlightReplanner {
   const AircraftParams& plan_model() const { return plan_model_; }
 
  private:
+  // True when the estimate `wind` is past wind_threshold from the plan's wind.
+  bool WindPast(const Wind& wind) const;
+
   struct Pending {
     int start_step = 0, handover_step = 0;
     ReplanEvent event;
@@ -163,6 +175,8 @@ class InFlightReplanner {
   int plan_first_step_ = 0;
   Wind plan_wind_;
   std::optional<int> last_start_;
+  // The first step of the estimate's current stretch past wind_threshold (ObserveWind).
+  std::optional<int> wind_past_since_;
   std::vector<double> times_done_;
   std::optional<Pending> pending_;
 };

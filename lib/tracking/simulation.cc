@@ -198,6 +198,13 @@ class ControllerView {
   }
   const State& state() const { return state_; }
   const Wind& wind() const { return wind_; }
+  // The estimator's standard deviations of the steady wind (u_s, w_s) [m/s]; 0 without it.
+  Eigen::Vector2d wind_std() const {
+    if (!estimator_) return Eigen::Vector2d::Zero();
+    const EstimateCovariance& p = estimator_->covariance();
+    return Eigen::Vector2d(std::sqrt(p(kEstWindUs, kEstWindUs)),
+                           std::sqrt(p(kEstWindWs, kEstWindWs)));
+  }
   // The model to predict with: the estimator's (its scale factors), else the model.
   const AircraftParams& model() const { return estimator_ ? estimated_model_ : model_; }
 
@@ -316,6 +323,8 @@ class ClosedLoop {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     st->estimate = view_.state();
     st->wind_estimate = view_.wind();
+    st->wind_us_std = view_.wind_std()[0];
+    st->wind_ws_std = view_.wind_std()[1];
     st->lift_scale_estimate = view_.model().lift_scale;
     st->drag_scale_estimate = view_.model().drag_scale;
     st->moment_scale_estimate = view_.model().moment_scale;
@@ -391,6 +400,7 @@ class ClosedLoop {
     log_.fallback_steps += rep.fallback;
     log_.not_converged_steps += !rep.converged;
     log_.softened_steps += rep.softened;
+    replanner_.ObserveWind(k, view_.wind());
     const std::string trigger = replanner_.Due(k, view_.wind(), view_.model());
     if (!trigger.empty()) {
       State start;
@@ -624,6 +634,7 @@ RunRecord RecordOf(const SimulationLog& log) {
     r.replans_late += e.late;
     r.replan_ms.push_back(1e3 * e.seconds);
   }
+  r.replan_events = log.replans;
   if (log.abort) {
     r.abort_t = log.abort->t;
     r.abort_reason = log.abort->reason;

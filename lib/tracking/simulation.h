@@ -105,6 +105,8 @@ struct SimulationStep {
   Wind true_wind;                  // the plant's steady wind at t (its gust terms zero)
   State estimate = State::Zero();  // the state the NMPC was given
   Wind wind_estimate;              // the steady wind the NMPC predicted with
+  // The estimator's standard deviation of it (u_s, w_s) [m/s]; 0 without the estimator.
+  double wind_us_std = 0.0, wind_ws_std = 0.0;
   // The lift, drag and moment scale factors of the model the NMPC predicted with (the
   // estimator's, state_estimator.h; 1 without it).
   double lift_scale_estimate = 1.0, drag_scale_estimate = 1.0, moment_scale_estimate = 1.0;
@@ -159,7 +161,9 @@ struct RunRecord {
   double max_wind_error = 0.0, final_wind_error = 0.0;
   int replans = 0, replans_handed_over = 0, replans_late = 0;
   std::vector<double> replan_ms;  // every re-plan, in order
-  double abort_t = -1.0;          // the abort's time [s], -1 without one
+  // Every re-plan, in order (SimulationLog::replans).
+  std::vector<ReplanEvent> replan_events;
+  double abort_t = -1.0;  // the abort's time [s], -1 without one
   std::string abort_reason;
   FaultCounts faults;
 };
