@@ -188,6 +188,12 @@ void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replannin
   replanning->wind_persistence = flags.wind_persistence;
 }
 
+double AbortAirspeedMargin(double margin) {
+  RequireFinite("abort_airspeed_margin", margin);
+  if (margin < 0) throw InputError("--abort_airspeed_margin: must not be negative");
+  return margin;
+}
+
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {
   if (tf.empty() && tf_range.empty()) return;
   if (!tf.empty() && tf != "free") {

@@ -69,6 +69,10 @@ struct ReplanFlags {
 };
 void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replanning);
 
+// --abort_airspeed_margin (AbortOptions::arrival_airspeed_margin, finite, >= 0) as it is.
+// Throws InputError naming the flag.
+double AbortAirspeedMargin(double margin);
+
 // --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
 // Throws InputError when negative.
 void ApplyRestorationFlag(int restoration_after, GenerationOptions* options);

@@ -48,6 +48,9 @@ DEFINE_double(replan_max_wind_step, perchland::InFlightReplanOptions().max_wind_
               "next re-plan goes on; inf: the whole change)");
 DEFINE_double(replan_wind_persistence, perchland::InFlightReplanOptions().wind_persistence,
               "a wind re-plan waits until the estimate has been past the threshold this long [s]");
+DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
+              "robustness: the predicted arrival misses too within this of the airspeed "
+              "limit [m/s]");
 DEFINE_string(reference, "",
               "turbulence study: reference.csv to track (default: generate the nominal landing)");
 DEFINE_int32(runs, 200, "turbulence and robustness studies: runs per level or point");
@@ -263,6 +266,8 @@ int RunRobustness() {
       {FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
        FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},
       &x.options.monte_carlo.simulation.replanning);
+  x.options.monte_carlo.simulation.abort.arrival_airspeed_margin =
+      app::AbortAirspeedMargin(FLAGS_abort_airspeed_margin);
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

@@ -101,6 +101,9 @@ DEFINE_bool(replan_threaded, false,
 DEFINE_bool(abort, false,
             "command a go-around when a re-plan finds no landing or the estimate leaves the plan, "
             "before the decision point");
+DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
+              "with --abort: the predicted arrival misses too within this of the airspeed "
+              "limit [m/s]");
 DEFINE_string(faults, "",
               "faults injected into every run: name=rate per step,... of measurement_missing, "
               "measurement_nan, measurement_stale, nmpc_failure, late_step, replan_failure "
@@ -167,6 +170,7 @@ MonteCarloOptions MonteCarloOfFlags() {
   if (FLAGS_estimate_scales) sim.estimator = EstimatorOptions::OffsetFree();
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
+  sim.abort.arrival_airspeed_margin = app::AbortAirspeedMargin(FLAGS_abort_airspeed_margin);
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;

@@ -448,6 +448,21 @@ TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
   ASSERT_TRUE(nominal.predicted_arrival.has_value());
   EXPECT_TRUE(nominal.predicted_arrival->requirements.met);
   EXPECT_EQ(nominal.outcome, RunOutcome::kLanded) << nominal.requirements.failed;
+  // With an airspeed margin wider than the prediction's distance to the limit, the same landing
+  // is aborted at the decision point on the margin; within it, flown as before.
+  const double predicted = nominal.predicted_arrival->requirements.airspeed;
+  const double limit = s.success.airspeed_fraction * s.airspeed0;
+  ASSERT_LT(predicted, limit);
+  o.abort.arrival_airspeed_margin = limit - predicted + 0.01;
+  const SimulationLog margin = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(margin.abort.has_value());
+  EXPECT_NE(margin.abort->reason.find("within the abort's margin"), std::string::npos)
+      << margin.abort->reason;
+  EXPECT_EQ(margin.outcome, RunOutcome::kAborted) << margin.abort->failure;
+  o.abort.arrival_airspeed_margin = limit - predicted - 0.01;
+  const SimulationLog inside = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_FALSE(inside.abort.has_value());
+  EXPECT_EQ(inside.outcome, RunOutcome::kLanded) << inside.requirements.failed;
 }
 
 TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
@@ -505,9 +520,11 @@ TEST(ClosedLoop, InvalidOptionsNamed) {
   o.replanning.vertical_wind_threshold = -1.0;
   o.replanning.max_wind_step = 0.0;
   o.replanning.wind_persistence = -0.1;
+  o.abort.arrival_airspeed_margin = -0.1;
   std::string error;
   EXPECT_FALSE(o.Validate(&error));
   EXPECT_NE(error.find("wind_persistence"), std::string::npos) << error;
+  EXPECT_NE(error.find("arrival_airspeed_margin"), std::string::npos) << error;
   EXPECT_NE(error.find("vertical_wind_threshold"), std::string::npos) << error;
   EXPECT_NE(error.find("max_wind_step"), std::string::npos) << error;
   EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;

@@ -227,6 +227,9 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
                            {"predict_arrival", a.predict_arrival},
                            {"go_around_pitch", a.go_around.pitch},
                            {"safe_height", a.go_around.safe_height}};
+    // Only when set, so that the fingerprints of studies from before it stay as they were.
+    if (a.arrival_airspeed_margin > 0.0)
+      j["abort_settings"]["arrival_airspeed_margin"] = a.arrival_airspeed_margin;
   }
   return j;
 }

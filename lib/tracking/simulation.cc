@@ -482,12 +482,20 @@ class ClosedLoop {
     return true;
   }
 
-  // The arrival predicted from step k (recorded in the log) misses the net.
+  // The arrival predicted from step k (recorded in the log) misses the net, or arrives within
+  // the abort's airspeed margin of the limit (recorded as a miss of the prediction).
   bool PredictedMiss(int k) {
     log_.predicted_arrival = PredictArrival(view_.model(), s_, reference_, replanner_.plan(),
                                             replanner_.plan_first_step(), o_.nmpc, k, view_.state(),
                                             view_.wind(), replanner_.final_step());
-    return !log_.predicted_arrival->requirements.met;
+    RequirementsResult& r = log_.predicted_arrival->requirements;
+    const double limit =
+        s_.success.airspeed_fraction * s_.airspeed0 - o_.abort.arrival_airspeed_margin;
+    if (r.met && r.airspeed > limit) {
+      r.met = false;
+      r.failed = "Va(t_f) within the abort's margin of c1 Va_r";
+    }
+    return !r.met;
   }
 
   // One go-around step (the run's last when it is judged); false when the run ends.
@@ -577,6 +585,8 @@ bool AbortOptions::Validate(std::string* error) const {
       .Above("position_error", position_error, 0.0)
       .Above("wind_error", wind_error, 0.0)
       .Above("model_error", model_error, 0.0)
+      .That(std::isfinite(arrival_airspeed_margin) && arrival_airspeed_margin >= 0.0,
+            "arrival_airspeed_margin", "must be finite and >= 0")
       .Nested(go_around_ok, "AbortOptions::go_around: " + go_around_error)
       .Done(error);
 }

@@ -49,6 +49,11 @@ struct AbortOptions {
   // estimated model and wind from the estimated state to t_f) and abort when it misses the
   // net's requirements.
   bool predict_arrival = true;
+  // The predicted arrival misses too when its airspeed is within this of c1 Va_r [m/s]. Why:
+  // the prediction flies no gusts, and the gusts of the last 2 s add to the arrival's airspeed
+  // (docs/results.md, "The arrival's airspeed in gusts"): an arrival predicted just under the
+  // limit is flown over it. 0: the requirement itself.
+  double arrival_airspeed_margin = 0.0;
   GoAroundOptions go_around;
 
   // True when every field is usable; else *error names each bad field.
