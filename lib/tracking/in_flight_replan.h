@@ -29,7 +29,8 @@ struct InFlightReplanOptions {
   // of this long [s] (ObserveWind). Why: the estimate's excursions past the threshold on a
   // plant in the wind planned for are short (the sensors' noise and the gusts passing through
   // the filter), and a re-plan made for one plans for its error; a wind the forecast did not
-  // have stays (docs/results.md, "Re-plans for a wind that is not there"). 0: at once.
+  // have stays. 0 (default): at once, since it also holds back the follow-up re-plans that a
+  // tailwind error needs (docs/results.md, 2026-12-25, second part).
   double wind_persistence = 0.0;
   // With a threshold > 0, the vertical steady wind is taken from the estimate (and its change
   // triggers a re-plan) only when it is farther than this from the plan's [m/s]; else a
