@@ -41,13 +41,16 @@ py::array_t<double> Rows(const SimulationLog& log, Get get) {
 
 // What the Python controller keywords set (track, monte_carlo): the controller on its
 // sensors, re-planning in flight (from the reference's multipliers when given, free arrival
-// within replan_tf_range when given) and the go-around.
+// within replan_tf_range when given) and the go-around, with their settings (the library's
+// defaults unless set).
 struct Controller {
   bool estimate = false, replan = false, abort = false;
   bool offset_free = false;  // the offset-free filter (EstimatorOptions::OffsetFree)
   std::optional<Multipliers> multipliers;
   std::optional<std::pair<double, double>> replan_tf_range;
   FaultInjection faults;  // none by default
+  InFlightReplanOptions replanning;
+  AbortOptions abort_options;
 };
 
 MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads, bool gusts,
@@ -59,6 +62,8 @@ MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads,
   mo.simulation.gusts = gusts;
   mo.simulation.estimate_state = c.estimate;
   if (c.offset_free) mo.simulation.estimator = EstimatorOptions::OffsetFree();
+  mo.simulation.replanning = c.replanning;
+  mo.simulation.abort = c.abort_options;
   mo.simulation.replanning.enabled = c.replan;
   mo.simulation.replanning.reference_multipliers = c.multipliers;
   if (c.replan_tf_range)
@@ -92,7 +97,30 @@ void BindTracking(py::module_& m) {
       .def("use_multipliers_of",
            [](Controller& c, const GenerationResult& r) { c.multipliers = r.multipliers; })
       .def_readwrite("replan_tf_range", &Controller::replan_tf_range)
-      .def_readwrite("faults", &Controller::faults);
+      .def_readwrite("faults", &Controller::faults)
+      // The re-planning and abort settings Python's replan_settings / abort_settings set.
+      .def_property(
+          "replan_wind_threshold", [](const Controller& c) { return c.replanning.wind_threshold; },
+          [](Controller& c, double v) { c.replanning.wind_threshold = v; })
+      .def_property(
+          "replan_vertical_wind_threshold",
+          [](const Controller& c) { return c.replanning.vertical_wind_threshold; },
+          [](Controller& c, double v) { c.replanning.vertical_wind_threshold = v; })
+      .def_property(
+          "replan_max_wind_step", [](const Controller& c) { return c.replanning.max_wind_step; },
+          [](Controller& c, double v) { c.replanning.max_wind_step = v; })
+      .def_property(
+          "replan_wind_persistence",
+          [](const Controller& c) { return c.replanning.wind_persistence; },
+          [](Controller& c, double v) { c.replanning.wind_persistence = v; })
+      .def_property(
+          "replan_max_seconds",
+          [](const Controller& c) { return c.replanning.replan.generation.max_seconds; },
+          [](Controller& c, double v) { c.replanning.replan.generation.max_seconds = v; })
+      .def_property(
+          "abort_arrival_airspeed_margin",
+          [](const Controller& c) { return c.abort_options.arrival_airspeed_margin; },
+          [](Controller& c, double v) { c.abort_options.arrival_airspeed_margin = v; });
 }
 
 // One closed loop as arrays and its events.

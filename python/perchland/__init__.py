@@ -170,8 +170,20 @@ def plan_from_landing(scenario, landing, from_wind_us):
     return _perchland._plan_from_landing(scenario, trajectory, float(from_wind_us))
 
 
-def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None):
+_REPLAN_SETTINGS = ("wind_threshold", "vertical_wind_threshold", "max_wind_step",
+                    "wind_persistence", "max_seconds")
+_ABORT_SETTINGS = ("arrival_airspeed_margin",)
+
+
+def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None,
+                replan_settings=None, abort_settings=None):
     c = _perchland._Controller()
+    for name, settings, keys in (("replan", replan_settings, _REPLAN_SETTINGS),
+                                 ("abort", abort_settings, _ABORT_SETTINGS)):
+        for key, value in dict(settings or {}).items():
+            if key not in keys:
+                raise ValueError(f"{name}_settings: unknown key {key!r} (one of {', '.join(keys)})")
+            setattr(c, f"{name}_{key}", float(value))
     if faults is not None:
         f = _perchland.Faults()
         for key, value in dict(faults).items():
@@ -196,7 +208,8 @@ def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None
 
 
 def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, replan=False,
-          abort=False, replan_tf_range=None, faults=None):
+          abort=False, replan_tf_range=None, faults=None, replan_settings=None,
+          abort_settings=None):
     """Flies `reference` (a GenerationResult or Trajectory) with the NMPC in the plant.
 
     One closed loop from t0 to t_f with the Dryden gusts of `seed` (the run perch_track
@@ -205,7 +218,11 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     estimates the lift, drag and moment scale factors too); replan: re-planning in flight
     (free arrival within replan_tf_range=(lo, hi) s when given); abort: the go-around, with
     the arrival predicted at the decision point (TrackResult.predicted_arrival); faults: a
-    dict of perchland.Faults fields (rates per step, burst_steps) injected into the loop.
+    dict of perchland.Faults fields (rates per step, burst_steps) injected into the loop;
+    replan_settings: a dict of wind_threshold, vertical_wind_threshold, max_wind_step,
+    wind_persistence (InFlightReplanOptions) and max_seconds (a re-plan's limit), as the
+    --replan_* flags of perch_track; abort_settings: {"arrival_airspeed_margin": m/s}
+    (--abort_airspeed_margin). Unknown keys and bad values raise ValueError.
     Returns a TrackResult: t, states (K, 6), inputs (K, 2), applied_inputs, estimates,
     wind (K, 4), reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met,
     requirements (the success test at t_f), outcome ("landed", "aborted", "missed"),
@@ -216,12 +233,12 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     return _perchland._track(aircraft, scenario, _trajectory(reference, scenario, "reference"),
                              int(seed), bool(gusts),
                              _controller(reference, estimate, replan, abort, replan_tf_range,
-                                         faults))
+                                         faults, replan_settings, abort_settings))
 
 
 def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True,
                 shard=None, out_dir=None, estimate=False, replan=False, abort=False,
-                replan_tf_range=None, faults=None):
+                replan_tf_range=None, faults=None, replan_settings=None, abort_settings=None):
     """The gusty Monte Carlo: runs seeded seed, seed + 1, ... on `threads` (0: all cores).
 
     reference: a GenerationResult, a Trajectory, or the path of a reference.csv.
@@ -245,14 +262,16 @@ def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gust
         path = _perchland._monte_carlo_study(
             aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
             int(shard_index), int(shard_count), _os.fspath(out_dir), source,
-            _controller(reference, estimate, replan, abort, replan_tf_range, faults))
+            _controller(reference, estimate, replan, abort, replan_tf_range, faults,
+                        replan_settings, abort_settings))
         with open(path) as f:
             return _json.load(f), None
     if shard is not None:
         raise ValueError("shard needs out_dir: shards are joined from their directories")
     text, per_run = _perchland._monte_carlo(
         aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
-        _controller(reference, estimate, replan, abort, replan_tf_range, faults))
+        _controller(reference, estimate, replan, abort, replan_tf_range, faults,
+                    replan_settings, abort_settings))
     return _json.loads(text), per_run
 
 

@@ -461,3 +461,34 @@ def test_a_bad_plant_is_refused_with_its_key(aircraft, landing):
     s.plant = plant
     with pytest.raises(ValueError, match="plant.actuator.time_constant"):
         perchland.track(aircraft, s, landing, seed=1)
+
+
+def test_replan_and_abort_settings_reach_the_loop(aircraft, landing):
+    s = perchland.load_scenario()
+    plant = s.plant
+    plant.wind_error_us = -0.5
+    sensors = plant.sensors
+    sensors.noise = perchland.default_sensor_noise()
+    plant.sensors = sensors
+    s.plant = plant
+    # wind_persistence: the first re-plan waits until the estimate has been 0.2 m/s off the
+    # plan's wind for 1 s (from the run's wind columns: the plant's, then the estimate).
+    run = perchland.track(aircraft, s, landing, seed=3, estimate=True, replan=True,
+                          replan_settings={"wind_persistence": 1.0, "max_seconds": 1.5})
+    off = np.hypot(run.wind[:, 2] - s.wind_us, run.wind[:, 3] - s.wind_ws) > 0.2
+    first = run.t[np.argmax(off)]
+    assert off.any() and len(run.replans) >= 1
+    assert run.replans[0]["t"] >= max(first + 1.0, 1.0) - 1e-9
+    at_once = perchland.track(aircraft, s, landing, seed=3, estimate=True, replan=True)
+    assert at_once.replans[0]["t"] < run.replans[0]["t"]
+    # arrival_airspeed_margin: a margin wider than the nominal arrival's distance to the limit
+    # aborts it at the decision point.
+    calm = perchland.load_scenario()
+    margin = perchland.track(aircraft, calm, landing, seed=1, gusts=False, abort=True,
+                             abort_settings={"arrival_airspeed_margin": 1.0})
+    assert margin.outcome == "aborted"
+    assert "margin" in margin.abort["reason"]
+    with pytest.raises(ValueError, match="replan_settings: unknown key"):
+        perchland.track(aircraft, calm, landing, replan_settings={"threshold": 0.1})
+    with pytest.raises(ValueError, match="arrival_airspeed_margin"):
+        perchland.track(aircraft, calm, landing, abort_settings={"arrival_airspeed_margin": -1})
