@@ -76,6 +76,16 @@ MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads,
   if (!mo.Validate(&error)) throw std::invalid_argument(error);
   return mo;
 }
+
+// A Controller property reading and writing one field of one of its option structs.
+template <typename Options, typename T>
+void BindSetting(py::class_<Controller>& controller, const char* name, Options Controller::*options,
+                 T Options::*field) {
+  controller.def_property(
+      name, [options, field](const Controller& c) { return (c.*options).*field; },
+      [options, field](Controller& c, T v) { (c.*options).*field = v; });
+}
+
 void BindTracking(py::module_& m) {
   py::class_<FaultInjection>(m, "Faults",
                              "Faults injected into the closed loop, rates per step "
@@ -88,8 +98,8 @@ void BindTracking(py::module_& m) {
       .def_readwrite("late_step", &FaultInjection::late_step)
       .def_readwrite("replan_failure", &FaultInjection::replan_failure, "per re-plan")
       .def_readwrite("burst_steps", &FaultInjection::burst_steps);
-  py::class_<Controller>(m, "_Controller")
-      .def(py::init<>())
+  py::class_<Controller> controller(m, "_Controller");
+  controller.def(py::init<>())
       .def_readwrite("estimate", &Controller::estimate)
       .def_readwrite("offset_free", &Controller::offset_free)
       .def_readwrite("replan", &Controller::replan)
@@ -98,29 +108,22 @@ void BindTracking(py::module_& m) {
            [](Controller& c, const GenerationResult& r) { c.multipliers = r.multipliers; })
       .def_readwrite("replan_tf_range", &Controller::replan_tf_range)
       .def_readwrite("faults", &Controller::faults)
-      // The re-planning and abort settings Python's replan_settings / abort_settings set.
-      .def_property(
-          "replan_wind_threshold", [](const Controller& c) { return c.replanning.wind_threshold; },
-          [](Controller& c, double v) { c.replanning.wind_threshold = v; })
-      .def_property(
-          "replan_vertical_wind_threshold",
-          [](const Controller& c) { return c.replanning.vertical_wind_threshold; },
-          [](Controller& c, double v) { c.replanning.vertical_wind_threshold = v; })
-      .def_property(
-          "replan_max_wind_step", [](const Controller& c) { return c.replanning.max_wind_step; },
-          [](Controller& c, double v) { c.replanning.max_wind_step = v; })
-      .def_property(
-          "replan_wind_persistence",
-          [](const Controller& c) { return c.replanning.wind_persistence; },
-          [](Controller& c, double v) { c.replanning.wind_persistence = v; })
+      // A re-plan's time limit (nested deeper than the settings below).
       .def_property(
           "replan_max_seconds",
           [](const Controller& c) { return c.replanning.replan.generation.max_seconds; },
-          [](Controller& c, double v) { c.replanning.replan.generation.max_seconds = v; })
-      .def_property(
-          "abort_arrival_airspeed_margin",
-          [](const Controller& c) { return c.abort_options.arrival_airspeed_margin; },
-          [](Controller& c, double v) { c.abort_options.arrival_airspeed_margin = v; });
+          [](Controller& c, double v) { c.replanning.replan.generation.max_seconds = v; });
+  // The re-planning and abort settings Python's replan_settings / abort_settings set.
+  BindSetting(controller, "replan_wind_threshold", &Controller::replanning,
+              &InFlightReplanOptions::wind_threshold);
+  BindSetting(controller, "replan_vertical_wind_threshold", &Controller::replanning,
+              &InFlightReplanOptions::vertical_wind_threshold);
+  BindSetting(controller, "replan_max_wind_step", &Controller::replanning,
+              &InFlightReplanOptions::max_wind_step);
+  BindSetting(controller, "replan_wind_persistence", &Controller::replanning,
+              &InFlightReplanOptions::wind_persistence);
+  BindSetting(controller, "abort_arrival_airspeed_margin", &Controller::abort_options,
+              &AbortOptions::arrival_airspeed_margin);
 }
 
 // One closed loop as arrays and its events.
