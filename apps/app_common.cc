@@ -188,6 +188,20 @@ void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replannin
   replanning->wind_persistence = flags.wind_persistence;
 }
 
+void ApplyWindChangeDetection(const std::string& value, EstimatorOptions* estimator) {
+  if (value.empty()) return;
+  if (value == "off") {
+    estimator->wind_change_window = 0.0;
+    return;
+  }
+  const std::vector<double> v = ParseNumbers("wind_change_detection", value, 2);
+  if (!(v[0] > 0) || v[1] < 0)
+    throw InputError(
+        "--wind_change_detection: WINDOW must be positive and THRESHOLD >= 0 (or 'off')");
+  estimator->wind_change_window = v[0];
+  estimator->wind_change_threshold = v[1];
+}
+
 double AbortAirspeedMargin(double margin) {
   RequireFinite("abort_airspeed_margin", margin);
   if (margin < 0) throw InputError("--abort_airspeed_margin: must not be negative");

@@ -15,6 +15,7 @@
 #include "perchland/problem/trajectory.h"
 #include "perchland/tracking/faults.h"
 #include "perchland/tracking/in_flight_replan.h"
+#include "perchland/tracking/state_estimator.h"
 
 namespace perchland {
 namespace app {
@@ -68,6 +69,11 @@ struct ReplanFlags {
          max_wind_step = 0.0, wind_persistence = 0.0;
 };
 void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replanning);
+
+// --wind_change_detection: "" keeps the filter's default (EstimatorOptions::wind_change_window,
+// wind_change_threshold), "off" turns the detection off, "WINDOW,THRESHOLD" sets both [s, m/s]
+// (window > 0, threshold >= 0). Throws InputError naming the flag.
+void ApplyWindChangeDetection(const std::string& value, EstimatorOptions* estimator);
 
 // --abort_airspeed_margin (AbortOptions::arrival_airspeed_margin, finite, >= 0) as it is.
 // Throws InputError naming the flag.

@@ -32,6 +32,9 @@ DEFINE_string(factors, "",
 DEFINE_bool(estimate_scales, false,
             "robustness study: the offset-free filter (the lift, drag and moment scale factors "
             "estimated, the NMPC and the re-plans flying the estimated model)");
+DEFINE_string(wind_change_detection, "",
+              "robustness: WINDOW,THRESHOLD [s, m/s] of the filter's wind-change detection, "
+              "'off', or empty: the filter's default (2 s, 0.1 m/s)");
 DEFINE_string(replan_tf_range, "15,60",
               "robustness study: the re-plans' arrival time, free within lo,hi [s]");
 DEFINE_double(replan_wind_threshold, perchland::InFlightReplanOptions().wind_threshold,
@@ -262,6 +265,8 @@ int RunRobustness() {
   if (points.empty()) throw InputError("--factors: no point has any of '" + FLAGS_factors + "'");
   if (FLAGS_estimate_scales)
     x.options.monte_carlo.simulation.estimator = EstimatorOptions::OffsetFree();
+  app::ApplyWindChangeDetection(FLAGS_wind_change_detection,
+                                &x.options.monte_carlo.simulation.estimator);
   app::ApplyReplanFlags(
       {FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
        FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},

@@ -74,6 +74,10 @@ DEFINE_bool(estimate, false,
 DEFINE_bool(estimate_scales, false,
             "with --estimate: the offset-free filter, which estimates the lift, drag and moment "
             "scale factors too; the NMPC and the re-plans fly the estimated model");
+DEFINE_string(wind_change_detection, "",
+              "with --estimate: WINDOW,THRESHOLD [s, m/s] of the filter's wind-change detection "
+              "(a mean airspeed innovation past THRESHOLD plus its noise over WINDOW raises the "
+              "wind's variance), 'off', or empty: the filter's default (2 s, 0.1 m/s)");
 
 DEFINE_bool(replan, false,
             "re-plan in flight from the controller's state when its wind estimate moves by "
@@ -168,6 +172,7 @@ MonteCarloOptions MonteCarloOfFlags() {
   sim.gusts = FLAGS_gusts;
   sim.estimate_state = FLAGS_estimate;
   if (FLAGS_estimate_scales) sim.estimator = EstimatorOptions::OffsetFree();
+  app::ApplyWindChangeDetection(FLAGS_wind_change_detection, &sim.estimator);
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
   sim.abort.arrival_airspeed_margin = app::AbortAirspeedMargin(FLAGS_abort_airspeed_margin);

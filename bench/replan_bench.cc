@@ -80,8 +80,8 @@ void BM_Replan(benchmark::State& state) {
         std::fprintf(stderr, "replan now=%.1f %s %.0f ms:", s.now, GenerationStatusName(r.status),
                      ms.back());
         for (const StageReport& st : r.stages)
-          std::fprintf(stderr, " <%s %d it %.0fms>", GenerationStageName(st.stage), st.iterations,
-                       1e3 * st.seconds);
+          std::fprintf(stderr, " <%s %d it %.0fms J=%.2f%s>", GenerationStageName(st.stage),
+                       st.iterations, 1e3 * st.seconds, st.objective, st.converged ? "" : "!");
         if (r.arrival_time)
           for (const ArrivalTimeSample& a : r.arrival_time->samples)
             std::fprintf(stderr, " [%.1f %s%s J=%.2f %.0fms]", a.tf, a.from_guess ? "g" : "w",

@@ -25,6 +25,8 @@ head -1 "$tmp/two_runs/run_001.csv" | grep -q '^t,x,z,u,w,theta,omega_y,delta_e,
   { echo "FAIL two_runs: run_001.csv header"; fail=1; }
 head -1 "$tmp/two_runs/run_001.csv" | grep -q ',wind_us_est,wind_ws_est,wind_us_std,wind_ws_std,' ||
   { echo "FAIL two_runs: run_001.csv has no wind sigma columns"; fail=1; }
+head -1 "$tmp/two_runs/run_001.csv" | grep -q ',wind_ws_std,wind_changes,x_est,' ||
+  { echo "FAIL two_runs: run_001.csv has no wind_changes column"; fail=1; }
 
 # The penalty tracker and its flags were removed (docs/nmpc.md has its last figures).
 check removed_method 1 "unknown command line flag 'nmpc_method'" -- --reference="$ref" --nmpc_method=penalty
@@ -35,6 +37,10 @@ check negative_persistence 2 "replan_wind_persistence: must not be negative" -- 
   --reference="$ref" --replan_wind_persistence=-1
 check nan_abort_margin 2 "abort_airspeed_margin: must be a finite number" -- \
   --reference="$ref" --abort_airspeed_margin=nan
+check zero_change_window 2 "wind_change_detection: WINDOW must be positive" -- \
+  --reference="$ref" --wind_change_detection=0,0.1
+check nan_change_threshold 2 "wind_change_detection: 'nan' is not a finite number" -- \
+  --reference="$ref" --wind_change_detection=2,nan
 # A free t_f: a reference file needs its t_f given; the calm reference flown in a headwind at
 # its own t_f (not the stretched one).
 check free_tf_file 2 "give the reference's t_f" -- --reference="$ref" --tf=free

@@ -170,6 +170,63 @@ TEST(StateWindEstimator, ConvergesToAConstantWind) {
   }
 }
 
+// A steady wind change of -1 m/s at 10 s on a gust-free run with the documented noise: the
+// random walk alone follows it over seconds (more than 0.3 m/s off at 12.5 s, 0.15 at 13.5 s);
+// with the default change detection (2 s window, 0.1 m/s) it is detected once (at 11.2 s) and
+// the estimate is within 0.2 m/s from 12.5 s on, 0.12 from 13.5 s on. In gusts without a change
+// the detection does not fire on seeds 1-3: their runs are those of the filter without it, bit
+// for bit.
+TEST(StateWindEstimator, DetectsAWindChange) {
+  Scenario s = Nominal();
+  s.plant.wind_changes.push_back(WindChange{10.0, 0.0, -1.0, 0.0});
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(1);
+  o.gusts = false;
+  o.estimate_state = true;
+  ASSERT_GT(o.estimator.wind_change_window, 0.0);
+  const SimulationLog with = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  o.estimator.wind_change_window = 0.0;
+  const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_GT(with.steps.size(), 200u);
+  ASSERT_GT(without.steps.size(), 200u);
+  auto error_at = [](const SimulationLog& log, double t) {
+    for (const SimulationStep& st : log.steps)
+      if (std::abs(st.t - t) < 1e-9) return std::abs(st.wind_estimate.us - st.true_wind.us);
+    ADD_FAILURE() << "no step at t = " << t;
+    return 0.0;
+  };
+  EXPECT_GT(error_at(without, 12.5), 0.3);
+  EXPECT_GT(error_at(without, 13.5), 0.15);
+  for (const SimulationStep& st : with.steps) {
+    const double error = std::abs(st.wind_estimate.us - st.true_wind.us);
+    if (st.t < 10.0) {
+      EXPECT_EQ(st.wind_changes, 0) << "t = " << st.t;
+    } else if (st.t >= 13.5) {
+      EXPECT_LT(error, 0.12) << "t = " << st.t;
+    } else if (st.t >= 12.5) {
+      EXPECT_LT(error, 0.2) << "t = " << st.t;
+    }
+  }
+  EXPECT_EQ(with.steps.back().wind_changes, 1);
+  EXPECT_EQ(without.steps.back().wind_changes, 0);
+
+  Scenario calm = Nominal();
+  calm.plant.sensors.noise = DefaultSensorNoise();
+  for (uint64_t seed : {1, 2, 3}) {
+    SimulationOptions g = Offline(seed);
+    g.estimate_state = true;
+    const SimulationLog on = SimulateLanding(Aerosonde(), calm, NominalResult().trajectory, g);
+    g.estimator.wind_change_window = 0.0;
+    const SimulationLog off = SimulateLanding(Aerosonde(), calm, NominalResult().trajectory, g);
+    ASSERT_EQ(on.steps.size(), off.steps.size()) << "seed " << seed;
+    EXPECT_EQ(on.steps.back().wind_changes, 0) << "seed " << seed;
+    for (size_t k = 0; k < on.steps.size(); ++k) {
+      EXPECT_EQ(on.steps[k].wind_estimate.us, off.steps[k].wind_estimate.us) << "seed " << seed;
+      EXPECT_EQ(on.steps[k].state, off.steps[k].state) << "seed " << seed;
+    }
+  }
+}
+
 // The scale factors (EstimatorOptions::OffsetFree) on a gust-free run with the documented
 // noise: a plant whose drag is 10 % above the model's and whose pitching moment is 10 % below
 // it (the lift as modelled: with less or more lift seed 1 leaves the plan) has them estimated

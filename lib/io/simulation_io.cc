@@ -48,7 +48,8 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   std::ostringstream out;
   out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
          "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,wind_us,wind_ws,wind_us_est,"
-         "wind_ws_est,wind_us_std,wind_ws_std,x_est,z_est,u_est,w_est,theta_est,omega_y_est,"
+         "wind_ws_est,wind_us_std,wind_ws_std,wind_changes,x_est,z_est,u_est,w_est,theta_est,omega_"
+         "y_est,"
          "delta_e_applied,delta_t_applied,lift_scale_est,drag_scale_est,moment_scale_est,"
          "solve_ms,status\n";
   char buf[64];
@@ -74,6 +75,7 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
     put(s.wind_estimate.ws);
     put(s.wind_us_std);
     put(s.wind_ws_std);
+    put(s.wind_changes);
     for (int i = 0; i < kStateSize; ++i) put(s.estimate[i]);
     put(s.applied_input[kDeltaE]);
     put(s.applied_input[kDeltaT]);
@@ -185,6 +187,10 @@ std::string PlantJson(const PlantSpec& p, bool estimate_state, const EstimatorOp
     if (e.estimate_aero_scales) {
       j["estimator"]["aero_scale_std"] = e.aero_scale_std;
       j["estimator"]["aero_scale_noise"] = e.aero_scale_noise;
+    }
+    if (e.wind_change_window > 0) {
+      j["estimator"]["wind_change_window"] = e.wind_change_window;
+      j["estimator"]["wind_change_threshold"] = e.wind_change_threshold;
     }
   }
   return j.dump();

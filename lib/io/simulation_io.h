@@ -15,7 +15,8 @@ namespace perchland {
 // Header: t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha (the plant's state, the commands,
 // the air data), then the reference (x_ref ... delta_t_ref), gust_u, gust_w, the plant's steady
 // wind (wind_us, wind_ws), the NMPC's (wind_us_est, wind_ws_est) and the estimator's standard
-// deviations of it (wind_us_std, wind_ws_std; 0 without the estimator), the state the NMPC was
+// deviations of it (wind_us_std, wind_ws_std; 0 without the estimator), the wind changes it has
+// detected so far (wind_changes, state_estimator.h), the state the NMPC was
 // given (x_est ... omega_y_est), the applied inputs (delta_e_applied, delta_t_applied), the scale
 // factors of the model the NMPC predicted with (lift_scale_est, drag_scale_est,
 // moment_scale_est), solve_ms (the control step) and status. Written atomically.

@@ -205,6 +205,8 @@ class ControllerView {
     return Eigen::Vector2d(std::sqrt(p(kEstWindUs, kEstWindUs)),
                            std::sqrt(p(kEstWindWs, kEstWindWs)));
   }
+  // Wind changes the estimator has detected so far (0 without it).
+  int wind_changes() const { return estimator_ ? estimator_->wind_changes_detected() : 0; }
   // The model to predict with: the estimator's (its scale factors), else the model.
   const AircraftParams& model() const { return estimator_ ? estimated_model_ : model_; }
 
@@ -325,6 +327,7 @@ class ClosedLoop {
     st->wind_estimate = view_.wind();
     st->wind_us_std = view_.wind_std()[0];
     st->wind_ws_std = view_.wind_std()[1];
+    st->wind_changes = view_.wind_changes();
     st->lift_scale_estimate = view_.model().lift_scale;
     st->drag_scale_estimate = view_.model().drag_scale;
     st->moment_scale_estimate = view_.model().moment_scale;

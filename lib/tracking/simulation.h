@@ -112,6 +112,8 @@ struct SimulationStep {
   Wind wind_estimate;              // the steady wind the NMPC predicted with
   // The estimator's standard deviation of it (u_s, w_s) [m/s]; 0 without the estimator.
   double wind_us_std = 0.0, wind_ws_std = 0.0;
+  // The wind changes the estimator has detected up to t (EstimatorOptions::wind_change_window).
+  int wind_changes = 0;
   // The lift, drag and moment scale factors of the model the NMPC predicted with (the
   // estimator's, state_estimator.h; 1 without it).
   double lift_scale_estimate = 1.0, drag_scale_estimate = 1.0, moment_scale_estimate = 1.0;

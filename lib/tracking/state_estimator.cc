@@ -26,6 +26,8 @@ bool EstimatorOptions::Validate(std::string* error) const {
       .Above("wind_noise", wind_noise, 0.0)
       .Above("vertical_wind_noise", vertical_wind_noise, 0.0)
       .Above("initial_wind_std", initial_wind_std, 0.0)
+      .AtLeast("wind_change_window", wind_change_window, 0.0)
+      .AtLeast("wind_change_threshold", wind_change_threshold, 0.0)
       .Above("aero_scale_std", aero_scale_std, 0.0)
       .Above("aero_scale_noise", aero_scale_noise, 0.0)
       .Done(error);
@@ -114,6 +116,36 @@ StateWindEstimator::StateWindEstimator(const AircraftParams& model, double dt,
       o.theta_noise * o.theta_noise, o.omega_y_noise * o.omega_y_noise, o.wind_noise * o.wind_noise,
       o.vertical_wind_noise * o.vertical_wind_noise, sq, sq, sq;
   process_noise_ = (q * dt).asDiagonal();
+  window_size_ = static_cast<int>(std::lround(o.wind_change_window / dt));
+  if (o.wind_change_window > 0.0) window_size_ = std::max(window_size_, 1);
+  airspeed_innovations_.assign(window_size_, 0.0);
+}
+
+void StateWindEstimator::DetectWindChange(double airspeed_innovation) {
+  if (window_size_ == 0) return;
+  airspeed_innovations_[window_next_] = airspeed_innovation;
+  window_next_ = (window_next_ + 1) % window_size_;
+  window_count_ = std::min(window_count_ + 1, window_size_);
+  if (window_count_ < window_size_) return;
+  // The mean, and the noise of its samples from their first differences (a slowly varying
+  // part, the change itself or a gust, drops out of those).
+  double mean = 0.0, differences = 0.0;
+  for (int j = 0; j < window_size_; ++j) {
+    const double v = airspeed_innovations_[(window_next_ + j) % window_size_];
+    mean += v;
+    if (j > 0) {
+      const double d = v - airspeed_innovations_[(window_next_ + j - 1) % window_size_];
+      differences += d * d;
+    }
+  }
+  mean /= window_size_;
+  const double noise = window_size_ > 1 ? std::sqrt(differences / (2.0 * (window_size_ - 1))) : 0.0;
+  const double threshold =
+      options_.wind_change_threshold + 3.0 * noise / std::sqrt(static_cast<double>(window_size_));
+  if (std::abs(mean) <= threshold) return;
+  covariance_(kEstWindUs, kEstWindUs) = std::max(covariance_(kEstWindUs, kEstWindUs), mean * mean);
+  window_count_ = 0;
+  ++wind_changes_detected_;
 }
 
 AircraftParams StateWindEstimator::model() const { return ScaledModel(model_, estimate_); }
@@ -149,6 +181,7 @@ bool StateWindEstimator::Update(const Measurement& y) {
   Measurement innovation = y - predicted;
   innovation[kMeasAlpha] = WrapAngle(innovation[kMeasAlpha]);
   innovation[kMeasTheta] = WrapAngle(innovation[kMeasTheta]);
+  DetectWindChange(innovation[kMeasAirspeed]);
   using MeasurementMatrix = Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>;
   const MeasurementMatrix r = MeasurementVariance(options_, predicted[kMeasAirspeed]).asDiagonal();
   const Eigen::LDLT<MeasurementMatrix> ldlt(h * covariance_ * h.transpose() + r);

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "perchland/model/aircraft_params.h"
 #include "perchland/model/state.h"
@@ -38,6 +39,20 @@ struct EstimatorOptions {
   double vertical_wind_noise = 0.01;
   // Standard deviation of the prior wind (the forecast's error) [m/s].
   double initial_wind_std = 1.0;
+  // Detection of a change of the horizontal steady wind (off while wind_change_window is 0): a
+  // change larger than the gusts shows as airspeed innovations of one sign, which the random
+  // walk above follows only over seconds. When the mean airspeed innovation over the last
+  // wind_change_window seconds of updates is past wind_change_threshold [m/s] (>= 0: the share
+  // of a gust the estimate has not followed) plus three standard deviations of that mean (the
+  // samples' noise measured in the window from their first differences, where a slowly varying
+  // part drops out: the pitot's true noise, whatever R the filter assumes), the variance of u_s
+  // is raised to at least that mean squared (the filter then follows the change as fast as it
+  // converges from its prior) and the window starts again. Why 2 s and 0.1 m/s: a -1 m/s change
+  // at 10 s is then followed within about 2 s instead of 4-6, and at the documented and twice the
+  // documented sensor noise it fires in 2 and 7 of 100 gusty runs without a change; a 1 s window
+  // fires in 18 and 44 of them, 0.5 s in 90 and 96 (docs/results.md, 2026-12-25, third part).
+  double wind_change_window = 2.0;     // [s]
+  double wind_change_threshold = 0.1;  // [m/s]
   // The scale factors of the lift, drag and moment as states (false: held at the model's).
   bool estimate_aero_scales = false;
   // Their prior's standard deviation (the coefficients' uncertainty) and random walk
@@ -84,6 +99,8 @@ class StateWindEstimator {
   bool Update(const Measurement& y);
 
   State state() const { return estimate_.head<kStateSize>(); }
+  // Wind changes detected so far (EstimatorOptions::wind_change_window).
+  int wind_changes_detected() const { return wind_changes_detected_; }
   Wind wind() const { return Wind{estimate_[kEstWindUs], estimate_[kEstWindWs], 0.0, 0.0}; }
   // The model with the estimated scale factors (the model itself while they are not
   // estimated): the one the NMPC and the re-plans predict with.
@@ -92,12 +109,20 @@ class StateWindEstimator {
   const EstimateCovariance& covariance() const { return covariance_; }
 
  private:
+  // EstimatorOptions::wind_change_window: the innovation into the window, the variance raised
+  // on a detection.
+  void DetectWindChange(double airspeed_innovation);
+
   AircraftParams model_;
   double dt_;
   EstimatorOptions options_;
   EstimateVector estimate_;
   EstimateCovariance covariance_;
   EstimateCovariance process_noise_;
+  // The airspeed innovations of the detection's window (a ring of window_size_ entries).
+  std::vector<double> airspeed_innovations_;
+  int window_size_ = 0, window_next_ = 0, window_count_ = 0;
+  int wind_changes_detected_ = 0;
 };
 
 }  // namespace perchland
