@@ -51,6 +51,9 @@ struct Controller {
   FaultInjection faults;  // none by default
   InFlightReplanOptions replanning;
   AbortOptions abort_options;
+  // The filter's wind-change detection (the rest of the filter is the default's or, with
+  // offset_free, the offset-free filter's).
+  EstimatorOptions estimator;
 };
 
 MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads, bool gusts,
@@ -62,6 +65,8 @@ MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads,
   mo.simulation.gusts = gusts;
   mo.simulation.estimate_state = c.estimate;
   if (c.offset_free) mo.simulation.estimator = EstimatorOptions::OffsetFree();
+  mo.simulation.estimator.wind_change_window = c.estimator.wind_change_window;
+  mo.simulation.estimator.wind_change_threshold = c.estimator.wind_change_threshold;
   mo.simulation.replanning = c.replanning;
   mo.simulation.abort = c.abort_options;
   mo.simulation.replanning.enabled = c.replan;
@@ -124,6 +129,11 @@ void BindTracking(py::module_& m) {
               &InFlightReplanOptions::wind_persistence);
   BindSetting(controller, "abort_arrival_airspeed_margin", &Controller::abort_options,
               &AbortOptions::arrival_airspeed_margin);
+  // Python's estimator_settings.
+  BindSetting(controller, "estimator_wind_change_window", &Controller::estimator,
+              &EstimatorOptions::wind_change_window);
+  BindSetting(controller, "estimator_wind_change_threshold", &Controller::estimator,
+              &EstimatorOptions::wind_change_threshold);
 }
 
 // One closed loop as arrays and its events.
@@ -194,6 +204,13 @@ void BindTrackResult(py::module_& m) {
             });
           },
           "(K, 4): the plant's steady us, ws and the NMPC's estimate of them [m/s]")
+      .def_property_readonly(
+          "wind_changes",
+          [](const TrackResult& r) {
+            return Column(r.log,
+                          [](const SimulationStep& s) { return static_cast<double>(s.wind_changes); });
+          },
+          "(K,): the wind changes the estimator has detected up to each step")
       .def_property_readonly(
           "scale_estimates",
           [](const TrackResult& r) {

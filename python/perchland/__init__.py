@@ -173,13 +173,15 @@ def plan_from_landing(scenario, landing, from_wind_us):
 _REPLAN_SETTINGS = ("wind_threshold", "vertical_wind_threshold", "max_wind_step",
                     "wind_persistence", "max_seconds")
 _ABORT_SETTINGS = ("arrival_airspeed_margin",)
+_ESTIMATOR_SETTINGS = ("wind_change_window", "wind_change_threshold")
 
 
 def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None,
-                replan_settings=None, abort_settings=None):
+                replan_settings=None, abort_settings=None, estimator_settings=None):
     c = _perchland._Controller()
     for name, settings, keys in (("replan", replan_settings, _REPLAN_SETTINGS),
-                                 ("abort", abort_settings, _ABORT_SETTINGS)):
+                                 ("abort", abort_settings, _ABORT_SETTINGS),
+                                 ("estimator", estimator_settings, _ESTIMATOR_SETTINGS)):
         for key, value in dict(settings or {}).items():
             if key not in keys:
                 raise ValueError(f"{name}_settings: unknown key {key!r} (one of {', '.join(keys)})")
@@ -209,7 +211,7 @@ def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None
 
 def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, replan=False,
           abort=False, replan_tf_range=None, faults=None, replan_settings=None,
-          abort_settings=None):
+          abort_settings=None, estimator_settings=None):
     """Flies `reference` (a GenerationResult or Trajectory) with the NMPC in the plant.
 
     One closed loop from t0 to t_f with the Dryden gusts of `seed` (the run perch_track
@@ -222,9 +224,12 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     replan_settings: a dict of wind_threshold, vertical_wind_threshold, max_wind_step,
     wind_persistence (InFlightReplanOptions) and max_seconds (a re-plan's limit), as the
     --replan_* flags of perch_track; abort_settings: {"arrival_airspeed_margin": m/s}
-    (--abort_airspeed_margin). Unknown keys and bad values raise ValueError.
+    (--abort_airspeed_margin); estimator_settings: wind_change_window [s] (0: off) and
+    wind_change_threshold [m/s] of the filter's wind-change detection
+    (--wind_change_detection). Unknown keys and bad values raise ValueError.
     Returns a TrackResult: t, states (K, 6), inputs (K, 2), applied_inputs, estimates,
-    wind (K, 4), reference_states, gusts (K, 2), airspeed, alpha, solve_seconds, tracked, met,
+    wind (K, 4), wind_changes (K,), reference_states, gusts (K, 2), airspeed, alpha,
+    solve_seconds, tracked, met,
     requirements (the success test at t_f), outcome ("landed", "aborted", "missed"),
     scale_estimates (K, 3), replans, abort, predicted_arrival and faults (the counts).
     """
@@ -233,12 +238,14 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     return _perchland._track(aircraft, scenario, _trajectory(reference, scenario, "reference"),
                              int(seed), bool(gusts),
                              _controller(reference, estimate, replan, abort, replan_tf_range,
-                                         faults, replan_settings, abort_settings))
+                                         faults, replan_settings, abort_settings,
+                                         estimator_settings))
 
 
 def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gusts=True,
                 shard=None, out_dir=None, estimate=False, replan=False, abort=False,
-                replan_tf_range=None, faults=None, replan_settings=None, abort_settings=None):
+                replan_tf_range=None, faults=None, replan_settings=None, abort_settings=None,
+                estimator_settings=None):
     """The gusty Monte Carlo: runs seeded seed, seed + 1, ... on `threads` (0: all cores).
 
     reference: a GenerationResult, a Trajectory, or the path of a reference.csv.
@@ -263,7 +270,7 @@ def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gust
             aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
             int(shard_index), int(shard_count), _os.fspath(out_dir), source,
             _controller(reference, estimate, replan, abort, replan_tf_range, faults,
-                        replan_settings, abort_settings))
+                        replan_settings, abort_settings, estimator_settings))
         with open(path) as f:
             return _json.load(f), None
     if shard is not None:
@@ -271,7 +278,7 @@ def monte_carlo(aircraft, scenario, reference, runs=100, seed=1, threads=0, gust
     text, per_run = _perchland._monte_carlo(
         aircraft, scenario, trajectory, int(runs), int(seed), int(threads), bool(gusts),
         _controller(reference, estimate, replan, abort, replan_tf_range, faults,
-                    replan_settings, abort_settings))
+                    replan_settings, abort_settings, estimator_settings))
     return _json.loads(text), per_run
 
 

@@ -492,3 +492,30 @@ def test_replan_and_abort_settings_reach_the_loop(aircraft, landing):
         perchland.track(aircraft, calm, landing, replan_settings={"threshold": 0.1})
     with pytest.raises(ValueError, match="arrival_airspeed_margin"):
         perchland.track(aircraft, calm, landing, abort_settings={"arrival_airspeed_margin": -1})
+
+
+def test_estimator_settings_reach_the_filter(aircraft, landing):
+    # A -1 m/s wind change at 10 s, gust-free: the default filter detects it once (after 10 s)
+    # and follows it sooner than with the detection off, which detects nothing.
+    s = perchland.load_scenario()
+    plant = s.plant
+    plant.wind_changes = [perchland.WindChange(10.0, us=-1.0)]
+    sensors = plant.sensors
+    sensors.noise = perchland.default_sensor_noise()
+    plant.sensors = sensors
+    s.plant = plant
+    on = perchland.track(aircraft, s, landing, seed=1, gusts=False, estimate=True)
+    off = perchland.track(aircraft, s, landing, seed=1, gusts=False, estimate=True,
+                          estimator_settings={"wind_change_window": 0.0})
+    assert on.wind_changes.shape == on.t.shape
+    assert on.wind_changes[-1] == 1 and off.wind_changes[-1] == 0
+    assert on.t[np.argmax(on.wind_changes > 0)] > 10.0
+    k = np.argmin(np.abs(on.t - 12.5))
+    error_on = abs(on.wind[k, 2] - on.wind[k, 0])
+    error_off = abs(off.wind[k, 2] - off.wind[k, 0])
+    assert error_on < 0.2 < 0.3 < error_off
+    with pytest.raises(ValueError, match="estimator_settings: unknown key"):
+        perchland.track(aircraft, s, landing, estimator_settings={"window": 1.0})
+    with pytest.raises(ValueError, match="wind_change_window"):
+        perchland.track(aircraft, s, landing, estimate=True,
+                        estimator_settings={"wind_change_window": -1.0})
