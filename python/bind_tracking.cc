@@ -207,8 +207,8 @@ void BindTrackResult(py::module_& m) {
       .def_property_readonly(
           "wind_changes",
           [](const TrackResult& r) {
-            return Column(r.log,
-                          [](const SimulationStep& s) { return static_cast<double>(s.wind_changes); });
+            return Column(
+                r.log, [](const SimulationStep& s) { return static_cast<double>(s.wind_changes); });
           },
           "(K,): the wind changes the estimator has detected up to each step")
       .def_property_readonly(

@@ -48,10 +48,9 @@ void WriteSimulationCsv(const std::string& path, const SimulationLog& log) {
   std::ostringstream out;
   out << "t,x,z,u,w,theta,omega_y,delta_e,delta_t,Va,alpha,x_ref,z_ref,u_ref,w_ref,theta_ref,"
          "omega_y_ref,delta_e_ref,delta_t_ref,gust_u,gust_w,wind_us,wind_ws,wind_us_est,"
-         "wind_ws_est,wind_us_std,wind_ws_std,wind_changes,x_est,z_est,u_est,w_est,theta_est,omega_"
-         "y_est,"
-         "delta_e_applied,delta_t_applied,lift_scale_est,drag_scale_est,moment_scale_est,"
-         "solve_ms,status\n";
+         "wind_ws_est,wind_us_std,wind_ws_std,wind_changes,x_est,z_est,u_est,w_est,theta_est,"
+         "omega_y_est,delta_e_applied,delta_t_applied,lift_scale_est,drag_scale_est,"
+         "moment_scale_est,solve_ms,status\n";
   char buf[64];
   auto put = [&](double v, bool first = false) {
     std::snprintf(buf, sizeof(buf), first ? "%.17g" : ",%.17g", v);
