@@ -16,7 +16,7 @@
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
-void Count() {
+[[maybe_unused]] void Count() {  // unused under the sanitizers (below)
   if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1);
 }
 }  // namespace
