@@ -202,9 +202,24 @@ void ApplyWindChangeDetection(const std::string& value, EstimatorOptions* estima
   estimator->wind_change_threshold = v[1];
 }
 
-double AbortAirspeedMargin(double margin) {
-  RequireFinite("abort_airspeed_margin", margin);
-  if (margin < 0) throw InputError("--abort_airspeed_margin: must not be negative");
+void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator) {
+  if (value.empty()) return;
+  if (value == "off") {
+    estimator->model_monitor_gate = 0.0;
+    return;
+  }
+  const std::vector<double> v = ParseSome("model_monitor", value, 1, 3);
+  if (!(v[0] > 0) || (v.size() > 1 && v[1] < 0) || (v.size() > 2 && v[2] < 0))
+    throw InputError(
+        "--model_monitor: GATE must be positive, EARLIEST and PERSISTENCE >= 0 (or 'off')");
+  estimator->model_monitor_gate = v[0];
+  if (v.size() > 1) estimator->model_monitor_earliest_time = v[1];
+  if (v.size() > 2) estimator->model_monitor_persistence = v[2];
+}
+
+double AbortAirspeedMargin(double margin, const char* flag) {
+  RequireFinite(flag, margin);
+  if (margin < 0) throw InputError(std::string("--") + flag + ": must not be negative");
   return margin;
 }
 

@@ -75,9 +75,15 @@ void ApplyReplanFlags(const ReplanFlags& flags, InFlightReplanOptions* replannin
 // (window > 0, threshold >= 0). Throws InputError naming the flag.
 void ApplyWindChangeDetection(const std::string& value, EstimatorOptions* estimator);
 
-// --abort_airspeed_margin (AbortOptions::arrival_airspeed_margin, finite, >= 0) as it is.
-// Throws InputError naming the flag.
-double AbortAirspeedMargin(double margin);
+// --model_monitor: "" keeps the filter's default (EstimatorOptions::model_monitor_gate, ...),
+// "off" turns the monitor off, "GATE[,EARLIEST,PERSISTENCE]" sets them (gate > 0, the others
+// >= 0 [s]). Throws InputError naming the flag.
+void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator);
+
+// --abort_airspeed_margin (AbortOptions::arrival_airspeed_margin, finite, >= 0) as it is; the
+// same test for another margin flag `flag` (--abort_mismatch_margin). Throws InputError naming
+// the flag.
+double AbortAirspeedMargin(double margin, const char* flag = "abort_airspeed_margin");
 
 // --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
 // Throws InputError when negative.

@@ -32,6 +32,13 @@ DEFINE_string(factors, "",
 DEFINE_bool(estimate_scales, false,
             "robustness study: the offset-free filter (the lift, drag and moment scale factors "
             "estimated, the NMPC and the re-plans flying the estimated model)");
+DEFINE_bool(model_monitor_switch, false,
+            "with the model monitor: once it judges the model off the controller flies its "
+            "state, wind and model (false, the default: only the abort's predicted arrival "
+            "flies the aircraft it estimates)");
+DEFINE_string(model_monitor, "",
+              "robustness: GATE[,EARLIEST,PERSISTENCE] of the filter's model monitor, 'off', or "
+              "empty: the filter's default (0.07, 2 s, 0.5 s)");
 DEFINE_string(wind_change_detection, "",
               "robustness: WINDOW,THRESHOLD [s, m/s] of the filter's wind-change detection, "
               "'off', or empty: the filter's default (2 s, 0.1 m/s)");
@@ -51,6 +58,9 @@ DEFINE_double(replan_max_wind_step, perchland::InFlightReplanOptions().max_wind_
               "next re-plan goes on; inf: the whole change)");
 DEFINE_double(replan_wind_persistence, perchland::InFlightReplanOptions().wind_persistence,
               "a wind re-plan waits until the estimate has been past the threshold this long [s]");
+DEFINE_double(abort_mismatch_margin, perchland::AbortOptions().mismatch_airspeed_margin,
+              "robustness: the margin instead once the model monitor has judged the model off "
+              "[m/s]");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "robustness: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -267,12 +277,16 @@ int RunRobustness() {
     x.options.monte_carlo.simulation.estimator = EstimatorOptions::OffsetFree();
   app::ApplyWindChangeDetection(FLAGS_wind_change_detection,
                                 &x.options.monte_carlo.simulation.estimator);
+  app::ApplyModelMonitor(FLAGS_model_monitor, &x.options.monte_carlo.simulation.estimator);
+  x.options.monte_carlo.simulation.estimator.model_monitor_switch = FLAGS_model_monitor_switch;
   app::ApplyReplanFlags(
       {FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
        FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},
       &x.options.monte_carlo.simulation.replanning);
   x.options.monte_carlo.simulation.abort.arrival_airspeed_margin =
       app::AbortAirspeedMargin(FLAGS_abort_airspeed_margin);
+  x.options.monte_carlo.simulation.abort.mismatch_airspeed_margin =
+      app::AbortAirspeedMargin(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

@@ -74,6 +74,15 @@ DEFINE_bool(estimate, false,
 DEFINE_bool(estimate_scales, false,
             "with --estimate: the offset-free filter, which estimates the lift, drag and moment "
             "scale factors too; the NMPC and the re-plans fly the estimated model");
+DEFINE_bool(model_monitor_switch, false,
+            "with the model monitor: once it judges the model off the controller flies its "
+            "state, wind and model (false, the default: only the abort's predicted arrival "
+            "flies the aircraft it estimates)");
+DEFINE_string(model_monitor, "",
+              "with --estimate: GATE[,EARLIEST,PERSISTENCE] of the model monitor (an offset-free "
+              "filter beside the EKF; once a scale factor has been GATE off for PERSISTENCE s, "
+              "from EARLIEST s on, the controller flies its state, wind and model), 'off', or "
+              "empty: the filter's default (0.07, 2 s, 0.5 s)");
 DEFINE_string(wind_change_detection, "",
               "with --estimate: WINDOW,THRESHOLD [s, m/s] of the filter's wind-change detection "
               "(a mean airspeed innovation past THRESHOLD plus its noise over WINDOW raises the "
@@ -105,6 +114,9 @@ DEFINE_bool(replan_threaded, false,
 DEFINE_bool(abort, false,
             "command a go-around when a re-plan finds no landing or the estimate leaves the plan, "
             "before the decision point");
+DEFINE_double(abort_mismatch_margin, perchland::AbortOptions().mismatch_airspeed_margin,
+              "with --abort: the margin instead once the model monitor has judged the model off "
+              "[m/s]");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "with --abort: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -173,9 +185,13 @@ MonteCarloOptions MonteCarloOfFlags() {
   sim.estimate_state = FLAGS_estimate;
   if (FLAGS_estimate_scales) sim.estimator = EstimatorOptions::OffsetFree();
   app::ApplyWindChangeDetection(FLAGS_wind_change_detection, &sim.estimator);
+  app::ApplyModelMonitor(FLAGS_model_monitor, &sim.estimator);
+  sim.estimator.model_monitor_switch = FLAGS_model_monitor_switch;
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
   sim.abort.arrival_airspeed_margin = app::AbortAirspeedMargin(FLAGS_abort_airspeed_margin);
+  sim.abort.mismatch_airspeed_margin =
+      app::AbortAirspeedMargin(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;

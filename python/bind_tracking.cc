@@ -51,8 +51,8 @@ struct Controller {
   FaultInjection faults;  // none by default
   InFlightReplanOptions replanning;
   AbortOptions abort_options;
-  // The filter's wind-change detection (the rest of the filter is the default's or, with
-  // offset_free, the offset-free filter's).
+  // The filter's wind-change detection and model monitor (the rest of the filter is the default's
+  // or, with offset_free, the offset-free filter's).
   EstimatorOptions estimator;
 };
 
@@ -67,6 +67,9 @@ MonteCarloOptions MonteCarloOptionsOf(int runs, std::uint64_t seed, int threads,
   if (c.offset_free) mo.simulation.estimator = EstimatorOptions::OffsetFree();
   mo.simulation.estimator.wind_change_window = c.estimator.wind_change_window;
   mo.simulation.estimator.wind_change_threshold = c.estimator.wind_change_threshold;
+  mo.simulation.estimator.model_monitor_gate = c.estimator.model_monitor_gate;
+  mo.simulation.estimator.model_monitor_earliest_time = c.estimator.model_monitor_earliest_time;
+  mo.simulation.estimator.model_monitor_persistence = c.estimator.model_monitor_persistence;
   mo.simulation.replanning = c.replanning;
   mo.simulation.abort = c.abort_options;
   mo.simulation.replanning.enabled = c.replan;
@@ -134,6 +137,12 @@ void BindTracking(py::module_& m) {
               &EstimatorOptions::wind_change_window);
   BindSetting(controller, "estimator_wind_change_threshold", &Controller::estimator,
               &EstimatorOptions::wind_change_threshold);
+  BindSetting(controller, "estimator_model_monitor_gate", &Controller::estimator,
+              &EstimatorOptions::model_monitor_gate);
+  BindSetting(controller, "estimator_model_monitor_earliest_time", &Controller::estimator,
+              &EstimatorOptions::model_monitor_earliest_time);
+  BindSetting(controller, "estimator_model_monitor_persistence", &Controller::estimator,
+              &EstimatorOptions::model_monitor_persistence);
 }
 
 // One closed loop as arrays and its events.
@@ -231,6 +240,9 @@ void BindTrackResult(py::module_& m) {
           "one dict per re-plan: t, handover_t, seconds, late, trigger, wind_us, wind_ws, "
           "lift_scale, drag_scale, moment_scale (the model planned with), status, handed_over, "
           "time_limit_reached, tf, objective, reason")
+      .def_property_readonly(
+          "model_mismatch_t", [](const TrackResult& r) { return r.log.model_mismatch_t; },
+          "when the filter's model monitor switched to the corrected model [s]; -1: it did not")
       .def_property_readonly(
           "abort",
           [](const TrackResult& r) -> py::object {

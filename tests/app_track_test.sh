@@ -41,6 +41,12 @@ check zero_change_window 2 "wind_change_detection: WINDOW must be positive" -- \
   --reference="$ref" --wind_change_detection=0,0.1
 check nan_change_threshold 2 "wind_change_detection: 'nan' is not a finite number" -- \
   --reference="$ref" --wind_change_detection=2,nan
+check zero_monitor_gate 2 "model_monitor: GATE must be positive" -- \
+  --reference="$ref" --model_monitor=0
+check negative_mismatch_margin 2 "abort_mismatch_margin: must not be negative" -- \
+  --reference="$ref" --abort_mismatch_margin=-0.1
+check long_monitor 2 "model_monitor: needs 1 to 3 comma-separated numbers" -- \
+  --reference="$ref" --model_monitor=0.07,2,0.5,1
 # A free t_f: a reference file needs its t_f given; the calm reference flown in a headwind at
 # its own t_f (not the stretched one).
 check free_tf_file 2 "give the reference's t_f" -- --reference="$ref" --tf=free

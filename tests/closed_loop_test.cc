@@ -231,8 +231,8 @@ TEST(StateWindEstimator, DetectsAWindChange) {
 // noise: a plant whose drag is 10 % above the model's and whose pitching moment is 10 % below
 // it (the lift as modelled: with less or more lift seed 1 leaves the plan) has them estimated
 // within 3 % from 3 s on; on a plant that is the model they stay within 3 % of 1 (with the
-// default filter's pitch-rate noise the moment's came out 6 % low). The default filter holds
-// them at 1.
+// default filter's pitch-rate noise the moment's came out 6 % low). The default filter without
+// its model monitor holds them at 1.
 TEST(StateWindEstimator, EstimatesTheScaleFactors) {
   Scenario s = Nominal();
   s.plant.sensors.noise = DefaultSensorNoise();
@@ -245,6 +245,7 @@ TEST(StateWindEstimator, EstimatesTheScaleFactors) {
   s.plant.mismatch.moment = 0.9;
   const SimulationLog off = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   o.estimator = EstimatorOptions();
+  o.estimator.model_monitor_gate = 0.0;
   const SimulationLog held = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   ASSERT_GT(model.steps.size(), 200u);
   ASSERT_GT(off.steps.size(), 200u);
@@ -262,6 +263,83 @@ TEST(StateWindEstimator, EstimatesTheScaleFactors) {
     EXPECT_EQ(st.drag_scale_estimate, 1.0);
     EXPECT_EQ(st.moment_scale_estimate, 1.0);
   }
+}
+
+// The default filter's model monitor (EstimatorOptions::model_monitor_gate): on gusty runs of a
+// plant that is the model (seeds 1-3, the documented noise) it judges nothing, and the runs are
+// those of the filter without it, bit for bit. On a gusty run whose plant's pitching moment is 20 %
+// above the model's it judges the model off between 2.5 and 3.5 s; by default the estimate handed
+// out stays the default filter's (scale factors 1), and with model_monitor_switch the model flown
+// from the verdict on has the moment within 0.05 of 1.2 (lift and drag within 0.05 of 1).
+TEST(StateWindEstimator, ModelMonitorJudgesAMismatchOnly) {
+  Scenario s = Nominal();
+  s.plant.sensors.noise = DefaultSensorNoise();
+  for (uint64_t seed : {1, 2, 3}) {
+    SimulationOptions g = Offline(seed);
+    g.estimate_state = true;
+    ASSERT_GT(g.estimator.model_monitor_gate, 0.0);
+    const SimulationLog on = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, g);
+    g.estimator.model_monitor_gate = 0.0;
+    const SimulationLog off = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, g);
+    EXPECT_EQ(on.model_mismatch_t, -1.0) << "seed " << seed;
+    ASSERT_EQ(on.steps.size(), off.steps.size()) << "seed " << seed;
+    for (size_t k = 0; k < on.steps.size(); ++k) {
+      EXPECT_EQ(on.steps[k].estimate, off.steps[k].estimate) << "seed " << seed;
+      EXPECT_EQ(on.steps[k].state, off.steps[k].state) << "seed " << seed;
+    }
+  }
+  s.plant.mismatch.moment = 1.2;
+  SimulationOptions o = Offline(1);
+  o.estimate_state = true;
+  ASSERT_FALSE(o.estimator.model_monitor_switch);
+  const SimulationLog judged = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_GE(judged.model_mismatch_t, 2.5);
+  EXPECT_LE(judged.model_mismatch_t, 3.5);
+  for (const SimulationStep& st : judged.steps) EXPECT_EQ(st.moment_scale_estimate, 1.0);
+  o.estimator.model_monitor_switch = true;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(log.model_mismatch_t, judged.model_mismatch_t);
+  for (const SimulationStep& st : log.steps) {
+    if (st.t < log.model_mismatch_t - 1e-9) {
+      EXPECT_EQ(st.moment_scale_estimate, 1.0) << "t = " << st.t;
+    } else {
+      EXPECT_NEAR(st.moment_scale_estimate, 1.2, 0.05) << "t = " << st.t;
+      EXPECT_NEAR(st.lift_scale_estimate, 1.0, 0.05) << "t = " << st.t;
+      EXPECT_NEAR(st.drag_scale_estimate, 1.0, 0.05) << "t = " << st.t;
+    }
+  }
+  o.estimator.model_monitor_gate = -0.1;
+  std::string error;
+  EXPECT_FALSE(o.estimator.Validate(&error));
+  EXPECT_NE(error.find("model_monitor_gate"), std::string::npos) << error;
+}
+
+// Seed 1 with the pitching moment 20 % above the model's (the default filter, the abort on, no
+// re-planning): without the model monitor the arrival predicted on the model lands and the run
+// misses (Va(t_f) over the limit); with it the prediction flies the aircraft the monitor
+// estimates, misses, and the go-around is commanded at the decision point and flown.
+TEST(ClosedLoop, ModelMonitorTurnsAMissIntoAnAbort) {
+  Scenario s = Nominal();
+  s.plant.mismatch.moment = 1.2;
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(1);
+  o.estimate_state = true;
+  o.abort.enabled = true;
+  o.estimator.model_monitor_gate = 0.0;
+  const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(without.predicted_arrival.has_value());
+  EXPECT_TRUE(without.predicted_arrival->requirements.met);
+  EXPECT_EQ(without.outcome, RunOutcome::kMissed) << without.requirements.failed;
+  o.estimator.model_monitor_gate = EstimatorOptions().model_monitor_gate;
+  const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_GE(log.model_mismatch_t, 0.0);
+  ASSERT_TRUE(log.predicted_arrival.has_value());
+  EXPECT_FALSE(log.predicted_arrival->requirements.met);
+  ASSERT_TRUE(log.abort.has_value());
+  EXPECT_NE(log.abort->reason.find("predicted arrival"), std::string::npos) << log.abort->reason;
+  EXPECT_NEAR(log.abort->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  EXPECT_EQ(log.outcome, RunOutcome::kAborted) << log.abort->failure;
+  EXPECT_EQ(RecordOf(log).model_mismatch_t, log.model_mismatch_t);
 }
 
 TEST(ClosedLoop, DefaultPlantIsTheModelLoop) {
@@ -474,16 +552,49 @@ TEST(ClosedLoop, AbortsWhenTheNetIsUnreachable) {
   EXPECT_EQ(RecordOf(log).outcome, RunOutcome::kAborted);
 }
 
+// AbortOptions::mismatch_airspeed_margin applies once the model monitor has judged the model
+// off only: seed 2 with the drag 10 % above the model's is judged and predicted to land (on the
+// drag the monitor estimates); with a margin wider than the prediction's distance to the
+// airspeed limit it is aborted on the margin at the decision point. The nominal plant (no
+// verdict) with the same margin is predicted and flown as without it.
+TEST(ClosedLoop, MismatchMarginAppliesOnceTheModelIsJudgedOff) {
+  Scenario s = Nominal();
+  s.plant.mismatch.drag = 1.1;
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(2);
+  o.estimate_state = true;
+  o.abort.enabled = true;
+  const SimulationLog judged = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_GE(judged.model_mismatch_t, 0.0);
+  ASSERT_TRUE(judged.predicted_arrival.has_value());
+  ASSERT_TRUE(judged.predicted_arrival->requirements.met);
+  const double limit = s.success.airspeed_fraction * s.airspeed0;
+  o.abort.mismatch_airspeed_margin = limit - judged.predicted_arrival->requirements.airspeed + 0.01;
+  const SimulationLog margin = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(margin.abort.has_value());
+  EXPECT_NE(margin.abort->reason.find("margin"), std::string::npos) << margin.abort->reason;
+  EXPECT_NEAR(margin.abort->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  s.plant.mismatch.drag = 1.0;
+  const SimulationLog nominal = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_EQ(nominal.model_mismatch_t, -1.0);
+  EXPECT_FALSE(nominal.abort.has_value());
+  o.abort.mismatch_airspeed_margin = -0.1;
+  std::string error;
+  EXPECT_FALSE(o.abort.Validate(&error));
+  EXPECT_NE(error.find("mismatch_airspeed_margin"), std::string::npos) << error;
+}
+
 // Seed 3 with the drag 10 % above the model's (no re-planning, the default filter): the NMPC
 // flies it to t_f above the airspeed limit. The arrival predicted at the decision point (the
-// NMPC on the model from the estimate) misses too, and the go-around is commanded then and
-// flown to the safe height. Without the prediction the run misses.
+// NMPC on the model from the estimate, the model monitor off) misses too, and the go-around is
+// commanded then and flown to the safe height. Without the prediction the run misses.
 TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
   Scenario s = Nominal();
   s.plant.mismatch.drag = 1.1;
   s.plant.sensors.noise = DefaultSensorNoise();
   SimulationOptions o = Offline(3);
   o.estimate_state = true;
+  o.estimator.model_monitor_gate = 0.0;  // the prediction on the model
   o.abort.enabled = true;
   o.abort.predict_arrival = false;
   const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);

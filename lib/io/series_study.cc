@@ -143,13 +143,13 @@ void AddPoint(const RobustnessPointResult& r, std::ostringstream* csv, nlohmann:
   char row[1024];
   std::snprintf(row, sizeof(row),
                 "%s,%.6g,%s,%d,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g,"
-                "%.10g,%.10g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                "%.10g,%.10g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n",
                 r.point.factor.c_str(), r.point.value, r.point.replanning ? "on" : "off", m.runs,
                 m.landed, m.aborted, m.missed, r.landed_ci_lo, r.landed_ci_hi, r.aborted_ci_lo,
                 r.aborted_ci_hi, r.missed_ci_lo, r.missed_ci_hi, m.x.mean, m.x.stddev, m.z.mean,
                 m.z.stddev, m.airspeed.mean, m.airspeed.stddev, m.replans, m.replans_handed_over,
                 m.replans_late, m.replan_ms_median, m.replan_ms_max, m.max_wind_error,
-                m.solve_ms_median, m.solve_ms_p999, m.solve_ms_max);
+                m.solve_ms_median, m.solve_ms_p999, m.solve_ms_max, m.model_mismatches);
   *csv << row;
   list->push_back(
       {{"factor", r.point.factor},
@@ -172,6 +172,7 @@ void AddPoint(const RobustnessPointResult& r, std::ostringstream* csv, nlohmann:
          {"median_ms", m.replan_ms_median},
          {"max_ms", m.replan_ms_max}}},
        {"max_wind_error", m.max_wind_error},
+       {"model_mismatches", m.model_mismatches},
        {"step_ms",
         {{"median", m.solve_ms_median}, {"p99.9", m.solve_ms_p999}, {"max", m.solve_ms_max}}}});
 }
@@ -245,7 +246,7 @@ std::vector<RobustnessPointResult> RunRobustnessStudyOnDisk(
       "factor,value,replanning,runs,landed,aborted,missed,landed_ci95_lo,landed_ci95_hi,"
       "aborted_ci95_lo,aborted_ci95_hi,missed_ci95_lo,missed_ci95_hi,x_mean,x_std,z_mean,"
       "z_std,Va_mean,Va_std,replans,replans_handed_over,replans_late,replan_ms_median,"
-      "replan_ms_max,max_wind_error,step_ms_median,step_ms_p999,step_ms_max\n",
+      "replan_ms_max,max_wind_error,step_ms_median,step_ms_p999,step_ms_max,model_mismatches\n",
       cases, reference, options,
       [&](const auto& progress, const auto& configure) {
         return RunRobustnessStudy(aircraft, scenario, reference, points, arrival_range,

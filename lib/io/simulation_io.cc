@@ -119,6 +119,7 @@ nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
                   {"median_ms", m.replan_ms_median},
                   {"max_ms", m.replan_ms_max}};
   j["max_wind_error"] = m.max_wind_error;
+  j["model_mismatches"] = m.model_mismatches;
   nlohmann::json runs = nlohmann::json::array();
   for (const RunRecord& l : m.records) {
     runs.push_back({{"seed", l.seed},
@@ -136,7 +137,8 @@ nlohmann::json MonteCarloStatisticsJson(const MonteCarloSummary& m) {
                     {"abort_t", l.abort_t},
                     {"abort_reason", l.abort_reason},
                     {"max_wind_error", l.max_wind_error},
-                    {"final_wind_error", l.final_wind_error}});
+                    {"final_wind_error", l.final_wind_error},
+                    {"model_mismatch_t", l.model_mismatch_t}});
   }
   j["per_run"] = runs;
   return j;
@@ -191,6 +193,10 @@ std::string PlantJson(const PlantSpec& p, bool estimate_state, const EstimatorOp
       j["estimator"]["wind_change_window"] = e.wind_change_window;
       j["estimator"]["wind_change_threshold"] = e.wind_change_threshold;
     }
+    if (e.model_monitor_gate > 0 && !e.estimate_aero_scales) {
+      j["estimator"]["model_monitor"] = {e.model_monitor_gate, e.model_monitor_earliest_time,
+                                         e.model_monitor_persistence, e.model_monitor_switch};
+    }
   }
   return j.dump();
 }
@@ -235,6 +241,8 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
     // Only when set, so that the fingerprints of studies from before it stay as they were.
     if (a.arrival_airspeed_margin > 0.0)
       j["abort_settings"]["arrival_airspeed_margin"] = a.arrival_airspeed_margin;
+    if (a.mismatch_airspeed_margin > 0.0)
+      j["abort_settings"]["mismatch_airspeed_margin"] = a.mismatch_airspeed_margin;
   }
   return j;
 }
@@ -432,6 +440,7 @@ void WriteRunRecord(const std::string& path, const RunRecord& r, const std::stri
                       {"replan_events", ReplanEventsArray(r.replan_events)},
                       {"abort_t", r.abort_t},
                       {"abort_reason", r.abort_reason},
+                      {"model_mismatch_t", r.model_mismatch_t},
                       {"faults", FaultCountsObject(r.faults)}};
   WriteTextFileAtomically(path, j.dump() + "\n");
 }
@@ -486,6 +495,7 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     if (j.contains("replan_events")) r.replan_events = ReplanEventsOf(j.at("replan_events"));
     r.abort_t = j.value("abort_t", -1.0);
     r.abort_reason = j.value("abort_reason", std::string());
+    r.model_mismatch_t = j.value("model_mismatch_t", -1.0);
     if (j.contains("faults")) r.faults = FaultCountsOf(j.at("faults"));
     if (!csv_path.empty()) {
       // The run's CSV: a header and one row per step, the last line ended (not cut short).

@@ -30,6 +30,16 @@ ArrivalPrediction PredictArrival(const AircraftParams& model, const Scenario& sc
                                  int plan_first_step, const NmpcOptions& nmpc, int k,
                                  const State& state, const Wind& wind, int final_step);
 
+// The same with the aircraft apart from the NMPC's model: the NMPC predicts with `model` in
+// `wind` as above, and its inputs are applied to `plant` in `plant_wind` (e.g. the aircraft
+// as a model monitor estimates it, state_estimator.h); the success test is in `plant_wind`.
+ArrivalPrediction PredictArrival(const AircraftParams& model, const Wind& wind,
+                                 const AircraftParams& plant, const Wind& plant_wind,
+                                 const Scenario& scenario, const Trajectory& reference,
+                                 const Trajectory& plan, int plan_first_step,
+                                 const NmpcOptions& nmpc, int k, const State& state,
+                                 int final_step);
+
 }  // namespace perchland
 
 #endif  // PERCHLAND_TRACKING_ARRIVAL_PREDICTION_H_

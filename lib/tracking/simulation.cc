@@ -209,6 +209,17 @@ class ControllerView {
   int wind_changes() const { return estimator_ ? estimator_->wind_changes_detected() : 0; }
   // The model to predict with: the estimator's (its scale factors), else the model.
   const AircraftParams& model() const { return estimator_ ? estimated_model_ : model_; }
+  // When the estimator's model monitor judged the model off [s]; -1 while it has not.
+  double model_mismatch_time() const {
+    return estimator_ ? estimator_->model_mismatch_time() : -1.0;
+  }
+  // The monitor's filter once it has judged the model off while the estimate handed out is
+  // still the default filter's (EstimatorOptions::model_monitor_switch false); else nullptr.
+  const StateWindEstimator* mismatched_monitor() const {
+    if (!estimator_ || estimator_->model_switched() || estimator_->model_mismatch_time() < 0.0)
+      return nullptr;
+    return estimator_->model_monitor();
+  }
 
  private:
   AircraftParams model_;
@@ -331,6 +342,7 @@ class ClosedLoop {
     st->lift_scale_estimate = view_.model().lift_scale;
     st->drag_scale_estimate = view_.model().drag_scale;
     st->moment_scale_estimate = view_.model().moment_scale;
+    log_.model_mismatch_t = view_.model_mismatch_time();
     const double wind_error = std::hypot(st->wind_estimate.us - st->true_wind.us,
                                          st->wind_estimate.ws - st->true_wind.ws);
     log_.max_wind_error = std::max(log_.max_wind_error, wind_error);
@@ -487,13 +499,26 @@ class ClosedLoop {
 
   // The arrival predicted from step k (recorded in the log) misses the net, or arrives within
   // the abort's airspeed margin of the limit (recorded as a miss of the prediction).
+  // With a model monitor that has judged the model off (and not switched the controller to its
+  // own), the aircraft in the prediction is the monitor's: its model and wind, from its state
+  // (with a sensor delay, the state at the measurement's time).
   bool PredictedMiss(int k) {
-    log_.predicted_arrival = PredictArrival(view_.model(), s_, reference_, replanner_.plan(),
-                                            replanner_.plan_first_step(), o_.nmpc, k, view_.state(),
-                                            view_.wind(), replanner_.final_step());
+    if (const StateWindEstimator* monitor = view_.mismatched_monitor()) {
+      log_.predicted_arrival =
+          PredictArrival(view_.model(), view_.wind(), monitor->model(), monitor->wind(), s_,
+                         reference_, replanner_.plan(), replanner_.plan_first_step(), o_.nmpc, k,
+                         monitor->state(), replanner_.final_step());
+    } else {
+      log_.predicted_arrival = PredictArrival(view_.model(), s_, reference_, replanner_.plan(),
+                                              replanner_.plan_first_step(), o_.nmpc, k,
+                                              view_.state(), view_.wind(), replanner_.final_step());
+    }
     RequirementsResult& r = log_.predicted_arrival->requirements;
-    const double limit =
-        s_.success.airspeed_fraction * s_.airspeed0 - o_.abort.arrival_airspeed_margin;
+    const double margin =
+        view_.model_mismatch_time() >= 0.0
+            ? std::max(o_.abort.arrival_airspeed_margin, o_.abort.mismatch_airspeed_margin)
+            : o_.abort.arrival_airspeed_margin;
+    const double limit = s_.success.airspeed_fraction * s_.airspeed0 - margin;
     if (r.met && r.airspeed > limit) {
       r.met = false;
       r.failed = "Va(t_f) within the abort's margin of c1 Va_r";
@@ -590,6 +615,8 @@ bool AbortOptions::Validate(std::string* error) const {
       .Above("model_error", model_error, 0.0)
       .That(std::isfinite(arrival_airspeed_margin) && arrival_airspeed_margin >= 0.0,
             "arrival_airspeed_margin", "must be finite and >= 0")
+      .That(std::isfinite(mismatch_airspeed_margin) && mismatch_airspeed_margin >= 0.0,
+            "mismatch_airspeed_margin", "must be finite and >= 0")
       .Nested(go_around_ok, "AbortOptions::go_around: " + go_around_error)
       .Done(error);
 }
@@ -652,6 +679,7 @@ RunRecord RecordOf(const SimulationLog& log) {
     r.abort_t = log.abort->t;
     r.abort_reason = log.abort->reason;
   }
+  r.model_mismatch_t = log.model_mismatch_t;
   r.faults = log.faults;
   return r;
 }
@@ -678,6 +706,7 @@ MonteCarloSummary SummarizeRuns(std::vector<RunRecord> records, int runs) {
     sum.replans_handed_over += l.replans_handed_over;
     sum.replans_late += l.replans_late;
     sum.max_wind_error = std::max(sum.max_wind_error, l.max_wind_error);
+    sum.model_mismatches += l.model_mismatch_t >= 0.0;
     replan_ms.insert(replan_ms.end(), l.replan_ms.begin(), l.replan_ms.end());
     sum.over_budget_steps += l.over_budget_steps;
     sum.fallback_steps += l.fallback_steps;
@@ -802,6 +831,7 @@ std::string MonteCarloSummary::BriefReport() const {
        << replans << " re-plans, " << replans_handed_over << " handed over, " << replans_late
        << " late, median " << replan_ms_median << " ms, max " << replan_ms_max << " ms)";
   }
+  if (model_mismatches > 0) os << "; the model judged off in " << model_mismatches << " runs";
   os << "; at t_f x = " << x.mean << " +- " << x.stddev << " m, z = " << z.mean << " +- "
      << z.stddev << " m, Va = " << airspeed.mean << " +- " << airspeed.stddev
      << " m/s; NMPC step median " << solve_ms_median << " ms, p95 " << solve_ms_p95 << " ms, p99 "

@@ -54,6 +54,10 @@ struct AbortOptions {
   // (docs/results.md, "The arrival's airspeed in gusts"): an arrival predicted just under the
   // limit is flown over it. 0: the requirement itself.
   double arrival_airspeed_margin = 0.0;
+  // The margin instead while the estimator's model monitor has judged the model off
+  // (EstimatorOptions::model_monitor_gate) [m/s]: the prediction then flies an aircraft known
+  // only as well as its estimated scale factors.
+  double mismatch_airspeed_margin = 0.0;
   GoAroundOptions go_around;
 
   // True when every field is usable; else *error names each bad field.
@@ -140,6 +144,9 @@ struct SimulationLog {
   double max_wind_error = 0.0, final_wind_error = 0.0;
   std::vector<ReplanEvent> replans;
   std::optional<AbortRecord> abort;
+  // When the estimator's model monitor judged the model off [s] (-1: it did not;
+  // EstimatorOptions::model_monitor_gate).
+  double model_mismatch_t = -1.0;
   // The arrival predicted at the decision point (AbortOptions::predict_arrival); its time is
   // not in the step's solve_seconds.
   std::optional<ArrivalPrediction> predicted_arrival;
@@ -172,6 +179,7 @@ struct RunRecord {
   std::vector<ReplanEvent> replan_events;
   double abort_t = -1.0;  // the abort's time [s], -1 without one
   std::string abort_reason;
+  double model_mismatch_t = -1.0;  // SimulationLog::model_mismatch_t
   FaultCounts faults;
 };
 RunRecord RecordOf(const SimulationLog& log);
@@ -224,6 +232,7 @@ struct MonteCarloSummary {
   int replans = 0, replans_handed_over = 0, replans_late = 0;
   double replan_ms_median = 0.0, replan_ms_max = 0.0;
   double max_wind_error = 0.0;  // over every run [m/s]
+  int model_mismatches = 0;     // runs whose model monitor judged the model off
   Statistic x, z, airspeed;     // at t_f, over the runs that met the requirements
   // Over every NMPC step of every run.
   double solve_ms_median = 0.0, solve_ms_p95 = 0.0, solve_ms_p99 = 0.0, solve_ms_p999 = 0.0,

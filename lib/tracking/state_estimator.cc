@@ -30,6 +30,9 @@ bool EstimatorOptions::Validate(std::string* error) const {
       .AtLeast("wind_change_threshold", wind_change_threshold, 0.0)
       .Above("aero_scale_std", aero_scale_std, 0.0)
       .Above("aero_scale_noise", aero_scale_noise, 0.0)
+      .AtLeast("model_monitor_gate", model_monitor_gate, 0.0)
+      .AtLeast("model_monitor_earliest_time", model_monitor_earliest_time, 0.0)
+      .AtLeast("model_monitor_persistence", model_monitor_persistence, 0.0)
       .Done(error);
 }
 
@@ -119,6 +122,56 @@ StateWindEstimator::StateWindEstimator(const AircraftParams& model, double dt,
   window_size_ = static_cast<int>(std::lround(o.wind_change_window / dt));
   if (o.wind_change_window > 0.0) window_size_ = std::max(window_size_, 1);
   airspeed_innovations_.assign(window_size_, 0.0);
+  if (o.model_monitor_gate > 0.0 && !o.estimate_aero_scales) {
+    EstimatorOptions m = o;
+    const EstimatorOptions offset_free = EstimatorOptions::OffsetFree();
+    m.estimate_aero_scales = true;
+    m.velocity_noise = offset_free.velocity_noise;
+    m.omega_y_noise = offset_free.omega_y_noise;
+    m.model_monitor_gate = 0.0;
+    monitor_ = std::make_unique<StateWindEstimator>(model, dt, m, first, prior);
+  }
+}
+
+StateWindEstimator::StateWindEstimator(const StateWindEstimator& other)
+    : model_(other.model_),
+      dt_(other.dt_),
+      options_(other.options_),
+      estimate_(other.estimate_),
+      covariance_(other.covariance_),
+      process_noise_(other.process_noise_),
+      airspeed_innovations_(other.airspeed_innovations_),
+      window_size_(other.window_size_),
+      window_next_(other.window_next_),
+      window_count_(other.window_count_),
+      wind_changes_detected_(other.wind_changes_detected_),
+      monitor_(other.monitor_ ? std::make_unique<StateWindEstimator>(*other.monitor_) : nullptr),
+      steps_(other.steps_),
+      steps_out_(other.steps_out_),
+      mismatch_time_(other.mismatch_time_),
+      switched_(other.switched_) {}
+
+StateWindEstimator& StateWindEstimator::operator=(const StateWindEstimator& other) {
+  if (this != &other) *this = StateWindEstimator(other);
+  return *this;
+}
+
+StateWindEstimator::~StateWindEstimator() = default;
+
+Wind StateWindEstimator::wind() const { return WindOf(Active().estimate_); }
+
+void StateWindEstimator::WatchModel() {
+  if (!monitor_ || mismatch_time_ >= 0.0) return;
+  const double t = steps_ * dt_;
+  const bool out = t >= options_.model_monitor_earliest_time - 1e-9 &&
+                   ScaleChange(monitor_->model(), model_) > options_.model_monitor_gate;
+  steps_out_ = out ? steps_out_ + 1 : 0;
+  // The first step out counts as one: persistence p needs round(p / dt) + 1 steps out in a
+  // row, i.e. out over p seconds.
+  if (out && (steps_out_ - 1) * dt_ >= options_.model_monitor_persistence - 1e-9) {
+    mismatch_time_ = t;
+    switched_ = options_.model_monitor_switch;
+  }
 }
 
 void StateWindEstimator::DetectWindChange(double airspeed_innovation) {
@@ -148,9 +201,11 @@ void StateWindEstimator::DetectWindChange(double airspeed_innovation) {
   ++wind_changes_detected_;
 }
 
-AircraftParams StateWindEstimator::model() const { return ScaledModel(model_, estimate_); }
+AircraftParams StateWindEstimator::model() const { return ScaledModel(model_, Active().estimate_); }
 
 void StateWindEstimator::Predict(const Input& input) {
+  ++steps_;
+  if (monitor_) monitor_->Predict(input);
   // The transition's Jacobian by central differences of the model's RK4 step.
   EstimateCovariance f;
   for (int j = 0; j < kEstimateSize; ++j) {
@@ -167,6 +222,10 @@ void StateWindEstimator::Predict(const Input& input) {
 
 bool StateWindEstimator::Update(const Measurement& y) {
   if (!y.allFinite()) return false;
+  if (monitor_) {
+    monitor_->Update(y);
+    WatchModel();
+  }
   Eigen::Matrix<double, kMeasurementSize, kEstimateSize> h;
   for (int j = 0; j < kEstimateSize; ++j) {
     const double step = Step(estimate_[j]);

@@ -11,6 +11,7 @@
 #define PERCHLAND_TRACKING_STATE_ESTIMATOR_H_
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,28 @@ struct EstimatorOptions {
   // [per sqrt(s)].
   double aero_scale_std = 0.2;
   double aero_scale_noise = 0.01;
+  // The model monitor (off while model_monitor_gate is 0, and for a filter that estimates the
+  // scale factors itself): an offset-free filter (OffsetFree()'s settings, this filter's
+  // others) runs beside this one on the same inputs and measurements. Once one of its scale
+  // factors has been farther than model_monitor_gate from the model's for
+  // model_monitor_persistence seconds, no earlier than model_monitor_earliest_time [s] after
+  // the first measurement, it judges the model off (model_mismatch_time()). The abort's
+  // predicted arrival then flies the aircraft as the monitor estimates it (its model, wind and
+  // state) under the NMPC as it is (SimulationOptions' loop); with model_monitor_switch the
+  // estimator hands out the monitor's state, wind and model instead for the rest of the run
+  // (the NMPC, the re-plans and the abort fly the corrected model). Why a monitor: the
+  // offset-free filter sees a coefficient mismatch the default filter cannot (its scale factors
+  // stay within 0.048 of 1 from 2 s on in 300 gusty runs at wind errors -1, 0 and +0.5 m/s with
+  // the documented noise; a plant 0.8 / 1.2 off is seen 0.21-0.29 off), and lands fewer of a
+  // wind error than the default filter. Why not the switch by default: over 17 coefficient
+  // points of 100 runs the predicted arrival alone missed 38 runs, the switch (the offset-free
+  // filter) 67, the default filter without a monitor 352; the switch lands more at lift 1.1 and
+  // moment 0.8 and misses 17 of 100 at drag 1.1 and 1.2 (docs/results.md, 2026-12-25, fourth
+  // part). Until the verdict the estimate is the filter's without a monitor, bit for bit.
+  double model_monitor_gate = 0.07;
+  double model_monitor_earliest_time = 2.0;  // [s]
+  double model_monitor_persistence = 0.5;    // [s]
+  bool model_monitor_switch = false;
 
   // True when every field is usable; else *error names each bad field.
   bool Validate(std::string* error = nullptr) const;
@@ -91,6 +114,11 @@ class StateWindEstimator {
   // Throws std::invalid_argument for invalid options or dt <= 0.
   StateWindEstimator(const AircraftParams& model, double dt, const EstimatorOptions& options,
                      const Measurement& first, const Wind& prior);
+  StateWindEstimator(const StateWindEstimator& other);
+  StateWindEstimator& operator=(const StateWindEstimator& other);
+  StateWindEstimator(StateWindEstimator&&) = default;
+  StateWindEstimator& operator=(StateWindEstimator&&) = default;
+  ~StateWindEstimator();
 
   // Propagates the estimate one dt with the input applied over it.
   void Predict(const Input& input);
@@ -98,20 +126,30 @@ class StateWindEstimator {
   // non-finite entry is skipped (returns false).
   bool Update(const Measurement& y);
 
-  State state() const { return estimate_.head<kStateSize>(); }
+  // The estimate handed out: this filter's, or the model monitor's once it has switched.
+  State state() const { return Active().estimate_.head<kStateSize>(); }
   // Wind changes detected so far (EstimatorOptions::wind_change_window).
-  int wind_changes_detected() const { return wind_changes_detected_; }
-  Wind wind() const { return Wind{estimate_[kEstWindUs], estimate_[kEstWindWs], 0.0, 0.0}; }
+  int wind_changes_detected() const { return Active().wind_changes_detected_; }
+  Wind wind() const;
   // The model with the estimated scale factors (the model itself while they are not
   // estimated): the one the NMPC and the re-plans predict with.
   AircraftParams model() const;
-  const EstimateVector& estimate() const { return estimate_; }
-  const EstimateCovariance& covariance() const { return covariance_; }
+  const EstimateVector& estimate() const { return Active().estimate_; }
+  const EstimateCovariance& covariance() const { return Active().covariance_; }
+  // The model monitor (EstimatorOptions::model_monitor_gate): when it judged the model off [s
+  // after the first measurement; -1 while it has not], whether the estimate handed out is its
+  // own since, and its filter (nullptr without a monitor).
+  double model_mismatch_time() const { return mismatch_time_; }
+  bool model_switched() const { return switched_; }
+  const StateWindEstimator* model_monitor() const { return monitor_.get(); }
 
  private:
   // EstimatorOptions::wind_change_window: the innovation into the window, the variance raised
   // on a detection.
   void DetectWindChange(double airspeed_innovation);
+  // The model monitor's switch test after an update.
+  void WatchModel();
+  const StateWindEstimator& Active() const { return switched_ ? *monitor_ : *this; }
 
   AircraftParams model_;
   double dt_;
@@ -123,6 +161,12 @@ class StateWindEstimator {
   std::vector<double> airspeed_innovations_;
   int window_size_ = 0, window_next_ = 0, window_count_ = 0;
   int wind_changes_detected_ = 0;
+  // The model monitor: its filter, the steps since the first measurement, the steps its
+  // scale factors have been out of the gate in a row, the verdict and the switch.
+  std::unique_ptr<StateWindEstimator> monitor_;
+  int steps_ = 0, steps_out_ = 0;
+  double mismatch_time_ = -1.0;
+  bool switched_ = false;
 };
 
 }  // namespace perchland

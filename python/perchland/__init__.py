@@ -173,7 +173,8 @@ def plan_from_landing(scenario, landing, from_wind_us):
 _REPLAN_SETTINGS = ("wind_threshold", "vertical_wind_threshold", "max_wind_step",
                     "wind_persistence", "max_seconds")
 _ABORT_SETTINGS = ("arrival_airspeed_margin",)
-_ESTIMATOR_SETTINGS = ("wind_change_window", "wind_change_threshold")
+_ESTIMATOR_SETTINGS = ("wind_change_window", "wind_change_threshold", "model_monitor_gate",
+                       "model_monitor_earliest_time", "model_monitor_persistence")
 
 
 def _controller(reference, estimate, replan, abort, replan_tf_range, faults=None,
@@ -226,12 +227,15 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     --replan_* flags of perch_track; abort_settings: {"arrival_airspeed_margin": m/s}
     (--abort_airspeed_margin); estimator_settings: wind_change_window [s] (0: off) and
     wind_change_threshold [m/s] of the filter's wind-change detection
-    (--wind_change_detection). Unknown keys and bad values raise ValueError.
+    (--wind_change_detection), model_monitor_gate (0: off), model_monitor_earliest_time [s] and
+    model_monitor_persistence [s] of its model monitor (--model_monitor). Unknown keys and bad
+    values raise ValueError.
     Returns a TrackResult: t, states (K, 6), inputs (K, 2), applied_inputs, estimates,
     wind (K, 4), wind_changes (K,), reference_states, gusts (K, 2), airspeed, alpha,
     solve_seconds, tracked, met,
     requirements (the success test at t_f), outcome ("landed", "aborted", "missed"),
-    scale_estimates (K, 3), replans, abort, predicted_arrival and faults (the counts).
+    scale_estimates (K, 3), model_mismatch_t (when the model monitor judged the model off; -1:
+    never), replans, abort, predicted_arrival and faults (the counts).
     """
     if seed < 0:
         raise ValueError("seed must not be negative")

@@ -431,16 +431,24 @@ def test_replan_and_abort_in_a_tailwind_past_the_last_feasible_one(aircraft, lan
     assert len(run.replans) >= 1 and set(run.replans[0]) >= {"t", "status", "handed_over"}
 
 
-def test_offset_free_filter_estimates_the_drag_and_predicts_the_arrival(aircraft, landing):
+def _mismatched_scenario(**scales):
+    # The default scenario with the plant's coefficients scaled (ModelMismatch fields) and the
+    # documented sensor noise.
     s = perchland.load_scenario()
     plant = s.plant
     mismatch = plant.mismatch
-    mismatch.drag = 1.1
+    for name, value in scales.items():
+        setattr(mismatch, name, value)
     plant.mismatch = mismatch
     sensors = plant.sensors
     sensors.noise = perchland.default_sensor_noise()
     plant.sensors = sensors
     s.plant = plant
+    return s
+
+
+def test_offset_free_filter_estimates_the_drag_and_predicts_the_arrival(aircraft, landing):
+    s = _mismatched_scenario(drag=1.1)
     run = perchland.track(aircraft, s, landing, seed=2, gusts=False, estimate="offset_free",
                           abort=True)
     assert abs(run.scale_estimates[-1, 1] - 1.1) < 0.03
@@ -519,3 +527,19 @@ def test_estimator_settings_reach_the_filter(aircraft, landing):
     with pytest.raises(ValueError, match="wind_change_window"):
         perchland.track(aircraft, s, landing, estimate=True,
                         estimator_settings={"wind_change_window": -1.0})
+
+
+def test_model_monitor_judges_a_moment_mismatch(aircraft, landing):
+    # A plant whose pitching moment is 20 % above the model's: the filter's model monitor
+    # judges the model off within seconds (the estimate handed out stays the default
+    # filter's: scale factors 1); with the monitor off it judges nothing.
+    s = _mismatched_scenario(moment=1.2)
+    on = perchland.track(aircraft, s, landing, seed=1, estimate=True)
+    off = perchland.track(aircraft, s, landing, seed=1, estimate=True,
+                          estimator_settings={"model_monitor_gate": 0.0})
+    assert 2.0 <= on.model_mismatch_t <= 4.0
+    assert off.model_mismatch_t == -1.0
+    assert np.all(on.scale_estimates == 1.0)
+    with pytest.raises(ValueError, match="model_monitor_gate"):
+        perchland.track(aircraft, s, landing, estimate=True,
+                        estimator_settings={"model_monitor_gate": -1.0})
