@@ -19,7 +19,9 @@
 #include "perchland/model/dynamics.h"
 #include "perchland/tracking/gusts.h"
 #include "perchland/tracking/nmpc.h"
+#include "perchland/tracking/sensors.h"
 #include "perchland/tracking/simulation.h"
+#include "perchland/tracking/state_estimator.h"
 
 namespace perchland {
 namespace {
@@ -120,6 +122,68 @@ void BM_NmpcStep(benchmark::State& state) {
 // The steps of the 100-run study (seeds 1-100) and of the 1000-run one (seeds 1-1000).
 BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(24000);
 BENCHMARK(BM_NmpcStep)->UseManualTime()->Unit(benchmark::kMicrosecond)->Iterations(240000);
+
+// One step of the controller's estimator (Predict + Update), the default filter with its model
+// monitor off (arg 0) and on (arg 1: the offset-free filter beside it), along the 24 s gusty
+// closed loops of seeds 1-10 flown on the sensors (the documented noise): each run's plant
+// states, gusts and applied inputs are recorded first, then the filter alone is timed on the
+// measurements they give.
+//   build/bench/nmpc_bench --benchmark_filter=Estimator --benchmark_repetitions=5
+void BM_EstimatorStep(benchmark::State& state) {
+  const Fixture& f = NominalFixture();
+  Scenario s = f.scenario;
+  s.plant.sensors.noise = DefaultSensorNoise();
+  struct Run {
+    std::vector<Measurement> y;
+    std::vector<Input> u;
+  };
+  static const std::vector<Run> runs = [&] {
+    std::vector<Run> out;
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      SimulationOptions o;
+      o.seed = seed;
+      o.estimate_state = true;
+      const SimulationLog log = SimulateLanding(f.aircraft, s, f.reference, o);
+      Sensors sensors(s.plant.sensors.noise, seed);
+      Run r;
+      for (const SimulationStep& st : log.steps) {
+        const Wind air{st.true_wind.us, st.true_wind.ws, st.gust_u, st.gust_w};
+        r.y.push_back(sensors.Sample(st.state, air));
+        r.u.push_back(st.applied_input);
+      }
+      out.push_back(r);
+    }
+    return out;
+  }();
+  EstimatorOptions eo;
+  eo.model_monitor_gate = state.range(0) ? EstimatorOptions().model_monitor_gate : 0.0;
+  std::vector<double> step_ms;
+  size_t run = 0, k = 1;
+  auto filter =
+      std::make_unique<StateWindEstimator>(f.aircraft, s.dt, eo, runs[0].y[0], s.SteadyWind());
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    filter->Predict(runs[run].u[k - 1]);
+    filter->Update(runs[run].y[k]);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    state.SetIterationTime(sec);
+    step_ms.push_back(1e3 * sec);
+    if (++k == runs[run].y.size()) {  // next run
+      run = (run + 1) % runs.size();
+      k = 1;
+      filter = std::make_unique<StateWindEstimator>(f.aircraft, s.dt, eo, runs[run].y[0],
+                                                    s.SteadyWind());
+    }
+  }
+  state.counters["p50_ms"] = Percentile(step_ms, 0.5);
+  state.counters["p999_ms"] = Percentile(step_ms, 0.999);
+}
+BENCHMARK(BM_EstimatorStep)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(2400);
 
 // The paper's study: 100 gusty landings on all cores.
 void BM_MonteCarlo100(benchmark::State& state) {

@@ -147,7 +147,7 @@ class StateWindEstimator {
   // EstimatorOptions::wind_change_window: the innovation into the window, the variance raised
   // on a detection.
   void DetectWindChange(double airspeed_innovation);
-  // The model monitor's switch test after an update.
+  // The model monitor's verdict (and switch) after an update.
   void WatchModel();
   const StateWindEstimator& Active() const { return switched_ ? *monitor_ : *this; }
 
