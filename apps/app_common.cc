@@ -217,10 +217,10 @@ void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator) {
   if (v.size() > 2) estimator->model_monitor_persistence = v[2];
 }
 
-double AbortAirspeedMargin(double margin, const char* flag) {
-  RequireFinite(flag, margin);
-  if (margin < 0) throw InputError(std::string("--") + flag + ": must not be negative");
-  return margin;
+double NonNegativeAbortFlag(double value, const char* flag) {
+  RequireFinite(flag, value);
+  if (value < 0) throw InputError(std::string("--") + flag + ": must not be negative");
+  return value;
 }
 
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {

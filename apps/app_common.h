@@ -80,10 +80,9 @@ void ApplyWindChangeDetection(const std::string& value, EstimatorOptions* estima
 // >= 0 [s]). Throws InputError naming the flag.
 void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator);
 
-// --abort_airspeed_margin (AbortOptions::arrival_airspeed_margin, finite, >= 0) as it is; the
-// same test for another margin flag `flag` (--abort_mismatch_margin). Throws InputError naming
-// the flag.
-double AbortAirspeedMargin(double margin, const char* flag = "abort_airspeed_margin");
+// The value of the abort's flag `flag` (--abort_airspeed_margin, --abort_mismatch_margin [m/s],
+// --abort_decision_time [s]) as it is: finite and >= 0. Throws InputError naming the flag.
+double NonNegativeAbortFlag(double value, const char* flag);
 
 // --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
 // Throws InputError when negative.

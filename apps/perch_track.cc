@@ -117,6 +117,10 @@ DEFINE_bool(abort, false,
 DEFINE_double(abort_mismatch_margin, perchland::AbortOptions().mismatch_airspeed_margin,
               "with --abort: the margin instead once the model monitor has judged the model off "
               "[m/s]");
+DEFINE_double(
+    abort_decision_time, perchland::AbortOptions().decision_before_tf,
+    "with --abort: the decision point, this long before t_f [s]: no abort later (the predicted "
+    "arrival is judged there)");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "with --abort: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -189,9 +193,12 @@ MonteCarloOptions MonteCarloOfFlags() {
   sim.estimator.model_monitor_switch = FLAGS_model_monitor_switch;
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
-  sim.abort.arrival_airspeed_margin = app::AbortAirspeedMargin(FLAGS_abort_airspeed_margin);
+  sim.abort.arrival_airspeed_margin =
+      app::NonNegativeAbortFlag(FLAGS_abort_airspeed_margin, "abort_airspeed_margin");
   sim.abort.mismatch_airspeed_margin =
-      app::AbortAirspeedMargin(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
+      app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
+  sim.abort.decision_before_tf =
+      app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;

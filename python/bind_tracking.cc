@@ -132,6 +132,8 @@ void BindTracking(py::module_& m) {
               &InFlightReplanOptions::wind_persistence);
   BindSetting(controller, "abort_arrival_airspeed_margin", &Controller::abort_options,
               &AbortOptions::arrival_airspeed_margin);
+  BindSetting(controller, "abort_decision_before_tf", &Controller::abort_options,
+              &AbortOptions::decision_before_tf);
   // Python's estimator_settings.
   BindSetting(controller, "estimator_wind_change_window", &Controller::estimator,
               &EstimatorOptions::wind_change_window);

@@ -317,7 +317,9 @@ TEST(StateWindEstimator, ModelMonitorJudgesAMismatchOnly) {
 // Seed 1 with the pitching moment 20 % above the model's (the default filter, the abort on, no
 // re-planning): without the model monitor the arrival predicted on the model lands and the run
 // misses (Va(t_f) over the limit); with it the prediction flies the aircraft the monitor
-// estimates, misses, and the go-around is commanded at the decision point and flown.
+// estimates, misses, and the go-around is commanded at the decision point and flown. The
+// decision point 2 s before t_f (the default before 2026-12-25): from 1 s before, the model's
+// own prediction already misses in this run.
 TEST(ClosedLoop, ModelMonitorTurnsAMissIntoAnAbort) {
   Scenario s = Nominal();
   s.plant.mismatch.moment = 1.2;
@@ -325,6 +327,7 @@ TEST(ClosedLoop, ModelMonitorTurnsAMissIntoAnAbort) {
   SimulationOptions o = Offline(1);
   o.estimate_state = true;
   o.abort.enabled = true;
+  o.abort.decision_before_tf = 2.0;
   o.estimator.model_monitor_gate = 0.0;
   const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   ASSERT_TRUE(without.predicted_arrival.has_value());
@@ -657,11 +660,24 @@ TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   r.abort_t = 6.2;
   r.abort_reason = "re-plan found no landing";
   r.max_wind_error = 0.3;
+  r.predicted_arrival_t = 22.0;
+  r.predicted_arrival.airspeed = 7.61;
+  r.predicted_arrival.failed = "Va(t_f) above c1 Va_r";
   r.rows = 0;
   const std::string path = ::testing::TempDir() + "/run_outcome.json";
   WriteRunRecord(path, r, "fp");
   const std::optional<RunRecord> back = ReadRunRecord(path, "fp");
   ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->predicted_arrival_t, 22.0);
+  EXPECT_EQ(back->predicted_arrival.airspeed, 7.61);
+  EXPECT_EQ(back->predicted_arrival.failed, r.predicted_arrival.failed);
+  EXPECT_FALSE(back->predicted_arrival.met);
+  RunRecord none = r;
+  none.predicted_arrival_t = -1.0;
+  WriteRunRecord(path, none, "fp");
+  EXPECT_EQ(ReadRunRecord(path, "fp")->predicted_arrival_t, -1.0);
+  WriteRunRecord(path, r, "fp");
+  ASSERT_TRUE(ReadRunRecord(path, "fp").has_value());
   EXPECT_EQ(back->outcome, RunOutcome::kAborted);
   EXPECT_EQ(back->replans, 3);
   EXPECT_EQ(back->replan_ms, r.replan_ms);

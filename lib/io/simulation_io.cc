@@ -332,6 +332,21 @@ nlohmann::json RequirementsObject(const RequirementsResult& r) {
           {"position_ok", r.position_ok}};
 }
 
+// The inverse of RequirementsObject (throws nlohmann::json's exceptions on a missing field).
+RequirementsResult RequirementsOf(const nlohmann::json& q) {
+  RequirementsResult r;
+  r.met = q.at("met").get<bool>();
+  r.failed = q.at("failed").get<std::string>();
+  r.x = q.at("x").get<double>();
+  r.z = q.at("z").get<double>();
+  r.airspeed = q.at("Va").get<double>();
+  r.xdot = q.at("xdot").get<double>();
+  r.airspeed_ok = q.at("airspeed_ok").get<bool>();
+  r.height_ok = q.at("height_ok").get<bool>();
+  r.position_ok = q.at("position_ok").get<bool>();
+  return r;
+}
+
 // The re-plans as ReplanEventsJson lists them (run_NNN.json's "replan_events").
 nlohmann::json ReplanEventsArray(const std::vector<ReplanEvent>& replans) {
   nlohmann::json a = nlohmann::json::array();
@@ -442,6 +457,10 @@ void WriteRunRecord(const std::string& path, const RunRecord& r, const std::stri
                       {"abort_reason", r.abort_reason},
                       {"model_mismatch_t", r.model_mismatch_t},
                       {"faults", FaultCountsObject(r.faults)}};
+  if (r.predicted_arrival_t >= 0.0) {
+    j["predicted_arrival"] = RequirementsObject(r.predicted_arrival);
+    j["predicted_arrival"]["t"] = r.predicted_arrival_t;
+  }
   WriteTextFileAtomically(path, j.dump() + "\n");
 }
 
@@ -455,16 +474,7 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     RunRecord r;
     r.seed = internal::JsonInteger<std::uint64_t>(j, "seed");
     r.tracked = j.at("tracked").get<bool>();
-    const nlohmann::json& q = j.at("requirements");
-    r.requirements.met = q.at("met").get<bool>();
-    r.requirements.failed = q.at("failed").get<std::string>();
-    r.requirements.x = q.at("x").get<double>();
-    r.requirements.z = q.at("z").get<double>();
-    r.requirements.airspeed = q.at("Va").get<double>();
-    r.requirements.xdot = q.at("xdot").get<double>();
-    r.requirements.airspeed_ok = q.at("airspeed_ok").get<bool>();
-    r.requirements.height_ok = q.at("height_ok").get<bool>();
-    r.requirements.position_ok = q.at("position_ok").get<bool>();
+    r.requirements = RequirementsOf(j.at("requirements"));
     r.max_position_error = j.at("max_position_error").get<double>();
     r.final_position_error = j.at("final_position_error").get<double>();
     r.over_budget_steps = internal::JsonInteger<int>(j, "over_budget_steps");
@@ -496,6 +506,11 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     r.abort_t = j.value("abort_t", -1.0);
     r.abort_reason = j.value("abort_reason", std::string());
     r.model_mismatch_t = j.value("model_mismatch_t", -1.0);
+    // Records written before the prediction was kept have none.
+    if (j.contains("predicted_arrival")) {
+      r.predicted_arrival = RequirementsOf(j.at("predicted_arrival"));
+      r.predicted_arrival_t = j.at("predicted_arrival").at("t").get<double>();
+    }
     if (j.contains("faults")) r.faults = FaultCountsOf(j.at("faults"));
     if (!csv_path.empty()) {
       // The run's CSV: a header and one row per step, the last line ended (not cut short).

@@ -27,6 +27,7 @@ ArrivalPrediction PredictArrival(const AircraftParams& model, const Wind& wind,
   shadow.SetReference(plan, plan_first_step);
   shadow.SetSteadyWind(steady);
   ArrivalPrediction p;
+  p.t = k * scenario.dt;
   State x = state;
   for (int j = k; j < final_step; ++j, ++p.steps)
     x = Rk4Step<double>(plant, x, shadow.Step(j, x).input, plant_steady, scenario.dt);

@@ -14,6 +14,7 @@
 namespace perchland {
 
 struct ArrivalPrediction {
+  double t = 0.0;                   // predicted from [s] (step k's time)
   State at_tf = State::Zero();      // the predicted state at t_f
   RequirementsResult requirements;  // the success test of it (in the steady wind)
   int steps = 0;                    // NMPC steps flown

@@ -680,6 +680,10 @@ RunRecord RecordOf(const SimulationLog& log) {
     r.abort_reason = log.abort->reason;
   }
   r.model_mismatch_t = log.model_mismatch_t;
+  if (log.predicted_arrival) {
+    r.predicted_arrival_t = log.predicted_arrival->t;
+    r.predicted_arrival = log.predicted_arrival->requirements;
+  }
   r.faults = log.faults;
   return r;
 }

@@ -36,7 +36,11 @@ State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, 
 struct AbortOptions {
   bool enabled = false;
   // No abort is commanded later than t_f minus this [s]: past it the landing is flown out.
-  double decision_before_tf = 2.0;
+  // Why 1 s: the later the arrival is predicted, the fewer of the gusts it does not fly are
+  // still ahead; the go-around from 1 s before t_f clears the net's top by 5.1 m or more in
+  // every abort of the robustness points measured (2 m required), from 0.5 s before it fails
+  // in 4 of 100 aborts (docs/results.md, 2026-12-25, fifth part).
+  double decision_before_tf = 1.0;
   // Abort when the estimated position is farther than this from the plan's [m], or when a
   // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
   // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md)
@@ -180,6 +184,10 @@ struct RunRecord {
   double abort_t = -1.0;  // the abort's time [s], -1 without one
   std::string abort_reason;
   double model_mismatch_t = -1.0;  // SimulationLog::model_mismatch_t
+  // The arrival predicted at the decision point (SimulationLog::predicted_arrival): when [s]
+  // (-1: none was predicted) and its success test (with the abort's margin applied).
+  double predicted_arrival_t = -1.0;
+  RequirementsResult predicted_arrival;
   FaultCounts faults;
 };
 RunRecord RecordOf(const SimulationLog& log);

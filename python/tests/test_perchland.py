@@ -453,7 +453,8 @@ def test_offset_free_filter_estimates_the_drag_and_predicts_the_arrival(aircraft
                           abort=True)
     assert abs(run.scale_estimates[-1, 1] - 1.1) < 0.03
     assert run.predicted_arrival is not None
-    assert run.predicted_arrival["steps"] == 20 and len(run.predicted_arrival["state"]) == 6
+    # From the decision point, 1 s (10 steps) before t_f.
+    assert run.predicted_arrival["steps"] == 10 and len(run.predicted_arrival["state"]) == 6
     assert run.outcome in ("landed", "aborted", "missed")
     with pytest.raises(ValueError, match="estimate"):
         perchland.track(aircraft, s, landing, estimate="yes")
@@ -496,10 +497,17 @@ def test_replan_and_abort_settings_reach_the_loop(aircraft, landing):
                              abort_settings={"arrival_airspeed_margin": 1.0})
     assert margin.outcome == "aborted"
     assert "margin" in margin.abort["reason"]
+    assert margin.abort["t"] == pytest.approx(calm.tf - 1.0)  # the default decision point
+    earlier = perchland.track(aircraft, calm, landing, seed=1, gusts=False, abort=True,
+                              abort_settings={"arrival_airspeed_margin": 1.0,
+                                              "decision_before_tf": 2.0})
+    assert earlier.abort["t"] == pytest.approx(calm.tf - 2.0)
     with pytest.raises(ValueError, match="replan_settings: unknown key"):
         perchland.track(aircraft, calm, landing, replan_settings={"threshold": 0.1})
     with pytest.raises(ValueError, match="arrival_airspeed_margin"):
         perchland.track(aircraft, calm, landing, abort_settings={"arrival_airspeed_margin": -1})
+    with pytest.raises(ValueError, match="decision_before_tf"):
+        perchland.track(aircraft, calm, landing, abort_settings={"decision_before_tf": -1})
 
 
 def test_estimator_settings_reach_the_filter(aircraft, landing):
