@@ -61,10 +61,12 @@ DEFINE_double(replan_wind_persistence, perchland::InFlightReplanOptions().wind_p
 DEFINE_double(abort_mismatch_margin, perchland::AbortOptions().mismatch_airspeed_margin,
               "robustness: the margin instead once the model monitor has judged the model off "
               "[m/s]");
-DEFINE_double(
-    abort_decision_time, perchland::AbortOptions().decision_before_tf,
-    "robustness: the decision point, this long before t_f [s]: no abort later (the predicted "
-    "arrival is judged there)");
+DEFINE_double(abort_decision_time, perchland::AbortOptions().decision_before_tf,
+              "robustness: the decision point, this long before t_f [s]: the arrival is predicted "
+              "there, no abort later but at the late decision point");
+DEFINE_double(abort_late_decision_time, perchland::AbortOptions().late_decision_before_tf,
+              "robustness: the late decision point, this long before t_f [s], taken when the "
+              "go-around from it is predicted safe at the decision point (0: none)");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "robustness: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -293,6 +295,8 @@ int RunRobustness() {
       app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
   x.options.monte_carlo.simulation.abort.decision_before_tf =
       app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
+  x.options.monte_carlo.simulation.abort.late_decision_before_tf =
+      app::NonNegativeAbortFlag(FLAGS_abort_late_decision_time, "abort_late_decision_time");
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

@@ -119,8 +119,11 @@ DEFINE_double(abort_mismatch_margin, perchland::AbortOptions().mismatch_airspeed
               "[m/s]");
 DEFINE_double(
     abort_decision_time, perchland::AbortOptions().decision_before_tf,
-    "with --abort: the decision point, this long before t_f [s]: no abort later (the predicted "
-    "arrival is judged there)");
+    "with --abort: the decision point, this long before t_f [s]: the arrival is predicted "
+    "there, no abort later but at the late decision point");
+DEFINE_double(abort_late_decision_time, perchland::AbortOptions().late_decision_before_tf,
+              "with --abort: the late decision point, this long before t_f [s], taken when the "
+              "go-around from it is predicted safe at the decision point (0: none)");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "with --abort: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -199,6 +202,8 @@ MonteCarloOptions MonteCarloOfFlags() {
       app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
   sim.abort.decision_before_tf =
       app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
+  sim.abort.late_decision_before_tf =
+      app::NonNegativeAbortFlag(FLAGS_abort_late_decision_time, "abort_late_decision_time");
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;

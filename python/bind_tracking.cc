@@ -134,6 +134,10 @@ void BindTracking(py::module_& m) {
               &AbortOptions::arrival_airspeed_margin);
   BindSetting(controller, "abort_decision_before_tf", &Controller::abort_options,
               &AbortOptions::decision_before_tf);
+  BindSetting(controller, "abort_late_decision_before_tf", &Controller::abort_options,
+              &AbortOptions::late_decision_before_tf);
+  BindSetting(controller, "abort_late_decision_margin", &Controller::abort_options,
+              &AbortOptions::late_decision_margin);
   // Python's estimator_settings.
   BindSetting(controller, "estimator_wind_change_window", &Controller::estimator,
               &EstimatorOptions::wind_change_window);

@@ -317,9 +317,8 @@ TEST(StateWindEstimator, ModelMonitorJudgesAMismatchOnly) {
 // Seed 1 with the pitching moment 20 % above the model's (the default filter, the abort on, no
 // re-planning): without the model monitor the arrival predicted on the model lands and the run
 // misses (Va(t_f) over the limit); with it the prediction flies the aircraft the monitor
-// estimates, misses, and the go-around is commanded at the decision point and flown. The
-// decision point 2 s before t_f (the default before 2026-12-25): from 1 s before, the model's
-// own prediction already misses in this run.
+// estimates, misses, and the go-around is commanded at the decision point and flown. Without
+// the late decision point: from 1 s before t_f the model's own prediction misses in this run.
 TEST(ClosedLoop, ModelMonitorTurnsAMissIntoAnAbort) {
   Scenario s = Nominal();
   s.plant.mismatch.moment = 1.2;
@@ -327,7 +326,7 @@ TEST(ClosedLoop, ModelMonitorTurnsAMissIntoAnAbort) {
   SimulationOptions o = Offline(1);
   o.estimate_state = true;
   o.abort.enabled = true;
-  o.abort.decision_before_tf = 2.0;
+  o.abort.late_decision_before_tf = 0.0;
   o.estimator.model_monitor_gate = 0.0;
   const SimulationLog without = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   ASSERT_TRUE(without.predicted_arrival.has_value());

@@ -232,6 +232,7 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
   }
   if (a.enabled) {
     j["abort_settings"] = {{"decision_before_tf", a.decision_before_tf},
+                           {"late_decision", {a.late_decision_before_tf, a.late_decision_margin}},
                            {"position_error", a.position_error},
                            {"wind_error", a.wind_error},
                            {"model_error", a.model_error},
@@ -460,6 +461,7 @@ void WriteRunRecord(const std::string& path, const RunRecord& r, const std::stri
   if (r.predicted_arrival_t >= 0.0) {
     j["predicted_arrival"] = RequirementsObject(r.predicted_arrival);
     j["predicted_arrival"]["t"] = r.predicted_arrival_t;
+    j["predicted_arrival"]["late_decision"] = r.late_decision;
   }
   WriteTextFileAtomically(path, j.dump() + "\n");
 }
@@ -510,6 +512,7 @@ std::optional<RunRecord> ReadRunRecord(const std::string& path, const std::strin
     if (j.contains("predicted_arrival")) {
       r.predicted_arrival = RequirementsOf(j.at("predicted_arrival"));
       r.predicted_arrival_t = j.at("predicted_arrival").at("t").get<double>();
+      r.late_decision = j.at("predicted_arrival").value("late_decision", false);
     }
     if (j.contains("faults")) r.faults = FaultCountsOf(j.at("faults"));
     if (!csv_path.empty()) {

@@ -29,8 +29,11 @@ ArrivalPrediction PredictArrival(const AircraftParams& model, const Wind& wind,
   ArrivalPrediction p;
   p.t = k * scenario.dt;
   State x = state;
-  for (int j = k; j < final_step; ++j, ++p.steps)
+  p.states.push_back(x);
+  for (int j = k; j < final_step; ++j, ++p.steps) {
     x = Rk4Step<double>(plant, x, shadow.Step(j, x).input, plant_steady, scenario.dt);
+    p.states.push_back(x);
+  }
   p.at_tf = x;
   p.requirements = CheckRequirements(scenario, x, plant_steady);
   p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -4,6 +4,8 @@
 #ifndef PERCHLAND_TRACKING_ARRIVAL_PREDICTION_H_
 #define PERCHLAND_TRACKING_ARRIVAL_PREDICTION_H_
 
+#include <vector>
+
 #include "perchland/model/aircraft_params.h"
 #include "perchland/model/state.h"
 #include "perchland/problem/scenario.h"
@@ -16,6 +18,7 @@ namespace perchland {
 struct ArrivalPrediction {
   double t = 0.0;                   // predicted from [s] (step k's time)
   State at_tf = State::Zero();      // the predicted state at t_f
+  std::vector<State> states;        // the predicted states from step k to t_f (the last: at_tf)
   RequirementsResult requirements;  // the success test of it (in the steady wind)
   int steps = 0;                    // NMPC steps flown
   double seconds = 0.0;             // wall-clock time of the prediction

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "perchland/internal/option_checks.h"
+#include "perchland/model/dynamics.h"
 
 namespace perchland {
 
@@ -48,6 +49,29 @@ GoAroundState JudgeGoAround(const Scenario& s, const GoAroundOptions& o, const S
   }
   *why = os.str();
   return GoAroundState::kFailed;
+}
+
+GoAroundPrediction PredictGoAround(const AircraftParams& aircraft, const Scenario& s,
+                                   const GoAroundOptions& o, const State& x0, const Wind& wind,
+                                   double margin) {
+  const Wind steady{wind.us, wind.ws, 0.0, 0.0};
+  GoAroundPrediction p;
+  p.min_height = -x0[kZ];
+  State x = x0;
+  for (int k = 1;; ++k) {
+    const State previous = x;
+    x = Rk4Step<double>(aircraft, x, GoAroundInput(s, o, x), steady, s.dt);
+    p.min_height = std::min(p.min_height, -x[kZ]);
+    // Judged `margin` lower: the ground and the net's top that much higher.
+    State lowered = x, lowered_previous = previous;
+    lowered[kZ] += margin;
+    lowered_previous[kZ] += margin;
+    const GoAroundState g = JudgeGoAround(s, o, lowered_previous, lowered, k * s.dt, &p.failure);
+    if (g == GoAroundState::kFlying) continue;
+    p.safe = g == GoAroundState::kSafe;
+    if (p.safe) p.failure.clear();
+    return p;
+  }
 }
 
 }  // namespace perchland

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "perchland/model/aircraft_params.h"
 #include "perchland/model/state.h"
 #include "perchland/problem/scenario.h"
 
@@ -36,6 +37,19 @@ enum class GoAroundState { kFlying, kSafe, kFailed };
 GoAroundState JudgeGoAround(const Scenario& scenario, const GoAroundOptions& options,
                             const State& previous, const State& x, double elapsed,
                             std::string* why);
+
+// A go-around flown ahead on a model: from `x` the command of GoAroundInput on the exact state,
+// RK4 over the scenario's dt in the steady wind `wind` (its gust terms ignored), judged by
+// JudgeGoAround as if it flew `margin` [m] lower (the ground and the net's top that much
+// higher).
+struct GoAroundPrediction {
+  bool safe = false;
+  std::string failure;      // why not, when not safe
+  double min_height = 0.0;  // the lowest height above the ground flown [m]
+};
+GoAroundPrediction PredictGoAround(const AircraftParams& aircraft, const Scenario& scenario,
+                                   const GoAroundOptions& options, const State& x, const Wind& wind,
+                                   double margin);
 
 }  // namespace perchland
 

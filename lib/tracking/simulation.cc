@@ -377,10 +377,18 @@ class ClosedLoop {
     }
   }
 
-  // The last step an abort can be commanded at.
+  // The decision point's step; the late decision point's (-1: none).
   int DecisionStep() const {
     return replanner_.final_step() -
            static_cast<int>(std::lround(o_.abort.decision_before_tf / s_.dt));
+  }
+  int LateDecisionStep() const {
+    const int late = replanner_.final_step() -
+                     static_cast<int>(std::lround(o_.abort.late_decision_before_tf / s_.dt));
+    return o_.abort.late_decision_before_tf > 0.0 && late > DecisionStep() &&
+                   late < replanner_.final_step()
+               ? late
+               : -1;
   }
 
   // The NMPC step, starting a re-plan when the re-planner's triggers ask for one.
@@ -468,7 +476,9 @@ class ClosedLoop {
   // plan, before the decision point.
   bool ShouldAbort(int k, const SimulationStep& st) {
     if (!o_.abort.enabled) return false;
-    const int decision = DecisionStep();
+    // The last step an abort can be commanded at: the decision point, or the late one once
+    // the go-around from it was predicted safe there.
+    const int decision = late_decision_ ? LateDecisionStep() : DecisionStep();
     if (k > decision) return false;
     std::ostringstream why;
     const double estimated_error = std::hypot(st.estimate[kX] - st.reference_state[kX],
@@ -489,6 +499,7 @@ class ClosedLoop {
     } else if (k == decision && o_.abort.predict_arrival && PredictedMiss(k)) {
       why << "predicted arrival: " << log_.predicted_arrival->requirements.failed;
     } else {
+      if (k == decision && o_.abort.predict_arrival && !late_decision_) TakeLateDecision(k);
       return false;
     }
     aborting_ = true;
@@ -524,6 +535,21 @@ class ClosedLoop {
       r.failed = "Va(t_f) within the abort's margin of c1 Va_r";
     }
     return !r.met;
+  }
+
+  // At the decision point k, with a landing predicted: whether the decision moves to the late
+  // decision point (the go-around from the state predicted there predicted safe, on the
+  // aircraft and in the wind the arrival was predicted on).
+  void TakeLateDecision(int k) {
+    const int late = LateDecisionStep();
+    const ArrivalPrediction& p = *log_.predicted_arrival;
+    if (late < 0 || late - k >= static_cast<int>(p.states.size())) return;
+    const StateWindEstimator* monitor = view_.mismatched_monitor();
+    const GoAroundPrediction g = PredictGoAround(
+        monitor ? monitor->model() : view_.model(), s_, o_.abort.go_around, p.states[late - k],
+        monitor ? monitor->wind() : view_.wind(), o_.abort.late_decision_margin);
+    late_decision_ = g.safe;
+    log_.late_decision = g.safe;
   }
 
   // One go-around step (the run's last when it is judged); false when the run ends.
@@ -585,6 +611,7 @@ class ClosedLoop {
   int busy_step_ = 0;
   bool last_replan_failed_ = false;
   bool aborting_ = false;
+  bool late_decision_ = false;  // the decision moved to the late decision point
   int abort_step_ = 0;
   FaultSchedule faults_;
   SimulationLog log_;
@@ -610,6 +637,10 @@ bool AbortOptions::Validate(std::string* error) const {
   return internal::OptionChecks("AbortOptions")
       .That(std::isfinite(decision_before_tf) && decision_before_tf >= 0.0, "decision_before_tf",
             "must be finite and >= 0")
+      .That(std::isfinite(late_decision_before_tf) && late_decision_before_tf >= 0.0,
+            "late_decision_before_tf", "must be finite and >= 0")
+      .That(std::isfinite(late_decision_margin) && late_decision_margin >= 0.0,
+            "late_decision_margin", "must be finite and >= 0")
       .Above("position_error", position_error, 0.0)
       .Above("wind_error", wind_error, 0.0)
       .Above("model_error", model_error, 0.0)
@@ -684,6 +715,7 @@ RunRecord RecordOf(const SimulationLog& log) {
     r.predicted_arrival_t = log.predicted_arrival->t;
     r.predicted_arrival = log.predicted_arrival->requirements;
   }
+  r.late_decision = log.late_decision;
   r.faults = log.faults;
   return r;
 }

@@ -35,12 +35,21 @@ State PlantStep(const AircraftParams& aircraft, const State& x, const Input& u, 
 // left, before the decision point.
 struct AbortOptions {
   bool enabled = false;
-  // No abort is commanded later than t_f minus this [s]: past it the landing is flown out.
-  // Why 1 s: the later the arrival is predicted, the fewer of the gusts it does not fly are
-  // still ahead; the go-around from 1 s before t_f clears the net's top by 5.1 m or more in
-  // every abort of the robustness points measured (2 m required), from 0.5 s before it fails
-  // in 4 of 100 aborts (docs/results.md, 2026-12-25, fifth part).
-  double decision_before_tf = 1.0;
+  // The decision point, t_f minus this [s]: the arrival is predicted there (predict_arrival),
+  // and no abort is commanded later, but at the late decision point below.
+  double decision_before_tf = 2.0;
+  // A second, later decision point, t_f minus this [s] (0, or not below decision_before_tf:
+  // none): taken when, at the decision point, the go-around from the state predicted for it
+  // is predicted safe `late_decision_margin` [m] lower (PredictGoAround, on the aircraft the
+  // arrival is predicted on); the arrival is predicted again there, and the other aborts hold
+  // until it. Why: the later the arrival is predicted, the less is left of what the prediction
+  // does not fly (the gusts, the filter's error): at six robustness points of 100 runs a
+  // decision 1 s before t_f missed 41 runs against 64 at 2 s for 450 landings against 447;
+  // but fixed at 1 s, 27 go-arounds of the study's 9800 runs failed (lift 0.9, mass 1.1 and
+  // 1.2: the aircraft already low), which the prediction of the go-around keeps at 2 s
+  // (docs/results.md, 2026-12-25, fifth part).
+  double late_decision_before_tf = 1.0;
+  double late_decision_margin = 1.0;
   // Abort when the estimated position is farther than this from the plan's [m], or when a
   // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
   // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md)
@@ -154,6 +163,9 @@ struct SimulationLog {
   // The arrival predicted at the decision point (AbortOptions::predict_arrival); its time is
   // not in the step's solve_seconds.
   std::optional<ArrivalPrediction> predicted_arrival;
+  // Whether the decision moved to the late decision point (AbortOptions::
+  // late_decision_before_tf); predicted_arrival is then the one predicted there.
+  bool late_decision = false;
   RunOutcome outcome = RunOutcome::kMissed;
   FaultCounts faults;  // injected (SimulationOptions::faults) and the inputs replaced
 };
@@ -188,6 +200,7 @@ struct RunRecord {
   // (-1: none was predicted) and its success test (with the abort's margin applied).
   double predicted_arrival_t = -1.0;
   RequirementsResult predicted_arrival;
+  bool late_decision = false;  // SimulationLog::late_decision
   FaultCounts faults;
 };
 RunRecord RecordOf(const SimulationLog& log);

@@ -453,8 +453,8 @@ def test_offset_free_filter_estimates_the_drag_and_predicts_the_arrival(aircraft
                           abort=True)
     assert abs(run.scale_estimates[-1, 1] - 1.1) < 0.03
     assert run.predicted_arrival is not None
-    # From the decision point, 1 s (10 steps) before t_f.
-    assert run.predicted_arrival["steps"] == 10 and len(run.predicted_arrival["state"]) == 6
+    # From the decision point, 2 s (20 steps) before t_f, or the late one 1 s before it.
+    assert run.predicted_arrival["steps"] in (10, 20) and len(run.predicted_arrival["state"]) == 6
     assert run.outcome in ("landed", "aborted", "missed")
     with pytest.raises(ValueError, match="estimate"):
         perchland.track(aircraft, s, landing, estimate="yes")
@@ -497,11 +497,11 @@ def test_replan_and_abort_settings_reach_the_loop(aircraft, landing):
                              abort_settings={"arrival_airspeed_margin": 1.0})
     assert margin.outcome == "aborted"
     assert "margin" in margin.abort["reason"]
-    assert margin.abort["t"] == pytest.approx(calm.tf - 1.0)  # the default decision point
+    assert margin.abort["t"] == pytest.approx(calm.tf - 2.0)  # the default decision point
     earlier = perchland.track(aircraft, calm, landing, seed=1, gusts=False, abort=True,
                               abort_settings={"arrival_airspeed_margin": 1.0,
-                                              "decision_before_tf": 2.0})
-    assert earlier.abort["t"] == pytest.approx(calm.tf - 2.0)
+                                              "decision_before_tf": 3.0})
+    assert earlier.abort["t"] == pytest.approx(calm.tf - 3.0)
     with pytest.raises(ValueError, match="replan_settings: unknown key"):
         perchland.track(aircraft, calm, landing, replan_settings={"threshold": 0.1})
     with pytest.raises(ValueError, match="arrival_airspeed_margin"):
