@@ -67,6 +67,9 @@ DEFINE_double(abort_decision_time, perchland::AbortOptions().decision_before_tf,
 DEFINE_double(abort_late_decision_time, perchland::AbortOptions().late_decision_before_tf,
               "robustness: the late decision point, this long before t_f [s], taken when the "
               "go-around from it is predicted safe at the decision point (0: none)");
+DEFINE_bool(abort_on_either_prediction, perchland::AbortOptions().early_prediction_aborts,
+            "robustness: a miss predicted at the decision point aborts even when the late decision "
+            "point is taken");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "robustness: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -295,6 +298,7 @@ int RunRobustness() {
       app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
   x.options.monte_carlo.simulation.abort.decision_before_tf =
       app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
+  x.options.monte_carlo.simulation.abort.early_prediction_aborts = FLAGS_abort_on_either_prediction;
   x.options.monte_carlo.simulation.abort.late_decision_before_tf =
       app::NonNegativeAbortFlag(FLAGS_abort_late_decision_time, "abort_late_decision_time");
   std::unique_ptr<app::ProgressLine> line;

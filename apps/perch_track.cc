@@ -124,6 +124,10 @@ DEFINE_double(
 DEFINE_double(abort_late_decision_time, perchland::AbortOptions().late_decision_before_tf,
               "with --abort: the late decision point, this long before t_f [s], taken when the "
               "go-around from it is predicted safe at the decision point (0: none)");
+DEFINE_bool(
+    abort_on_either_prediction, perchland::AbortOptions().early_prediction_aborts,
+    "with --abort: a miss predicted at the decision point aborts even when the late decision "
+    "point is taken");
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "with --abort: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
@@ -202,6 +206,7 @@ MonteCarloOptions MonteCarloOfFlags() {
       app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
   sim.abort.decision_before_tf =
       app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
+  sim.abort.early_prediction_aborts = FLAGS_abort_on_either_prediction;
   sim.abort.late_decision_before_tf =
       app::NonNegativeAbortFlag(FLAGS_abort_late_decision_time, "abort_late_decision_time");
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);

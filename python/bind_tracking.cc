@@ -138,6 +138,8 @@ void BindTracking(py::module_& m) {
               &AbortOptions::late_decision_before_tf);
   BindSetting(controller, "abort_late_decision_margin", &Controller::abort_options,
               &AbortOptions::late_decision_margin);
+  BindSetting(controller, "abort_early_prediction_aborts", &Controller::abort_options,
+              &AbortOptions::early_prediction_aborts);
   // Python's estimator_settings.
   BindSetting(controller, "estimator_wind_change_window", &Controller::estimator,
               &EstimatorOptions::wind_change_window);

@@ -45,6 +45,10 @@ check zero_monitor_gate 2 "model_monitor: GATE must be positive" -- \
   --reference="$ref" --model_monitor=0
 check negative_mismatch_margin 2 "abort_mismatch_margin: must not be negative" -- \
   --reference="$ref" --abort_mismatch_margin=-0.1
+check negative_late_decision 2 "abort_late_decision_time: must not be negative" -- \
+  --reference="$ref" --abort_late_decision_time=-1
+check nan_decision_time 2 "abort_decision_time: must be a finite number" -- \
+  --reference="$ref" --abort_decision_time=nan
 check long_monitor 2 "model_monitor: needs 1 to 3 comma-separated numbers" -- \
   --reference="$ref" --model_monitor=0.07,2,0.5,1
 # A free t_f: a reference file needs its t_f given; the calm reference flown in a headwind at

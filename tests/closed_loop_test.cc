@@ -557,7 +557,7 @@ TEST(ClosedLoop, AbortsWhenTheNetIsUnreachable) {
 // AbortOptions::mismatch_airspeed_margin applies once the model monitor has judged the model
 // off only: seed 2 with the drag 10 % above the model's is judged and predicted to land (on the
 // drag the monitor estimates); with a margin wider than the prediction's distance to the
-// airspeed limit it is aborted on the margin at the decision point. The nominal plant (no
+// airspeed limit it is aborted on the margin at the late decision point. The nominal plant (no
 // verdict) with the same margin is predicted and flown as without it.
 TEST(ClosedLoop, MismatchMarginAppliesOnceTheModelIsJudgedOff) {
   Scenario s = Nominal();
@@ -575,7 +575,9 @@ TEST(ClosedLoop, MismatchMarginAppliesOnceTheModelIsJudgedOff) {
   const SimulationLog margin = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   ASSERT_TRUE(margin.abort.has_value());
   EXPECT_NE(margin.abort->reason.find("margin"), std::string::npos) << margin.abort->reason;
-  EXPECT_NEAR(margin.abort->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  // At the late decision point: the go-around from 1 s before t_f is predicted to get away.
+  EXPECT_TRUE(margin.late_decision);
+  EXPECT_NEAR(margin.abort->t, s.tf - o.abort.late_decision_before_tf, 1e-9);
   s.plant.mismatch.drag = 1.0;
   const SimulationLog nominal = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   EXPECT_EQ(nominal.model_mismatch_t, -1.0);
@@ -588,8 +590,9 @@ TEST(ClosedLoop, MismatchMarginAppliesOnceTheModelIsJudgedOff) {
 
 // Seed 3 with the drag 10 % above the model's (no re-planning, the default filter): the NMPC
 // flies it to t_f above the airspeed limit. The arrival predicted at the decision point (the
-// NMPC on the model from the estimate, the model monitor off) misses too, and the go-around is
-// commanded then and flown to the safe height. Without the prediction the run misses.
+// NMPC on the model from the estimate, the model monitor off) misses too, as the one predicted
+// again at the late decision point, and the go-around is commanded then and flown to the safe
+// height. Without the prediction the run misses.
 TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
   Scenario s = Nominal();
   s.plant.mismatch.drag = 1.1;
@@ -606,11 +609,13 @@ TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
   const SimulationLog log = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   ASSERT_TRUE(log.predicted_arrival.has_value());
   EXPECT_FALSE(log.predicted_arrival->requirements.met);
+  // Predicted again and aborted at the late decision point (the go-around from there gets away).
+  EXPECT_TRUE(log.late_decision);
   EXPECT_EQ(log.predicted_arrival->steps,
-            static_cast<int>(std::lround(o.abort.decision_before_tf / s.dt)));
+            static_cast<int>(std::lround(o.abort.late_decision_before_tf / s.dt)));
   ASSERT_TRUE(log.abort.has_value());
   EXPECT_NE(log.abort->reason.find("predicted arrival"), std::string::npos) << log.abort->reason;
-  EXPECT_NEAR(log.abort->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  EXPECT_NEAR(log.abort->t, s.tf - o.abort.late_decision_before_tf, 1e-9);
   EXPECT_EQ(log.outcome, RunOutcome::kAborted) << log.abort->failure;
   // The nominal scenario with the documented noise: the prediction lands, no abort.
   s.plant.mismatch.drag = 1.0;
@@ -633,6 +638,85 @@ TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
   const SimulationLog inside = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   EXPECT_FALSE(inside.abort.has_value());
   EXPECT_EQ(inside.outcome, RunOutcome::kLanded) << inside.requirements.failed;
+}
+
+// The go-around flown ahead (PredictGoAround): from the nominal landing's state 1 s before t_f
+// it gets away; diving 0.3 m above the ground it does not; judged a margin lower than its
+// lowest height, the one that got away fails.
+TEST(GoAround, PredictedFromAState) {
+  const Scenario s = Nominal();
+  const Trajectory& ref = NominalResult().trajectory;
+  const State x = ref.StateAt(ref.tf_index - 10);
+  const GoAroundOptions o;
+  const GoAroundPrediction away = PredictGoAround(Aerosonde(), s, o, x, s.SteadyWind(), 0.0);
+  EXPECT_TRUE(away.safe) << away.failure;
+  EXPECT_TRUE(away.failure.empty());
+  EXPECT_GT(away.min_height, 1.0);
+  State low = x;  // 0.3 m above the ground, diving at 30 deg
+  low << x[kX], -0.3, 15.0, 0.0, -0.5236, 0.0;
+  const GoAroundPrediction failed = PredictGoAround(Aerosonde(), s, o, low, s.SteadyWind(), 0.0);
+  EXPECT_FALSE(failed.safe);
+  EXPECT_FALSE(failed.failure.empty());
+  const GoAroundPrediction lower =
+      PredictGoAround(Aerosonde(), s, o, x, s.SteadyWind(), away.min_height + 0.01);
+  EXPECT_FALSE(lower.safe);
+  EXPECT_NE(lower.failure.find("ground"), std::string::npos) << lower.failure;
+}
+
+// The late decision point: seed 2 on the nominal with the documented noise (no re-planning) is
+// predicted to land at the decision point, the go-around from 1 s before t_f is predicted safe,
+// and the arrival is predicted again from there. With a margin no go-around meets (50 m), or
+// without the late point, the prediction of the decision point is the last.
+TEST(ClosedLoop, LateDecisionPointOnlyWhereTheGoAroundGetsAway) {
+  Scenario s = Nominal();
+  s.plant.sensors.noise = DefaultSensorNoise();
+  SimulationOptions o = Offline(2);
+  o.estimate_state = true;
+  o.abort.enabled = true;
+  const SimulationLog late = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_TRUE(late.late_decision);
+  ASSERT_TRUE(late.predicted_arrival.has_value());
+  EXPECT_NEAR(late.predicted_arrival->t, s.tf - o.abort.late_decision_before_tf, 1e-9);
+  EXPECT_EQ(late.predicted_arrival->steps, 10);
+  EXPECT_EQ(late.predicted_arrival->states.size(), 11u);
+  EXPECT_EQ(late.outcome, RunOutcome::kLanded) << late.requirements.failed;
+  EXPECT_TRUE(RecordOf(late).late_decision);
+  o.abort.late_decision_margin = 50.0;
+  const SimulationLog kept = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_FALSE(kept.late_decision);
+  ASSERT_TRUE(kept.predicted_arrival.has_value());
+  EXPECT_NEAR(kept.predicted_arrival->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  EXPECT_EQ(kept.predicted_arrival->steps, 20);
+  // A miss predicted at the decision point waits for the late one: with an airspeed margin
+  // between the two predictions' distances to the limit the run is flown and lands (the late
+  // prediction keeps inside it), or, aborting on either prediction, aborted at the decision point.
+  const double early = kept.predicted_arrival->requirements.airspeed;
+  const double later = late.predicted_arrival->requirements.airspeed;
+  const double limit = s.success.airspeed_fraction * s.airspeed0;
+  ASSERT_GT(early, later + 0.01);
+  o.abort.late_decision_margin = 1.0;
+  o.abort.arrival_airspeed_margin = limit - 0.5 * (early + later);
+  const SimulationLog waits = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_TRUE(waits.late_decision);
+  EXPECT_FALSE(waits.abort.has_value());
+  EXPECT_EQ(waits.outcome, RunOutcome::kLanded) << waits.requirements.failed;
+  o.abort.early_prediction_aborts = true;
+  const SimulationLog either = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(either.abort.has_value());
+  EXPECT_NEAR(either.abort->t, s.tf - o.abort.decision_before_tf, 1e-9);
+  EXPECT_EQ(either.outcome, RunOutcome::kAborted) << either.abort->failure;
+  o.abort.early_prediction_aborts = false;
+  o.abort.arrival_airspeed_margin = 0.0;
+  o.abort.late_decision_before_tf = 0.0;
+  const SimulationLog none = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_FALSE(none.late_decision);
+  EXPECT_EQ(none.predicted_arrival->steps, 20);
+  o.abort.late_decision_before_tf = -1.0;
+  o.abort.late_decision_margin = std::nan("");
+  std::string error;
+  EXPECT_FALSE(o.abort.Validate(&error));
+  EXPECT_NE(error.find("late_decision_before_tf"), std::string::npos) << error;
+  EXPECT_NE(error.find("late_decision_margin"), std::string::npos) << error;
 }
 
 TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
@@ -662,6 +746,7 @@ TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   r.predicted_arrival_t = 22.0;
   r.predicted_arrival.airspeed = 7.61;
   r.predicted_arrival.failed = "Va(t_f) above c1 Va_r";
+  r.late_decision = true;
   r.rows = 0;
   const std::string path = ::testing::TempDir() + "/run_outcome.json";
   WriteRunRecord(path, r, "fp");
@@ -671,6 +756,7 @@ TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   EXPECT_EQ(back->predicted_arrival.airspeed, 7.61);
   EXPECT_EQ(back->predicted_arrival.failed, r.predicted_arrival.failed);
   EXPECT_FALSE(back->predicted_arrival.met);
+  EXPECT_TRUE(back->late_decision);
   RunRecord none = r;
   none.predicted_arrival_t = -1.0;
   WriteRunRecord(path, none, "fp");

@@ -231,14 +231,16 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
     if (r.arrival_range) j["replan"]["arrival_range"] = {r.arrival_range->lo, r.arrival_range->hi};
   }
   if (a.enabled) {
-    j["abort_settings"] = {{"decision_before_tf", a.decision_before_tf},
-                           {"late_decision", {a.late_decision_before_tf, a.late_decision_margin}},
-                           {"position_error", a.position_error},
-                           {"wind_error", a.wind_error},
-                           {"model_error", a.model_error},
-                           {"predict_arrival", a.predict_arrival},
-                           {"go_around_pitch", a.go_around.pitch},
-                           {"safe_height", a.go_around.safe_height}};
+    j["abort_settings"] = {
+        {"decision_before_tf", a.decision_before_tf},
+        {"late_decision",
+         {a.late_decision_before_tf, a.late_decision_margin, a.early_prediction_aborts}},
+        {"position_error", a.position_error},
+        {"wind_error", a.wind_error},
+        {"model_error", a.model_error},
+        {"predict_arrival", a.predict_arrival},
+        {"go_around_pitch", a.go_around.pitch},
+        {"safe_height", a.go_around.safe_height}};
     // Only when set, so that the fingerprints of studies from before it stay as they were.
     if (a.arrival_airspeed_margin > 0.0)
       j["abort_settings"]["arrival_airspeed_margin"] = a.arrival_airspeed_margin;

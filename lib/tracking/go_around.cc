@@ -1,6 +1,7 @@
 #include "perchland/tracking/go_around.h"
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 
 #include "perchland/internal/option_checks.h"
@@ -56,7 +57,7 @@ GoAroundPrediction PredictGoAround(const AircraftParams& aircraft, const Scenari
                                    double margin) {
   const Wind steady{wind.us, wind.ws, 0.0, 0.0};
   GoAroundPrediction p;
-  p.min_height = -x0[kZ];
+  p.min_height = std::numeric_limits<double>::infinity();
   State x = x0;
   for (int k = 1;; ++k) {
     const State previous = x;

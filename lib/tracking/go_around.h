@@ -45,7 +45,7 @@ GoAroundState JudgeGoAround(const Scenario& scenario, const GoAroundOptions& opt
 struct GoAroundPrediction {
   bool safe = false;
   std::string failure;      // why not, when not safe
-  double min_height = 0.0;  // the lowest height above the ground flown [m]
+  double min_height = 0.0;  // the lowest height above the ground after the first step [m]
 };
 GoAroundPrediction PredictGoAround(const AircraftParams& aircraft, const Scenario& scenario,
                                    const GoAroundOptions& options, const State& x, const Wind& wind,

@@ -496,10 +496,9 @@ class ClosedLoop {
       why << "re-plan found no landing: " << log_.replans.back().reason;
     } else if (estimated_error > o_.abort.position_error) {
       why << "estimated position " << estimated_error << " m from the plan";
-    } else if (k == decision && o_.abort.predict_arrival && PredictedMiss(k)) {
+    } else if (k == decision && o_.abort.predict_arrival && ArrivalMisses(k)) {
       why << "predicted arrival: " << log_.predicted_arrival->requirements.failed;
     } else {
-      if (k == decision && o_.abort.predict_arrival && !late_decision_) TakeLateDecision(k);
       return false;
     }
     aborting_ = true;
@@ -537,9 +536,20 @@ class ClosedLoop {
     return !r.met;
   }
 
-  // At the decision point k, with a landing predicted: whether the decision moves to the late
-  // decision point (the go-around from the state predicted there predicted safe, on the
-  // aircraft and in the wind the arrival was predicted on).
+  // At the decision point k (the late one once taken): whether the arrival predicted from k
+  // misses and is to be aborted now. At the decision point the decision moves to the late one
+  // when the go-around from there is predicted safe; a miss predicted at the decision point
+  // then waits for the late point's prediction (AbortOptions::early_prediction_aborts: not).
+  bool ArrivalMisses(int k) {
+    const bool miss = PredictedMiss(k);
+    if (late_decision_) return miss;  // the late decision point's prediction
+    TakeLateDecision(k);
+    return miss && (!late_decision_ || o_.abort.early_prediction_aborts);
+  }
+
+  // At the decision point k: whether the decision moves to the late decision point (the
+  // go-around from the state predicted there predicted safe, on the aircraft and in the wind
+  // the arrival was predicted on).
   void TakeLateDecision(int k) {
     const int late = LateDecisionStep();
     const ArrivalPrediction& p = *log_.predicted_arrival;

@@ -46,10 +46,17 @@ struct AbortOptions {
   // does not fly (the gusts, the filter's error): at six robustness points of 100 runs a
   // decision 1 s before t_f missed 41 runs against 64 at 2 s for 450 landings against 447;
   // but fixed at 1 s, 27 go-arounds of the study's 9800 runs failed (lift 0.9, mass 1.1 and
-  // 1.2: the aircraft already low), which the prediction of the go-around keeps at 2 s
-  // (docs/results.md, 2026-12-25, fifth part).
+  // 1.2: the aircraft already low), which the prediction of the go-around keeps at 2 s: over
+  // the study none failed, 148 misses against 203 (4900 runs with re-planning), 3222 landings
+  // against 3211 (docs/results.md, 2026-12-25, fifth part).
   double late_decision_before_tf = 1.0;
   double late_decision_margin = 1.0;
+  // Whether a miss predicted at the decision point aborts there even when the late decision
+  // point is taken (false: the late point's prediction decides). Aborting on either prediction
+  // misses fewer and lands fewer: over the robustness study's 4900 runs with re-planning 123
+  // misses and 3157 landings, against 148 and 3222 with the late point's alone (203 and 3211
+  // deciding at 2 s only; docs/results.md, 2026-12-25, fifth part).
+  bool early_prediction_aborts = false;
   // Abort when the estimated position is farther than this from the plan's [m], or when a
   // re-plan finds no landing while the wind estimate is farther than wind_error [m/s] from
   // the wind of the plan flown (a plan that far off its wind does not land: docs/results.md)

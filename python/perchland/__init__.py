@@ -173,7 +173,7 @@ def plan_from_landing(scenario, landing, from_wind_us):
 _REPLAN_SETTINGS = ("wind_threshold", "vertical_wind_threshold", "max_wind_step",
                     "wind_persistence", "max_seconds")
 _ABORT_SETTINGS = ("arrival_airspeed_margin", "decision_before_tf", "late_decision_before_tf",
-                   "late_decision_margin")
+                   "late_decision_margin", "early_prediction_aborts")
 _ESTIMATOR_SETTINGS = ("wind_change_window", "wind_change_threshold", "model_monitor_gate",
                        "model_monitor_earliest_time", "model_monitor_persistence")
 
@@ -227,7 +227,8 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     wind_persistence (InFlightReplanOptions) and max_seconds (a re-plan's limit), as the
     --replan_* flags of perch_track; abort_settings: arrival_airspeed_margin [m/s]
     (--abort_airspeed_margin), decision_before_tf [s] (--abort_decision_time),
-    late_decision_before_tf [s] (--abort_late_decision_time) and late_decision_margin [m];
+    late_decision_before_tf [s] (--abort_late_decision_time), late_decision_margin [m] and
+    early_prediction_aborts (--abort_on_either_prediction);
     estimator_settings: wind_change_window [s] (0: off) and
     wind_change_threshold [m/s] of the filter's wind-change detection
     (--wind_change_detection), model_monitor_gate (0: off), model_monitor_earliest_time [s] and

@@ -497,11 +497,17 @@ def test_replan_and_abort_settings_reach_the_loop(aircraft, landing):
                              abort_settings={"arrival_airspeed_margin": 1.0})
     assert margin.outcome == "aborted"
     assert "margin" in margin.abort["reason"]
-    assert margin.abort["t"] == pytest.approx(calm.tf - 2.0)  # the default decision point
+    assert margin.abort["t"] == pytest.approx(calm.tf - 1.0)  # the late decision point
     earlier = perchland.track(aircraft, calm, landing, seed=1, gusts=False, abort=True,
                               abort_settings={"arrival_airspeed_margin": 1.0,
-                                              "decision_before_tf": 3.0})
+                                              "decision_before_tf": 3.0,
+                                              "late_decision_before_tf": 0.0})
     assert earlier.abort["t"] == pytest.approx(calm.tf - 3.0)
+    either = perchland.track(aircraft, calm, landing, seed=1, gusts=False, abort=True,
+                             abort_settings={"arrival_airspeed_margin": 1.0,
+                                             "early_prediction_aborts": True,
+                                             "late_decision_before_tf": 0.5})
+    assert either.abort["t"] == pytest.approx(calm.tf - 2.0)
     with pytest.raises(ValueError, match="replan_settings: unknown key"):
         perchland.track(aircraft, calm, landing, replan_settings={"threshold": 0.1})
     with pytest.raises(ValueError, match="arrival_airspeed_margin"):
