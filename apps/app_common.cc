@@ -217,10 +217,24 @@ void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator) {
   if (v.size() > 2) estimator->model_monitor_persistence = v[2];
 }
 
+namespace {
+// `value` of the flag `flag` as it is: finite and >= 0. Throws InputError naming the flag.
 double NonNegativeAbortFlag(double value, const char* flag) {
   RequireFinite(flag, value);
   if (value < 0) throw InputError(std::string("--") + flag + ": must not be negative");
   return value;
+}
+}  // namespace
+
+void ApplyAbortFlags(const AbortFlags& flags, AbortOptions* abort) {
+  abort->arrival_airspeed_margin =
+      NonNegativeAbortFlag(flags.airspeed_margin, "abort_airspeed_margin");
+  abort->mismatch_airspeed_margin =
+      NonNegativeAbortFlag(flags.mismatch_margin, "abort_mismatch_margin");
+  abort->decision_before_tf = NonNegativeAbortFlag(flags.decision_time, "abort_decision_time");
+  abort->late_decision_before_tf =
+      NonNegativeAbortFlag(flags.late_decision_time, "abort_late_decision_time");
+  abort->early_prediction_aborts = flags.on_either_prediction;
 }
 
 void ApplyArrivalTimeFlags(const std::string& tf, const std::string& tf_range, Scenario* s) {

@@ -15,6 +15,7 @@
 #include "perchland/problem/trajectory.h"
 #include "perchland/tracking/faults.h"
 #include "perchland/tracking/in_flight_replan.h"
+#include "perchland/tracking/simulation.h"
 #include "perchland/tracking/state_estimator.h"
 
 namespace perchland {
@@ -80,9 +81,18 @@ void ApplyWindChangeDetection(const std::string& value, EstimatorOptions* estima
 // >= 0 [s]). Throws InputError naming the flag.
 void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator);
 
-// The value of the abort's flag `flag` (--abort_airspeed_margin, --abort_mismatch_margin [m/s],
-// --abort_decision_time [s]) as it is: finite and >= 0. Throws InputError naming the flag.
-double NonNegativeAbortFlag(double value, const char* flag);
+// The abort flags perch_track and perch_sweep share, each finite and >= 0:
+// --abort_airspeed_margin and --abort_mismatch_margin [m/s] (AbortOptions::
+// arrival_airspeed_margin, mismatch_airspeed_margin), --abort_decision_time and
+// --abort_late_decision_time [s] (decision_before_tf, late_decision_before_tf), and
+// --abort_on_either_prediction (early_prediction_aborts). AbortOptions::enabled is left as it
+// is. Throws InputError naming the flag.
+struct AbortFlags {
+  double airspeed_margin = 0.0, mismatch_margin = 0.0, decision_time = 0.0,
+         late_decision_time = 0.0;
+  bool on_either_prediction = false;
+};
+void ApplyAbortFlags(const AbortFlags& flags, AbortOptions* abort);
 
 // --restoration_after: the direct cold-start path's restoration phase (ColdStartPath), 0 off.
 // Throws InputError when negative.

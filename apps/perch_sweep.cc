@@ -292,15 +292,10 @@ int RunRobustness() {
       {FLAGS_replan_wind_threshold, FLAGS_replan_vertical_wind_threshold, FLAGS_replan_max_seconds,
        FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},
       &x.options.monte_carlo.simulation.replanning);
-  x.options.monte_carlo.simulation.abort.arrival_airspeed_margin =
-      app::NonNegativeAbortFlag(FLAGS_abort_airspeed_margin, "abort_airspeed_margin");
-  x.options.monte_carlo.simulation.abort.mismatch_airspeed_margin =
-      app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
-  x.options.monte_carlo.simulation.abort.decision_before_tf =
-      app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
-  x.options.monte_carlo.simulation.abort.early_prediction_aborts = FLAGS_abort_on_either_prediction;
-  x.options.monte_carlo.simulation.abort.late_decision_before_tf =
-      app::NonNegativeAbortFlag(FLAGS_abort_late_decision_time, "abort_late_decision_time");
+  app::ApplyAbortFlags(
+      {FLAGS_abort_airspeed_margin, FLAGS_abort_mismatch_margin, FLAGS_abort_decision_time,
+       FLAGS_abort_late_decision_time, FLAGS_abort_on_either_prediction},
+      &x.options.monte_carlo.simulation.abort);
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });
   const auto results = RunRobustnessStudyOnDisk(x.aircraft, x.scenario, x.reference, points,

@@ -200,15 +200,10 @@ MonteCarloOptions MonteCarloOfFlags() {
   sim.estimator.model_monitor_switch = FLAGS_model_monitor_switch;
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
-  sim.abort.arrival_airspeed_margin =
-      app::NonNegativeAbortFlag(FLAGS_abort_airspeed_margin, "abort_airspeed_margin");
-  sim.abort.mismatch_airspeed_margin =
-      app::NonNegativeAbortFlag(FLAGS_abort_mismatch_margin, "abort_mismatch_margin");
-  sim.abort.decision_before_tf =
-      app::NonNegativeAbortFlag(FLAGS_abort_decision_time, "abort_decision_time");
-  sim.abort.early_prediction_aborts = FLAGS_abort_on_either_prediction;
-  sim.abort.late_decision_before_tf =
-      app::NonNegativeAbortFlag(FLAGS_abort_late_decision_time, "abort_late_decision_time");
+  app::ApplyAbortFlags(
+      {FLAGS_abort_airspeed_margin, FLAGS_abort_mismatch_margin, FLAGS_abort_decision_time,
+       FLAGS_abort_late_decision_time, FLAGS_abort_on_either_prediction},
+      &sim.abort);
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;
   if (FLAGS_sqp_iterations > 0) sim.nmpc.max_sqp_iterations = FLAGS_sqp_iterations;
