@@ -229,6 +229,7 @@ double NonNegativeAbortFlag(double value, const char* flag) {
 void ApplyAbortFlags(const AbortFlags& flags, AbortOptions* abort) {
   abort->arrival_airspeed_margin =
       NonNegativeAbortFlag(flags.airspeed_margin, "abort_airspeed_margin");
+  abort->arrival_height_margin = NonNegativeAbortFlag(flags.height_margin, "abort_height_margin");
   abort->mismatch_airspeed_margin =
       NonNegativeAbortFlag(flags.mismatch_margin, "abort_mismatch_margin");
   abort->decision_before_tf = NonNegativeAbortFlag(flags.decision_time, "abort_decision_time");

@@ -83,12 +83,13 @@ void ApplyModelMonitor(const std::string& value, EstimatorOptions* estimator);
 
 // The abort flags perch_track and perch_sweep share, each finite and >= 0:
 // --abort_airspeed_margin and --abort_mismatch_margin [m/s] (AbortOptions::
-// arrival_airspeed_margin, mismatch_airspeed_margin), --abort_decision_time and
+// arrival_airspeed_margin, mismatch_airspeed_margin), --abort_height_margin [m]
+// (arrival_height_margin), --abort_decision_time and
 // --abort_late_decision_time [s] (decision_before_tf, late_decision_before_tf), and
 // --abort_on_either_prediction (early_prediction_aborts). AbortOptions::enabled is left as it
 // is. Throws InputError naming the flag.
 struct AbortFlags {
-  double airspeed_margin = 0.0, mismatch_margin = 0.0, decision_time = 0.0,
+  double airspeed_margin = 0.0, height_margin = 0.0, mismatch_margin = 0.0, decision_time = 0.0,
          late_decision_time = 0.0;
   bool on_either_prediction = false;
 };

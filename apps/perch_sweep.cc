@@ -73,6 +73,9 @@ DEFINE_bool(abort_on_either_prediction, perchland::AbortOptions().early_predicti
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "robustness: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
+DEFINE_double(abort_height_margin, perchland::AbortOptions().arrival_height_margin,
+              "robustness: the predicted arrival misses too within this of an edge of the net's "
+              "opening [m]");
 DEFINE_string(reference, "",
               "turbulence study: reference.csv to track (default: generate the nominal landing)");
 DEFINE_int32(runs, 200, "turbulence and robustness studies: runs per level or point");
@@ -293,8 +296,8 @@ int RunRobustness() {
        FLAGS_replan_max_wind_step, FLAGS_replan_wind_persistence},
       &x.options.monte_carlo.simulation.replanning);
   app::ApplyAbortFlags(
-      {FLAGS_abort_airspeed_margin, FLAGS_abort_mismatch_margin, FLAGS_abort_decision_time,
-       FLAGS_abort_late_decision_time, FLAGS_abort_on_either_prediction},
+      {FLAGS_abort_airspeed_margin, FLAGS_abort_height_margin, FLAGS_abort_mismatch_margin,
+       FLAGS_abort_decision_time, FLAGS_abort_late_decision_time, FLAGS_abort_on_either_prediction},
       &x.options.monte_carlo.simulation.abort);
   std::unique_ptr<app::ProgressLine> line;
   ShowProgress(&x.options, &line, [&](int c) { return points[c].Label(); });

@@ -131,6 +131,9 @@ DEFINE_bool(
 DEFINE_double(abort_airspeed_margin, perchland::AbortOptions().arrival_airspeed_margin,
               "with --abort: the predicted arrival misses too within this of the airspeed "
               "limit [m/s]");
+DEFINE_double(abort_height_margin, perchland::AbortOptions().arrival_height_margin,
+              "with --abort: the predicted arrival misses too within this of an edge of the net's "
+              "opening [m]");
 DEFINE_string(faults, "",
               "faults injected into every run: name=rate per step,... of measurement_missing, "
               "measurement_nan, measurement_stale, nmpc_failure, late_step, replan_failure "
@@ -201,8 +204,8 @@ MonteCarloOptions MonteCarloOfFlags() {
   ApplyReplanFlags(&sim.replanning);
   sim.abort.enabled = FLAGS_abort;
   app::ApplyAbortFlags(
-      {FLAGS_abort_airspeed_margin, FLAGS_abort_mismatch_margin, FLAGS_abort_decision_time,
-       FLAGS_abort_late_decision_time, FLAGS_abort_on_either_prediction},
+      {FLAGS_abort_airspeed_margin, FLAGS_abort_height_margin, FLAGS_abort_mismatch_margin,
+       FLAGS_abort_decision_time, FLAGS_abort_late_decision_time, FLAGS_abort_on_either_prediction},
       &sim.abort);
   if (!FLAGS_faults.empty()) sim.faults = app::ParseFaults(FLAGS_faults);
   sim.nmpc.time_budget = 1e-3 * FLAGS_time_budget_ms;

@@ -132,6 +132,8 @@ void BindTracking(py::module_& m) {
               &InFlightReplanOptions::wind_persistence);
   BindSetting(controller, "abort_arrival_airspeed_margin", &Controller::abort_options,
               &AbortOptions::arrival_airspeed_margin);
+  BindSetting(controller, "abort_arrival_height_margin", &Controller::abort_options,
+              &AbortOptions::arrival_height_margin);
   BindSetting(controller, "abort_decision_before_tf", &Controller::abort_options,
               &AbortOptions::decision_before_tf);
   BindSetting(controller, "abort_late_decision_before_tf", &Controller::abort_options,

@@ -43,6 +43,8 @@ check nan_change_threshold 2 "wind_change_detection: 'nan' is not a finite numbe
   --reference="$ref" --wind_change_detection=2,nan
 check zero_monitor_gate 2 "model_monitor: GATE must be positive" -- \
   --reference="$ref" --model_monitor=0
+check negative_height_margin 2 "abort_height_margin: must not be negative" -- \
+  --reference="$ref" --abort_height_margin=-0.02
 check negative_mismatch_margin 2 "abort_mismatch_margin: must not be negative" -- \
   --reference="$ref" --abort_mismatch_margin=-0.1
 check negative_late_decision 2 "abort_late_decision_time: must not be negative" -- \

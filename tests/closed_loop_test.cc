@@ -638,6 +638,21 @@ TEST(ClosedLoop, AbortsWhenThePredictedArrivalMisses) {
   const SimulationLog inside = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
   EXPECT_FALSE(inside.abort.has_value());
   EXPECT_EQ(inside.outcome, RunOutcome::kLanded) << inside.requirements.failed;
+  // The same with a height margin wider than the predicted height's distance to the nearer
+  // edge of the net's opening (the default margins keep inside both).
+  o.abort.arrival_airspeed_margin = 0.0;
+  const double z = nominal.predicted_arrival->requirements.z;
+  const double edge = std::min(z - s.success.z.lo, s.success.z.hi - z);
+  ASSERT_GT(edge, AbortOptions().arrival_height_margin);
+  o.abort.arrival_height_margin = edge + 0.01;
+  const SimulationLog high = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  ASSERT_TRUE(high.abort.has_value());
+  EXPECT_NE(high.abort->reason.find("net's edge"), std::string::npos) << high.abort->reason;
+  EXPECT_EQ(high.outcome, RunOutcome::kAborted) << high.abort->failure;
+  o.abort.arrival_height_margin = edge - 0.01;
+  const SimulationLog below = SimulateLanding(Aerosonde(), s, NominalResult().trajectory, o);
+  EXPECT_FALSE(below.abort.has_value());
+  EXPECT_EQ(below.outcome, RunOutcome::kLanded) << below.requirements.failed;
 }
 
 // The go-around flown ahead (PredictGoAround): from the nominal landing's state 1 s before t_f
@@ -719,6 +734,34 @@ TEST(ClosedLoop, LateDecisionPointOnlyWhereTheGoAroundGetsAway) {
   EXPECT_NE(error.find("late_decision_margin"), std::string::npos) << error;
 }
 
+// A re-plan handed over after the decision point that moves t_f earlier moves the decision
+// point before the hand-over: the robustness study's -1 m/s at 15 s, seed 46 (re-planning on)
+// hands over t_f = 24.3 s at 22.4 s, where the plan flown arrived at 24.4. The decision not yet
+// taken is taken at the hand-over: the arrival is predicted (and, the go-around from 1 s out
+// predicted safe, predicted again there), where before no prediction was made and the run
+// missed the net at 9.4 m/s.
+TEST(ClosedLoop, DecisionMovedIntoThePastByAReplanIsTakenAtOnce) {
+  SimulationOptions study = Offline(46);
+  study.replanning.replan.generation.max_seconds = 60.0;
+  study.replanning.reference_multipliers = NominalResult().multipliers;
+  const MonteCarloCase c =
+      RobustnessCase(Nominal(), study, {"wind_change_at_15", -1.0, true}, Interval{15.0, 60.0});
+  const SimulationLog log =
+      SimulateLanding(Aerosonde(), c.scenario, NominalResult().trajectory, c.simulation);
+  // The hand-over after the decision point of the plan it replaces, to an earlier t_f.
+  double tf = c.scenario.tf;
+  bool moved_past = false;
+  for (const ReplanEvent& e : log.replans) {
+    if (!e.handed_over) continue;
+    moved_past =
+        moved_past || (e.tf < tf && e.handover_t > e.tf - c.simulation.abort.decision_before_tf);
+    tf = e.tf;
+  }
+  ASSERT_TRUE(moved_past) << "no hand-over moved the decision point into the past";
+  ASSERT_TRUE(log.predicted_arrival.has_value());
+  EXPECT_NE(log.outcome, RunOutcome::kMissed) << log.requirements.failed;
+}
+
 TEST(ClosedLoop, RunRecordKeepsTheOutcome) {
   RunRecord r;
   r.seed = 4;
@@ -790,10 +833,12 @@ TEST(ClosedLoop, InvalidOptionsNamed) {
   o.replanning.max_wind_step = 0.0;
   o.replanning.wind_persistence = -0.1;
   o.abort.arrival_airspeed_margin = -0.1;
+  o.abort.arrival_height_margin = std::nan("");
   std::string error;
   EXPECT_FALSE(o.Validate(&error));
   EXPECT_NE(error.find("wind_persistence"), std::string::npos) << error;
   EXPECT_NE(error.find("arrival_airspeed_margin"), std::string::npos) << error;
+  EXPECT_NE(error.find("arrival_height_margin"), std::string::npos) << error;
   EXPECT_NE(error.find("vertical_wind_threshold"), std::string::npos) << error;
   EXPECT_NE(error.find("max_wind_step"), std::string::npos) << error;
   EXPECT_NE(error.find("handover_steps"), std::string::npos) << error;

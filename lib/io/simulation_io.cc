@@ -244,6 +244,8 @@ nlohmann::json ControllerJson(const SimulationOptions& o) {
     // Only when set, so that the fingerprints of studies from before it stay as they were.
     if (a.arrival_airspeed_margin > 0.0)
       j["abort_settings"]["arrival_airspeed_margin"] = a.arrival_airspeed_margin;
+    if (a.arrival_height_margin > 0.0)
+      j["abort_settings"]["arrival_height_margin"] = a.arrival_height_margin;
     if (a.mismatch_airspeed_margin > 0.0)
       j["abort_settings"]["mismatch_airspeed_margin"] = a.mismatch_airspeed_margin;
   }

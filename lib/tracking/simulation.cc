@@ -476,10 +476,9 @@ class ClosedLoop {
   // plan, before the decision point.
   bool ShouldAbort(int k, const SimulationStep& st) {
     if (!o_.abort.enabled) return false;
-    // The last step an abort can be commanded at: the decision point, or the late one once
-    // the go-around from it was predicted safe there.
-    const int decision = late_decision_ ? LateDecisionStep() : DecisionStep();
+    const int decision = AbortDecisionStep(k);
     if (k > decision) return false;
+    if (k == decision) (late_decision_ ? late_decided_ : decided_) = true;
     std::ostringstream why;
     const double estimated_error = std::hypot(st.estimate[kX] - st.reference_state[kX],
                                               st.estimate[kZ] - st.reference_state[kZ]);
@@ -529,11 +528,25 @@ class ClosedLoop {
             ? std::max(o_.abort.arrival_airspeed_margin, o_.abort.mismatch_airspeed_margin)
             : o_.abort.arrival_airspeed_margin;
     const double limit = s_.success.airspeed_fraction * s_.airspeed0 - margin;
+    const double h = o_.abort.arrival_height_margin;
     if (r.met && r.airspeed > limit) {
       r.met = false;
       r.failed = "Va(t_f) within the abort's margin of c1 Va_r";
+    } else if (r.met && (r.z < s_.success.z.lo + h || r.z > s_.success.z.hi - h)) {
+      r.met = false;
+      r.failed = "z(t_f) within the abort's margin of the net's edge";
     }
     return !r.met;
+  }
+
+  // At step k, the last step an abort can be commanded at: the decision point, or the late one
+  // once the go-around from it was predicted safe there. A re-plan handed over after the
+  // decision point can move t_f, and with it that point, earlier than k before its prediction
+  // was made (the robustness study's -1 m/s at 15 s, seed 46: t_f 24.4 -> 24.3 s at 22.4 s, no
+  // prediction, a miss at 9.4 m/s): the decision not yet taken is then due at k.
+  int AbortDecisionStep(int k) const {
+    const int decision = late_decision_ ? LateDecisionStep() : DecisionStep();
+    return (late_decision_ ? late_decided_ : decided_) ? decision : std::max(decision, k);
   }
 
   // At the decision point k (the late one once taken): whether the arrival predicted from k
@@ -622,6 +635,8 @@ class ClosedLoop {
   bool last_replan_failed_ = false;
   bool aborting_ = false;
   bool late_decision_ = false;  // the decision moved to the late decision point
+  // The decision taken at the decision point, at the late one.
+  bool decided_ = false, late_decided_ = false;
   int abort_step_ = 0;
   FaultSchedule faults_;
   SimulationLog log_;
@@ -658,6 +673,8 @@ bool AbortOptions::Validate(std::string* error) const {
             "arrival_airspeed_margin", "must be finite and >= 0")
       .That(std::isfinite(mismatch_airspeed_margin) && mismatch_airspeed_margin >= 0.0,
             "mismatch_airspeed_margin", "must be finite and >= 0")
+      .That(std::isfinite(arrival_height_margin) && arrival_height_margin >= 0.0,
+            "arrival_height_margin", "must be finite and >= 0")
       .Nested(go_around_ok, "AbortOptions::go_around: " + go_around_error)
       .Done(error);
 }

@@ -69,11 +69,17 @@ struct AbortOptions {
   // estimated model and wind from the estimated state to t_f) and abort when it misses the
   // net's requirements.
   bool predict_arrival = true;
-  // The predicted arrival misses too when its airspeed is within this of c1 Va_r [m/s]. Why:
-  // the prediction flies no gusts, and the gusts of the last 2 s add to the arrival's airspeed
-  // (docs/results.md, "The arrival's airspeed in gusts"): an arrival predicted just under the
-  // limit is flown over it. 0: the requirement itself.
-  double arrival_airspeed_margin = 0.0;
+  // The predicted arrival misses too when its airspeed is within arrival_airspeed_margin of
+  // c1 Va_r [m/s], or its height within arrival_height_margin of an edge of the net's opening
+  // [m]; 0: the requirement itself. Why: the prediction flies no gusts, and the shadow NMPC's
+  // bounds at the net are the requirements, which it rides when it has to: an arrival
+  // predicted on the edge is a coin toss in the gusts of the time left. Over the robustness
+  // study's 19600 runs (seeds 1-200) the arrivals predicted within 0.01 m/s of the airspeed
+  // limit or 0.02 m of the net's edges landed 209 and missed 232 (without the margins 504
+  // misses in all); the next 0.01 m/s lands 1.4 per miss, 0.1 m/s about 2.4 (docs/results.md,
+  // 2026-12-25, sixth part).
+  double arrival_airspeed_margin = 0.01;
+  double arrival_height_margin = 0.02;
   // The margin instead while the estimator's model monitor has judged the model off
   // (EstimatorOptions::model_monitor_gate) [m/s]: the prediction then flies an aircraft known
   // only as well as its estimated scale factors.

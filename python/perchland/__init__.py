@@ -172,8 +172,8 @@ def plan_from_landing(scenario, landing, from_wind_us):
 
 _REPLAN_SETTINGS = ("wind_threshold", "vertical_wind_threshold", "max_wind_step",
                     "wind_persistence", "max_seconds")
-_ABORT_SETTINGS = ("arrival_airspeed_margin", "decision_before_tf", "late_decision_before_tf",
-                   "late_decision_margin", "early_prediction_aborts")
+_ABORT_SETTINGS = ("arrival_airspeed_margin", "arrival_height_margin", "decision_before_tf",
+                   "late_decision_before_tf", "late_decision_margin", "early_prediction_aborts")
 _ESTIMATOR_SETTINGS = ("wind_change_window", "wind_change_threshold", "model_monitor_gate",
                        "model_monitor_earliest_time", "model_monitor_persistence")
 
@@ -226,7 +226,8 @@ def track(aircraft, scenario, reference, seed=1, gusts=True, estimate=False, rep
     replan_settings: a dict of wind_threshold, vertical_wind_threshold, max_wind_step,
     wind_persistence (InFlightReplanOptions) and max_seconds (a re-plan's limit), as the
     --replan_* flags of perch_track; abort_settings: arrival_airspeed_margin [m/s]
-    (--abort_airspeed_margin), decision_before_tf [s] (--abort_decision_time),
+    (--abort_airspeed_margin), arrival_height_margin [m] (--abort_height_margin),
+    decision_before_tf [s] (--abort_decision_time),
     late_decision_before_tf [s] (--abort_late_decision_time), late_decision_margin [m] and
     early_prediction_aborts (--abort_on_either_prediction);
     estimator_settings: wind_change_window [s] (0: off) and

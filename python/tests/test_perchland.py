@@ -508,10 +508,17 @@ def test_replan_and_abort_settings_reach_the_loop(aircraft, landing):
                                              "early_prediction_aborts": True,
                                              "late_decision_before_tf": 0.5})
     assert either.abort["t"] == pytest.approx(calm.tf - 2.0)
+    # arrival_height_margin: wider than half the net's opening, every arrival is on its edge.
+    high = perchland.track(aircraft, calm, landing, seed=1, gusts=False, abort=True,
+                           abort_settings={"arrival_height_margin": 2.0})
+    assert high.outcome == "aborted"
+    assert "net's edge" in high.abort["reason"]
     with pytest.raises(ValueError, match="replan_settings: unknown key"):
         perchland.track(aircraft, calm, landing, replan_settings={"threshold": 0.1})
     with pytest.raises(ValueError, match="arrival_airspeed_margin"):
         perchland.track(aircraft, calm, landing, abort_settings={"arrival_airspeed_margin": -1})
+    with pytest.raises(ValueError, match="arrival_height_margin"):
+        perchland.track(aircraft, calm, landing, abort_settings={"arrival_height_margin": -1})
     with pytest.raises(ValueError, match="decision_before_tf"):
         perchland.track(aircraft, calm, landing, abort_settings={"decision_before_tf": -1})
 
