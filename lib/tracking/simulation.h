@@ -76,8 +76,8 @@ struct AbortOptions {
   // predicted on the edge is a coin toss in the gusts of the time left. Over the robustness
   // study's 19600 runs (seeds 1-200) the arrivals predicted within 0.01 m/s of the airspeed
   // limit or 0.02 m of the net's edges landed 209 and missed 232 (without the margins 504
-  // misses in all); the next 0.01 m/s lands 1.4 per miss, 0.1 m/s about 2.4 (docs/results.md,
-  // 2026-12-25, sixth part).
+  // misses in all); a wider airspeed margin costs more landings a miss: the next 0.01 m/s 1.4,
+  // 0.1 m/s 2.2 (docs/results.md, 2026-12-25, sixth part).
   double arrival_airspeed_margin = 0.01;
   double arrival_height_margin = 0.02;
   // The margin instead while the estimator's model monitor has judged the model off
