@@ -748,13 +748,13 @@ TEST(ClosedLoop, DecisionMovedIntoThePastByAReplanIsTakenAtOnce) {
       RobustnessCase(Nominal(), study, {"wind_change_at_15", -1.0, true}, Interval{15.0, 60.0});
   const SimulationLog log =
       SimulateLanding(Aerosonde(), c.scenario, NominalResult().trajectory, c.simulation);
-  // The hand-over after the decision point of the plan it replaces, to an earlier t_f.
+  // A hand-over not after the decision point of the plan it replaces, but after its own.
+  const double d = c.simulation.abort.decision_before_tf;
   double tf = c.scenario.tf;
   bool moved_past = false;
   for (const ReplanEvent& e : log.replans) {
     if (!e.handed_over) continue;
-    moved_past =
-        moved_past || (e.tf < tf && e.handover_t > e.tf - c.simulation.abort.decision_before_tf);
+    moved_past = moved_past || (e.handover_t <= tf - d + 1e-9 && e.handover_t > e.tf - d + 1e-9);
     tf = e.tf;
   }
   ASSERT_TRUE(moved_past) << "no hand-over moved the decision point into the past";
